@@ -1,0 +1,28 @@
+add_library(adf_core
+    build/builder.cpp
+    build/octree.cpp
+    field/analytic.cpp
+    io/adf_file.cpp
+    io/atomic_file.cpp
+    pack/normals.cpp
+    pack/pack.cpp
+    pack/adf_info.cpp
+    pack/packed_adf.cpp
+    pack/perfect_hash.cpp
+    query/query.cpp)
+add_library(adf::core ALIAS adf_core)
+target_compile_features(adf_core PUBLIC cxx_std_17)
+target_include_directories(adf_core PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/shaders/include>
+    $<INSTALL_INTERFACE:include>)
+target_link_libraries(adf_core PUBLIC glm::glm TBB::tbb Threads::Threads
+    PRIVATE $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)
+if(ADF_SANITIZE)
+    target_link_libraries(adf_core PUBLIC adf_sanitize)
+endif()
+
+install(TARGETS adf_core EXPORT adfTargets ARCHIVE DESTINATION lib LIBRARY DESTINATION lib)
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION include/adf
+    FILES_MATCHING PATTERN "*.h" PATTERN detail EXCLUDE)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/shaders/include/ DESTINATION include)

@@ -1,0 +1,354 @@
+// Top-down ADF construction (Bastos & Celes 2008, sections 2 and 4.2; Frisken et al. 2000).
+//
+// The octree grows level by level from the root cube. Every cell of the frontier is tested in
+// parallel: its trilinear reconstruction from its 8 corner samples is compared with the field at
+// check points inside it. A cell that passes becomes a leaf; one that fails is split and the 27
+// samples its 8 children share are taken once (they become the cell's 3x3x3 voxel block).
+//
+// Why the bound is exact for lattice fields: the source is trilinear inside every lattice cube,
+// and so is the reconstruction (a cell whose corners lie on nodes restricted to one lattice cube
+// is trilinear there). Their difference is trilinear in each lattice cube, and a trilinear
+// function reaches its extremes at the cube's corners, so checking every node in the cell bounds
+// the error at every point of it. The same argument bounds min |d - iso| from below by its value
+// at the nodes when d - iso keeps its sign, which makes the relative rule exact too.
+
+#include <adf/build/builder.h>
+
+#include <adf/core/error.h>
+#include <adf/detail/trilinear.h>
+
+#include <adf/gpu/layout.h>
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace adf {
+
+namespace {
+
+bool isFinite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+std::string num(double v) {
+    std::ostringstream os;
+    os.precision(6);
+    os << v;
+    return os.str();
+}
+
+/// What the subdivision loop needs to know about the field's lattice, in the frame's terms.
+struct LatticeInfo {
+    bool present = false;
+    int depth = 0;               ///< level at which a cell is one lattice spacing
+    std::int64_t origin[3]{};    ///< node index of the root cube's min corner
+};
+
+/// Everything one cell test reads, shared by all threads.
+struct Context {
+    const Frame* frame;
+    const BuildOptions* options;
+    LatticeInfo lattice;
+    double absThreshold;  ///< accept below this absolute error
+    double relThreshold;  ///< relative factor accepted (superficial)
+    double safety;        ///< 1 for lattice fields, options.sampleSafety otherwise
+};
+
+/// Corner values of a cell, read from the block that holds them.
+void cornersOf(const Octree& tree, const OctreeCell& cell, double c[8]) {
+    const Block& b = tree.blocks[std::size_t(cell.block)];
+    const int o = cell.coord.level == 0 ? 0 : cell.coord.octant();
+    const int scale = cell.coord.level == 0 ? 2 : 1;
+    const int ox = o & 1, oy = (o >> 1) & 1, oz = (o >> 2) & 1;
+    for (int k = 0; k < 8; ++k) {
+        const int dx = k & 1, dy = (k >> 1) & 1, dz = (k >> 2) & 1;
+        c[k] = double(b[std::size_t(blockIndex(ox + scale * dx, oy + scale * dy, oz + scale * dz))]);
+    }
+}
+
+/// Result of testing one cell.
+struct Verdict {
+    bool pass = false;
+    bool surface = false;
+    double error = 0.0; ///< largest error seen (the full maximum when measured to the end)
+};
+
+/// Test a cell against the policy. With @p measureAll the scan does not stop at the first failure,
+/// so error is the cell's true maximum over its check points (used for capped leaves).
+Verdict testCell(const Context& ctx, FieldSampler& sampler, const CellCoord& coord,
+                 const double c[8], bool measureAll) {
+    const Frame& frame = *ctx.frame;
+    const BuildOptions& opt = *ctx.options;
+    const double h = frame.cellSize(coord.level);
+    const Vec3 cellMin = frame.origin + Vec3(coord.x, coord.y, coord.z) * h;
+    const bool superficial = opt.mode == Mode::Superficial;
+
+    Verdict v;
+    if (superficial) {
+        const double dc = sampler.distance(cellMin + Vec3(0.5 * h));
+        v.surface = std::abs(dc - opt.isovalue) <= 0.5 * std::sqrt(3.0) * h * 1.0001;
+    }
+    const bool relativeApplies = superficial && !v.surface;
+    double minAbs = INFINITY;
+    bool failed = false;
+
+    auto check = [&](double f, const Vec3& frac) {
+        const double e = std::abs(detail::trilinear(c, frac) - f);
+        minAbs = std::min(minAbs, std::abs(f - opt.isovalue));
+        v.error = std::max(v.error, e);
+        const double allowed =
+            relativeApplies ? std::max(ctx.absThreshold, ctx.relThreshold * minAbs)
+                            : ctx.absThreshold;
+        if (!(e <= allowed)) failed = true; // NaN fails too
+        return !failed || measureAll;       // keep scanning?
+    };
+
+    if (ctx.lattice.present) {
+        const std::int64_t s = std::int64_t(1) << (ctx.lattice.depth - coord.level);
+        const std::int64_t i0 = ctx.lattice.origin[0] + std::int64_t(coord.x) * s;
+        const std::int64_t j0 = ctx.lattice.origin[1] + std::int64_t(coord.y) * s;
+        const std::int64_t k0 = ctx.lattice.origin[2] + std::int64_t(coord.z) * s;
+        const double inv = 1.0 / double(s);
+        // Coarse pass first (quarter points) so failing cells stop early, then every node.
+        const std::int64_t strides[2] = {std::max<std::int64_t>(1, s / 4), 1};
+        for (std::int64_t st : strides) {
+            for (std::int64_t k = 0; k <= s; k += st)
+                for (std::int64_t j = 0; j <= s; j += st)
+                    for (std::int64_t i = 0; i <= s; i += st)
+                        if (!check(sampler.node(i0 + i, j0 + j, k0 + k),
+                                   Vec3(double(i) * inv, double(j) * inv, double(k) * inv)))
+                            goto done;
+            if (st == 1) break;
+        }
+    } else {
+        const int n = opt.samplesPerAxis;
+        const int half = (n - 1) / 2;
+        const double inv = 1.0 / double(n - 1);
+        for (int pass = 0; pass < 2; ++pass) {
+            const int st = pass == 0 ? half : 1;
+            for (int k = 0; k < n; k += st)
+                for (int j = 0; j < n; j += st)
+                    for (int i = 0; i < n; i += st) {
+                        const Vec3 frac(i * inv, j * inv, k * inv);
+                        if (!check(sampler.distance(cellMin + frac * h), frac)) goto done;
+                    }
+        }
+    }
+done:
+    // The relative allowance shrinks as the scan finds smaller |d - iso|: re-check the maximum.
+    if (!failed && relativeApplies &&
+        !(v.error <= std::max(ctx.absThreshold, ctx.relThreshold * minAbs)))
+        failed = true;
+    v.pass = !failed;
+    return v;
+}
+
+/// Sample the 27 points of a cell that is being split; its own 8 corners are copied so parent and
+/// children agree exactly on shared voxels.
+void sampleBlock(const Context& ctx, FieldSampler& sampler, const CellCoord& coord,
+                 const double c[8], Block& block) {
+    const Frame& frame = *ctx.frame;
+    const double h = frame.cellSize(coord.level);
+    const Vec3 cellMin = frame.origin + Vec3(coord.x, coord.y, coord.z) * h;
+    for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j)
+            for (int i = 0; i < 3; ++i) {
+                float& out = block[std::size_t(blockIndex(i, j, k))];
+                if (i != 1 && j != 1 && k != 1) {
+                    out = float(c[(i / 2) | ((j / 2) << 1) | ((k / 2) << 2)]);
+                } else if (ctx.lattice.present) {
+                    const std::int64_t half = std::int64_t(1)
+                                              << (ctx.lattice.depth - coord.level - 1);
+                    out = float(sampler.node(ctx.lattice.origin[0] + (2 * coord.x + i) * half,
+                                             ctx.lattice.origin[1] + (2 * coord.y + j) * half,
+                                             ctx.lattice.origin[2] + (2 * coord.z + k) * half));
+                } else {
+                    out = float(sampler.distance(cellMin + Vec3(i, j, k) * (0.5 * h)));
+                }
+            }
+}
+
+} // namespace
+
+Frame chooseFrame(const DistanceField& field, int& maxDepth) {
+    const Box b = field.bounds();
+    if (!isFinite(b.min) || !isFinite(b.max) || b.isEmpty())
+        throw InputError("buildOctree: the field '" + field.describe() +
+                         "' has an empty or non-finite bounding box");
+    const double extent = std::max(b.size().x, std::max(b.size().y, b.size().z));
+    if (const auto lat = field.lattice()) {
+        const double s = lat->spacing;
+        if (!(std::isfinite(s) && s > 0.0) || !isFinite(lat->origin))
+            throw InputError("buildOctree: the field '" + field.describe() +
+                             "' has a bad lattice spacing " + num(s));
+        int depth = std::max(1, int(std::ceil(std::log2(extent / s) - 1e-9)));
+        for (;; ++depth) {
+            if (depth > int(ADF_MAX_LEVEL))
+                throw InputError("buildOctree: the field '" + field.describe() + "' spans " +
+                                 num(extent / s) + " lattice spacings, more than 2^" +
+                                 std::to_string(ADF_MAX_LEVEL) + " (the deepest ADF level)");
+            const double side = double(std::int64_t(1) << depth);
+            Vec3 lo;
+            bool covers = true;
+            for (int a = 0; a < 3; ++a) {
+                const double c = (b.center()[a] - lat->origin[a]) / s;
+                lo[a] = std::floor(c - side / 2);
+                covers = covers && lo[a] * s + lat->origin[a] <= b.min[a] &&
+                         (lo[a] + side) * s + lat->origin[a] >= b.max[a];
+            }
+            if (!covers) continue;
+            if (maxDepth <= 0 || maxDepth > depth) maxDepth = depth;
+            return Frame{lat->origin + lo * s, side * s};
+        }
+    }
+    if (maxDepth <= 0) maxDepth = 8;
+    return Frame{b.center() - Vec3(extent / 2), extent};
+}
+
+void validateOptions(BuildOptions& o, const Frame& frame) {
+    auto bad = [](const std::string& what) { throw InputError("buildOctree: " + what); };
+    if (o.mode != Mode::Complete && o.mode != Mode::Superficial) bad("mode is not complete or superficial");
+    if (o.maxError == 0.0) o.maxError = frame.size * 1e-3;
+    if (!(std::isfinite(o.maxError) && o.maxError > 0.0))
+        bad("max error must be a positive finite number of world units, got " + num(o.maxError));
+    if (o.maxError > frame.size)
+        bad("max error " + num(o.maxError) + " is larger than the domain (" + num(frame.size) + ")");
+    if (o.mode == Mode::Superficial && !(o.relative > 0.0 && o.relative < 1.0))
+        bad("relative must be in (0, 1) for a superficial ADF, got " + num(o.relative));
+    if (o.mode == Mode::Complete) o.relative = 0.0;
+    if (o.maxDepth < 1 || o.maxDepth > int(ADF_MAX_LEVEL))
+        bad("max depth must be in 1.." + std::to_string(ADF_MAX_LEVEL) + ", got " +
+            std::to_string(o.maxDepth));
+    if (!std::isfinite(o.isovalue)) bad("isovalue must be finite");
+    if (o.samplesPerAxis < 3 || o.samplesPerAxis > 65 || o.samplesPerAxis % 2 == 0)
+        bad("samples per axis must be odd and in 3..65, got " + std::to_string(o.samplesPerAxis));
+    if (!(o.sampleSafety > 0.0 && o.sampleSafety <= 1.0))
+        bad("sample safety must be in (0, 1], got " + num(o.sampleSafety));
+}
+
+Octree buildOctree(const DistanceField& field, const BuildOptions& options,
+                   const ProgressFn& progress) {
+    const auto start = std::chrono::steady_clock::now();
+    Octree tree;
+    tree.options = options;
+    int depthLimit = options.maxDepth;
+    tree.frame = chooseFrame(field, depthLimit);
+    tree.options.maxDepth = depthLimit;
+    validateOptions(tree.options, tree.frame);
+    const BuildOptions& opt = tree.options;
+
+    Context ctx{&tree.frame, &opt, {}, 0.0, 0.0, 1.0};
+    if (const auto lat = field.lattice()) {
+        ctx.lattice.present = true;
+        ctx.lattice.depth = int(std::lround(std::log2(tree.frame.size / lat->spacing)));
+        for (int a = 0; a < 3; ++a)
+            ctx.lattice.origin[a] =
+                std::llround((tree.frame.origin[a] - lat->origin[a]) / lat->spacing);
+    } else {
+        ctx.safety = opt.sampleSafety;
+    }
+    ctx.absThreshold = opt.maxError * ctx.safety;
+    ctx.relThreshold = opt.relative * ctx.safety;
+
+    tbb::enumerable_thread_specific<std::unique_ptr<FieldSampler>> samplers(
+        [&field] { return field.sampler(); });
+
+    // Root and its 2x2x2 corners, stretched over block 0 by trilinear interpolation.
+    {
+        auto& s = *samplers.local();
+        double c[8];
+        for (int k = 0; k < 8; ++k)
+            c[k] = ctx.lattice.present
+                       ? s.node(ctx.lattice.origin[0] + ((k & 1) << ctx.lattice.depth),
+                                ctx.lattice.origin[1] + (((k >> 1) & 1) << ctx.lattice.depth),
+                                ctx.lattice.origin[2] + (((k >> 2) & 1) << ctx.lattice.depth))
+                       : s.distance(tree.frame.origin +
+                                    Vec3(k & 1, (k >> 1) & 1, (k >> 2) & 1) * tree.frame.size);
+        for (double v : c)
+            if (!std::isfinite(v))
+                throw InputError("buildOctree: the field '" + field.describe() +
+                                 "' is not finite at a corner of the domain");
+        Block root{};
+        for (int k = 0; k < 3; ++k)
+            for (int j = 0; j < 3; ++j)
+                for (int i = 0; i < 3; ++i)
+                    root[std::size_t(blockIndex(i, j, k))] =
+                        float(detail::trilinear(c, Vec3(i, j, k) * 0.5));
+        tree.blocks.push_back(root);
+        tree.cells.push_back(OctreeCell{});
+    }
+
+    std::size_t levelBegin = 0, levelEnd = 1;
+    double cappedError = 0.0;
+    std::uint64_t capped = 0;
+    for (int level = 0; levelBegin < levelEnd; ++level) {
+        const std::size_t count = levelEnd - levelBegin;
+        const bool atCap = level >= opt.maxDepth;
+        std::vector<Verdict> verdicts(count);
+        std::vector<Block> newBlocks(count);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 64), [&](const auto& r) {
+            auto& s = *samplers.local();
+            for (std::size_t n = r.begin(); n != r.end(); ++n) {
+                const OctreeCell& cell = tree.cells[levelBegin + n];
+                double c[8];
+                cornersOf(tree, cell, c);
+                verdicts[n] = testCell(ctx, s, cell.coord, c, atCap);
+                if (!verdicts[n].pass && !atCap) sampleBlock(ctx, s, cell.coord, c, newBlocks[n]);
+            }
+        });
+        for (std::size_t n = 0; n < count; ++n) {
+            OctreeCell& cell = tree.cells[levelBegin + n];
+            const Verdict& v = verdicts[n];
+            cell.flags = std::uint8_t(v.surface ? ADF_CELL_SURFACE : 0u);
+            if (v.pass || atCap) {
+                cell.flags |= ADF_CELL_LEAF;
+                cell.error = float(v.error);
+                if (!v.pass) {
+                    cell.flags |= ADF_CELL_CAPPED;
+                    cappedError = std::max(cappedError, v.error);
+                    ++capped;
+                }
+                continue;
+            }
+            const auto block = std::int32_t(tree.blocks.size());
+            tree.blocks.push_back(newBlocks[n]);
+            cell.firstChild = std::int32_t(tree.cells.size());
+            const CellCoord coord = cell.coord; // the push_backs below may move `cell`
+            for (int o = 0; o < 8; ++o) {
+                OctreeCell child;
+                child.coord = coord.child(o);
+                child.block = block;
+                tree.cells.push_back(child);
+            }
+        }
+        tree.depth = level;
+        levelBegin = levelEnd;
+        levelEnd = tree.cells.size();
+        if (progress) progress("subdivide", double(level + 1) / double(opt.maxDepth + 1));
+    }
+
+    ErrorBound& bound = tree.bound;
+    bound.absolute = std::max(opt.maxError, cappedError);
+    bound.relative = opt.mode == Mode::Superficial ? opt.relative : 0.0;
+    bound.exact = ctx.lattice.present;
+    bound.cappedLeaves = capped;
+    std::ostringstream how;
+    if (bound.exact)
+        how << "checked at every source lattice node in every cell; source and reconstruction are "
+               "trilinear between nodes, so the bound holds at every point";
+    else
+        how << "estimate: checked at " << opt.samplesPerAxis << "^3 points per cell, accepted below "
+            << opt.sampleSafety << " x the bound";
+    if (capped)
+        how << "; " << capped << " leaves at max depth " << opt.maxDepth
+            << " missed the policy and raise the absolute bound to " << num(bound.absolute);
+    bound.how = how.str();
+    tree.timings.subdivide =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return tree;
+}
+
+} // namespace adf

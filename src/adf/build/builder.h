@@ -1,0 +1,45 @@
+#pragma once
+
+#include <adf/build/octree.h>
+#include <adf/core/progress.h>
+#include <adf/field/distance_field.h>
+
+namespace adf {
+
+/// @brief Choose the ADF's cubic domain for @p field and clamp @p maxDepth to what helps.
+///
+/// For a field with a lattice, the cube's corners sit on lattice nodes and its side is
+/// spacing * 2^D with D the smallest depth whose finest cell is one lattice spacing and whose cube
+/// covers bounds(): leaf corners at the finest level then land on source samples, so the finest
+/// level reproduces the source exactly. Otherwise the cube is centred on bounds() with the side of
+/// its longest edge.
+/// @throw InputError if the bounds are empty or not finite
+[[nodiscard]] Frame chooseFrame(const DistanceField& field, int& maxDepth);
+
+/// @brief Build an ADF octree top-down (paper sections 2 and 4.2).
+///
+/// Starting from the root cube, a cell is subdivided while its trilinear reconstruction from its
+/// 8 corner samples misses the field by more than the policy allows:
+/// - complete: |error| <= maxError everywhere in the cell;
+/// - superficial: a cell that may meet the iso-surface (|d(centre) - iso| <= L * half diagonal)
+///   is held to maxError; any other cell is kept as a leaf only if its error is below
+///   relative * min |d - iso| over its check points (the paper's 10% rule, taken over all the
+///   cell's check points, a superset of its children's corners).
+///
+/// The error is checked, for fields with a lattice, at every lattice node in the cell: both the
+/// source and the reconstruction are trilinear between nodes, so the bound then holds at every
+/// point, exactly. For other fields it is checked at samplesPerAxis^3 points per cell and a cell is
+/// accepted below sampleSafety * bound, which the returned ErrorBound reports as an estimate.
+/// Cells at maxDepth that still miss the policy are kept; their measured error raises
+/// ErrorBound::absolute so that the bound reported is the one that holds.
+///
+/// Runs in parallel (TBB). @p progress is called after each level.
+/// @throw InputError on out-of-range options (the message names the option) or a bad field
+[[nodiscard]] Octree buildOctree(const DistanceField& field, const BuildOptions& options,
+                                 const ProgressFn& progress = {});
+
+/// @brief Check @p options, filling defaults that depend on @p frame (maxError = 0).
+/// @throw InputError naming the first bad option
+void validateOptions(BuildOptions& options, const Frame& frame);
+
+} // namespace adf

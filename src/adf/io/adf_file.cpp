@@ -1,0 +1,344 @@
+// The native .adf file. Decoding happens into locals, every field is validated, and only then is
+// the result returned, so a bad file can never produce an Adf that crashes a query.
+
+#include <adf/io/adf_file.h>
+
+#include <adf/core/error.h>
+#include <adf/io/atomic_file.h>
+
+#include <adf/gpu/layout.h>
+
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <type_traits>
+
+namespace adf {
+
+namespace {
+
+static_assert(sizeof(float) == 4 && sizeof(double) == 8, "IEEE floats expected");
+
+constexpr char kMagic[8] = {'A', 'D', 'F', 'F', 'I', 'E', 'L', 'D'};
+constexpr std::uint32_t kEndianTag = 0x01020304u;
+constexpr std::size_t kHeaderBytes = 24; // magic, version, endian, count, table crc
+constexpr std::size_t kEntryBytes = 24;  // tag, crc, offset, size
+constexpr std::array<const char*, 3> kSections = {"META", "HASH", "TEXR"};
+constexpr std::uint32_t kMaxString = 1u << 20;
+
+class Writer {
+public:
+    template <typename T> void put(const T& v) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
+        bytes.insert(bytes.end(), p, p + sizeof(T));
+    }
+    void putString(const std::string& s) {
+        put(std::uint32_t(s.size()));
+        bytes.insert(bytes.end(), s.begin(), s.end());
+    }
+    template <typename T> void putArray(const std::vector<T>& v) {
+        const auto* p = reinterpret_cast<const std::uint8_t*>(v.data());
+        bytes.insert(bytes.end(), p, p + v.size() * sizeof(T));
+    }
+    std::vector<std::uint8_t> bytes;
+};
+
+class Reader {
+public:
+    Reader(const std::uint8_t* data, std::size_t size, std::string where)
+        : mData(data), mSize(size), mWhere(std::move(where)) {}
+
+    template <typename T> T get() {
+        need(sizeof(T));
+        T v;
+        std::memcpy(&v, mData + mPos, sizeof(T));
+        mPos += sizeof(T);
+        return v;
+    }
+    std::string getString() {
+        const auto n = get<std::uint32_t>();
+        if (n > kMaxString) fail("a string of " + std::to_string(n) + " bytes");
+        need(n);
+        std::string s(reinterpret_cast<const char*>(mData + mPos), n);
+        mPos += n;
+        return s;
+    }
+    template <typename T> std::vector<T> getArray(std::uint64_t count) {
+        if (count > (mSize - mPos) / sizeof(T)) fail("an array longer than the section");
+        std::vector<T> v(static_cast<std::size_t>(count));
+        std::memcpy(v.data(), mData + mPos, std::size_t(count) * sizeof(T));
+        mPos += std::size_t(count) * sizeof(T);
+        return v;
+    }
+    void expectEnd() const {
+        if (mPos != mSize) fail(std::to_string(mSize - mPos) + " unexpected trailing bytes");
+    }
+    [[noreturn]] void fail(const std::string& what) const {
+        throw FormatError(mWhere + ": " + what);
+    }
+
+private:
+    void need(std::size_t n) const {
+        if (n > mSize - mPos) fail("truncated");
+    }
+    const std::uint8_t* mData;
+    std::size_t mSize;
+    std::size_t mPos = 0;
+    std::string mWhere;
+};
+
+bool finite(double v) { return std::isfinite(v); }
+
+void encodeMeta(Writer& w, const Adf& a) {
+    w.put(a.frame.origin.x), w.put(a.frame.origin.y), w.put(a.frame.origin.z), w.put(a.frame.size);
+    const BuildOptions& o = a.options;
+    w.put(std::uint8_t(o.mode)), w.put(o.maxError), w.put(o.relative), w.put(std::int32_t(o.maxDepth));
+    w.put(o.isovalue), w.put(std::int32_t(o.samplesPerAxis)), w.put(o.sampleSafety);
+    w.put(a.bound.absolute), w.put(a.bound.relative), w.put(std::uint8_t(a.bound.exact));
+    w.put(a.bound.cappedLeaves), w.putString(a.bound.how);
+    const BuildTimings& t = a.timings;
+    w.put(t.extend), w.put(t.subdivide), w.put(t.normals), w.put(t.pack), w.put(t.hash);
+    w.putString(a.source.description), w.putString(a.source.file), w.putString(a.source.gridName);
+    w.put(a.source.voxelSize);
+    for (double v : a.source.indexToWorld) w.put(v);
+    w.put(std::int32_t(a.depth)), w.put(a.cellCount), w.put(a.uniqueVoxels);
+}
+
+void decodeMeta(Reader& r, Adf& a) {
+    a.frame.origin.x = r.get<double>(), a.frame.origin.y = r.get<double>();
+    a.frame.origin.z = r.get<double>(), a.frame.size = r.get<double>();
+    const auto mode = r.get<std::uint8_t>();
+    if (mode > 1) r.fail("unknown mode " + std::to_string(mode));
+    BuildOptions& o = a.options;
+    o.mode = Mode(mode);
+    o.maxError = r.get<double>(), o.relative = r.get<double>(), o.maxDepth = r.get<std::int32_t>();
+    o.isovalue = r.get<double>(), o.samplesPerAxis = r.get<std::int32_t>();
+    o.sampleSafety = r.get<double>();
+    a.bound.absolute = r.get<double>(), a.bound.relative = r.get<double>();
+    a.bound.exact = r.get<std::uint8_t>() != 0;
+    a.bound.cappedLeaves = r.get<std::uint64_t>(), a.bound.how = r.getString();
+    BuildTimings& t = a.timings;
+    t.extend = r.get<double>(), t.subdivide = r.get<double>(), t.normals = r.get<double>();
+    t.pack = r.get<double>(), t.hash = r.get<double>();
+    a.source.description = r.getString(), a.source.file = r.getString();
+    a.source.gridName = r.getString(), a.source.voxelSize = r.get<double>();
+    for (double& v : a.source.indexToWorld) v = r.get<double>();
+    a.depth = r.get<std::int32_t>(), a.cellCount = r.get<std::uint64_t>();
+    a.uniqueVoxels = r.get<std::uint64_t>();
+    r.expectEnd();
+
+    if (!finite(a.frame.origin.x) || !finite(a.frame.origin.y) || !finite(a.frame.origin.z) ||
+        !(finite(a.frame.size) && a.frame.size > 0))
+        r.fail("the domain is not a finite cube");
+    if (!(finite(o.maxError) && o.maxError > 0)) r.fail("max error is not positive");
+    if (!(finite(o.relative) && o.relative >= 0 && o.relative < 1)) r.fail("relative is not in [0, 1)");
+    if (o.maxDepth < 1 || o.maxDepth > int(ADF_MAX_LEVEL)) r.fail("max depth out of range");
+    if (a.depth < 0 || a.depth > o.maxDepth) r.fail("depth out of range");
+    if (!finite(o.isovalue)) r.fail("isovalue is not finite");
+    if (!(finite(a.bound.absolute) && a.bound.absolute >= 0) ||
+        !(finite(a.bound.relative) && a.bound.relative >= 0 && a.bound.relative < 1))
+        r.fail("the error bound is not finite");
+    if (!(finite(a.source.voxelSize) && a.source.voxelSize >= 0)) r.fail("bad source voxel size");
+    for (double v : a.source.indexToWorld)
+        if (!finite(v)) r.fail("the source transform is not finite");
+}
+
+void encodeHash(Writer& w, const Adf& a) {
+    w.put(a.seed0), w.put(a.seed1), w.put(std::uint32_t(a.cells.size()));
+    w.put(std::uint32_t(a.offsets.size()));
+    w.putArray(a.cells), w.putArray(a.offsets);
+}
+
+void decodeHash(Reader& r, Adf& a) {
+    a.seed0 = r.get<std::uint32_t>(), a.seed1 = r.get<std::uint32_t>();
+    const auto m = r.get<std::uint32_t>(), n = r.get<std::uint32_t>();
+    if (m == 0 || m > (1u << 31)) r.fail("cell table size " + std::to_string(m) + " is out of range");
+    if (n == 0 || n > m) r.fail("offset table size " + std::to_string(n) + " is out of range");
+    a.cells = r.getArray<gpu::AdfCell>(m);
+    a.offsets = r.getArray<std::uint32_t>(n);
+    r.expectEnd();
+}
+
+void encodeTexture(Writer& w, const Adf& a) {
+    for (auto d : a.blockDim) w.put(d);
+    w.put(a.blockCount);
+    w.putArray(a.voxels), w.putArray(a.normals);
+}
+
+void decodeTexture(Reader& r, Adf& a) {
+    for (auto& d : a.blockDim) {
+        d = r.get<std::uint32_t>();
+        if (d == 0 || d > ADF_MAX_TEXTURE_SIDE / ADF_BLOCK_SIDE)
+            r.fail("block grid side " + std::to_string(d) + " is out of range");
+    }
+    a.blockCount = r.get<std::uint32_t>();
+    const auto dim = a.texDim();
+    const std::uint64_t texels = std::uint64_t(dim[0]) * dim[1] * dim[2];
+    if (a.blockCount == 0 || a.blockCount > texels / 27) r.fail("block count is out of range");
+    a.voxels = r.getArray<float>(texels);
+    a.normals = r.getArray<std::uint32_t>(texels);
+    r.expectEnd();
+    for (float v : a.voxels)
+        if (!std::isfinite(v)) r.fail("a voxel is not finite");
+}
+
+/// Cross-section checks: every cell sits where the hash puts it, points at a block in use, and
+/// has a key that matches its level; the root exists.
+void validateCells(const Adf& a, const std::string& name) {
+    auto fail = [&](const std::string& what) { throw FormatError(name + ": " + what); };
+    const auto m = std::uint32_t(a.cells.size()), r = std::uint32_t(a.offsets.size());
+    for (std::uint32_t off : a.offsets)
+        if (off >= m) fail("an offset points outside the cell table");
+    std::uint64_t count = 0;
+    bool root = false;
+    for (std::uint32_t s = 0; s < m; ++s) {
+        const gpu::AdfCell& c = a.cells[s];
+        if ((c.keyLo | c.keyHi) == 0) continue;
+        ++count;
+        const std::uint32_t level = gpu::adf_cellLevel(c.flags);
+        if (int(level) > a.depth) fail("a cell is deeper than the ADF");
+        if (c.block >= a.blockCount) fail("a cell points at a voxel block that does not exist");
+        const std::uint64_t key = std::uint64_t(c.keyLo) | (std::uint64_t(c.keyHi) << 32);
+        const std::uint32_t lo = 1u << level, hi = 2u << level;
+        for (int axis = 0; axis < 3; ++axis) {
+            const auto comp = std::uint32_t((key >> (21 * axis)) & 0x1FFFFFu);
+            if (comp < lo || comp >= hi) fail("a cell key does not match its level");
+        }
+        const std::uint32_t h0 = gpu::adf_hash0(c.keyLo, c.keyHi, a.seed0, m);
+        const std::uint32_t h1 = gpu::adf_hash1(c.keyLo, c.keyHi, a.seed1, r);
+        if (gpu::adf_slot(h0, a.offsets[h1], m) != s) fail("a cell is not where the hash puts it");
+        if (level == 0) root = c.block == 0;
+    }
+    if (!root) fail("the root cell is missing");
+    if (count != a.cellCount) fail("the cell count does not match the cell table");
+}
+
+} // namespace
+
+std::uint32_t crc32(const std::uint8_t* data, std::size_t size) {
+    static const auto table = [] {
+        std::array<std::uint32_t, 256> t{};
+        for (std::uint32_t i = 0; i < 256; ++i) {
+            std::uint32_t c = i;
+            for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+            t[i] = c;
+        }
+        return t;
+    }();
+    std::uint32_t c = 0xFFFFFFFFu;
+    for (std::size_t i = 0; i < size; ++i) c = table[(c ^ data[i]) & 0xFF] ^ (c >> 8);
+    return c ^ 0xFFFFFFFFu;
+}
+
+std::vector<std::uint8_t> encodeAdf(const Adf& adf) {
+    Writer sections[3];
+    encodeMeta(sections[0], adf);
+    encodeHash(sections[1], adf);
+    encodeTexture(sections[2], adf);
+
+    Writer table;
+    std::uint64_t offset = kHeaderBytes + kEntryBytes * kSections.size();
+    for (std::size_t i = 0; i < kSections.size(); ++i) {
+        const auto& b = sections[i].bytes;
+        for (int c = 0; c < 4; ++c) table.put(kSections[i][c]);
+        table.put(crc32(b.data(), b.size())), table.put(offset), table.put(std::uint64_t(b.size()));
+        offset += b.size();
+    }
+    Writer out;
+    for (char c : kMagic) out.put(c);
+    out.put(ADF_FORMAT_VERSION), out.put(kEndianTag), out.put(std::uint32_t(kSections.size()));
+    out.put(crc32(table.bytes.data(), table.bytes.size()));
+    out.bytes.insert(out.bytes.end(), table.bytes.begin(), table.bytes.end());
+    for (auto& s : sections) out.bytes.insert(out.bytes.end(), s.bytes.begin(), s.bytes.end());
+    return std::move(out.bytes);
+}
+
+Adf decodeAdf(const std::vector<std::uint8_t>& bytes, const std::string& name) {
+    Reader header(bytes.data(), bytes.size(), name);
+    if (bytes.size() < kHeaderBytes) {
+        if (bytes.size() >= 8 && std::memcmp(bytes.data(), kMagic, 8) != 0)
+            header.fail("not an .adf file (bad magic)");
+        header.fail("truncated (" + std::to_string(bytes.size()) + " bytes, header needs " +
+                    std::to_string(kHeaderBytes) + ")");
+    }
+    if (std::memcmp(bytes.data(), kMagic, 8) != 0) header.fail("not an .adf file (bad magic)");
+    (void)header.get<std::array<char, 8>>();
+    const auto version = header.get<std::uint32_t>();
+    const auto endian = header.get<std::uint32_t>();
+    if (endian != kEndianTag) {
+        if (endian == 0x04030201u) header.fail("written on a big-endian machine (unsupported)");
+        header.fail("bad endianness tag");
+    }
+    if (version != ADF_FORMAT_VERSION)
+        header.fail("format version " + std::to_string(version) + " is not supported (this build "
+                    "reads version " + std::to_string(ADF_FORMAT_VERSION) + ")");
+    const auto count = header.get<std::uint32_t>();
+    const auto tableCrc = header.get<std::uint32_t>();
+    if (count != kSections.size())
+        header.fail("expected " + std::to_string(kSections.size()) + " sections, found " +
+                    std::to_string(count));
+    if (bytes.size() < kHeaderBytes + kEntryBytes * count) header.fail("truncated section table");
+    if (crc32(bytes.data() + kHeaderBytes, kEntryBytes * count) != tableCrc)
+        header.fail("section table checksum mismatch (corrupt file)");
+
+    Adf adf;
+    std::uint64_t expectedOffset = kHeaderBytes + kEntryBytes * count;
+    for (std::size_t i = 0; i < count; ++i) {
+        const auto tag = header.get<std::array<char, 4>>();
+        const auto crc = header.get<std::uint32_t>();
+        const auto offset = header.get<std::uint64_t>();
+        const auto size = header.get<std::uint64_t>();
+        const std::string tagName(tag.data(), 4);
+        if (tagName != kSections[i])
+            header.fail("section " + std::to_string(i) + " is '" + tagName + "', expected '" +
+                        kSections[i] + "'");
+        if (offset != expectedOffset) header.fail("section " + tagName + " is misplaced");
+        if (size > bytes.size() || offset > bytes.size() - size)
+            header.fail("truncated: section " + tagName + " needs " + std::to_string(offset + size) +
+                        " bytes, the file has " + std::to_string(bytes.size()));
+        if (crc32(bytes.data() + offset, std::size_t(size)) != crc)
+            header.fail("section " + tagName + " checksum mismatch (corrupt file)");
+        Reader r(bytes.data() + offset, std::size_t(size), name + ": section " + tagName);
+        if (i == 0) decodeMeta(r, adf);
+        if (i == 1) decodeHash(r, adf);
+        if (i == 2) decodeTexture(r, adf);
+        expectedOffset = offset + size;
+    }
+    if (expectedOffset != bytes.size())
+        header.fail(std::to_string(bytes.size() - expectedOffset) + " trailing bytes after the last "
+                    "section");
+    if (adf.normals.size() != adf.voxels.size()) header.fail("normal and voxel textures differ");
+    validateCells(adf, name);
+    return adf;
+}
+
+void writeFileAtomic(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+    AtomicFile file(path);
+    std::FILE* f = std::fopen(file.tempPath().c_str(), "wb");
+    if (!f) throw IoError("cannot write '" + path + "': " + std::strerror(errno));
+    const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+    const int err = errno;
+    if (std::fclose(f) != 0 || !ok)
+        throw IoError("cannot write '" + path + "': " + std::strerror(ok ? errno : err));
+    file.commit();
+}
+
+void saveAdf(const Adf& adf, const std::string& path) { writeFileAtomic(path, encodeAdf(adf)); }
+
+Adf loadAdf(const std::string& path) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) throw IoError("cannot open '" + path + "': " + std::strerror(errno));
+    std::vector<std::uint8_t> bytes;
+    std::uint8_t buf[1 << 16];
+    std::size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) bytes.insert(bytes.end(), buf, buf + n);
+    const bool failed = std::ferror(f) != 0;
+    std::fclose(f);
+    if (failed) throw IoError("cannot read '" + path + "'");
+    return decodeAdf(bytes, path);
+}
+
+} // namespace adf

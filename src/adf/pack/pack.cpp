@@ -1,0 +1,113 @@
+// Packing an octree for the GPU (Bastos & Celes 2008, section 3): the 3x3x3 sibling blocks are
+// tiled into one float 3D texture, the cells go into the perfect-hash cell table keyed by
+// S(l, p) = 2^l + floor(2^l p), and the smooth normals into a second texture of the same layout.
+
+#include <adf/pack/pack.h>
+
+#include <adf/build/builder.h>
+#include <adf/core/error.h>
+#include <adf/pack/normals.h>
+#include <adf/pack/perfect_hash.h>
+
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+
+namespace adf {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+/// Near-cubic tiling of @p blocks blocks, each side at most ADF_MAX_TEXTURE_SIDE texels.
+std::array<std::uint32_t, 3> tileBlocks(std::size_t blocks) {
+    const std::uint32_t maxSide = ADF_MAX_TEXTURE_SIDE / ADF_BLOCK_SIDE;
+    const auto nx = std::uint32_t(std::ceil(std::cbrt(double(blocks)) - 1e-9));
+    const auto ny = std::uint32_t(std::ceil(std::sqrt(double(blocks) / nx) - 1e-9));
+    const auto nz = std::uint32_t((blocks + std::size_t(nx) * ny - 1) / (std::size_t(nx) * ny));
+    if (nx > maxSide || ny > maxSide || nz > maxSide)
+        throw InputError("packOctree: " + std::to_string(blocks) +
+                         " voxel blocks do not fit a 3D texture of " +
+                         std::to_string(ADF_MAX_TEXTURE_SIDE) +
+                         " texels a side; use a larger max error or a smaller max depth");
+    return {std::max(nx, 1u), std::max(ny, 1u), std::max(nz, 1u)};
+}
+
+} // namespace
+
+Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn& progress) {
+    Adf adf;
+    adf.frame = tree.frame;
+    adf.options = tree.options;
+    adf.bound = tree.bound;
+    adf.timings = tree.timings;
+    adf.source.description = field.describe();
+    adf.depth = tree.depth;
+    adf.cellCount = tree.cells.size();
+
+    // Smooth normals (paper 4.3).
+    auto t0 = std::chrono::steady_clock::now();
+    const BlockNormals normals = computeNormals(tree, field, progress);
+    adf.uniqueVoxels = normals.uniqueVertices;
+    adf.timings.normals = secondsSince(t0);
+
+    // Voxel texture: block b at block-grid position (b % nx, b / nx % ny, b / nx / ny).
+    t0 = std::chrono::steady_clock::now();
+    adf.blockCount = std::uint32_t(tree.blocks.size());
+    adf.blockDim = tileBlocks(tree.blocks.size());
+    const auto dim = adf.texDim();
+    const std::size_t texels = std::size_t(dim[0]) * dim[1] * dim[2];
+    adf.voxels.assign(texels, 0.f);
+    adf.normals.assign(texels, packNormal(Vec3(0, 0, 1)));
+    tbb::parallel_for(std::size_t(0), tree.blocks.size(), [&](std::size_t b) {
+        const auto bb = std::uint32_t(b);
+        const std::uint32_t x0 = gpu::adf_blockX(bb, adf.blockDim[0]);
+        const std::uint32_t y0 = gpu::adf_blockY(bb, adf.blockDim[0], adf.blockDim[1]);
+        const std::uint32_t z0 = gpu::adf_blockZ(bb, adf.blockDim[0], adf.blockDim[1]);
+        for (std::uint32_t k = 0; k < 3; ++k)
+            for (std::uint32_t j = 0; j < 3; ++j)
+                for (std::uint32_t i = 0; i < 3; ++i) {
+                    const std::size_t t = (std::size_t(z0 + k) * dim[1] + (y0 + j)) * dim[0] + x0 + i;
+                    const std::size_t s = std::size_t(blockIndex(int(i), int(j), int(k)));
+                    adf.voxels[t] = tree.blocks[b][s];
+                    adf.normals[t] = packNormal(normals.texels[b * 27 + s]);
+                }
+    });
+    adf.timings.pack = secondsSince(t0);
+    if (progress) progress("pack", 1.0);
+
+    // Perfect spatial hash over the cell keys.
+    t0 = std::chrono::steady_clock::now();
+    std::vector<std::uint64_t> keys(tree.cells.size());
+    tbb::parallel_for(std::size_t(0), tree.cells.size(), [&](std::size_t i) {
+        const CellCoord& c = tree.cells[i].coord;
+        const std::uint32_t base = 1u << c.level;
+        keys[i] = cellKey(base + c.x, base + c.y, base + c.z);
+    });
+    const PerfectHash hash = buildPerfectHash(keys);
+    adf.seed0 = hash.seed0;
+    adf.seed1 = hash.seed1;
+    adf.offsets = hash.offsets;
+    adf.cells.assign(hash.tableSize, gpu::AdfCell{0, 0, 0, 0});
+    for (std::size_t i = 0; i < tree.cells.size(); ++i) {
+        const OctreeCell& c = tree.cells[i];
+        gpu::AdfCell& slot = adf.cells[hash.slots[i]];
+        slot.keyLo = std::uint32_t(keys[i] & 0xFFFFFFFFu);
+        slot.keyHi = std::uint32_t(keys[i] >> 32);
+        slot.block = std::uint32_t(c.block);
+        slot.flags = std::uint32_t(c.flags) | (std::uint32_t(c.coord.level) << ADF_CELL_LEVEL_SHIFT);
+    }
+    adf.timings.hash = secondsSince(t0);
+    if (progress) progress("hash", 1.0);
+    return adf;
+}
+
+Adf buildAdf(const DistanceField& field, const BuildOptions& options, const ProgressFn& progress) {
+    const Octree tree = buildOctree(field, options, progress);
+    return packOctree(tree, field, progress);
+}
+
+} // namespace adf

@@ -1,0 +1,68 @@
+#pragma once
+
+#include <adf/pack/packed_adf.h>
+
+#include <cstddef>
+#include <cstdint>
+
+namespace adf {
+
+/// @brief Reconstruction over a packed ADF (paper section 3.4), mirroring the shader: the smallest
+/// cell containing p is found by the linear search with coherence (resume from the level of the
+/// last query), then its 8 corner voxels are interpolated trilinearly. Not thread-safe (it holds
+/// the coherence level): use one Query per thread.
+class Query {
+public:
+    /// @param maxLevel  LOD cap: cells below this level are ignored (-1 = none)
+    explicit Query(const Adf& adf, int maxLevel = -1);
+
+    /// Located cell: its cell-table slot, level and the point's position inside it.
+    struct Cell {
+        std::uint32_t slot = 0;
+        int level = 0;
+        Vec3 local{0.0}; ///< position in the cell, each component in [0, 1]
+    };
+
+    /// The smallest cell (or the cell at the LOD cap) containing unit-cube point @p u.
+    [[nodiscard]] Cell locate(const Vec3& u);
+    /// Signed distance at world point @p p, in world units. Points outside the domain are clamped
+    /// onto its boundary.
+    [[nodiscard]] double distance(const Vec3& p);
+    /// Gradient of the cell's trilinear reconstruction at @p p (cell-local, C1 seams included).
+    [[nodiscard]] Vec3 gradient(const Vec3& p);
+    /// Smooth unit normal at @p p from the normal texture (paper section 4.3).
+    [[nodiscard]] Vec3 normal(const Vec3& p);
+
+    [[nodiscard]] int lastLevel() const { return mLevel; }
+    /// Hash probes made so far (for measuring coherence).
+    [[nodiscard]] std::uint64_t probes() const { return mProbes; }
+    /// Start every query from level 1 like the naive search (false) or from the last level.
+    void setCoherent(bool coherent) { mCoherent = coherent; }
+
+    /// Texel coordinate (unnormalised: the shader's texture() coordinate times texDim) of the
+    /// last located @p cell's point.
+    [[nodiscard]] Vec3 texelCoord(const Cell& cell) const;
+    /// Trilinear filter of the voxel texture at texel coordinate @p t (GL_LINEAR semantics:
+    /// texel centres at integer + 0.5).
+    [[nodiscard]] double filterVoxels(const Vec3& t) const;
+
+private:
+    [[nodiscard]] bool probe(int level, std::uint32_t& slot);
+
+    const Adf* mAdf;
+    std::uint32_t mFixed[3] = {0, 0, 0}; ///< fixed-point position of the current query
+    int mMaxLevel;
+    int mLevel = 1;
+    bool mCoherent = true;
+    std::uint64_t mProbes = 0;
+};
+
+/// @brief What to compute in queryBatch.
+enum class QueryKind { Distance, Gradient, Normal };
+
+/// @brief Evaluate @p n points (xyz triples, world units) in parallel (TBB). Distance writes n
+/// values to @p out, Gradient and Normal 3n. Non-finite points give NaN.
+void queryBatch(const Adf& adf, QueryKind kind, const double* points, std::size_t n, double* out,
+                int maxLevel = -1);
+
+} // namespace adf

@@ -1,0 +1,6 @@
+if(ADF_BUILD_APPS)
+    add_subdirectory(adf)
+endif()
+if(ADF_BUILD_VIEWER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/adf_view/CMakeLists.txt)
+    add_subdirectory(adf_view)
+endif()

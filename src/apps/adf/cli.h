@@ -1,0 +1,50 @@
+#pragma once
+
+// Shared plumbing of the `adf` subcommands: exit codes, error reporting, terminal progress.
+
+#include <adf/core/progress.h>
+
+#include <string>
+#include <vector>
+
+namespace adf::cli {
+
+/// Exit codes of every adf program.
+enum Exit : int { kOk = 0, kUsage = 1, kBadInput = 2, kInternal = 3, kCheckFailed = 4 };
+
+/// Thrown for bad command-line usage (unknown flag, missing argument): exit code 1.
+struct UsageError : std::exception {
+    explicit UsageError(std::string m) : message(std::move(m)) {}
+    const char* what() const noexcept override { return message.c_str(); }
+    std::string message;
+};
+
+/// A subcommand: name, one-line summary, and its entry point (args exclude the program and
+/// subcommand names). It returns an exit code or throws; main() turns exceptions into messages.
+struct Command {
+    const char* name;
+    const char* summary;
+    int (*run)(const std::vector<std::string>& args);
+};
+
+/// Every subcommand, in the order `adf --help` lists them. Each lives in cmd_<name>.cpp.
+const std::vector<Command>& commands();
+
+/// A progress line on stderr when stderr is a terminal; silent otherwise.
+[[nodiscard]] ProgressFn terminalProgress(const std::string& command);
+/// Ends the progress line (if one was drawn).
+void endProgress();
+
+} // namespace adf::cli
+
+namespace CLI {
+class App;
+}
+
+namespace adf::cli {
+
+/// Parse @p args with @p app. Returns -1 to go on, or the exit code to return now (0 after
+/// --help, 1 after a usage error, whose message was printed).
+[[nodiscard]] int parse(CLI::App& app, const std::vector<std::string>& args);
+
+} // namespace adf::cli
