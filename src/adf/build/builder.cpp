@@ -31,7 +31,9 @@ namespace adf {
 
 namespace {
 
-bool isFinite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool isFinite(const Vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 std::string num(double v) {
     std::ostringstream os;
@@ -43,8 +45,8 @@ std::string num(double v) {
 /// What the subdivision loop needs to know about the field's lattice, in the frame's terms.
 struct LatticeInfo {
     bool present = false;
-    int depth = 0;               ///< level at which a cell is one lattice spacing
-    std::int64_t origin[3]{};    ///< node index of the root cube's min corner
+    int depth = 0;            ///< level at which a cell is one lattice spacing
+    std::int64_t origin[3]{}; ///< node index of the root cube's min corner
 };
 
 /// Everything one cell test reads, shared by all threads.
@@ -52,9 +54,9 @@ struct Context {
     const Frame* frame;
     const BuildOptions* options;
     LatticeInfo lattice;
-    double absThreshold;  ///< accept below this absolute error
-    double relThreshold;  ///< relative factor accepted (superficial)
-    double safety;        ///< 1 for lattice fields, options.sampleSafety otherwise
+    double absThreshold; ///< accept below this absolute error
+    double relThreshold; ///< relative factor accepted (superficial)
+    double safety;       ///< 1 for lattice fields, options.sampleSafety otherwise
 };
 
 /// Corner values of a cell, read from the block that holds them.
@@ -65,7 +67,8 @@ void cornersOf(const Octree& tree, const OctreeCell& cell, double c[8]) {
     const int ox = o & 1, oy = (o >> 1) & 1, oz = (o >> 2) & 1;
     for (int k = 0; k < 8; ++k) {
         const int dx = k & 1, dy = (k >> 1) & 1, dz = (k >> 2) & 1;
-        c[k] = double(b[std::size_t(blockIndex(ox + scale * dx, oy + scale * dy, oz + scale * dz))]);
+        c[k] =
+            double(b[std::size_t(blockIndex(ox + scale * dx, oy + scale * dy, oz + scale * dz))]);
     }
 }
 
@@ -99,9 +102,9 @@ Verdict testCell(const Context& ctx, FieldSampler& sampler, const CellCoord& coo
         const double e = std::abs(detail::trilinear(c, frac) - f);
         minAbs = std::min(minAbs, std::abs(f - opt.isovalue));
         v.error = std::max(v.error, e);
-        const double allowed =
-            relativeApplies ? std::max(ctx.absThreshold, ctx.relThreshold * minAbs)
-                            : ctx.absThreshold;
+        const double allowed = relativeApplies
+                                   ? std::max(ctx.absThreshold, ctx.relThreshold * minAbs)
+                                   : ctx.absThreshold;
         if (!(e <= allowed)) failed = true; // NaN fails too
         return !failed || measureAll;       // keep scanning?
     };
@@ -210,12 +213,14 @@ Frame chooseFrame(const DistanceField& field, int& maxDepth) {
 
 void validateOptions(BuildOptions& o, const Frame& frame) {
     auto bad = [](const std::string& what) { throw InputError("buildOctree: " + what); };
-    if (o.mode != Mode::Complete && o.mode != Mode::Superficial) bad("mode is not complete or superficial");
+    if (o.mode != Mode::Complete && o.mode != Mode::Superficial)
+        bad("mode is not complete or superficial");
     if (o.maxError == 0.0) o.maxError = frame.size * 1e-3;
     if (!(std::isfinite(o.maxError) && o.maxError > 0.0))
         bad("max error must be a positive finite number of world units, got " + num(o.maxError));
     if (o.maxError > frame.size)
-        bad("max error " + num(o.maxError) + " is larger than the domain (" + num(frame.size) + ")");
+        bad("max error " + num(o.maxError) + " is larger than the domain (" + num(frame.size) +
+            ")");
     if (o.mode == Mode::Superficial && !(o.relative > 0.0 && o.relative < 1.0))
         bad("relative must be in (0, 1) for a superficial ADF, got " + num(o.relative));
     if (o.mode == Mode::Complete) o.relative = 0.0;
@@ -308,7 +313,8 @@ Octree buildOctree(const DistanceField& field, const BuildOptions& options,
                 cell.error = float(v.error);
                 if (!v.pass) {
                     cell.flags |= ADF_CELL_CAPPED;
-                    cappedError = std::max(cappedError, v.error);
+                    // Sampled errors are trusted to the same safety margin as accepted ones.
+                    cappedError = std::max(cappedError, v.error / ctx.safety);
                     ++capped;
                 }
                 continue;
@@ -340,8 +346,8 @@ Octree buildOctree(const DistanceField& field, const BuildOptions& options,
         how << "checked at every source lattice node in every cell; source and reconstruction are "
                "trilinear between nodes, so the bound holds at every point";
     else
-        how << "estimate: checked at " << opt.samplesPerAxis << "^3 points per cell, accepted below "
-            << opt.sampleSafety << " x the bound";
+        how << "estimate: checked at " << opt.samplesPerAxis
+            << "^3 points per cell, accepted below " << opt.sampleSafety << " x the bound";
     if (capped)
         how << "; " << capped << " leaves at max depth " << opt.maxDepth
             << " missed the policy and raise the absolute bound to " << num(bound.absolute);

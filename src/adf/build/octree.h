@@ -15,7 +15,9 @@ namespace adf {
 using Block = std::array<float, 27>;
 
 /// Index of sample (i, j, k) in a Block.
-[[nodiscard]] constexpr int blockIndex(int i, int j, int k) { return i + 3 * (j + 3 * k); }
+[[nodiscard]] constexpr int blockIndex(int i, int j, int k) {
+    return i + 3 * (j + 3 * k);
+}
 
 /// @brief One cell of a built (unpacked) octree.
 struct OctreeCell {
@@ -53,11 +55,11 @@ struct BuildTimings {
 /// @brief The build parameters, stored with the ADF.
 struct BuildOptions {
     Mode mode = Mode::Superficial;
-    double maxError = 0.0;  ///< world units; 0 = 1/1000 of the domain's side
-    double relative = 0.1;  ///< superficial: relative discard rule (paper section 4.2)
-    int maxDepth = 8;       ///< levels below the root (root = 0), 1..ADF_MAX_LEVEL
-    double isovalue = 0.0;  ///< superficial: the iso-surface that is refined
-    int samplesPerAxis = 9; ///< fields without a lattice: check points per cell side (odd, >= 3)
+    double maxError = 0.0;     ///< world units; 0 = 1/1000 of the domain's side
+    double relative = 0.1;     ///< superficial: relative discard rule (paper section 4.2)
+    int maxDepth = 8;          ///< levels below the root (root = 0), 1..ADF_MAX_LEVEL
+    double isovalue = 0.0;     ///< superficial: the iso-surface that is refined
+    int samplesPerAxis = 9;    ///< fields without a lattice: check points per cell side (odd, >= 3)
     double sampleSafety = 0.9; ///< fields without a lattice: accept a cell when the sampled
                                ///< error is below sampleSafety * bound (margin between samples)
 };

@@ -15,7 +15,9 @@ struct Box {
 
     [[nodiscard]] Vec3 size() const { return max - min; }
     [[nodiscard]] Vec3 center() const { return 0.5 * (min + max); }
-    [[nodiscard]] bool isEmpty() const { return !(min.x < max.x && min.y < max.y && min.z < max.z); }
+    [[nodiscard]] bool isEmpty() const {
+        return !(min.x < max.x && min.y < max.y && min.z < max.z);
+    }
     [[nodiscard]] bool contains(const Vec3& p) const {
         return p.x >= min.x && p.y >= min.y && p.z >= min.z && p.x <= max.x && p.y <= max.y &&
                p.z <= max.z;
@@ -31,7 +33,9 @@ struct Frame {
     [[nodiscard]] Vec3 toWorld(const Vec3& unit) const { return origin + unit * size; }
     [[nodiscard]] Box box() const { return {origin, origin + Vec3(size)}; }
     /// Edge length of a level-@p level cell in world units.
-    [[nodiscard]] double cellSize(int level) const { return size / double(std::uint64_t(1) << level); }
+    [[nodiscard]] double cellSize(int level) const {
+        return size / double(std::uint64_t(1) << level);
+    }
 };
 
 /// @brief A cell of the octree: its level (root = 0) and integer coordinates at that level,

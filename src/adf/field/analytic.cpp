@@ -85,8 +85,9 @@ std::unique_ptr<DistanceField> makeBox(const Vec3& center, const Vec3& halfSize,
     requirePositive("box half size z", halfSize.z);
     std::ostringstream name;
     name << "box " << 2 * halfSize.x << "x" << 2 * halfSize.y << "x" << 2 * halfSize.z;
-    return makeField([center, halfSize](const Vec3& p) { return boxDistance(p - center, halfSize); },
-                     center - halfSize, center + halfSize, margin, name.str());
+    return makeField(
+        [center, halfSize](const Vec3& p) { return boxDistance(p - center, halfSize); },
+        center - halfSize, center + halfSize, margin, name.str());
 }
 
 std::unique_ptr<DistanceField> makeTorus(const Vec3& center, double major, double minor,
@@ -139,7 +140,8 @@ std::unique_ptr<DistanceField> makeShape(const std::string& name, const Vec3& ce
     if (name == "torus") return makeTorus(center, 0.35, 0.12, margin);
     if (name == "plate") return makePlate(center, 0.8, 0.02, margin);
     if (name == "capsule")
-        return makeCapsule(center - Vec3(0.3, 0.1, 0.0), center + Vec3(0.3, 0.1, 0.0), 0.15, margin);
+        return makeCapsule(center - Vec3(0.3, 0.1, 0.0), center + Vec3(0.3, 0.1, 0.0), 0.15,
+                           margin);
     throw InputError("makeShape: unknown shape '" + name +
                      "'; expected sphere, box, torus, plate or capsule");
 }

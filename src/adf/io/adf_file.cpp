@@ -90,12 +90,15 @@ private:
     std::string mWhere;
 };
 
-bool finite(double v) { return std::isfinite(v); }
+bool finite(double v) {
+    return std::isfinite(v);
+}
 
 void encodeMeta(Writer& w, const Adf& a) {
     w.put(a.frame.origin.x), w.put(a.frame.origin.y), w.put(a.frame.origin.z), w.put(a.frame.size);
     const BuildOptions& o = a.options;
-    w.put(std::uint8_t(o.mode)), w.put(o.maxError), w.put(o.relative), w.put(std::int32_t(o.maxDepth));
+    w.put(std::uint8_t(o.mode)), w.put(o.maxError), w.put(o.relative),
+        w.put(std::int32_t(o.maxDepth));
     w.put(o.isovalue), w.put(std::int32_t(o.samplesPerAxis)), w.put(o.sampleSafety);
     w.put(a.bound.absolute), w.put(a.bound.relative), w.put(std::uint8_t(a.bound.exact));
     w.put(a.bound.cappedLeaves), w.putString(a.bound.how);
@@ -134,7 +137,8 @@ void decodeMeta(Reader& r, Adf& a) {
         !(finite(a.frame.size) && a.frame.size > 0))
         r.fail("the domain is not a finite cube");
     if (!(finite(o.maxError) && o.maxError > 0)) r.fail("max error is not positive");
-    if (!(finite(o.relative) && o.relative >= 0 && o.relative < 1)) r.fail("relative is not in [0, 1)");
+    if (!(finite(o.relative) && o.relative >= 0 && o.relative < 1))
+        r.fail("relative is not in [0, 1)");
     if (o.maxDepth < 1 || o.maxDepth > int(ADF_MAX_LEVEL)) r.fail("max depth out of range");
     if (a.depth < 0 || a.depth > o.maxDepth) r.fail("depth out of range");
     if (!finite(o.isovalue)) r.fail("isovalue is not finite");
@@ -155,7 +159,8 @@ void encodeHash(Writer& w, const Adf& a) {
 void decodeHash(Reader& r, Adf& a) {
     a.seed0 = r.get<std::uint32_t>(), a.seed1 = r.get<std::uint32_t>();
     const auto m = r.get<std::uint32_t>(), n = r.get<std::uint32_t>();
-    if (m == 0 || m > (1u << 31)) r.fail("cell table size " + std::to_string(m) + " is out of range");
+    if (m == 0 || m > (1u << 31))
+        r.fail("cell table size " + std::to_string(m) + " is out of range");
     if (n == 0 || n > m) r.fail("offset table size " + std::to_string(n) + " is out of range");
     a.cells = r.getArray<gpu::AdfCell>(m);
     a.offsets = r.getArray<std::uint32_t>(n);
@@ -273,8 +278,10 @@ Adf decodeAdf(const std::vector<std::uint8_t>& bytes, const std::string& name) {
         header.fail("bad endianness tag");
     }
     if (version != ADF_FORMAT_VERSION)
-        header.fail("format version " + std::to_string(version) + " is not supported (this build "
-                    "reads version " + std::to_string(ADF_FORMAT_VERSION) + ")");
+        header.fail("format version " + std::to_string(version) +
+                    " is not supported (this build "
+                    "reads version " +
+                    std::to_string(ADF_FORMAT_VERSION) + ")");
     const auto count = header.get<std::uint32_t>();
     const auto tableCrc = header.get<std::uint32_t>();
     if (count != kSections.size())
@@ -297,8 +304,9 @@ Adf decodeAdf(const std::vector<std::uint8_t>& bytes, const std::string& name) {
                         kSections[i] + "'");
         if (offset != expectedOffset) header.fail("section " + tagName + " is misplaced");
         if (size > bytes.size() || offset > bytes.size() - size)
-            header.fail("truncated: section " + tagName + " needs " + std::to_string(offset + size) +
-                        " bytes, the file has " + std::to_string(bytes.size()));
+            header.fail("truncated: section " + tagName + " needs " +
+                        std::to_string(offset + size) + " bytes, the file has " +
+                        std::to_string(bytes.size()));
         if (crc32(bytes.data() + offset, std::size_t(size)) != crc)
             header.fail("section " + tagName + " checksum mismatch (corrupt file)");
         Reader r(bytes.data() + offset, std::size_t(size), name + ": section " + tagName);
@@ -308,7 +316,8 @@ Adf decodeAdf(const std::vector<std::uint8_t>& bytes, const std::string& name) {
         expectedOffset = offset + size;
     }
     if (expectedOffset != bytes.size())
-        header.fail(std::to_string(bytes.size() - expectedOffset) + " trailing bytes after the last "
+        header.fail(std::to_string(bytes.size() - expectedOffset) +
+                    " trailing bytes after the last "
                     "section");
     if (adf.normals.size() != adf.voxels.size()) header.fail("normal and voxel textures differ");
     validateCells(adf, name);
@@ -326,7 +335,9 @@ void writeFileAtomic(const std::string& path, const std::vector<std::uint8_t>& b
     file.commit();
 }
 
-void saveAdf(const Adf& adf, const std::string& path) { writeFileAtomic(path, encodeAdf(adf)); }
+void saveAdf(const Adf& adf, const std::string& path) {
+    writeFileAtomic(path, encodeAdf(adf));
+}
 
 Adf loadAdf(const std::string& path) {
     std::FILE* f = std::fopen(path.c_str(), "rb");

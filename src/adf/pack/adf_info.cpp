@@ -40,8 +40,10 @@ template <typename T> std::string list(const std::vector<T>& v) {
 std::string bytesText(std::uint64_t b) {
     std::ostringstream os;
     os << std::fixed << std::setprecision(2);
-    if (b >= (1u << 20)) os << double(b) / double(1u << 20) << " MiB";
-    else os << double(b) / 1024.0 << " KiB";
+    if (b >= (1u << 20))
+        os << double(b) / double(1u << 20) << " MiB";
+    else
+        os << double(b) / 1024.0 << " KiB";
     return os.str();
 }
 
@@ -81,9 +83,9 @@ std::string infoJson(const Adf& a) {
     os << "  \"cells_per_level\": " << list(perLevel) << ",\n";
     os << "  \"leaves_per_level\": " << list(leaves) << ",\n";
     os << "  \"bytes\": " << a.totalBytes() << ",\n";
-    os << "  \"bytes_per_part\": {\"voxels\": " << a.voxelBytes() << ", \"normals\": "
-       << a.normalBytes() << ", \"cells\": " << a.cellBytes() << ", \"hash\": " << a.hashBytes()
-       << "},\n";
+    os << "  \"bytes_per_part\": {\"voxels\": " << a.voxelBytes()
+       << ", \"normals\": " << a.normalBytes() << ", \"cells\": " << a.cellBytes()
+       << ", \"hash\": " << a.hashBytes() << "},\n";
     os << "  \"texture_dims\": [" << dim[0] << ", " << dim[1] << ", " << dim[2] << "],\n";
     os << "  \"block_dims\": [" << a.blockDim[0] << ", " << a.blockDim[1] << ", " << a.blockDim[2]
        << "],\n";
@@ -93,21 +95,22 @@ std::string infoJson(const Adf& a) {
     os << "  \"naive_replication_ratio\": "
        << num(a.uniqueVoxels ? 8.0 * double(leafCount) / double(a.uniqueVoxels) : 0.0) << ",\n";
     os << "  \"hash\": {\"table_size\": " << a.cells.size() << ", \"offsets\": " << a.offsets.size()
-       << ", \"load\": " << num(a.cells.empty() ? 0.0 : double(a.cellCount) / double(a.cells.size()))
-       << "},\n";
+       << ", \"load\": "
+       << num(a.cells.empty() ? 0.0 : double(a.cellCount) / double(a.cells.size())) << "},\n";
     os << "  \"domain\": {\"origin\": [" << num(a.frame.origin.x) << ", " << num(a.frame.origin.y)
        << ", " << num(a.frame.origin.z) << "], \"size\": " << num(a.frame.size)
        << ", \"finest_cell\": " << num(a.frame.cellSize(a.depth)) << "},\n";
-    os << "  \"build\": {\"max_error\": " << num(a.options.maxError) << ", \"relative\": "
-       << num(a.options.relative) << ", \"isovalue\": " << num(a.options.isovalue)
-       << ", \"samples_per_axis\": " << a.options.samplesPerAxis << ", \"sample_safety\": "
-       << num(a.options.sampleSafety) << "},\n";
+    os << "  \"build\": {\"max_error\": " << num(a.options.maxError)
+       << ", \"relative\": " << num(a.options.relative)
+       << ", \"isovalue\": " << num(a.options.isovalue)
+       << ", \"samples_per_axis\": " << a.options.samplesPerAxis
+       << ", \"sample_safety\": " << num(a.options.sampleSafety) << "},\n";
     const BuildTimings& t = a.timings;
     os << "  \"timings\": {\"extend\": " << num(t.extend) << ", \"subdivide\": " << num(t.subdivide)
-       << ", \"normals\": " << num(t.normals) << ", \"pack\": " << num(t.pack) << ", \"hash\": "
-       << num(t.hash) << ", \"total\": " << num(t.total()) << "},\n";
-    os << "  \"source\": {\"description\": " << quote(a.source.description) << ", \"file\": "
-       << quote(a.source.file) << ", \"grid\": " << quote(a.source.gridName)
+       << ", \"normals\": " << num(t.normals) << ", \"pack\": " << num(t.pack)
+       << ", \"hash\": " << num(t.hash) << ", \"total\": " << num(t.total()) << "},\n";
+    os << "  \"source\": {\"description\": " << quote(a.source.description)
+       << ", \"file\": " << quote(a.source.file) << ", \"grid\": " << quote(a.source.gridName)
        << ", \"voxel_size\": " << num(a.source.voxelSize) << "}\n";
     os << "}\n";
     return os.str();
@@ -146,7 +149,8 @@ std::string infoText(const Adf& a) {
        << "\n";
     os << "level        cells     leaves\n";
     for (std::size_t l = 0; l < perLevel.size(); ++l)
-        os << std::setw(5) << l << std::setw(12) << perLevel[l] << std::setw(11) << leaves[l] << "\n";
+        os << std::setw(5) << l << std::setw(12) << perLevel[l] << std::setw(11) << leaves[l]
+           << "\n";
     return os.str();
 }
 

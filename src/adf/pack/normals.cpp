@@ -128,28 +128,32 @@ BlockNormals computeNormals(const Octree& tree, const DistanceField& field,
         tbb::enumerable_thread_specific<std::vector<std::vector<Hanging>>> local(
             [&] { return std::vector<std::vector<Hanging>>(std::size_t(tree.depth + 1)); });
         const double eps = 0.25 / double(1u << kBits);
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertices.size(), 256), [&](const auto& r) {
-            auto& mine = local.local();
-            for (std::size_t v = r.begin(); v != r.end(); ++v) {
-                const Vec3 u = unitOf(vertices[v]);
-                std::int32_t best = -1;
-                for (int o = 0; o < 8; ++o) {
-                    const Vec3 q = u + Vec3(o & 1 ? eps : -eps, o & 2 ? eps : -eps, o & 4 ? eps : -eps);
-                    if (q.x < 0 || q.y < 0 || q.z < 0 || q.x >= 1 || q.y >= 1 || q.z >= 1) continue;
-                    const std::int32_t leaf = tree.locate(q);
-                    if (best < 0 || tree.cells[std::size_t(leaf)].coord.level <
-                                        tree.cells[std::size_t(best)].coord.level)
-                        best = leaf;
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, vertices.size(), 256), [&](const auto& r) {
+                auto& mine = local.local();
+                for (std::size_t v = r.begin(); v != r.end(); ++v) {
+                    const Vec3 u = unitOf(vertices[v]);
+                    std::int32_t best = -1;
+                    for (int o = 0; o < 8; ++o) {
+                        const Vec3 q =
+                            u + Vec3(o & 1 ? eps : -eps, o & 2 ? eps : -eps, o & 4 ? eps : -eps);
+                        if (q.x < 0 || q.y < 0 || q.z < 0 || q.x >= 1 || q.y >= 1 || q.z >= 1)
+                            continue;
+                        const std::int32_t leaf = tree.locate(q);
+                        if (best < 0 || tree.cells[std::size_t(leaf)].coord.level <
+                                            tree.cells[std::size_t(best)].coord.level)
+                            best = leaf;
+                    }
+                    if (best < 0) continue;
+                    const CellCoord& c = tree.cells[std::size_t(best)].coord;
+                    const std::uint64_t size = std::uint64_t(1) << (kBits - c.level);
+                    const std::uint64_t key = vertices[v];
+                    const bool corner = (key & 0x1FFFFF) % size == 0 &&
+                                        ((key >> 21) & 0x1FFFFF) % size == 0 &&
+                                        ((key >> 42) & 0x1FFFFF) % size == 0;
+                    if (!corner) mine[std::size_t(c.level)].push_back({std::uint32_t(v), best});
                 }
-                if (best < 0) continue;
-                const CellCoord& c = tree.cells[std::size_t(best)].coord;
-                const std::uint64_t size = std::uint64_t(1) << (kBits - c.level);
-                const std::uint64_t key = vertices[v];
-                const bool corner = (key & 0x1FFFFF) % size == 0 && ((key >> 21) & 0x1FFFFF) % size == 0 &&
-                                    ((key >> 42) & 0x1FFFFF) % size == 0;
-                if (!corner) mine[std::size_t(c.level)].push_back({std::uint32_t(v), best});
-            }
-        });
+            });
         for (auto& m : local)
             for (std::size_t l = 0; l < m.size(); ++l)
                 byLevel[l].insert(byLevel[l].end(), m[l].begin(), m[l].end());

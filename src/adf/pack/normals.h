@@ -11,7 +11,7 @@ namespace adf {
 
 /// @brief Smooth normals for every voxel of every block (paper section 4.3).
 struct BlockNormals {
-    std::vector<Vec3> texels;      ///< 27 per block, in block order then Block index order
+    std::vector<Vec3> texels;         ///< 27 per block, in block order then Block index order
     std::uint64_t uniqueVertices = 0; ///< distinct voxel positions over all blocks
 };
 

@@ -70,7 +70,8 @@ Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn&
         for (std::uint32_t k = 0; k < 3; ++k)
             for (std::uint32_t j = 0; j < 3; ++j)
                 for (std::uint32_t i = 0; i < 3; ++i) {
-                    const std::size_t t = (std::size_t(z0 + k) * dim[1] + (y0 + j)) * dim[0] + x0 + i;
+                    const std::size_t t =
+                        (std::size_t(z0 + k) * dim[1] + (y0 + j)) * dim[0] + x0 + i;
                     const std::size_t s = std::size_t(blockIndex(int(i), int(j), int(k)));
                     adf.voxels[t] = tree.blocks[b][s];
                     adf.normals[t] = packNormal(normals.texels[b * 27 + s]);
@@ -98,7 +99,8 @@ Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn&
         slot.keyLo = std::uint32_t(keys[i] & 0xFFFFFFFFu);
         slot.keyHi = std::uint32_t(keys[i] >> 32);
         slot.block = std::uint32_t(c.block);
-        slot.flags = std::uint32_t(c.flags) | (std::uint32_t(c.coord.level) << ADF_CELL_LEVEL_SHIFT);
+        slot.flags =
+            std::uint32_t(c.flags) | (std::uint32_t(c.coord.level) << ADF_CELL_LEVEL_SHIFT);
     }
     adf.timings.hash = secondsSince(t0);
     if (progress) progress("hash", 1.0);

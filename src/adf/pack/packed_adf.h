@@ -29,25 +29,25 @@ struct SourceInfo {
 /// for the layout of every array down to the bit.
 struct Adf {
     // What it is.
-    Frame frame;             ///< world cube of the root cell
-    BuildOptions options;    ///< how it was built
-    ErrorBound bound;        ///< what the builder guarantees
-    BuildTimings timings;    ///< how long each stage took
-    SourceInfo source;       ///< where it came from
-    int depth = 0;           ///< deepest level present
+    Frame frame;          ///< world cube of the root cell
+    BuildOptions options; ///< how it was built
+    ErrorBound bound;     ///< what the builder guarantees
+    BuildTimings timings; ///< how long each stage took
+    SourceInfo source;    ///< where it came from
+    int depth = 0;        ///< deepest level present
     std::uint64_t cellCount = 0;
     std::uint64_t uniqueVoxels = 0; ///< distinct corner positions among all stored voxels
 
     // Perfect spatial hash.
-    std::uint32_t seed0 = 0, seed1 = 0;  ///< seeds of adf_hash0 / adf_hash1
-    std::vector<gpu::AdfCell> cells;     ///< cell table, m slots
-    std::vector<std::uint32_t> offsets;  ///< offset table, r entries, each < m
+    std::uint32_t seed0 = 0, seed1 = 0; ///< seeds of adf_hash0 / adf_hash1
+    std::vector<gpu::AdfCell> cells;    ///< cell table, m slots
+    std::vector<std::uint32_t> offsets; ///< offset table, r entries, each < m
 
     // Voxel and normal textures.
     std::array<std::uint32_t, 3> blockDim{0, 0, 0}; ///< blocks along x, y, z
     std::uint32_t blockCount = 0;                   ///< blocks in use (the rest are padding)
-    std::vector<float> voxels;          ///< texDim() texels, x fastest
-    std::vector<std::uint32_t> normals; ///< same texels, RGB10_A2
+    std::vector<float> voxels;                      ///< texDim() texels, x fastest
+    std::vector<std::uint32_t> normals;             ///< same texels, RGB10_A2
 
     [[nodiscard]] std::array<std::uint32_t, 3> texDim() const {
         return {blockDim[0] * ADF_BLOCK_SIDE, blockDim[1] * ADF_BLOCK_SIDE,

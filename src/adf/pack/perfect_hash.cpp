@@ -16,8 +16,12 @@
 namespace adf {
 
 namespace {
-std::uint32_t lo(std::uint64_t k) { return std::uint32_t(k & 0xFFFFFFFFu); }
-std::uint32_t hi(std::uint64_t k) { return std::uint32_t(k >> 32); }
+std::uint32_t lo(std::uint64_t k) {
+    return std::uint32_t(k & 0xFFFFFFFFu);
+}
+std::uint32_t hi(std::uint64_t k) {
+    return std::uint32_t(k >> 32);
+}
 } // namespace
 
 std::uint64_t cellKey(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
@@ -26,15 +30,15 @@ std::uint64_t cellKey(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
 
 std::uint32_t PerfectHash::slot(std::uint64_t key) const {
     const std::uint32_t h0 = gpu::adf_hash0(lo(key), hi(key), seed0, tableSize);
-    const std::uint32_t h1 =
-        gpu::adf_hash1(lo(key), hi(key), seed1, std::uint32_t(offsets.size()));
+    const std::uint32_t h1 = gpu::adf_hash1(lo(key), hi(key), seed1, std::uint32_t(offsets.size()));
     return gpu::adf_slot(h0, offsets[h1], tableSize);
 }
 
 PerfectHash buildPerfectHash(const std::vector<std::uint64_t>& keys) {
     const std::size_t n = keys.size();
     if (n >= (std::size_t(1) << 30))
-        throw InputError("buildPerfectHash: " + std::to_string(n) + " cells is too many (max 2^30)");
+        throw InputError("buildPerfectHash: " + std::to_string(n) +
+                         " cells is too many (max 2^30)");
     {
         std::vector<std::uint64_t> sorted(keys);
         std::sort(sorted.begin(), sorted.end());
@@ -84,7 +88,8 @@ PerfectHash buildPerfectHash(const std::vector<std::uint64_t>& keys) {
                     if (h0[mem[a]] == h0[mem[c]]) ok = false;
             if (!ok) break;
             std::uint32_t offset = gpu::adf_mix(b ^ hash.seed1) % m;
-            for (std::uint32_t tries = 0; tries < m && !placed; ++tries, offset = (offset + 1) % m) {
+            for (std::uint32_t tries = 0; tries < m && !placed;
+                 ++tries, offset = (offset + 1) % m) {
                 placed = true;
                 for (std::uint32_t a = 0; a < size && placed; ++a) {
                     const std::uint32_t s = gpu::adf_slot(h0[mem[a]], offset, m);

@@ -138,7 +138,8 @@ Vec3 Query::texelCoord(const Cell& cell) const {
                       gpu::adf_blockZ(block, mAdf->blockDim[0], mAdf->blockDim[1]));
     if (cell.level == 0) return origin + 2.0 * cell.local + 0.5;
     const int shift = detail::kFixedBits - cell.level;
-    const Vec3 octant((mFixed[0] >> shift) & 1u, (mFixed[1] >> shift) & 1u, (mFixed[2] >> shift) & 1u);
+    const Vec3 octant((mFixed[0] >> shift) & 1u, (mFixed[1] >> shift) & 1u,
+                      (mFixed[2] >> shift) & 1u);
     return origin + octant + cell.local + 0.5;
 }
 
@@ -175,7 +176,9 @@ void queryBatch(const Adf& adf, QueryKind kind, const double* points, std::size_
                 out[i] = ok ? q.distance(p) : nan;
                 continue;
             }
-            const Vec3 v = !ok ? Vec3(nan) : kind == QueryKind::Gradient ? q.gradient(p) : q.normal(p);
+            const Vec3 v = !ok                           ? Vec3(nan)
+                           : kind == QueryKind::Gradient ? q.gradient(p)
+                                                         : q.normal(p);
             out[3 * i] = v.x, out[3 * i + 1] = v.y, out[3 * i + 2] = v.z;
         }
     });

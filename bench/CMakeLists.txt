@@ -1,0 +1,13 @@
+# Benchmarks: built only with ADF_BUILD_BENCHMARKS, never run by plain ctest. Results go to docs/.
+add_executable(adf_sweep_analytic sweep_analytic.cpp)
+target_link_libraries(adf_sweep_analytic PRIVATE adf::core adf_warnings)
+
+find_package(benchmark CONFIG REQUIRED)
+add_executable(adf_bench_core bench_core.cpp)
+target_link_libraries(adf_bench_core PRIVATE adf::core benchmark::benchmark adf_warnings)
+
+foreach(part bench_vdb.cmake)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part})
+        include(${CMAKE_CURRENT_SOURCE_DIR}/${part})
+    endif()
+endforeach()

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Set up adf (scripts/setup.sh) and run every test: the whole CTest suite of the Release build
+# (C++ tests, GL tests on Mesa's llvmpipe, CLI and Python tests), then the core and file tests
+# again under AddressSanitizer + UndefinedBehaviorSanitizer.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+"$root/scripts/setup.sh"
+
+export LP_NUM_THREADS=${LP_NUM_THREADS:-2}
+ctest --test-dir "$root/build" --output-on-failure -j "$(nproc)" --timeout 900
+
+# Hostile input must not crash: the core's tests (truncated / corrupt .adf files included) again,
+# built with ASan and UBSan. Only the core: the rest links libraries that are not instrumented.
+asan=$root/build-asan
+cmake -S "$root" -B "$asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DADF_SANITIZE=ON \
+    -DADF_PLUGIN_OPENVDB=OFF -DADF_PLUGIN_OPENEXR=OFF -DADF_BUILD_RENDER=OFF -DADF_BUILD_VIEWER=OFF \
+    -DADF_BUILD_PYTHON=OFF -DADF_BUILD_APPS=OFF >/dev/null
+cmake --build "$asan" -j "$(nproc)"
+UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
+    ctest --test-dir "$asan" --output-on-failure -j "$(nproc)" --timeout 900

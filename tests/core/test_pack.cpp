@@ -1,0 +1,251 @@
+// The packed form: perfect hash, voxel blocks, packed query against the pointer octree, smooth
+// normals, coherence and LOD.
+
+#include "core_test_util.h"
+
+#include <adf/adf.h>
+#include <adf/pack/normals.h>
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <set>
+#include <unordered_set>
+
+using namespace adf;
+
+namespace {
+
+struct Built {
+    std::unique_ptr<DistanceField> field;
+    Octree tree;
+    Adf adf;
+};
+
+Built build(const char* shape, Mode mode, double maxError, int depth = 9) {
+    Built b;
+    b.field = makeShape(shape);
+    BuildOptions o;
+    o.mode = mode;
+    o.maxError = maxError;
+    o.maxDepth = depth;
+    b.tree = buildOctree(*b.field, o);
+    b.adf = packOctree(b.tree, *b.field);
+    return b;
+}
+
+std::uint64_t keyOf(const CellCoord& c) {
+    const std::uint32_t base = 1u << c.level;
+    return cellKey(base + c.x, base + c.y, base + c.z);
+}
+
+TEST(PerfectHash, EveryCellFoundNoCollisionsForeignKeysRejected) {
+    const Built b = build("torus", Mode::Complete, 1e-3);
+    const Adf& adf = b.adf;
+    std::set<std::uint32_t> slots;
+    std::unordered_set<std::uint64_t> keys;
+    for (const auto& c : b.tree.cells) {
+        const std::uint64_t k = keyOf(c.coord);
+        keys.insert(k);
+        const std::uint32_t lo = std::uint32_t(k), hi = std::uint32_t(k >> 32);
+        const auto m = std::uint32_t(adf.cells.size()), r = std::uint32_t(adf.offsets.size());
+        const std::uint32_t s = gpu::adf_slot(gpu::adf_hash0(lo, hi, adf.seed0, m),
+                                              adf.offsets[gpu::adf_hash1(lo, hi, adf.seed1, r)], m);
+        ASSERT_EQ(adf.cells[s].keyLo, lo);
+        ASSERT_EQ(adf.cells[s].keyHi, hi);
+        EXPECT_EQ(gpu::adf_cellLevel(adf.cells[s].flags), std::uint32_t(c.coord.level));
+        EXPECT_EQ(adf.cells[s].block, std::uint32_t(c.block));
+        EXPECT_TRUE(slots.insert(s).second) << "two cells share slot " << s;
+    }
+    EXPECT_EQ(slots.size(), b.tree.cells.size());
+    EXPECT_LE(double(adf.cells.size()), 1.05 * double(b.tree.cells.size()) + 2);
+
+    // 1,000,000 keys of cells that do not exist, at every level the tree has and one below.
+    std::mt19937_64 rng(99);
+    std::size_t rejected = 0, tried = 0;
+    while (tried < 1000000) {
+        const int level = int(rng() % std::uint64_t(b.adf.depth + 2));
+        const std::uint32_t mask = (1u << level) - 1;
+        const CellCoord c{std::uint32_t(rng()) & mask, std::uint32_t(rng()) & mask,
+                          std::uint32_t(rng()) & mask, level};
+        const std::uint64_t k = keyOf(c);
+        if (keys.count(k)) continue;
+        ++tried;
+        const std::uint32_t lo = std::uint32_t(k), hi = std::uint32_t(k >> 32);
+        const auto m = std::uint32_t(adf.cells.size()), r = std::uint32_t(adf.offsets.size());
+        const std::uint32_t s = gpu::adf_slot(gpu::adf_hash0(lo, hi, adf.seed0, m),
+                                              adf.offsets[gpu::adf_hash1(lo, hi, adf.seed1, r)], m);
+        rejected += !(adf.cells[s].keyLo == lo && adf.cells[s].keyHi == hi);
+    }
+    EXPECT_EQ(rejected, tried) << "seed 99";
+}
+
+TEST(PerfectHash, BuildsForManyKeySetSizes) {
+    std::mt19937_64 rng(5);
+    for (std::size_t n : {1u, 2u, 7u, 100u, 5000u, 200000u}) {
+        std::unordered_set<std::uint64_t> set;
+        while (set.size() < n) set.insert((rng() & 0x7FFFFFFFFFFFFFFFull) | 1);
+        const std::vector<std::uint64_t> keys(set.begin(), set.end());
+        const PerfectHash h = buildPerfectHash(keys);
+        std::set<std::uint32_t> slots;
+        for (std::size_t i = 0; i < n; ++i) {
+            EXPECT_EQ(h.slot(keys[i]), h.slots[i]);
+            EXPECT_LT(h.slots[i], h.tableSize);
+            slots.insert(h.slots[i]);
+        }
+        EXPECT_EQ(slots.size(), n) << "collision with " << n << " keys";
+    }
+    EXPECT_THROW((void)buildPerfectHash({3, 3}), InputError);
+    EXPECT_THROW((void)buildPerfectHash({0, 3}), InputError);
+}
+
+TEST(VoxelBlocks, SiblingsShareVoxelsAndCornersReadBackExactly) {
+    const Built b = build("box", Mode::Superficial, 1e-3);
+    const Adf& adf = b.adf;
+    EXPECT_LT(adf.replicationRatio(), 8.0);
+    std::uint64_t leaves = 0;
+    for (const auto& c : b.tree.cells) leaves += c.isLeaf();
+    // Naive storage keeps 8 voxels a leaf; blocks keep fewer per distinct position.
+    EXPECT_LT(double(adf.blockCount) * 27.0, 8.0 * double(leaves));
+    const auto dim = adf.texDim();
+    for (std::uint32_t d : dim) EXPECT_LE(d, ADF_MAX_TEXTURE_SIDE);
+    EXPECT_GE(std::uint64_t(adf.blockDim[0]) * adf.blockDim[1] * adf.blockDim[2], adf.blockCount);
+
+    // Every cell's 8 corners: the field at the corner (non-root) and the texel in its block.
+    auto s = b.field->sampler();
+    for (const auto& c : b.tree.cells) {
+        const std::uint32_t x0 = gpu::adf_blockX(std::uint32_t(c.block), adf.blockDim[0]);
+        const std::uint32_t y0 =
+            gpu::adf_blockY(std::uint32_t(c.block), adf.blockDim[0], adf.blockDim[1]);
+        const std::uint32_t z0 =
+            gpu::adf_blockZ(std::uint32_t(c.block), adf.blockDim[0], adf.blockDim[1]);
+        const int o = c.coord.level == 0 ? 0 : c.coord.octant();
+        const int scale = c.coord.level == 0 ? 2 : 1;
+        const double h = adf.frame.cellSize(c.coord.level);
+        for (int k = 0; k < 8; ++k) {
+            const int dx = k & 1, dy = (k >> 1) & 1, dz = (k >> 2) & 1;
+            const std::size_t tx = x0 + std::size_t((o & 1) + scale * dx);
+            const std::size_t ty = y0 + std::size_t(((o >> 1) & 1) + scale * dy);
+            const std::size_t tz = z0 + std::size_t(((o >> 2) & 1) + scale * dz);
+            const float texel = adf.voxels[(tz * dim[1] + ty) * dim[0] + tx];
+            const Vec3 corner =
+                adf.frame.origin + (Vec3(c.coord.x, c.coord.y, c.coord.z) + Vec3(dx, dy, dz)) * h;
+            ASSERT_NEAR(texel, s->distance(corner), 1e-6)
+                << "cell level " << c.coord.level << " corner " << k;
+        }
+    }
+}
+
+TEST(PackedQuery, EqualsPointerOctreeBitForBit) {
+    for (Mode mode : {Mode::Complete, Mode::Superficial}) {
+        const Built b = build("torus", mode, 1e-3);
+        Query q(b.adf);
+        const auto pts = test::uniformPoints(b.adf.frame.box(), 100000, 3);
+        for (const Vec3& p : pts) ASSERT_EQ(q.distance(p), b.tree.sample(p)) << "seed 3";
+        // And with an LOD cap at every level.
+        for (int cap = 0; cap <= b.adf.depth; ++cap) {
+            Query lod(b.adf, cap);
+            for (std::size_t i = 0; i < 2000; ++i) {
+                ASSERT_EQ(lod.distance(pts[i]), b.tree.sample(pts[i], cap)) << "cap " << cap;
+                ASSERT_LE(lod.lastLevel(), cap);
+            }
+        }
+        // The GL_LINEAR-style filter at the cell's texel coordinate gives the same value.
+        for (std::size_t i = 0; i < 20000; ++i) {
+            const Query::Cell cell = q.locate(b.adf.frame.toUnit(pts[i]));
+            EXPECT_NEAR(q.filterVoxels(q.texelCoord(cell)), b.tree.sample(pts[i]), 1e-6);
+        }
+    }
+}
+
+TEST(PackedQuery, CoherenceGivesSameAnswersWithFewerProbes) {
+    const Built b = build("torus", Mode::Superficial, 1e-3);
+    Query coherent(b.adf), naive(b.adf);
+    naive.setCoherent(false);
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<double> u(-0.6, 0.6);
+    for (int ray = 0; ray < 200; ++ray) {
+        const Vec3 a(u(rng), u(rng), u(rng)), z(u(rng), u(rng), u(rng));
+        for (int i = 0; i <= 200; ++i) {
+            const Vec3 p = a + (z - a) * (i / 200.0);
+            ASSERT_EQ(coherent.distance(p), naive.distance(p));
+        }
+    }
+    EXPECT_LT(coherent.probes(), naive.probes());
+}
+
+TEST(PackedQuery, GradientMatchesFiniteDifferencesInsideCells) {
+    const Built b = build("sphere", Mode::Complete, 1e-3);
+    Query q(b.adf);
+    const auto pts = test::uniformPoints(b.adf.frame.box(), 2000, 23);
+    for (const Vec3& p : pts) {
+        const Vec3 g = q.gradient(p);
+        const double h = 1e-7;
+        Vec3 fd;
+        for (int a = 0; a < 3; ++a) {
+            Vec3 e(0.0);
+            e[a] = h;
+            fd[a] = (q.distance(p + e) - q.distance(p - e)) / (2 * h);
+        }
+        EXPECT_NEAR(glm::length(g - fd), 0.0, 1e-3) << "seed 23";
+    }
+}
+
+// Paper 4.3: normals from the texture are unit and continuous across faces between leaves, where
+// cell-local gradients jump.
+TEST(SmoothNormals, UnitAndContinuousAcrossCellFaces) {
+    const Built b = build("torus", Mode::Superficial, 2e-3);
+    Query q(b.adf);
+    auto s = b.field->sampler();
+    std::mt19937 rng(41);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    double smoothJump = 0, cellJump = 0, worstAngle = 0;
+    int faces = 0;
+    const auto near = test::nearSurfacePoints(*b.field, b.adf.frame.box(), 20000, 0.0, 43);
+    for (const Vec3& p : near) {
+        // Snap the point onto the face of its leaf that is normal to a random axis.
+        (void)q.distance(p);
+        const int level = q.lastLevel();
+        const double h = b.adf.frame.cellSize(level);
+        const int axis = int(rng() % 3);
+        Vec3 f = p;
+        f[axis] =
+            b.adf.frame.origin[axis] + std::round((p[axis] - b.adf.frame.origin[axis]) / h) * h;
+        if (f[axis] <= b.adf.frame.origin[axis] ||
+            f[axis] >= b.adf.frame.origin[axis] + b.adf.frame.size)
+            continue;
+        Vec3 e(0.0);
+        e[axis] = 1e-9 * b.adf.frame.size;
+        const Vec3 n1 = q.normal(f - e), n2 = q.normal(f + e);
+        EXPECT_NEAR(glm::length(n1), 1.0, 1e-9);
+        smoothJump = std::max(smoothJump, glm::length(n1 - n2));
+        const Vec3 g1 = glm::normalize(q.gradient(f - e)), g2 = glm::normalize(q.gradient(f + e));
+        cellJump = std::max(cellJump, glm::length(g1 - g2));
+        // And the smooth normal points where the true gradient does.
+        Vec3 g;
+        for (int a = 0; a < 3; ++a) {
+            Vec3 d(0.0);
+            d[a] = 1e-6;
+            g[a] = s->distance(f + d) - s->distance(f - d);
+        }
+        worstAngle =
+            std::max(worstAngle, std::acos(std::clamp(glm::dot(glm::normalize(g), n1), -1.0, 1.0)));
+        ++faces;
+    }
+    ASSERT_GT(faces, 10000);
+    EXPECT_LT(smoothJump, 5e-3) << "largest normal jump across a face (seed 41/43)";
+    EXPECT_GT(cellJump, 10 * smoothJump) << "cell gradients should show the C1 seams";
+    EXPECT_LT(worstAngle, 0.1) << "radians from the true normal";
+}
+
+TEST(SmoothNormals, EncodingRoundTrips) {
+    std::mt19937 rng(3);
+    std::normal_distribution<double> g;
+    for (int i = 0; i < 10000; ++i) {
+        const Vec3 n = glm::normalize(Vec3(g(rng), g(rng), g(rng)));
+        const Vec3 back = unpackNormal(packNormal(n));
+        EXPECT_LT(glm::length(back - n), 2e-3);
+    }
+}
+
+} // namespace
