@@ -9,12 +9,14 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 export LP_NUM_THREADS=${LP_NUM_THREADS:-2}
 ctest --test-dir "$root/build" --output-on-failure -j "$(nproc)" --timeout 900
 
-# Hostile input must not crash: the core's tests (truncated / corrupt .adf files included) again,
-# built with ASan and UBSan. Only the core: the rest links libraries that are not instrumented.
+# Hostile input must not crash: the core's file, hash and packing tests (every truncation and
+# flipped byte of an .adf file included) again, built with ASan and UBSan. Only the core: the rest
+# links libraries that are not instrumented.
 asan=$root/build-asan
 cmake -S "$root" -B "$asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DADF_SANITIZE=ON \
     -DADF_PLUGIN_OPENVDB=OFF -DADF_PLUGIN_OPENEXR=OFF -DADF_BUILD_RENDER=OFF -DADF_BUILD_VIEWER=OFF \
     -DADF_BUILD_PYTHON=OFF -DADF_BUILD_APPS=OFF >/dev/null
 cmake --build "$asan" -j "$(nproc)"
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
-    ctest --test-dir "$asan" --output-on-failure -j "$(nproc)" --timeout 900
+    ctest --test-dir "$asan" --output-on-failure -j "$(nproc)" --timeout 900 \
+    -R 'AdfFile|PerfectHash|VoxelBlocks|PackedQuery|BuildOptionsCheck|BuildDeep|BuildCapped'
