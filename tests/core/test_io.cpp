@@ -40,10 +40,14 @@ std::filesystem::path tempDir() {
 }
 
 TEST(AdfFile, SaveLoadIsBitExact) {
+    // A complete ADF of ~150,000 cells: large enough for a perfect hash that needed several
+    // draws of seeds.
     const auto field = makeShape("torus");
     BuildOptions o;
-    o.maxError = 2e-3;
+    o.mode = Mode::Complete;
+    o.maxError = 1e-3;
     Adf adf = buildAdf(*field, o);
+    EXPECT_GT(adf.cellCount, 100000u);
     adf.source.file = "torus.vdb";
     adf.source.gridName = "ls";
     adf.source.indexToWorld[0] = adf.source.indexToWorld[5] = adf.source.indexToWorld[10] = 0.5;

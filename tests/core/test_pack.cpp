@@ -82,7 +82,7 @@ TEST(PerfectHash, EveryCellFoundNoCollisionsForeignKeysRejected) {
 
 TEST(PerfectHash, BuildsForManyKeySetSizes) {
     std::mt19937_64 rng(5);
-    for (std::size_t n : {1u, 2u, 7u, 100u, 5000u, 200000u}) {
+    for (std::size_t n : {1u, 2u, 7u, 100u, 5000u, 200000u, 1000000u}) {
         std::unordered_set<std::uint64_t> set;
         while (set.size() < n) set.insert((rng() & 0x7FFFFFFFFFFFFFFFull) | 1);
         const std::vector<std::uint64_t> keys(set.begin(), set.end());
@@ -94,6 +94,7 @@ TEST(PerfectHash, BuildsForManyKeySetSizes) {
             slots.insert(h.slots[i]);
         }
         EXPECT_EQ(slots.size(), n) << "collision with " << n << " keys";
+        EXPECT_LE(h.offsets.size(), std::size_t(h.tableSize)) << n << " keys";
     }
     EXPECT_THROW((void)buildPerfectHash({3, 3}), InputError);
     EXPECT_THROW((void)buildPerfectHash({0, 3}), InputError);

@@ -161,7 +161,8 @@ void decodeHash(Reader& r, Adf& a) {
     const auto m = r.get<std::uint32_t>(), n = r.get<std::uint32_t>();
     if (m == 0 || m > (1u << 31))
         r.fail("cell table size " + std::to_string(m) + " is out of range");
-    if (n == 0 || n > m) r.fail("offset table size " + std::to_string(n) + " is out of range");
+    if (n == 0 || n > 4 * std::uint64_t(m) + 64)
+        r.fail("offset table size " + std::to_string(n) + " is out of range");
     a.cells = r.getArray<gpu::AdfCell>(m);
     a.offsets = r.getArray<std::uint32_t>(n);
     r.expectEnd();

@@ -49,11 +49,15 @@ PerfectHash buildPerfectHash(const std::vector<std::uint64_t>& keys) {
     }
     PerfectHash hash;
     hash.tableSize = std::uint32_t(std::max<std::size_t>(1, n + n / 32 + 1));
-    std::size_t tableR = std::max<std::size_t>(1, n / 3 + 1);
+    std::size_t tableR = std::max<std::size_t>(1, n / 2 + 1);
     const std::uint32_t m = hash.tableSize;
 
+    // Two keys of one bucket with the same h0 can never be separated by a displacement; such a
+    // draw of seeds is thrown away before any placement (it happens in about 2 of 3 draws at this
+    // bucket size, and costs one pass over the keys). Only a failed placement grows the offset
+    // table.
     for (std::uint32_t attempt = 0;; ++attempt) {
-        if (attempt > 64) throw InputError("buildPerfectHash: no perfect hash found"); // not seen
+        if (attempt > 1000) throw InputError("buildPerfectHash: no perfect hash found"); // not seen
         const auto r = std::uint32_t(tableR);
         hash.seed0 = gpu::adf_mix(0x5EED0000u + attempt);
         hash.seed1 = gpu::adf_mix(0xB0C4E700u + attempt);
@@ -69,6 +73,12 @@ PerfectHash buildPerfectHash(const std::vector<std::uint64_t>& keys) {
         for (std::uint32_t b = 0; b < r; ++b) bucketStart[b + 1] = bucketStart[b] + bucketSize[b];
         std::vector<std::uint32_t> members(n), fill(bucketStart.begin(), bucketStart.end() - 1);
         for (std::size_t i = 0; i < n; ++i) members[fill[bucketOf[i]]++] = std::uint32_t(i);
+        bool separable = true;
+        for (std::uint32_t b = 0; b < r && separable; ++b)
+            for (std::uint32_t a = bucketStart[b] + 1; a < bucketStart[b + 1] && separable; ++a)
+                for (std::uint32_t c = bucketStart[b]; c < a && separable; ++c)
+                    separable = h0[members[a]] != h0[members[c]];
+        if (!separable) continue;
         std::vector<std::uint32_t> order(r);
         std::iota(order.begin(), order.end(), 0u);
         std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
@@ -83,10 +93,6 @@ PerfectHash buildPerfectHash(const std::vector<std::uint64_t>& keys) {
             if (size == 0) break;
             const std::uint32_t* mem = members.data() + bucketStart[b];
             bool placed = false;
-            for (std::uint32_t a = 1; a < size && ok; ++a) // same h0 in one bucket: never placeable
-                for (std::uint32_t c = 0; c < a && ok; ++c)
-                    if (h0[mem[a]] == h0[mem[c]]) ok = false;
-            if (!ok) break;
             std::uint32_t offset = gpu::adf_mix(b ^ hash.seed1) % m;
             for (std::uint32_t tries = 0; tries < m && !placed;
                  ++tries, offset = (offset + 1) % m) {

@@ -20,7 +20,7 @@ struct PerfectHash {
 };
 
 /// @brief Build a perfect hash for @p keys (distinct, nonzero). The cell table gets about 3% more
-/// slots than keys and the offset table about a third as many entries; buckets are placed largest
+/// slots than keys and the offset table about half as many entries; buckets are placed largest
 /// first, each at the first offset where all its keys land on free slots. On the rare failure the
 /// offset table grows and new seeds are drawn.
 /// @throw InputError if @p keys has duplicates or zeros
