@@ -64,9 +64,10 @@ Query::Cell Query::locate(const Vec3& u) {
     cell.slot = slot;
     cell.level = level;
     const int shift = detail::kFixedBits - level;
-    cell.local = Vec3(detail::cellFraction(u.x, level, mFixed[0] >> shift),
-                      detail::cellFraction(u.y, level, mFixed[1] >> shift),
-                      detail::cellFraction(u.z, level, mFixed[2] >> shift));
+    for (int a = 0; a < 3; ++a) cell.coord[a] = mFixed[a] >> shift;
+    cell.local = Vec3(detail::cellFraction(u.x, level, cell.coord[0]),
+                      detail::cellFraction(u.y, level, cell.coord[1]),
+                      detail::cellFraction(u.z, level, cell.coord[2]));
     return cell;
 }
 
@@ -77,7 +78,7 @@ struct Corners {
     std::size_t texel[8];
 };
 
-Corners cornerTexels(const Adf& adf, const Query::Cell& cell, const std::uint32_t fixed[3]) {
+Corners cornerTexels(const Adf& adf, const Query::Cell& cell) {
     const std::uint32_t block = adf.cells[cell.slot].block;
     const auto dim = adf.texDim();
     const std::uint32_t x0 = gpu::adf_blockX(block, adf.blockDim[0]);
@@ -86,8 +87,7 @@ Corners cornerTexels(const Adf& adf, const Query::Cell& cell, const std::uint32_
     std::uint32_t o[3] = {0, 0, 0};
     std::uint32_t scale = 2;
     if (cell.level > 0) {
-        const int shift = detail::kFixedBits - cell.level;
-        for (int a = 0; a < 3; ++a) o[a] = (fixed[a] >> shift) & 1u;
+        for (int a = 0; a < 3; ++a) o[a] = cell.coord[a] & 1u;
         scale = 1;
     }
     Corners c;
@@ -104,7 +104,7 @@ Corners cornerTexels(const Adf& adf, const Query::Cell& cell, const std::uint32_
 
 double Query::distance(const Vec3& p) {
     const Cell cell = locate(mAdf->frame.toUnit(p));
-    const Corners t = cornerTexels(*mAdf, cell, mFixed);
+    const Corners t = cornerTexels(*mAdf, cell);
     double c[8];
     for (int k = 0; k < 8; ++k) c[k] = double(mAdf->voxels[t.texel[k]]);
     return detail::trilinear(c, cell.local);
@@ -112,7 +112,7 @@ double Query::distance(const Vec3& p) {
 
 Vec3 Query::gradient(const Vec3& p) {
     const Cell cell = locate(mAdf->frame.toUnit(p));
-    const Corners t = cornerTexels(*mAdf, cell, mFixed);
+    const Corners t = cornerTexels(*mAdf, cell);
     double c[8];
     for (int k = 0; k < 8; ++k) c[k] = double(mAdf->voxels[t.texel[k]]);
     return detail::trilinearGradient(c, cell.local) / mAdf->frame.cellSize(cell.level);
@@ -120,7 +120,7 @@ Vec3 Query::gradient(const Vec3& p) {
 
 Vec3 Query::normal(const Vec3& p) {
     const Cell cell = locate(mAdf->frame.toUnit(p));
-    const Corners t = cornerTexels(*mAdf, cell, mFixed);
+    const Corners t = cornerTexels(*mAdf, cell);
     Vec3 n(0.0);
     for (int a = 0; a < 3; ++a) {
         double c[8];
@@ -137,9 +137,7 @@ Vec3 Query::texelCoord(const Cell& cell) const {
                       gpu::adf_blockY(block, mAdf->blockDim[0], mAdf->blockDim[1]),
                       gpu::adf_blockZ(block, mAdf->blockDim[0], mAdf->blockDim[1]));
     if (cell.level == 0) return origin + 2.0 * cell.local + 0.5;
-    const int shift = detail::kFixedBits - cell.level;
-    const Vec3 octant((mFixed[0] >> shift) & 1u, (mFixed[1] >> shift) & 1u,
-                      (mFixed[2] >> shift) & 1u);
+    const Vec3 octant(cell.coord[0] & 1u, cell.coord[1] & 1u, cell.coord[2] & 1u);
     return origin + octant + cell.local + 0.5;
 }
 

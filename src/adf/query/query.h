@@ -20,7 +20,8 @@ public:
     struct Cell {
         std::uint32_t slot = 0;
         int level = 0;
-        Vec3 local{0.0}; ///< position in the cell, each component in [0, 1]
+        Vec3 local{0.0};                    ///< position in the cell, each component in [0, 1]
+        std::uint32_t coord[3] = {0, 0, 0}; ///< the cell's coordinates at its level
     };
 
     /// The smallest cell (or the cell at the LOD cap) containing unit-cube point @p u.
@@ -40,7 +41,7 @@ public:
     void setCoherent(bool coherent) { mCoherent = coherent; }
 
     /// Texel coordinate (unnormalised: the shader's texture() coordinate times texDim) of the
-    /// last located @p cell's point.
+    /// point of @p cell, as located.
     [[nodiscard]] Vec3 texelCoord(const Cell& cell) const;
     /// Trilinear filter of the voxel texture at texel coordinate @p t (GL_LINEAR semantics:
     /// texel centres at integer + 0.5).
