@@ -23,6 +23,7 @@ using glm::fract;
 using glm::max;
 using glm::mix;
 using glm::normalize;
+using glm::sqrt;
 using glm::vec3;
 #else
 #ifndef ADF_FN
@@ -37,16 +38,19 @@ ADF_FN vec3 adf_hsv(float h, float s, float v) {
 }
 
 /// The neutral material of ColorMode::Shade.
-ADF_FN vec3 adf_baseColor() { return vec3(0.80f, 0.76f, 0.70f); }
+ADF_FN vec3 adf_baseColor() {
+    return vec3(0.80f, 0.76f, 0.70f);
+}
 
 /// Material colour of octree level @p level: golden-ratio hues, so neighbouring levels differ.
 ADF_FN vec3 adf_levelColor(int level) {
     return adf_hsv(fract(float(level) * 0.618034f + 0.08f), 0.60f, 0.95f);
 }
 
-/// Heat map of @p x in [0, 1]: blue (few iterations) through green and yellow to red (many).
+/// Heat map of @p x = iterations / cap in [0, 1]: blue (few) through green and yellow to red (the
+/// cap). The square root spreads the common small counts over more hues.
 ADF_FN vec3 adf_heatColor(float x) {
-    return adf_hsv((1.0f - clamp(x, 0.0f, 1.0f)) * 0.66f, 0.90f, 1.0f);
+    return adf_hsv((1.0f - sqrt(clamp(x, 0.0f, 1.0f))) * 0.66f, 0.90f, 1.0f);
 }
 
 /// Phong lighting of @p base: unit normal @p n, unit direction to the viewer @p v and to the

@@ -1,0 +1,548 @@
+"""The ``Field`` class and the functions that make one: ``load``, ``from_bytes``, ``shape`` and
+``convert`` (Bastos & Celes 2008: error-bounded complete or superficial ADFs built top-down)."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+from typing import Any, Callable, Dict, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import _adf
+from ._arrays import (
+    MAX_LEVEL,
+    PathLike,
+    as_points,
+    check_max_level,
+    choice,
+    existing_file,
+    integer,
+    number,
+    path_arg,
+    positive,
+    vector3,
+)
+
+#: A progress callback: ``progress(stage, fraction)``, stage a name such as ``"subdivide"``,
+#: fraction in [0, 1]. It is called from the calling thread; an exception it raises aborts the
+#: build and propagates (so does Ctrl-C).
+ProgressCallback = Callable[[str, float], Any]
+
+_MODES = ("superficial", "complete")
+_MESH_EXTENSIONS = (".off", ".obj", ".stl", ".ply")
+_EXTEND_METHODS = ("fast-sweeping", "exact", "none")
+
+
+class Field:
+    """A packed adaptively sampled distance field (paper section 3), ready to query or render.
+
+    Make one with :func:`adf.load`, :func:`adf.shape`, :func:`adf.convert` or
+    :func:`adf.from_bytes`. A field is immutable; it can be pickled (as its .adf bytes).
+
+    All distances and coordinates are in world units. Points outside the domain (see
+    :attr:`bounds`) are clamped onto its boundary before the lookup.
+    """
+
+    __slots__ = ("_impl",)
+
+    def __init__(self, impl: "_adf.Adf") -> None:
+        """Wrap a compiled ADF; use the module-level functions rather than this constructor."""
+        if not isinstance(impl, _adf.Adf):
+            raise TypeError(
+                "Field() wraps a compiled ADF; use adf.load, adf.shape or adf.convert to make one"
+            )
+        self._impl = impl
+
+    # What it is -------------------------------------------------------------------------------
+
+    @property
+    def info(self) -> Dict[str, Any]:
+        """Everything ``adf info`` shows, as a new dict: cells and leaves per level, bytes per
+        part, the error bound and where it holds, the build options and timings, the source."""
+        return json.loads(self._impl.info_json())
+
+    @property
+    def bounds(self) -> Tuple[Tuple[float, float, float], Tuple[float, float, float]]:
+        """The domain cube (the root cell) as ``((xmin, ymin, zmin), (xmax, ymax, zmax))``."""
+        origin = tuple(self._impl.origin)
+        size = self._impl.size
+        return (
+            (origin[0], origin[1], origin[2]),
+            (origin[0] + size, origin[1] + size, origin[2] + size),
+        )
+
+    @property
+    def mode(self) -> str:
+        """``"complete"`` or ``"superficial"``."""
+        return self._impl.mode
+
+    @property
+    def error_bound(self) -> float:
+        """The absolute error bound the builder guarantees, world units. It holds everywhere in a
+        complete ADF, and in a superficial one in the cells that meet the iso-surface; see
+        :attr:`relative_bound` and :attr:`bound_statement`."""
+        return self._impl.error_bound
+
+    @property
+    def relative_bound(self) -> float:
+        """Superficial ADFs: away from the iso-surface ``|error(p)| <= max(error_bound,
+        relative_bound * |d(p) - isovalue|)``. 0 for complete ADFs."""
+        return self._impl.relative_bound
+
+    @property
+    def bound_exact(self) -> bool:
+        """True if the bound is proven at every point (a source on a lattice, such as a VDB level
+        set, checked at every source voxel); False if it was checked at sample points only."""
+        return self._impl.bound_exact
+
+    @property
+    def bound_statement(self) -> str:
+        """One sentence saying what the bound is and where it holds."""
+        return self._impl.bound_statement()
+
+    @property
+    def isovalue(self) -> float:
+        """The iso-surface the ADF was refined for, world units."""
+        return self._impl.isovalue
+
+    @property
+    def depth(self) -> int:
+        """The deepest octree level present (the root is level 0)."""
+        return self._impl.depth
+
+    @property
+    def cell_count(self) -> int:
+        """Number of octree cells (internal and leaves)."""
+        return self._impl.cell_count
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the packed arrays (voxels, normals, cell table, offset table)."""
+        return self._impl.total_bytes
+
+    def __repr__(self) -> str:
+        """A one-line summary."""
+        (lo, hi) = self.bounds
+        return (
+            f"<adf.Field {self.mode} depth={self.depth} cells={self.cell_count} "
+            f"error_bound={self.error_bound:.3g} domain={lo}..{hi}>"
+        )
+
+    def __reduce__(self) -> Tuple[Callable[[bytes], "Field"], Tuple[bytes]]:
+        """Pickle as the .adf bytes."""
+        return (from_bytes, (self.to_bytes(),))
+
+    def describe(self) -> str:
+        """The text ``adf info`` prints: a few aligned lines and a per-level table."""
+        return self._impl.info_text()
+
+    # Queries ----------------------------------------------------------------------------------
+
+    def _batch(self, kind: str, where: str, points: Any, max_level: Optional[int]) -> np.ndarray:
+        """Check the arguments and run one batched query of ``kind`` in C++."""
+        pts = as_points(points, where)
+        level = check_max_level(max_level, where)
+        return self._impl.query_batch(kind, pts, level)
+
+    def query(self, points: Any, max_level: Optional[int] = None) -> np.ndarray:
+        """Signed distance at each point (negative inside), world units.
+
+        The points are spread over threads (TBB) with the GIL released; the result equals the
+        C++ ``adf::Query`` bit for bit.
+
+        Args:
+            points: ``(N, 3)`` float32 or float64 array (any strides), world units.
+            max_level: LOD cap: use no cell deeper than this level (None = the whole tree).
+
+        Returns:
+            ``(N,)`` float64 array; NaN where a point has a NaN or infinite coordinate.
+
+        Raises:
+            ValueError: on a wrong shape, dtype or ``max_level``.
+        """
+        return self._batch("distance", "Field.query", points, max_level)
+
+    def gradient(self, points: Any, max_level: Optional[int] = None) -> np.ndarray:
+        """Gradient of the trilinear reconstruction of the cell holding each point.
+
+        Cell-local (it jumps across cell faces, the paper's C1 seams); see :meth:`normal` for
+        the smooth normals. Arguments as :meth:`query`.
+
+        Returns:
+            ``(N, 3)`` float64 array (world units per world unit); NaN rows for NaN points.
+        """
+        return self._batch("gradient", "Field.gradient", points, max_level)
+
+    def normal(self, points: Any, max_level: Optional[int] = None) -> np.ndarray:
+        """Smooth unit normal at each point, from the normal texture (paper section 4.3).
+
+        Arguments as :meth:`query`.
+
+        Returns:
+            ``(N, 3)`` float64 array of unit vectors; NaN rows for NaN points.
+        """
+        return self._batch("normal", "Field.normal", points, max_level)
+
+    def _query_one(self, x: float, y: float, z: float, max_level: Optional[int] = None) -> float:
+        """Distance at one point through a fresh ``adf::Query`` (the non-batched C++ path)."""
+        level = check_max_level(max_level, "Field._query_one")
+        return self._impl.query_one("distance", float(x), float(y), float(z), level)
+
+    def _gradient_one(
+        self, x: float, y: float, z: float, max_level: Optional[int] = None
+    ) -> Tuple[float, float, float]:
+        """Gradient at one point through a fresh ``adf::Query``."""
+        level = check_max_level(max_level, "Field._gradient_one")
+        return self._impl.query_one("gradient", float(x), float(y), float(z), level)
+
+    def _normal_one(
+        self, x: float, y: float, z: float, max_level: Optional[int] = None
+    ) -> Tuple[float, float, float]:
+        """Smooth normal at one point through a fresh ``adf::Query``."""
+        level = check_max_level(max_level, "Field._normal_one")
+        return self._impl.query_one("normal", float(x), float(y), float(z), level)
+
+    # Files ------------------------------------------------------------------------------------
+
+    def save(self, path: PathLike) -> None:
+        """Write the field as a .adf file, atomically: a temporary file in the same folder, then a
+        rename, so ``path`` is never left half-written or clobbered by a failed save.
+
+        Raises:
+            OSError: if the file cannot be written.
+        """
+        self._impl.save(path_arg(path, "Field.save"))
+
+    def to_bytes(self) -> bytes:
+        """The bytes of the .adf file (see :func:`adf.from_bytes`)."""
+        return self._impl.encode()
+
+    def to_vdb(
+        self,
+        path: Optional[PathLike] = None,
+        half_width: float = 3,
+        voxel_size: Optional[float] = None,
+        grid_name: Optional[str] = None,
+    ) -> Any:
+        """Sample the field back into an OpenVDB narrow-band level set.
+
+        The grid is a ``GRID_LEVEL_SET`` with the source's transform and name when the field came
+        from a VDB (else voxels the size of the finest cell, named ``"adf"``), background
+        ``half_width * voxel_size``, signed flood fill, and ``adf_*`` metadata.
+
+        Args:
+            path: a ``.vdb`` file to write (atomically); None = return a ``pyopenvdb.FloatGrid``
+                instead (made by exporting to a temporary file and reading it with pyopenvdb).
+            half_width: narrow band half width in voxels (>= 1).
+            voxel_size: world units; None = the source's (see above).
+            grid_name: None = the source's grid name, or ``"adf"``.
+
+        Returns:
+            With ``path``: a dict of what was written (grid_name, voxel_size, active_voxels,
+            queries, seconds). Without: the ``pyopenvdb.FloatGrid``.
+
+        Raises:
+            ValueError: on bad options. OSError: if the file cannot be written.
+            ImportError: with ``path=None``, if pyopenvdb is not installed.
+        """
+        where = "Field.to_vdb"
+        width = number(half_width, "half_width", where)
+        size = positive(voxel_size, "voxel_size", where)
+        name = "" if grid_name is None else str(grid_name)
+        if not hasattr(_adf, "export_vdb"):
+            raise RuntimeError(
+                f"{where}: built without the OpenVDB plugin (ADF_PLUGIN_OPENVDB=OFF)"
+            )
+        if path is not None:
+            return dict(_adf.export_vdb(self._impl, path_arg(path, where), width, size, name))
+        import pyopenvdb  # noqa: PLC0415 (optional dependency, imported on use)
+
+        with tempfile.TemporaryDirectory(prefix="adf-to-vdb-") as tmp:
+            file = os.path.join(tmp, "export.vdb")
+            report = _adf.export_vdb(self._impl, file, width, size, name)
+            return pyopenvdb.read(file, report["grid_name"])
+
+
+def load(path: PathLike) -> Field:
+    """Read a .adf file, checking its magic, version, endianness, section table and checksums.
+
+    Raises:
+        FileNotFoundError: if there is no file at ``path`` (an ``OSError``).
+        OSError: if it cannot be read.
+        adf.FormatError: if its bytes are not a valid .adf file (the message says what is wrong).
+    """
+    return Field(_adf.load(existing_file(path, "adf.load")))
+
+
+def from_bytes(data: bytes, name: str = "<bytes>") -> Field:
+    """Decode the bytes of a .adf file (as :meth:`Field.to_bytes` makes them).
+
+    Args:
+        data: the bytes (bytes, bytearray or memoryview).
+        name: how error messages name the data.
+
+    Raises:
+        adf.FormatError: if the bytes are not a valid .adf file.
+    """
+    if not isinstance(data, (bytes, bytearray, memoryview)):
+        raise TypeError(f"adf.from_bytes: data must be bytes, got {type(data).__name__}")
+    return Field(_adf.decode(bytes(data), str(name)))
+
+
+def _build_options(
+    where: str,
+    mode: str,
+    max_error: Optional[float],
+    relative: float,
+    max_depth: Optional[int],
+    isovalue: float,
+    default_depth: int,
+) -> Tuple[str, float, float, int, float]:
+    """Check the build options common to shape and convert."""
+    choice(mode, "mode", where, _MODES)
+    error = positive(max_error, "max_error", where)
+    rel = number(relative, "relative", where)
+    if mode == "superficial" and not 0.0 < rel < 1.0:
+        raise ValueError(f"{where}: relative must be in (0, 1) for a superficial ADF, got {rel}")
+    depth = (
+        default_depth
+        if max_depth is None
+        else integer(max_depth, "max_depth", where, 1, MAX_LEVEL)
+    )
+    iso = number(isovalue, "isovalue", where)
+    return mode, error, rel, depth, iso
+
+
+def _check_progress(
+    progress: Optional[ProgressCallback], where: str
+) -> Optional[ProgressCallback]:
+    """Return ``progress`` if it is None or callable, else raise ``TypeError``."""
+    if progress is not None and not callable(progress):
+        kind = type(progress).__name__
+        raise TypeError(f"{where}: progress must be callable or None, got {kind}")
+    return progress
+
+
+# Size parameters of each analytic shape and their defaults (those of adf::makeShape).
+_SHAPES: Dict[str, Dict[str, Any]] = {
+    "sphere": {"radius": 0.5},
+    "box": {"half_size": (0.4, 0.3, 0.2)},
+    "torus": {"major": 0.35, "minor": 0.12},
+    "plate": {"side": 0.8, "thickness": 0.02},
+    "capsule": {"radius": 0.15, "a": None, "b": None},
+}
+
+
+def _shape_parameters(name: str, params: Dict[str, Any], where: str):
+    """Check ``params`` against the shape's own, and return (size list, a, b)."""
+    choice(name, "name", where, tuple(_SHAPES))
+    own = _SHAPES[name]
+    for key, value in params.items():
+        if value is not None and key not in own:
+            takes = ", ".join(own)
+            raise ValueError(f"{where}: a {name} takes {takes}; '{key}' does not apply")
+    values = {k: (params.get(k) if params.get(k) is not None else v) for k, v in own.items()}
+    a = vector3(values["a"], "a", where) if values.get("a") is not None else None
+    b = vector3(values["b"], "b", where) if values.get("b") is not None else None
+    if name == "box":
+        size = list(vector3(values["half_size"], "half_size", where))
+    elif name == "torus":
+        size = [number(values["major"], "major", where), number(values["minor"], "minor", where)]
+    elif name == "plate":
+        size = [
+            number(values["side"], "side", where),
+            number(values["thickness"], "thickness", where),
+        ]
+    else:
+        size = [number(values["radius"], "radius", where)]
+    return size, a, b
+
+
+def shape(
+    name: str,
+    *,
+    center: Sequence[float] = (0.0, 0.0, 0.0),
+    radius: Optional[float] = None,
+    half_size: Optional[Sequence[float]] = None,
+    major: Optional[float] = None,
+    minor: Optional[float] = None,
+    side: Optional[float] = None,
+    thickness: Optional[float] = None,
+    a: Optional[Sequence[float]] = None,
+    b: Optional[Sequence[float]] = None,
+    margin: float = 0.1,
+    mode: str = "superficial",
+    max_error: Optional[float] = None,
+    relative: float = 0.1,
+    max_depth: Optional[int] = None,
+    isovalue: float = 0.0,
+    samples_per_axis: int = 9,
+    progress: Optional[ProgressCallback] = None,
+) -> Field:
+    """Build the ADF of an analytic shape (exact signed distance) top-down.
+
+    Shapes and their size parameters (defaults: those of ``adf::makeShape``, about unit size):
+    ``"sphere"`` (radius 0.5), ``"box"`` (half_size (0.4, 0.3, 0.2), sharp edges),
+    ``"torus"`` (major 0.35, minor 0.12, around z), ``"plate"`` (side 0.8, thickness 0.02, a thin
+    feature in the xy plane), ``"capsule"`` (radius 0.15, from a to b; default ends
+    center -+ (0.3, 0.1, 0)). A size parameter that another shape takes is a ``ValueError``.
+
+    Args:
+        center: world position of the shape (ignored by a capsule given both ends).
+        margin: room around the shape's bounding box that the domain must cover, world units.
+        mode: ``"superficial"`` (the paper's relative rule away from the surface) or
+            ``"complete"`` (absolute bound everywhere).
+        max_error: absolute error bound, world units; None = 1/1000 of the domain side.
+        relative: superficial only: the relative discard rule (paper: 0.1).
+        max_depth: levels below the root, 1..20; None = 8.
+        isovalue: the iso-surface a superficial ADF refines.
+        samples_per_axis: check points per cell side (odd, 3..65): analytic fields have no
+            lattice, so the bound is an estimate checked at these points (see ``bound_exact``).
+        progress: ``progress(stage, fraction)`` callback, or None.
+
+    Raises:
+        ValueError: on an unknown shape or a bad option (the message names it).
+    """
+    where = "adf.shape"
+    params = {
+        "radius": radius,
+        "half_size": half_size,
+        "major": major,
+        "minor": minor,
+        "side": side,
+        "thickness": thickness,
+        "a": a,
+        "b": b,
+    }
+    size, pa, pb = _shape_parameters(name, params, where)
+    c = vector3(center, "center", where)
+    m = number(margin, "margin", where)
+    mode, error, rel, depth, iso = _build_options(
+        where, mode, max_error, relative, max_depth, isovalue, default_depth=8
+    )
+    spa = integer(samples_per_axis, "samples_per_axis", where, 3, 65)
+    return Field(
+        _adf.build_shape(
+            name, c, size, pa, pb, m, mode, error, rel, depth, iso, spa,
+            _check_progress(progress, where),
+        )
+    )
+
+
+def shape_distance(name: str, points: Any, **params: Any) -> np.ndarray:
+    """Exact signed distance of the analytic shape ``adf.shape(name, **params)`` builds, at
+    ``(N, 3)`` points: the source an analytic ADF is measured against.
+
+    Args:
+        name, params: as :func:`shape` (its size parameters, ``center`` and ``margin`` only).
+    """
+    where = "adf.shape_distance"
+    center = params.pop("center", (0.0, 0.0, 0.0))
+    margin = params.pop("margin", 0.1)
+    size, pa, pb = _shape_parameters(name, params, where)
+    pts = as_points(points, where)
+    return _adf.shape_distance(
+        name, vector3(center, "center", where), size, pa, pb, number(margin, "margin", where), pts
+    )
+
+
+def _pyopenvdb_grid(source: Any) -> bool:
+    """True if ``source`` is a pyopenvdb grid (checked without importing pyopenvdb)."""
+    module = sys.modules.get("pyopenvdb")
+    if module is None:
+        return False
+    return isinstance(source, tuple(getattr(module, "GridTypes", ())))
+
+
+def convert(
+    source: Any,
+    *,
+    mode: str = "superficial",
+    max_error: Optional[float] = None,
+    relative: float = 0.1,
+    max_depth: Optional[int] = None,
+    isovalue: float = 0.0,
+    grid: Optional[str] = None,
+    resolution: Optional[int] = None,
+    voxel_size: Optional[float] = None,
+    extend: str = "fast-sweeping",
+    progress: Optional[ProgressCallback] = None,
+) -> Field:
+    """Convert a VDB level set or a closed mesh into an ADF (what ``adf convert`` does).
+
+    The narrow band is first extended over the whole domain cube (``extend``), so the ADF is never
+    built from clamped values; the bound is then exact with respect to the extended grid.
+
+    Args:
+        source: a path to a ``.vdb`` file or a mesh (``.off``, ``.obj``, ``.stl``, ``.ply``), or a
+            ``pyopenvdb.FloatGrid`` / ``DoubleGrid`` level set. A grid is written to a temporary
+            .vdb with ``pyopenvdb.write`` and converted from there (the robust route: no object
+            crosses between Boost.Python and pybind11); its name, transform and values are kept.
+        mode: ``"superficial"`` or ``"complete"``.
+        max_error: absolute bound, world units; None = half a source voxel.
+        relative: superficial only: the relative discard rule (paper: 0.1).
+        max_depth: levels below the root, 1..20; None = deep enough that the finest cell is one
+            source voxel.
+        isovalue: the iso-surface a superficial ADF refines, world units.
+        grid: ``.vdb`` files: the grid to read (None = the only level set in the file).
+        resolution: meshes: voxels along the longest side of the bounding box (None = 128).
+        voxel_size: meshes: voxel size, world units (overrides ``resolution``).
+        extend: band extension: ``"fast-sweeping"``, ``"exact"`` or ``"none"``.
+        progress: ``progress(stage, fraction)`` callback, or None.
+
+    Raises:
+        FileNotFoundError: if the path does not exist. OSError: if it cannot be read.
+        adf.FormatError: if the file is not a valid VDB or mesh file.
+        ValueError: on bad options, or a grid that is no level set (fog volume, vectors,
+            non-uniform voxels, empty...): the message names the grid and the problem.
+    """
+    where = "adf.convert"
+    if not hasattr(_adf, "convert_file"):
+        raise RuntimeError(f"{where}: built without the OpenVDB plugin (ADF_PLUGIN_OPENVDB=OFF)")
+    mode, error, rel, depth, iso = _build_options(
+        where, mode, max_error, relative, max_depth, isovalue, default_depth=0
+    )
+    choice(extend, "extend", where, _EXTEND_METHODS)
+    progress = _check_progress(progress, where)
+    if grid is not None and not isinstance(grid, str):
+        raise TypeError(f"{where}: grid must be a grid name (str) or None")
+    res = 128 if resolution is None else integer(resolution, "resolution", where, 1, 1 << 16)
+    vsize = positive(voxel_size, "voxel_size", where)
+
+    def run(path: str, grid_name: str) -> Field:
+        impl, warnings, _mesh, _method = _adf.convert_file(
+            path, mode, error, rel, depth, iso, grid_name, res, vsize, extend, progress
+        )
+        for line in warnings:
+            import warnings as _warnings  # noqa: PLC0415
+
+            _warnings.warn(f"{where}: {line}", RuntimeWarning, stacklevel=3)
+        return Field(impl)
+
+    if _pyopenvdb_grid(source):
+        if grid is not None:
+            raise ValueError(f"{where}: grid= names a grid in a file; the source is a grid")
+        if resolution is not None or voxel_size is not None:
+            raise ValueError(f"{where}: resolution and voxel_size apply to meshes only")
+        import pyopenvdb  # noqa: PLC0415 (already imported: source is one of its grids)
+
+        with tempfile.TemporaryDirectory(prefix="adf-convert-") as tmp:
+            file = os.path.join(tmp, "pyopenvdb-grid.vdb")
+            pyopenvdb.write(file, grids=[source])
+            field = run(file, "")
+        field._impl.set_source_file("")  # the temporary file is gone; record no path
+        return field
+    if isinstance(source, (str, bytes, os.PathLike)):
+        path = existing_file(source, where)
+        is_mesh = os.path.splitext(path)[1].lower() in _MESH_EXTENSIONS
+        if not is_mesh and (resolution is not None or voxel_size is not None):
+            raise ValueError(f"{where}: resolution and voxel_size apply to meshes only: {path}")
+        if is_mesh and grid is not None:
+            raise ValueError(f"{where}: grid= applies to .vdb files only, not {path}")
+        return run(path, grid or "")
+    raise TypeError(
+        f"{where}: source must be a path or a pyopenvdb grid, got {type(source).__name__}"
+    )

@@ -1,0 +1,336 @@
+// The _adf extension module: pybind11 bindings of the adf core, an implementation of Bastos &
+// Celes 2008, "GPU-Accelerated Adaptively Sampled Distance Fields" (after Frisken et al. 2000).
+//
+// The public Python API is the pure-Python package around it (python/adf): it checks arguments,
+// converts arrays and documents everything, so this layer stays thin. What lives here:
+// - error translation: InputError -> ValueError, FormatError -> adf.FormatError (a ValueError),
+//   IoError -> OSError, GpuError -> adf.GpuError (a RuntimeError);
+// - the packed ADF as an opaque class (_adf.Adf) with batched queries that release the GIL while
+//   TBB spreads the points over threads, and single-point queries through adf::Query (the C++
+//   reference the batched path is tested against bit for bit);
+// - load / save / encode / decode of .adf files, and analytic shapes built by buildAdf.
+
+#include "bindings.h"
+
+#include <adf/adf.h>
+
+#include <adf/gpu/layout.h>
+
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace adf::python {
+
+ProgressBridge::ProgressBridge(py::object callback) : mCallback(std::move(callback)) {}
+
+ProgressBridge::~ProgressBridge() = default;
+
+ProgressFn ProgressBridge::function() {
+    return [this](const char* stage, double fraction) {
+        py::gil_scoped_acquire gil;
+        if (mError) throw Abort{};
+        // Ctrl-C during a long build: Python's handler only runs when we ask.
+        if (PyErr_CheckSignals() != 0) {
+            mError.emplace();
+            throw Abort{};
+        }
+        if (mCallback.is_none()) return;
+        try {
+            mCallback(stage, fraction);
+        } catch (py::error_already_set& e) {
+            mError.emplace(std::move(e));
+            throw Abort{};
+        }
+    };
+}
+
+void ProgressBridge::rethrow() {
+    if (mError) throw *mError;
+}
+
+Mode parseMode(const std::string& name, const char* where) {
+    if (name == "complete") return Mode::Complete;
+    if (name == "superficial") return Mode::Superficial;
+    throw InputError(std::string(where) + ": mode must be 'complete' or 'superficial', got '" +
+                     name + "'");
+}
+
+namespace {
+
+/// The three batched query kinds by their Python names.
+QueryKind parseKind(const std::string& kind) {
+    if (kind == "distance") return QueryKind::Distance;
+    if (kind == "gradient") return QueryKind::Gradient;
+    if (kind == "normal") return QueryKind::Normal;
+    throw InputError("Adf.query_batch: kind must be 'distance', 'gradient' or 'normal', got '" +
+                     kind + "'");
+}
+
+std::string shapeText(const py::array& a) {
+    std::ostringstream s;
+    s << '(';
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) s << (i ? ", " : "") << a.shape(i);
+    s << (a.ndim() == 1 ? ",)" : ")");
+    return s.str();
+}
+
+/// Batched query of C-contiguous (N, 3) float64 points; (N,) or (N, 3) float64 results.
+py::array queryBatchPy(const Adf& adf, const std::string& kindName,
+                       const py::array_t<double, py::array::c_style>& points, int maxLevel) {
+    const QueryKind kind = parseKind(kindName);
+    if (points.ndim() != 2 || points.shape(1) != 3)
+        throw InputError("Adf.query_batch: expected an (N, 3) array of points, got shape " +
+                         shapeText(points));
+    const auto n = static_cast<std::size_t>(points.shape(0));
+    py::array_t<double> out =
+        kind == QueryKind::Distance
+            ? py::array_t<double>(std::vector<py::ssize_t>{py::ssize_t(n)})
+            : py::array_t<double>(std::vector<py::ssize_t>{py::ssize_t(n), 3});
+    const double* in = points.data();
+    double* result = out.mutable_data();
+    if (n > 0) {
+        py::gil_scoped_release release;
+        queryBatch(adf, kind, in, n, result, maxLevel);
+    }
+    return std::move(out);
+}
+
+/// One point through a fresh adf::Query: the non-batched reference path.
+py::object queryOne(const Adf& adf, const std::string& kindName, double x, double y, double z,
+                    int maxLevel) {
+    const QueryKind kind = parseKind(kindName);
+    const Vec3 p(x, y, z);
+    if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z))) { // as queryBatch does
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        if (kind == QueryKind::Distance) return py::float_(nan);
+        return py::make_tuple(nan, nan, nan);
+    }
+    Query q(adf, maxLevel);
+    if (kind == QueryKind::Distance) return py::float_(q.distance(p));
+    const Vec3 v = kind == QueryKind::Gradient ? q.gradient(p) : q.normal(p);
+    return py::make_tuple(v.x, v.y, v.z);
+}
+
+/// The analytic field named @p name with its size parameters (see adf.shape).
+std::unique_ptr<DistanceField> makeNamedShape(const std::string& name, const Vec3& center,
+                                              const std::vector<double>& size,
+                                              const std::optional<Vec3>& a,
+                                              const std::optional<Vec3>& b, double margin) {
+    auto need = [&](std::size_t count, const char* what) {
+        if (size.size() != count) {
+            std::ostringstream s;
+            s << "adf.shape: a " << name << " takes " << what << " (" << count << " number"
+              << (count == 1 ? "" : "s") << "), got " << size.size();
+            throw InputError(s.str());
+        }
+    };
+    if (name == "sphere") {
+        need(1, "radius");
+        return makeSphere(center, size[0], margin);
+    }
+    if (name == "box") {
+        need(3, "half_size");
+        return makeBox(center, Vec3(size[0], size[1], size[2]), margin);
+    }
+    if (name == "torus") {
+        need(2, "major and minor radii");
+        return makeTorus(center, size[0], size[1], margin);
+    }
+    if (name == "plate") {
+        need(2, "side and thickness");
+        return makePlate(center, size[0], size[1], margin);
+    }
+    if (name == "capsule") {
+        need(1, "radius");
+        const Vec3 pa = a ? *a : center - Vec3(0.3, 0.1, 0.0);
+        const Vec3 pb = b ? *b : center + Vec3(0.3, 0.1, 0.0);
+        return makeCapsule(pa, pb, size[0], margin);
+    }
+    throw InputError("adf.shape: unknown shape '" + name +
+                     "'; expected sphere, box, torus, plate or capsule");
+}
+
+AdfPtr buildShape(const std::string& name, const std::array<double, 3>& center,
+                  const std::vector<double>& size, const std::optional<std::array<double, 3>>& a,
+                  const std::optional<std::array<double, 3>>& b, double margin,
+                  const std::string& mode, double maxError, double relative, int maxDepth,
+                  double isovalue, int samplesPerAxis, const py::object& progress) {
+    auto vec = [](const std::array<double, 3>& v) { return Vec3(v[0], v[1], v[2]); };
+    const std::optional<Vec3> pa = a ? std::optional<Vec3>(vec(*a)) : std::nullopt;
+    const std::optional<Vec3> pb = b ? std::optional<Vec3>(vec(*b)) : std::nullopt;
+    const auto field = makeNamedShape(name, vec(center), size, pa, pb, margin);
+    BuildOptions options;
+    options.mode = parseMode(mode, "adf.shape");
+    options.maxError = maxError;
+    options.relative = relative;
+    options.maxDepth = maxDepth;
+    options.isovalue = isovalue;
+    options.samplesPerAxis = samplesPerAxis;
+    auto adf = std::make_shared<Adf>();
+    withProgress(progress, [&](const ProgressFn& fn) { *adf = buildAdf(*field, options, fn); });
+    adf->source.description = field->describe();
+    return adf;
+}
+
+/// The analytic field's exact distance at @p points (for tests and examples).
+py::array shapeDistance(const std::string& name, const std::array<double, 3>& center,
+                        const std::vector<double>& size,
+                        const std::optional<std::array<double, 3>>& a,
+                        const std::optional<std::array<double, 3>>& b, double margin,
+                        const py::array_t<double, py::array::c_style>& points) {
+    auto vec = [](const std::array<double, 3>& v) { return Vec3(v[0], v[1], v[2]); };
+    const std::optional<Vec3> pa = a ? std::optional<Vec3>(vec(*a)) : std::nullopt;
+    const std::optional<Vec3> pb = b ? std::optional<Vec3>(vec(*b)) : std::nullopt;
+    const auto field = makeNamedShape(name, vec(center), size, pa, pb, margin);
+    if (points.ndim() != 2 || points.shape(1) != 3)
+        throw InputError("shape_distance: expected an (N, 3) array of points, got shape " +
+                         shapeText(points));
+    const auto n = py::ssize_t(points.shape(0));
+    py::array_t<double> out(std::vector<py::ssize_t>{n});
+    const double* in = points.data();
+    double* result = out.mutable_data();
+    {
+        py::gil_scoped_release release;
+        auto sampler = field->sampler();
+        for (py::ssize_t i = 0; i < n; ++i)
+            result[i] = sampler->distance(Vec3(in[3 * i], in[3 * i + 1], in[3 * i + 2]));
+    }
+    return std::move(out);
+}
+
+AdfPtr loadPy(const std::string& path) {
+    auto adf = std::make_shared<Adf>();
+    py::gil_scoped_release release;
+    *adf = loadAdf(path);
+    return adf;
+}
+
+AdfPtr decodePy(const py::bytes& data, const std::string& name) {
+    const std::string bytes = data; // copy out while the GIL is held
+    auto adf = std::make_shared<Adf>();
+    py::gil_scoped_release release;
+    *adf = decodeAdf(std::vector<std::uint8_t>(bytes.begin(), bytes.end()), name);
+    return adf;
+}
+
+py::dict features() {
+    py::dict d;
+#ifdef ADF_PY_HAVE_OPENVDB
+    d["openvdb"] = true;
+#else
+    d["openvdb"] = false;
+#endif
+#ifdef ADF_PY_HAVE_TRACE
+    d["render_cpu"] = true;
+#else
+    d["render_cpu"] = false;
+#endif
+#ifdef ADF_PY_HAVE_GL
+    d["render_gl"] = true;
+#else
+    d["render_gl"] = false;
+#endif
+    d["max_level"] = int(ADF_MAX_LEVEL);
+    d["format_version"] = int(ADF_FORMAT_VERSION);
+    return d;
+}
+
+} // namespace
+
+} // namespace adf::python
+
+PYBIND11_MODULE(_adf, m) {
+    namespace py = pybind11;
+    using namespace adf;
+    using namespace adf::python;
+
+    m.doc() = "Compiled core of the adf package (use `import adf`, not this module).";
+    m.attr("__version__") = ADF_PY_VERSION;
+
+    // Exceptions. FormatError derives from ValueError: a corrupt file is bad data handed to us,
+    // as json.JSONDecodeError is. GpuError derives from RuntimeError.
+    // The two types are kept for the life of the process (never released: a static py::object
+    // would be released after the interpreter is finalised).
+    static const auto* formatError =
+        new py::exception<FormatError>(m, "FormatError", PyExc_ValueError);
+    static const auto* gpuError = new py::exception<GpuError>(m, "GpuError", PyExc_RuntimeError);
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p) std::rethrow_exception(p);
+        } catch (const FormatError& e) {
+            PyErr_SetString(formatError->ptr(), e.what());
+        } catch (const GpuError& e) {
+            PyErr_SetString(gpuError->ptr(), e.what());
+        } catch (const IoError& e) {
+            PyErr_SetString(PyExc_OSError, e.what());
+        } catch (const InputError& e) {
+            PyErr_SetString(PyExc_ValueError, e.what());
+        }
+    });
+
+    py::class_<Adf, AdfPtr>(m, "Adf", "A packed ADF (opaque; wrapped by adf.Field).")
+        .def("info_json", [](const Adf& a) { return infoJson(a); })
+        .def("info_text", [](const Adf& a) { return infoText(a); })
+        .def("bound_statement", [](const Adf& a) { return boundStatement(a); })
+        .def_property_readonly("mode", [](const Adf& a) { return modeName(a.options.mode); })
+        .def_property_readonly("error_bound", [](const Adf& a) { return a.bound.absolute; })
+        .def_property_readonly("relative_bound", [](const Adf& a) { return a.bound.relative; })
+        .def_property_readonly("bound_exact", [](const Adf& a) { return a.bound.exact; })
+        .def_property_readonly("isovalue", [](const Adf& a) { return a.options.isovalue; })
+        .def_property_readonly(
+            "origin",
+            [](const Adf& a) {
+                return std::array<double, 3>{a.frame.origin.x, a.frame.origin.y, a.frame.origin.z};
+            })
+        .def_property_readonly("size", [](const Adf& a) { return a.frame.size; })
+        .def_property_readonly("depth", [](const Adf& a) { return a.depth; })
+        .def_property_readonly("cell_count", [](const Adf& a) { return a.cellCount; })
+        .def_property_readonly("total_bytes", [](const Adf& a) { return a.totalBytes(); })
+        .def_property_readonly("source_file", [](const Adf& a) { return a.source.file; })
+        .def("set_source_file", [](Adf& a, const std::string& file) { a.source.file = file; })
+        .def("query_batch", &queryBatchPy, py::arg("kind"), py::arg("points").noconvert(),
+             py::arg("max_level"))
+        .def("query_one", &queryOne, py::arg("kind"), py::arg("x"), py::arg("y"), py::arg("z"),
+             py::arg("max_level"))
+        .def(
+            "save",
+            [](const Adf& a, const std::string& path) {
+                py::gil_scoped_release release;
+                saveAdf(a, path);
+            },
+            py::arg("path"))
+        .def("encode", [](const Adf& a) {
+            std::vector<std::uint8_t> bytes;
+            {
+                py::gil_scoped_release release;
+                bytes = encodeAdf(a);
+            }
+            return py::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+        });
+
+    m.def("load", &loadPy, py::arg("path"));
+    m.def("decode", &decodePy, py::arg("data"), py::arg("name"));
+    m.def("build_shape", &buildShape, py::arg("name"), py::arg("center"), py::arg("size"),
+          py::arg("a"), py::arg("b"), py::arg("margin"), py::arg("mode"), py::arg("max_error"),
+          py::arg("relative"), py::arg("max_depth"), py::arg("isovalue"),
+          py::arg("samples_per_axis"), py::arg("progress"));
+    m.def("shape_distance", &shapeDistance, py::arg("name"), py::arg("center"), py::arg("size"),
+          py::arg("a"), py::arg("b"), py::arg("margin"), py::arg("points").noconvert());
+    m.def("features", &features);
+
+#ifdef ADF_PY_HAVE_OPENVDB
+    bindVdb(m);
+#endif
+#ifdef ADF_PY_HAVE_TRACE
+    bindRender(m);
+#endif
+}

@@ -1,0 +1,153 @@
+// The render part of the _adf extension: sphere tracing of a packed ADF (Bastos & Celes 2008,
+// section 4) into numpy arrays, on the CPU reference tracer (adf::trace) or, when the build has
+// it, the OpenGL ray caster through a headless EGL context (adf::render).
+//
+// Each call to the GL backend makes its own offscreen context on the calling thread and releases
+// it before returning: slower than a kept context (tens of milliseconds), but a Python caller may
+// come from any thread, and a context is current on one thread only.
+//
+// Morphs (paper section 5) hand the second ADF to the tracer, which interpolates the two distances
+// (1 - t) dA + t dB and their normals.
+
+#include "bindings.h"
+
+#include <adf/core/error.h>
+
+#include <render/camera.h>
+#include <render/cpu_tracer.h>
+#include <render/image.h>
+#include <render/render_settings.h>
+#ifdef ADF_PY_HAVE_GL
+#include <render/gl_context.h>
+#include <render/gl_renderer.h>
+#endif
+
+#include <glm/common.hpp>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <array>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace adf::python {
+
+namespace {
+
+/// A numpy array that owns @p values (moved to the heap; freed with the array), no copy.
+template <class T> py::array ownedArray(std::vector<T>&& values, std::vector<py::ssize_t> shape) {
+    auto* heap = new std::vector<T>(std::move(values));
+    py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+    return py::array_t<T>(std::move(shape), heap->data(), owner);
+}
+
+py::dict renderPy(const Adf& adf, int width, int height,
+                  const std::optional<std::array<double, 10>>& camera, const std::string& view,
+                  double fov, const std::optional<double>& isovalue, int lod,
+                  const std::string& normals, const std::string& color, int maxIterations,
+                  double tolerance, const std::string& backend, const AdfPtr& morph, double morphT,
+                  bool morphFit) {
+    if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+        throw InputError("adf.render: width and height must be in 1..16384, got " +
+                         std::to_string(width) + " x " + std::to_string(height));
+    render::RenderSettings settings;
+    settings.isovalue = isovalue;
+    settings.maxLevel = lod;
+    if (normals == "smooth")
+        settings.normals = render::NormalMode::Smooth;
+    else if (normals == "cell")
+        settings.normals = render::NormalMode::Cell;
+    else
+        throw InputError("adf.render: normals must be 'smooth' or 'cell', got '" + normals + "'");
+    if (color == "shade")
+        settings.color = render::ColorMode::Shade;
+    else if (color == "level")
+        settings.color = render::ColorMode::Level;
+    else if (color == "iterations")
+        settings.color = render::ColorMode::Iterations;
+    else
+        throw InputError("adf.render: color must be 'shade', 'level' or 'iterations', got '" +
+                         color + "'");
+    settings.maxIterations = maxIterations;
+    settings.toleranceWorld = tolerance;
+    if (morph) {
+        if (!(morphT >= 0.0 && morphT <= 1.0))
+            throw InputError("adf.render: t must be in [0, 1], got " + std::to_string(morphT));
+        settings.morphT = morphT;
+    }
+    if (backend != "gl" && backend != "cpu")
+        throw InputError("adf.render: backend must be 'gl' or 'cpu', got '" + backend + "'");
+#ifndef ADF_PY_HAVE_GL
+    if (backend == "gl")
+        throw InputError("adf.render: this build has no OpenGL renderer (ADF_BUILD_RENDER=OFF); "
+                         "use backend='cpu'");
+#endif
+    render::Camera cam;
+    if (camera) {
+        const auto& c = *camera;
+        cam.eye = Vec3(c[0], c[1], c[2]);
+        cam.target = Vec3(c[3], c[4], c[5]);
+        cam.up = Vec3(c[6], c[7], c[8]);
+        cam.fovYDegrees = c[9];
+        render::validateCamera(cam);
+    } else {
+        if (!(fov > 0.0 && fov < 180.0))
+            throw InputError("adf.render: fov must be in (0, 180) degrees, got " +
+                             std::to_string(fov));
+        Box box = render::surfaceBox(adf);
+        if (morph && !morphFit) { // both surfaces in view (they share A's world)
+            const Box other = render::surfaceBox(*morph);
+            box = {glm::min(box.min, other.min), glm::max(box.max, other.max)};
+        }
+        cam = render::cameraFor(box, render::parseView(view), double(width) / double(height), fov);
+    }
+
+    render::Image image;
+    {
+        py::gil_scoped_release release;
+        if (backend == "cpu") {
+            render::CpuTracer tracer(adf);
+            if (morph) tracer.setMorph(*morph, morphFit);
+            image = tracer.render(cam, settings, width, height);
+        } else {
+#ifdef ADF_PY_HAVE_GL
+            render::OffscreenContext context;
+            render::GlRenderer renderer(adf);
+            if (morph) renderer.setMorph(*morph, morphFit);
+            image = renderer.render(cam, settings, width, height);
+#endif
+        }
+    }
+    const py::ssize_t h = height, w = width;
+    py::dict d;
+    d["rgba"] = ownedArray(std::move(image.rgba), {h, w, 4});
+    d["depth"] = ownedArray(std::move(image.depth), {h, w});
+    d["normal"] = ownedArray(std::move(image.normal), {h, w, 3});
+    d["level"] = ownedArray(std::move(image.level), {h, w});
+    d["iterations"] = ownedArray(std::move(image.iterations), {h, w});
+    return d;
+}
+
+void writePngPy(const py::array_t<std::uint8_t, py::array::c_style>& rgba,
+                const std::string& path) {
+    if (rgba.ndim() != 3 || rgba.shape(2) != 4)
+        throw InputError("adf.write_png: expected an (H, W, 4) uint8 array");
+    const auto h = int(rgba.shape(0)), w = int(rgba.shape(1));
+    std::vector<std::uint8_t> bytes(rgba.data(), rgba.data() + rgba.size());
+    py::gil_scoped_release release;
+    render::writePng(bytes, w, h, path);
+}
+
+} // namespace
+
+void bindRender(py::module_& m) {
+    m.def("render", &renderPy, py::arg("adf"), py::arg("width"), py::arg("height"),
+          py::arg("camera"), py::arg("view"), py::arg("fov"), py::arg("isovalue"), py::arg("lod"),
+          py::arg("normals"), py::arg("color"), py::arg("max_iterations"), py::arg("tolerance"),
+          py::arg("backend"), py::arg("morph"), py::arg("t"), py::arg("morph_fit"));
+    m.def("write_png", &writePngPy, py::arg("rgba").noconvert(), py::arg("path"));
+}
+
+} // namespace adf::python

@@ -1,0 +1,109 @@
+// The OpenVDB part of the _adf extension: .vdb level sets and meshes in (band extension, then the
+// top-down build of Bastos & Celes 2008, sections 2-3), ADFs out as narrow-band level sets.
+//
+// It uses only the plugin's OpenVDB-free API (adf/openvdb/level_set.h), so no OpenVDB header is
+// compiled here. pyopenvdb grids reach it as files: the Python layer writes them with
+// pyopenvdb.write and reads exports back with pyopenvdb.read (PLATFORM.md: the robust route; the
+// Boost.Python object is never touched from C++).
+
+#include "bindings.h"
+
+#include <adf/core/error.h>
+#include <adf/openvdb/level_set.h>
+
+#include <pybind11/stl.h>
+
+#include <string>
+#include <utility>
+
+namespace adf::python {
+
+namespace {
+
+py::dict meshReport(const vdb::MeshReport& r) {
+    py::dict d;
+    d["is_mesh"] = r.isMesh;
+    d["vertices"] = r.vertices;
+    d["triangles"] = r.triangles;
+    d["boundary_edges"] = r.boundaryEdges;
+    d["non_manifold_edges"] = r.nonManifoldEdges;
+    d["voxel_size"] = r.voxelSize;
+    d["closed"] = r.isClosed();
+    return d;
+}
+
+py::tuple convertFilePy(const std::string& path, const std::string& mode, double maxError,
+                        double relative, int maxDepth, double isovalue, const std::string& grid,
+                        int resolution, double voxelSize, const std::string& extend,
+                        const py::object& progress) {
+    vdb::ConvertOptions options;
+    options.build.mode = parseMode(mode, "adf.convert");
+    options.build.maxError = maxError;
+    options.build.relative = relative;
+    options.build.maxDepth = maxDepth;
+    options.build.isovalue = isovalue;
+    options.gridName = grid;
+    options.mesh.resolution = resolution;
+    options.mesh.voxelSize = voxelSize;
+    try {
+        options.extend.method = vdb::parseExtendMethod(extend);
+    } catch (const InputError& e) {
+        throw InputError(std::string("adf.convert: extend: ") + e.what());
+    }
+    auto adf = std::make_shared<Adf>();
+    vdb::ConvertResult result = withProgress(
+        progress, [&](const ProgressFn& fn) { return vdb::convertFile(path, options, fn); });
+    *adf = std::move(result.adf);
+    py::list warnings;
+    for (const auto& w : result.warnings) warnings.append(w);
+    return py::make_tuple(adf, warnings, meshReport(result.mesh),
+                          vdb::extendMethodName(result.method));
+}
+
+py::dict exportVdbPy(const Adf& adf, const std::string& path, double halfWidth, double voxelSize,
+                     const std::string& gridName) {
+    vdb::ExportOptions options;
+    options.halfWidthVoxels = halfWidth;
+    options.voxelSize = voxelSize;
+    options.gridName = gridName;
+    vdb::ExportReport report;
+    {
+        py::gil_scoped_release release;
+        report = vdb::exportLevelSet(adf, path, options);
+    }
+    py::dict d;
+    d["grid_name"] = report.gridName;
+    d["voxel_size"] = report.voxelSize;
+    d["active_voxels"] = report.activeVoxels;
+    d["queries"] = report.queries;
+    d["seconds"] = report.seconds;
+    return d;
+}
+
+py::dict meshToVdbPy(const std::string& meshPath, const std::string& vdbPath, int resolution,
+                     double voxelSize, double halfWidth) {
+    vdb::MeshOptions options;
+    options.resolution = resolution;
+    options.voxelSize = voxelSize;
+    options.halfWidthVoxels = halfWidth;
+    vdb::MeshReport report;
+    {
+        py::gil_scoped_release release;
+        report = vdb::meshToLevelSet(meshPath, vdbPath, options);
+    }
+    return meshReport(report);
+}
+
+} // namespace
+
+void bindVdb(py::module_& m) {
+    m.def("convert_file", &convertFilePy, py::arg("path"), py::arg("mode"), py::arg("max_error"),
+          py::arg("relative"), py::arg("max_depth"), py::arg("isovalue"), py::arg("grid"),
+          py::arg("resolution"), py::arg("voxel_size"), py::arg("extend"), py::arg("progress"));
+    m.def("export_vdb", &exportVdbPy, py::arg("adf"), py::arg("path"), py::arg("half_width"),
+          py::arg("voxel_size"), py::arg("grid_name"));
+    m.def("mesh_to_vdb", &meshToVdbPy, py::arg("mesh_path"), py::arg("vdb_path"),
+          py::arg("resolution"), py::arg("voxel_size"), py::arg("half_width"));
+}
+
+} // namespace adf::python

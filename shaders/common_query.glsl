@@ -1,0 +1,204 @@
+// shaders/common_query.glsl: the cell search and reconstruction over a packed ADF (Bastos & Celes
+// 2008, section 3.4 and the appendix), the GLSL twin of adf::Query (src/adf/query/query.cpp).
+// Needs layout.h before it. Up to ADF_VOLUMES ADFs can be bound at once (2 when morphing); `v`
+// selects one and is always a literal, so every array index is constant.
+//
+// Bindings: cell table of volume v in SSBO 2v, its offset table in SSBO 2v + 1, its voxel texture
+// on unit 2v, its normal texture (smooth normals only) on unit 2v + 1.
+
+#ifndef ADF_VOLUMES
+#define ADF_VOLUMES 1
+#endif
+
+layout(std430, binding = 0) readonly buffer AdfCellTable0 { AdfCell adfCells0[]; };
+layout(std430, binding = 1) readonly buffer AdfOffsetTable0 { uint adfOffsets0[]; };
+layout(binding = 0) uniform sampler3D adfVoxels0;
+#if !defined(ADF_EFFECT_CELL_NORMALS)
+layout(binding = 1) uniform sampler3D adfNormals0;
+#endif
+#if ADF_VOLUMES > 1
+layout(std430, binding = 2) readonly buffer AdfCellTable1 { AdfCell adfCells1[]; };
+layout(std430, binding = 3) readonly buffer AdfOffsetTable1 { uint adfOffsets1[]; };
+layout(binding = 2) uniform sampler3D adfVoxels1;
+#if !defined(ADF_EFFECT_CELL_NORMALS)
+layout(binding = 3) uniform sampler3D adfNormals1;
+#endif
+#endif
+
+/// What the shader knows of each bound ADF (set from adf::Adf by GpuAdf).
+struct AdfVolume {
+    uint seed0, seed1;    // hash seeds
+    uint cellCount;       // m, cell-table slots
+    uint offsetCount;     // r, offset-table entries
+    uvec3 blockDim;       // voxel blocks along x, y, z
+    vec3 invTexDim;       // 1 / (3 * blockDim), texel to texture coordinate
+};
+uniform AdfVolume uAdf[ADF_VOLUMES];
+
+#if defined(ADF_EFFECT_LOD)
+uniform int uAdfMaxLevel; // LOD cap (paper Fig. 8): cells below this level are ignored
+#define ADF_LEVEL_CAP uAdfMaxLevel
+#else
+#define ADF_LEVEL_CAP int(ADF_MAX_LEVEL)
+#endif
+
+/// A located cell: its slot, level, position inside it and its texel coordinate.
+struct AdfLocated {
+    uint slot;
+    int level;
+    vec3 local;   // position in the cell, each component in [0, 1]
+    vec3 texel;   // unnormalised texel coordinate of the point (GL_LINEAR: centres at +0.5)
+    uvec3 corner; // texel of the cell's corner (0, 0, 0) in the voxel texture
+    uint stride;  // texels between the cell's two corners along an axis (2 for the root, else 1)
+};
+
+#if defined(ADF_BOUNDS_CHECK)
+bool adfBoundsError = false; // set by any out-of-range read; the pixel then draws magenta
+#endif
+
+AdfCell adf_cell(int v, uint slot) {
+#if defined(ADF_BOUNDS_CHECK)
+    if (slot >= uAdf[v].cellCount) {
+        adfBoundsError = true;
+        return AdfCell(0u, 0u, 0u, ADF_CELL_LEAF);
+    }
+#endif
+#if ADF_VOLUMES > 1
+    if (v == 1) return adfCells1[slot];
+#endif
+    return adfCells0[slot];
+}
+
+uint adf_offset(int v, uint i) {
+#if defined(ADF_BOUNDS_CHECK)
+    if (i >= uAdf[v].offsetCount) {
+        adfBoundsError = true;
+        return 0u;
+    }
+#endif
+#if ADF_VOLUMES > 1
+    if (v == 1) return adfOffsets1[i];
+#endif
+    return adfOffsets0[i];
+}
+
+/// Unit-cube point to ADF_MAX_LEVEL-bit fixed point, clamped into the cube (detail::toFixed).
+uvec3 adf_toFixed(vec3 u) {
+    const float scale = float(1u << ADF_MAX_LEVEL);
+    return uvec3(clamp(floor(u * scale), vec3(0.0), vec3(scale - 1.0)));
+}
+
+/// Does the level-@p level cell containing fixed point @p f exist? Its slot goes to @p slot.
+/// One probe of the perfect hash (paper section 3.3), then the identifier check.
+bool adf_probe(int v, int level, uvec3 f, out uint slot) {
+    uvec3 k = (uvec3(1u) << uint(level)) + (f >> uint(int(ADF_MAX_LEVEL) - level));
+    uint lo = adf_keyLo(k.x, k.y);
+    uint hi = adf_keyHi(k.y, k.z);
+    uint h0 = adf_hash0(lo, hi, uAdf[v].seed0, uAdf[v].cellCount);
+    uint off = adf_offset(v, adf_hash1(lo, hi, uAdf[v].seed1, uAdf[v].offsetCount));
+    slot = adf_slot(h0, off, uAdf[v].cellCount);
+    AdfCell c = adf_cell(v, slot);
+    return c.keyLo == lo && c.keyHi == hi;
+}
+
+/// The smallest cell containing unit point @p u, or the cell at the LOD cap: the linear search
+/// with coherence of the paper's appendix. @p level is where the search starts and, on return,
+/// the level of the cell found (the next query of the ray resumes from it).
+AdfLocated adf_locate(int v, inout int level, vec3 u) {
+    uvec3 f = adf_toFixed(u);
+    int cap = ADF_LEVEL_CAP;
+    level = clamp(level, 0, cap);
+    uint slot;
+    if (adf_probe(v, level, f, slot)) {
+        // descend while the cell has children and the cap allows
+        while (level < cap && (adf_cell(v, slot).flags & ADF_CELL_LEAF) == 0u) {
+            uint child;
+            if (!adf_probe(v, level + 1, f, child)) break;
+            slot = child;
+            ++level;
+        }
+    } else {
+        // ascend until a cell exists: the first one found upwards is the smallest
+        while (level > 0) {
+            --level;
+            if (adf_probe(v, level, f, slot)) break;
+        }
+    }
+    AdfLocated r;
+    r.slot = slot;
+    r.level = level;
+    uvec3 coord = f >> uint(int(ADF_MAX_LEVEL) - level);
+    r.local = clamp(u * float(1u << uint(level)) - vec3(coord), vec3(0.0), vec3(1.0));
+    uint block = adf_cell(v, slot).block;
+#if defined(ADF_BOUNDS_CHECK)
+    if (block >= uAdf[v].blockDim.x * uAdf[v].blockDim.y * uAdf[v].blockDim.z) {
+        adfBoundsError = true;
+        block = 0u;
+    }
+#endif
+    uvec3 origin = uvec3(adf_blockX(block, uAdf[v].blockDim.x),
+                         adf_blockY(block, uAdf[v].blockDim.x, uAdf[v].blockDim.y),
+                         adf_blockZ(block, uAdf[v].blockDim.x, uAdf[v].blockDim.y));
+    if (level == 0) {
+        r.corner = origin;
+        r.stride = 2u;
+        r.texel = vec3(origin) + 2.0 * r.local + 0.5;
+    } else {
+        r.corner = origin + (coord & 1u);
+        r.stride = 1u;
+        r.texel = vec3(r.corner) + r.local + 0.5;
+    }
+    return r;
+}
+
+/// Trilinear reconstruction of the distance by the texture unit (world units).
+float adf_distance(int v, AdfLocated c) {
+#if ADF_VOLUMES > 1
+    if (v == 1) return texture(adfVoxels1, c.texel * uAdf[1].invTexDim).r;
+#endif
+    return texture(adfVoxels0, c.texel * uAdf[0].invTexDim).r;
+}
+
+#if !defined(ADF_EFFECT_CELL_NORMALS)
+/// Smooth normal from the normal texture (paper section 4.3), not normalised.
+vec3 adf_smoothNormal(int v, AdfLocated c) {
+#if ADF_VOLUMES > 1
+    if (v == 1) return texture(adfNormals1, c.texel * uAdf[1].invTexDim).rgb * 2.0 - 1.0;
+#endif
+    return texture(adfNormals0, c.texel * uAdf[0].invTexDim).rgb * 2.0 - 1.0;
+}
+#else
+float adf_corner(int v, AdfLocated c, uint dx, uint dy, uint dz) {
+    ivec3 t = ivec3(c.corner + c.stride * uvec3(dx, dy, dz));
+#if ADF_VOLUMES > 1
+    if (v == 1) return texelFetch(adfVoxels1, t, 0).r;
+#endif
+    return texelFetch(adfVoxels0, t, 0).r;
+}
+
+/// Gradient of the cell's own trilinear reconstruction (C1 seams included), in the cell's
+/// fraction coordinates: proportional to the world gradient since cells are cubes.
+vec3 adf_cellGradient(int v, AdfLocated c) {
+    float c0 = adf_corner(v, c, 0u, 0u, 0u), c1 = adf_corner(v, c, 1u, 0u, 0u);
+    float c2 = adf_corner(v, c, 0u, 1u, 0u), c3 = adf_corner(v, c, 1u, 1u, 0u);
+    float c4 = adf_corner(v, c, 0u, 0u, 1u), c5 = adf_corner(v, c, 1u, 0u, 1u);
+    float c6 = adf_corner(v, c, 0u, 1u, 1u), c7 = adf_corner(v, c, 1u, 1u, 1u);
+    vec3 f = c.local;
+    float gx = ((c1 - c0) * (1.0 - f.y) + (c3 - c2) * f.y) * (1.0 - f.z) +
+               ((c5 - c4) * (1.0 - f.y) + (c7 - c6) * f.y) * f.z;
+    float gy = ((c2 - c0) * (1.0 - f.x) + (c3 - c1) * f.x) * (1.0 - f.z) +
+               ((c6 - c4) * (1.0 - f.x) + (c7 - c5) * f.x) * f.z;
+    float gz = ((c4 - c0) * (1.0 - f.x) + (c5 - c1) * f.x) * (1.0 - f.y) +
+               ((c6 - c2) * (1.0 - f.x) + (c7 - c3) * f.x) * f.y;
+    return vec3(gx, gy, gz);
+}
+#endif
+
+/// The shading normal at a located point, not normalised: smooth or cell-local by effect.
+vec3 adf_normal(int v, AdfLocated c) {
+#if defined(ADF_EFFECT_CELL_NORMALS)
+    return adf_cellGradient(v, c);
+#else
+    return adf_smoothNormal(v, c);
+#endif
+}

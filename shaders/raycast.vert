@@ -1,0 +1,7 @@
+// shaders/raycast.vert: one triangle that covers the viewport; the fragment shader builds each
+// pixel's ray from gl_FragCoord, so no attribute or vertex buffer is needed.
+
+void main() {
+    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}

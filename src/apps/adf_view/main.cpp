@@ -1,0 +1,394 @@
+// adf-view: the interactive viewer of the OpenGL ray caster (Bastos & Celes 2008, section 4).
+// A GLFW window with Dear ImGui controls: orbit (left drag), pan (right or middle drag), zoom
+// (wheel), sliders for isovalue and LOD level, normal and colour modes, GPU frame time from GL
+// timer queries, a screenshot key (S, without the controls). Non-interactive modes for tests and
+// benchmarks: --screenshot out.png --frames N, and --bench N.
+
+#include "orbit_camera.h"
+
+#include <adf/adf.h>
+#include <render/camera.h>
+#include <render/gl_context.h>
+#include <render/gl_renderer.h>
+#include <render/image.h>
+#include <render/scene.h>
+
+#include <CLI/CLI.hpp>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+using namespace adf;
+
+namespace {
+
+struct Options {
+    std::vector<std::string> files; ///< one ADF, or two to morph
+    std::string file;               ///< files[0]
+    std::string scene;
+    double t = 0.5;
+    bool fitMorph = false;
+    int width = 1024, height = 768;
+    std::string view = "iso";
+    std::string screenshot;
+    int frames = 3;
+    int bench = 0;
+    double isovalue = 0.0;
+    bool hasIsovalue = false;
+    int lod = -1;
+    std::string normals = "smooth", color = "shade";
+    bool noUi = false;
+    bool compute = false; ///< --bench: time the compute variant instead of the fragment program
+};
+
+struct State {
+    view::OrbitCamera* orbit = nullptr;
+    double lastX = 0.0, lastY = 0.0;
+    bool dragging = false;
+    int button = -1;
+    int height = 1;
+    bool screenshotRequested = false;
+    bool resetRequested = false;
+};
+
+void onScroll(GLFWwindow* window, double, double dy) {
+    auto* s = static_cast<State*>(glfwGetWindowUserPointer(window));
+    if (ImGui::GetCurrentContext() && ImGui::GetIO().WantCaptureMouse) return;
+    s->orbit->zoom(dy);
+}
+
+void onKey(GLFWwindow* window, int key, int, int action, int) {
+    auto* s = static_cast<State*>(glfwGetWindowUserPointer(window));
+    if (action != GLFW_PRESS) return;
+    if (ImGui::GetCurrentContext() && ImGui::GetIO().WantCaptureKeyboard) return;
+    if (key == GLFW_KEY_S) s->screenshotRequested = true;
+    if (key == GLFW_KEY_R) s->resetRequested = true;
+    if (key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(window, GLFW_TRUE);
+}
+
+void handleMouse(GLFWwindow* window, State& s) {
+    double x = 0.0, y = 0.0;
+    glfwGetCursorPos(window, &x, &y);
+    const bool ui = ImGui::GetIO().WantCaptureMouse;
+    int pressed = -1;
+    for (int b : {GLFW_MOUSE_BUTTON_LEFT, GLFW_MOUSE_BUTTON_RIGHT, GLFW_MOUSE_BUTTON_MIDDLE})
+        if (glfwGetMouseButton(window, b) == GLFW_PRESS) pressed = b;
+    if (pressed >= 0 && !s.dragging && !ui) {
+        s.dragging = true;
+        s.button = pressed;
+    } else if (pressed < 0) {
+        s.dragging = false;
+    }
+    if (s.dragging) {
+        const double dx = x - s.lastX, dy = y - s.lastY;
+        if (dx != 0.0 || dy != 0.0) {
+            if (s.button == GLFW_MOUSE_BUTTON_LEFT)
+                s.orbit->orbit(dx, dy);
+            else
+                s.orbit->pan(dx, dy, s.height);
+        }
+    }
+    s.lastX = x;
+    s.lastY = y;
+}
+
+/// Read the colour of the back buffer (before the controls are drawn) as RGBA, row 0 at the top.
+std::vector<std::uint8_t> readBackBuffer(int w, int h) {
+    std::vector<std::uint8_t> raw(std::size_t(w) * std::size_t(h) * 4), out(raw.size());
+    glReadBuffer(GL_BACK);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, raw.data());
+    const std::size_t row = std::size_t(w) * 4;
+    for (int y = 0; y < h; ++y)
+        std::memcpy(out.data() + std::size_t(h - 1 - y) * row, raw.data() + std::size_t(y) * row,
+                    row);
+    return out;
+}
+
+double percentile(std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+int run(const Options& o) {
+    std::optional<render::Scene> scene;
+    Options opt = o;
+    if (!o.scene.empty()) {
+        scene = render::loadScene(o.scene);
+        opt.files = {scene->volumeA};
+        if (scene->volumeB) opt.files.push_back(*scene->volumeB);
+        opt.file = scene->volumeA;
+        if (scene->settings.morphT) opt.t = *scene->settings.morphT;
+        opt.fitMorph = scene->fitMorph;
+        opt.width = scene->width;
+        opt.height = scene->height;
+    }
+    const Adf adf = loadAdf(opt.file);
+    std::optional<Adf> adfB;
+    if (opt.files.size() == 2) adfB = loadAdf(opt.files[1]);
+    glfwSetErrorCallback([](int code, const char* text) {
+        std::fprintf(stderr, "adf-view: GLFW error %d: %s\n", code, text);
+    });
+    if (!glfwInit())
+        throw GpuError("cannot start GLFW: no display (set DISPLAY, or run under "
+                       "xvfb-run -a -s '-screen 0 1280x800x24'; 'adf render' needs none)");
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    glfwWindowHint(GLFW_DOUBLEBUFFER, GLFW_TRUE);
+    const std::string title =
+        "adf-view - " + opt.file + (adfB ? " -> " + opt.files[1] : std::string());
+    GLFWwindow* window = glfwCreateWindow(opt.width, opt.height, title.c_str(), nullptr, nullptr);
+    if (!window) {
+        glfwTerminate();
+        throw GpuError("cannot open an OpenGL 4.5 core window");
+    }
+    glfwMakeContextCurrent(window);
+    glfwSwapInterval(o.bench > 0 || !o.screenshot.empty() ? 0 : 1);
+    int code = 0;
+    {
+        render::GlRenderer renderer(adf);
+        if (adfB) renderer.setMorph(*adfB, opt.fitMorph);
+        int fbw = 0, fbh = 0;
+        glfwGetFramebufferSize(window, &fbw, &fbh);
+        const render::Camera start =
+            scene ? render::sceneCamera(*scene, render::surfaceBox(adf))
+                  : render::cameraFor(render::surfaceBox(adf), render::parseView(o.view),
+                                      double(fbw) / double(std::max(fbh, 1)));
+        if (std::getenv("ADF_VIEW_DEBUG"))
+            std::fprintf(stderr, "adf-view: framebuffer %dx%d, eye %g %g %g\n", fbw, fbh,
+                         start.eye.x, start.eye.y, start.eye.z);
+        view::OrbitCamera orbit(start);
+        State state;
+        state.orbit = &orbit;
+        glfwSetWindowUserPointer(window, &state);
+        glfwSetScrollCallback(window, onScroll);
+        glfwSetKeyCallback(window, onKey);
+
+        IMGUI_CHECKVERSION();
+        ImGui::CreateContext();
+        ImGui::GetIO().IniFilename = nullptr;
+        ImGui_ImplGlfw_InitForOpenGL(window, true);
+        ImGui_ImplOpenGL3_Init("#version 450");
+
+        render::RenderSettings settings;
+        if (scene) settings = scene->settings;
+        const render::ValueRange range = renderer.range();
+        float iso = float(scene && settings.isovalue ? *settings.isovalue
+                          : o.hasIsovalue            ? o.isovalue
+                                                     : adf.options.isovalue);
+        int lod = scene ? settings.maxLevel : o.lod;
+        int normalMode =
+            scene ? int(settings.normals == render::NormalMode::Cell) : int(o.normals == "cell");
+        int colorMode = o.color == "level" ? 1 : o.color == "iterations" ? 2 : 0;
+        if (scene)
+            colorMode = settings.color == render::ColorMode::Level        ? 1
+                        : settings.color == render::ColorMode::Iterations ? 2
+                                                                          : 0;
+        float morphT = float(opt.t);
+        bool playing = false;
+        double lastTime = glfwGetTime();
+        std::vector<double> times, wall; // GPU (timer query) and wall-clock ms per frame
+        std::string error;
+        int frame = 0, shots = 0;
+        const int lastFrame = o.bench > 0 ? o.bench : (!o.screenshot.empty() ? o.frames : -1);
+        while (!glfwWindowShouldClose(window)) {
+            glfwPollEvents();
+            glfwGetFramebufferSize(window, &fbw, &fbh);
+            state.height = fbh;
+            ImGui_ImplOpenGL3_NewFrame();
+            ImGui_ImplGlfw_NewFrame();
+            ImGui::NewFrame();
+            if (lastFrame < 0) handleMouse(window, state);
+            if (state.resetRequested) {
+                orbit = view::OrbitCamera(start);
+                state.resetRequested = false;
+            }
+            const double now = glfwGetTime();
+            if (playing) { // ping-pong through [0, 1] in 4 s each way
+                static float direction = 1.f;
+                morphT += direction * float(now - lastTime) * 0.25f;
+                if (morphT >= 1.f || morphT <= 0.f) direction = -direction;
+                morphT = std::clamp(morphT, 0.f, 1.f);
+            }
+            lastTime = now;
+            if (adfB) settings.morphT = double(morphT);
+            settings.isovalue = double(iso);
+            settings.maxLevel = lod;
+            settings.normals = normalMode ? render::NormalMode::Cell : render::NormalMode::Smooth;
+            settings.color = colorMode == 1   ? render::ColorMode::Level
+                             : colorMode == 2 ? render::ColorMode::Iterations
+                                              : render::ColorMode::Shade;
+            glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            glViewport(0, 0, fbw, fbh);
+            const bool plain = !o.screenshot.empty() || o.bench > 0;
+            if (plain)
+                glClearColor(0.f, 0.f, 0.f, 0.f);
+            else
+                glClearColor(0.13f, 0.14f, 0.16f, 1.f);
+            glClearDepth(1.0);
+            glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+            if (fbw > 0 && fbh > 0) {
+                try {
+                    if (o.compute && o.bench > 0)
+                        (void)renderer.renderCompute(orbit.camera(), settings, fbw, fbh);
+                    else
+                        renderer.draw(orbit.camera(), settings, fbw, fbh);
+                    wall.push_back(renderer.lastWallMilliseconds());
+                    times.push_back(renderer.lastGpuMilliseconds());
+                    error.clear();
+                } catch (const InputError& e) {
+                    error = e.what();
+                }
+            }
+            ++frame;
+            const bool finalShot = !o.screenshot.empty() && frame == lastFrame;
+            if (state.screenshotRequested || finalShot) {
+                const std::string path =
+                    finalShot ? o.screenshot : "adf-view-" + std::to_string(++shots) + ".png";
+                render::writePng(readBackBuffer(fbw, fbh), fbw, fbh, path);
+                if (!finalShot) std::printf("adf-view: wrote %s\n", path.c_str());
+                state.screenshotRequested = false;
+            }
+            if (!o.noUi) {
+                ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
+                ImGui::Begin("adf");
+                ImGui::Text("%s: %d levels, %llu cells", opt.file.c_str(), adf.depth,
+                            static_cast<unsigned long long>(adf.cellCount));
+                ImGui::Text("frame %.1f ms, GL timer query %.2f ms, %dx%d",
+                            wall.empty() ? 0.0 : wall.back(), times.empty() ? 0.0 : times.back(),
+                            fbw, fbh);
+                ImGui::SliderFloat("isovalue", &iso, float(range.min) * 0.999f,
+                                   float(range.max) * 0.999f, "%.4f");
+                ImGui::SliderInt("LOD level", &lod, -1, adf.depth);
+                ImGui::RadioButton("smooth normals", &normalMode, 0);
+                ImGui::SameLine();
+                ImGui::RadioButton("cell normals", &normalMode, 1);
+                ImGui::RadioButton("shade", &colorMode, 0);
+                ImGui::SameLine();
+                ImGui::RadioButton("level", &colorMode, 1);
+                ImGui::SameLine();
+                ImGui::RadioButton("iterations", &colorMode, 2);
+                ImGui::SliderInt("max iterations", &settings.maxIterations, 8, 512);
+                if (adfB) {
+                    ImGui::SliderFloat("morph t", &morphT, 0.f, 1.f, "%.3f");
+                    ImGui::SameLine();
+                    if (ImGui::Button(playing ? "pause" : "play")) playing = !playing;
+                }
+                if (ImGui::Button("screenshot (S)")) state.screenshotRequested = true;
+                ImGui::SameLine();
+                if (ImGui::Button("reset view (R)")) state.resetRequested = true;
+                ImGui::Text("effects: %s", render::effectList(renderer.lastEffects()).c_str());
+                if (!error.empty()) ImGui::TextWrapped("%s", error.c_str());
+                ImGui::End();
+            }
+            ImGui::Render();
+            ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+            glfwSwapBuffers(window);
+            if (lastFrame > 0 && frame >= lastFrame) break;
+        }
+        if (o.bench > 0) {
+            // The first frames pay for the shader JIT; report them apart.
+            const auto skip = std::min<std::ptrdiff_t>(2, std::ptrdiff_t(times.size()));
+            const std::vector<double> steady(times.begin() + skip, times.end());
+            const std::vector<double> steadyWall(wall.begin() + skip, wall.end());
+            std::printf(
+                "adf-view --bench: %zu frames %dx%d, GPU ms (GL timer queries) median %.3f "
+                "min %.3f p90 %.3f, first frame %.3f; wall ms median %.3f; effects %s; %s\n",
+                steady.size(), fbw, fbh, percentile(steady, 0.5), percentile(steady, 0.0),
+                percentile(steady, 0.9), times.empty() ? 0.0 : times.front(),
+                percentile(steadyWall, 0.5), render::effectList(renderer.lastEffects()).c_str(),
+                render::describeCurrentContext().c_str());
+        }
+        ImGui_ImplOpenGL3_Shutdown();
+        ImGui_ImplGlfw_Shutdown();
+        ImGui::DestroyContext();
+    }
+    glfwDestroyWindow(window);
+    glfwTerminate();
+    return code;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"adf-view: interactive viewer of an ADF, ray-cast on the GPU. Left drag orbits, "
+                 "right or middle drag pans, the wheel zooms, S saves a screenshot, R resets the "
+                 "view.",
+                 "adf-view"};
+    Options o;
+    app.add_option("files", o.files, "an .adf file, or two to morph (paper section 5)")
+        ->expected(1, 2);
+    app.add_option("--scene", o.scene, "scene JSON (volumes, camera, image, effects)");
+    app.add_option("--t", o.t, "initial morph t, in [0, 1]")->capture_default_str();
+    app.add_flag("--fit-morph", o.fitMorph, "fit the second ADF's surface box onto the first's");
+    app.add_option("--width", o.width, "window width")->capture_default_str();
+    app.add_option("--height", o.height, "window height")->capture_default_str();
+    app.add_option("--view", o.view, "initial view: front, back, side, top, iso")
+        ->capture_default_str();
+    auto* iso = app.add_option("--isovalue", o.isovalue, "initial isovalue (world units)");
+    app.add_option("--lod", o.lod, "initial LOD cap (-1 = none)")->capture_default_str();
+    app.add_option("--normals", o.normals, "smooth or cell")
+        ->check(CLI::IsMember({"smooth", "cell"}));
+    app.add_option("--color", o.color, "shade, level or iterations")
+        ->check(CLI::IsMember({"shade", "level", "iterations"}));
+    app.add_option("--screenshot", o.screenshot,
+                   "draw --frames frames, save the last one (without the controls) and exit");
+    app.add_option("--frames", o.frames, "frames drawn before --screenshot")->capture_default_str();
+    app.add_option("--bench", o.bench, "draw N frames, print GL timer-query frame times, exit");
+    app.add_flag("--no-ui", o.noUi, "draw no controls");
+    app.add_flag("--compute", o.compute,
+                 "with --bench: time the compute-shader ray caster instead of the fragment one");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+    o.hasIsovalue = iso->count() > 0;
+    if (o.scene.empty() && o.files.empty()) {
+        std::cerr << "adf-view: error: give one or two .adf files, or --scene\n";
+        return 1;
+    }
+    if (!o.scene.empty() && !o.files.empty()) {
+        std::cerr << "adf-view: error: give .adf files or --scene, not both\n";
+        return 1;
+    }
+    if (!(o.t >= 0.0 && o.t <= 1.0)) {
+        std::cerr << "adf-view: error: --t must be in [0, 1]\n";
+        return 1;
+    }
+    if (!o.files.empty()) o.file = o.files[0];
+    if (o.width <= 0 || o.height <= 0 || o.frames <= 0 || o.bench < 0) {
+        std::cerr << "adf-view: error: sizes, --frames and --bench must be positive\n";
+        return 1;
+    }
+    try {
+        return run(o);
+    } catch (const std::invalid_argument& e) {
+        std::cerr << "adf-view: error: " << e.what() << '\n';
+        return 2;
+    } catch (const FormatError& e) {
+        std::cerr << "adf-view: error: " << e.what() << '\n';
+        return 2;
+    } catch (const IoError& e) {
+        std::cerr << "adf-view: error: " << e.what() << '\n';
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "adf-view: error: " << e.what() << '\n';
+        return 3;
+    }
+}

@@ -1,0 +1,110 @@
+# src/render: the ray casters of packed ADFs (Bastos & Celes 2008, section 4).
+#   adf_trace  (adf::trace):  cameras, frame set-up, images/PNG and the CPU reference tracer; no GL
+#   adf_render (adf::render): the OpenGL 4.5 ray caster, EGL offscreen context, embedded shaders
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+
+add_library(adf_trace
+    camera.cpp
+    cpu_tracer.cpp
+    image.cpp
+    render_settings.cpp
+    scene.cpp
+    trace_setup.cpp)
+add_library(adf::trace ALIAS adf_trace)
+target_include_directories(adf_trace PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+target_link_libraries(adf_trace PUBLIC adf::core PRIVATE PkgConfig::STB nlohmann_json::nlohmann_json
+    $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)
+
+if(NOT ADF_BUILD_RENDER)
+    return()
+endif()
+
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+
+# Shaders: embedded into the binary at build time; checked with glslangValidator when installed.
+set(ADF_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
+set(shader_files
+    ${ADF_SHADER_DIR}/include/adf/gpu/layout.h
+    ${ADF_SHADER_DIR}/include/adf/gpu/shading.h
+    ${ADF_SHADER_DIR}/common_query.glsl
+    ${ADF_SHADER_DIR}/raycast_trace.glsl
+    ${ADF_SHADER_DIR}/raycast.vert
+    ${ADF_SHADER_DIR}/raycast.frag
+    ${ADF_SHADER_DIR}/raycast.comp)
+set(shader_names layout.h shading.h common_query.glsl raycast_trace.glsl raycast.vert raycast.frag
+    raycast.comp)
+set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
+add_custom_command(OUTPUT ${embedded}
+    COMMAND ${CMAKE_COMMAND} "-DOUTPUT=${embedded}" "-DFILES=${shader_files}"
+            "-DNAMES=${shader_names}" -P ${PROJECT_SOURCE_DIR}/cmake/AdfEmbedShaders.cmake
+    DEPENDS ${shader_files} ${PROJECT_SOURCE_DIR}/cmake/AdfEmbedShaders.cmake
+    COMMENT "Embedding shaders" VERBATIM)
+
+set(shader_checks)
+find_program(ADF_GLSLANG_VALIDATOR glslangValidator)
+if(ADF_GLSLANG_VALIDATOR)
+    set(frag_files ${ADF_SHADER_DIR}/include/adf/gpu/layout.h
+        ${ADF_SHADER_DIR}/include/adf/gpu/shading.h ${ADF_SHADER_DIR}/common_query.glsl
+        ${ADF_SHADER_DIR}/raycast_trace.glsl ${ADF_SHADER_DIR}/raycast.frag)
+    set(frag_names layout.h shading.h common_query.glsl raycast_trace.glsl raycast.frag)
+    # Every effect off, every effect on, and the other normal mode: each #if branch is compiled.
+    set(variants "none" "ADF_EFFECT_OFFSET,ADF_EFFECT_LOD,ADF_EFFECT_LEVEL_COLOR,ADF_EFFECT_SCALED_STEP,ADF_EFFECT_AOVS"
+        "ADF_EFFECT_CELL_NORMALS,ADF_EFFECT_ITERATION_COLOR,ADF_EFFECT_AOVS"
+        "ADF_EFFECT_MORPH,ADF_VOLUMES=2,ADF_EFFECT_AOVS"
+        "ADF_EFFECT_MORPH,ADF_VOLUMES=2,ADF_EFFECT_CELL_NORMALS,ADF_EFFECT_LOD,ADF_BOUNDS_CHECK")
+    set(i 0)
+    foreach(variant ${variants})
+        string(REPLACE "," ";" defines "${variant}")
+        if(variant STREQUAL "none")
+            set(defines "")
+        endif()
+        set(stamp ${CMAKE_CURRENT_BINARY_DIR}/shader_check_${i}.stamp)
+        add_custom_command(OUTPUT ${stamp}
+            COMMAND ${CMAKE_COMMAND} "-DVALIDATOR=${ADF_GLSLANG_VALIDATOR}" -DSTAGE=frag
+                    "-DDEFINES=${defines}" "-DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/raycast_${i}.frag"
+                    "-DFILES=${frag_files}" "-DNAMES=${frag_names}" "-DSTAMP=${stamp}"
+                    -P ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
+            DEPENDS ${frag_files} ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
+            COMMENT "Checking raycast.frag (${variant}) with glslangValidator" VERBATIM)
+        list(APPEND shader_checks ${stamp})
+        math(EXPR i "${i} + 1")
+    endforeach()
+    set(stamp ${CMAKE_CURRENT_BINARY_DIR}/shader_check_vert.stamp)
+    add_custom_command(OUTPUT ${stamp}
+        COMMAND ${CMAKE_COMMAND} "-DVALIDATOR=${ADF_GLSLANG_VALIDATOR}" -DSTAGE=vert "-DDEFINES="
+                "-DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/raycast.vert"
+                "-DFILES=${ADF_SHADER_DIR}/raycast.vert" "-DNAMES=raycast.vert" "-DSTAMP=${stamp}"
+                -P ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
+        DEPENDS ${ADF_SHADER_DIR}/raycast.vert ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
+        COMMENT "Checking raycast.vert with glslangValidator" VERBATIM)
+    list(APPEND shader_checks ${stamp})
+    set(comp_files ${frag_files})
+    list(REMOVE_AT comp_files -1)
+    list(APPEND comp_files ${ADF_SHADER_DIR}/raycast.comp)
+    set(comp_names layout.h shading.h common_query.glsl raycast_trace.glsl raycast.comp)
+    set(stamp ${CMAKE_CURRENT_BINARY_DIR}/shader_check_comp.stamp)
+    add_custom_command(OUTPUT ${stamp}
+        COMMAND ${CMAKE_COMMAND} "-DVALIDATOR=${ADF_GLSLANG_VALIDATOR}" -DSTAGE=comp
+                "-DDEFINES=ADF_EFFECT_LOD" "-DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/raycast.comp"
+                "-DFILES=${comp_files}" "-DNAMES=${comp_names}" "-DSTAMP=${stamp}"
+                -P ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
+        DEPENDS ${comp_files} ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
+        COMMENT "Checking raycast.comp with glslangValidator" VERBATIM)
+    list(APPEND shader_checks ${stamp})
+endif()
+add_custom_target(adf_shader_check DEPENDS ${shader_checks})
+
+add_library(adf_render
+    gl_context.cpp
+    gl_renderer.cpp
+    gpu_adf.cpp
+    program_cache.cpp
+    shader_sources.cpp
+    ${embedded})
+add_library(adf::render ALIAS adf_render)
+add_dependencies(adf_render adf_shader_check)
+target_include_directories(adf_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(adf_render PUBLIC adf::trace PkgConfig::EPOXY
+    PRIVATE $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)

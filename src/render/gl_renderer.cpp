@@ -1,0 +1,264 @@
+// The OpenGL ray caster (Bastos & Celes 2008, section 4): per frame, the CPU prepares the rays in
+// the ADF's unit cube (trace_setup.cpp), picks the program of the frame's effect set and draws
+// one full-screen triangle; shaders/raycast.frag does the sphere tracing.
+
+#include "gl_renderer.h"
+
+#include "gl_context.h"
+
+#include <adf/core/error.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace adf::render {
+
+namespace {
+
+void set1f(GLuint p, const char* name, double v) {
+    const GLint loc = glGetUniformLocation(p, name);
+    if (loc >= 0) glProgramUniform1f(p, loc, float(v));
+}
+void set1i(GLuint p, const char* name, int v) {
+    const GLint loc = glGetUniformLocation(p, name);
+    if (loc >= 0) glProgramUniform1i(p, loc, v);
+}
+void set2f(GLuint p, const char* name, double x, double y) {
+    const GLint loc = glGetUniformLocation(p, name);
+    if (loc >= 0) glProgramUniform2f(p, loc, float(x), float(y));
+}
+void set3f(GLuint p, const char* name, const Vec3& v) {
+    const GLint loc = glGetUniformLocation(p, name);
+    if (loc >= 0) glProgramUniform3f(p, loc, float(v.x), float(v.y), float(v.z));
+}
+
+GLuint makeTarget(GLenum format, int w, int h) {
+    GLuint tex = 0;
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glTexStorage2D(GL_TEXTURE_2D, 1, format, w, h);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    return tex;
+}
+
+template <typename T>
+void readTarget(GLenum attachment, GLenum format, GLenum type, int w, int h, int channels,
+                std::vector<T>& out) {
+    std::vector<T> raw(std::size_t(w) * std::size_t(h) * std::size_t(channels));
+    glReadBuffer(attachment);
+    glReadPixels(0, 0, w, h, format, type, raw.data());
+    // GL's row 0 is the bottom one; Image's is the top.
+    const std::size_t row = std::size_t(w) * std::size_t(channels);
+    out.resize(raw.size());
+    for (int y = 0; y < h; ++y)
+        std::memcpy(out.data() + std::size_t(h - 1 - y) * row, raw.data() + std::size_t(y) * row,
+                    row * sizeof(T));
+}
+
+} // namespace
+
+GlRenderer::GlRenderer(const Adf& adf) : mAdf(&adf), mRange(voxelRange(adf)) {
+    if (!glGetString(GL_VERSION)) throw GpuError("GlRenderer: no OpenGL context is current");
+    GLint major = 0, minor = 0;
+    glGetIntegerv(GL_MAJOR_VERSION, &major);
+    glGetIntegerv(GL_MINOR_VERSION, &minor);
+    if (major * 10 + minor < 45)
+        throw GpuError("GlRenderer: OpenGL 4.5 is needed, the context has " +
+                       std::to_string(major) + "." + std::to_string(minor));
+    mGpu = std::make_unique<GpuAdf>(adf);
+    glGenVertexArrays(1, &mVao);
+    glGenQueries(1, &mQuery);
+}
+
+void GlRenderer::setMorph(const Adf& b, bool fitToA) {
+    mMorph.frame = morphFrame(*mAdf, b, fitToA);
+    mGpuB = std::make_unique<GpuAdf>(b);
+    mMorph.adf = &b;
+    mMorph.range = voxelRange(b);
+}
+
+GlRenderer::~GlRenderer() {
+    releaseTargets();
+    if (mComputeTarget) glDeleteTextures(1, &mComputeTarget);
+    glDeleteVertexArrays(1, &mVao);
+    glDeleteQueries(1, &mQuery);
+}
+
+void GlRenderer::releaseTargets() {
+    if (!mFbo) return;
+    glDeleteFramebuffers(1, &mFbo);
+    const GLuint tex[] = {mColor, mDepthAov, mNormalAov, mInfoAov};
+    glDeleteTextures(4, tex);
+    glDeleteRenderbuffers(1, &mDepthBuffer);
+    mFbo = 0;
+}
+
+void GlRenderer::ensureTargets(int width, int height) {
+    if (mFbo && width == mTargetWidth && height == mTargetHeight) return;
+    releaseTargets();
+    mColor = makeTarget(GL_RGBA8, width, height);
+    mDepthAov = makeTarget(GL_R32F, width, height);
+    mNormalAov = makeTarget(GL_RGBA32F, width, height);
+    mInfoAov = makeTarget(GL_RG32I, width, height);
+    glGenRenderbuffers(1, &mDepthBuffer);
+    glBindRenderbuffer(GL_RENDERBUFFER, mDepthBuffer);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width, height);
+    glGenFramebuffers(1, &mFbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, mFbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, mColor, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, mDepthAov, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_TEXTURE_2D, mNormalAov, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT3, GL_TEXTURE_2D, mInfoAov, 0);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, mDepthBuffer);
+    const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+        releaseTargets();
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        throw GpuError("GlRenderer: the offscreen framebuffer is incomplete (status 0x" +
+                       std::to_string(status) + ")");
+    }
+    mTargetWidth = width;
+    mTargetHeight = height;
+    checkGl("GlRenderer: creating the framebuffer");
+}
+
+void GlRenderer::setUniforms(GLuint p, const TraceSetup& s) {
+    glUseProgram(p);
+    mLastBindings = mGpu->bind(p, 0, s.effects);
+    if (s.effects & kEffectMorph) {
+        if (!mGpuB) throw InputError("GlRenderer: a morph needs setMorph first");
+        for (auto& b : mGpuB->bind(p, 1, s.effects)) mLastBindings.push_back(b);
+        set1f(p, "uMorphT", s.morphT);
+        set1f(p, "uMorphScale", s.morph.scale);
+        set3f(p, "uMorphOffset", s.morph.offset);
+        set1f(p, "uMorphDistanceScale", s.morph.distanceScale);
+        set1f(p, "uFrameSizeB", s.frameSizeB);
+        set3f(p, "uBoxMin", s.boxMin);
+        set3f(p, "uBoxMax", s.boxMax);
+    }
+    mLastEffects = s.effects;
+    set3f(p, "uEye", s.eye);
+    set3f(p, "uForward", s.forward);
+    set3f(p, "uRight", s.right);
+    set3f(p, "uUp", s.up);
+    set3f(p, "uToLight", s.toLight);
+    set2f(p, "uResolution", s.width, s.height);
+    set1f(p, "uTolerance", s.toleranceUnit);
+    set1f(p, "uInvFrameSize", 1.0 / s.frameSize);
+    set1f(p, "uFrameSize", s.frameSize);
+    set1i(p, "uMaxIterations", s.maxIterations);
+    set1f(p, "uNear", s.nearUnit);
+    set1f(p, "uFar", s.farUnit);
+    if (s.effects & kEffectOffset) set1f(p, "uIsovalue", s.isovalue);
+    if (s.effects & kEffectScaledStep) set1f(p, "uStepScale", s.stepScale);
+    if (s.effects & kEffectLod) set1i(p, "uAdfMaxLevel", s.maxLevel);
+}
+
+void GlRenderer::drawFrame(const TraceSetup& s) {
+    const GLuint p = mPrograms.program(s.effects);
+    setUniforms(p, s);
+    glViewport(0, 0, s.width, s.height);
+    glDisable(GL_BLEND);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LEQUAL); // misses drawn in the iteration heat map sit at depth 1
+    glBindVertexArray(mVao);
+    const auto start = std::chrono::steady_clock::now();
+    glBeginQuery(GL_TIME_ELAPSED, mQuery);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glEndQuery(GL_TIME_ELAPSED);
+    glBindVertexArray(0);
+    GLuint64 ns = 0;
+    glGetQueryObjectui64v(mQuery, GL_QUERY_RESULT, &ns);
+    glFinish();
+    mLastWallMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    mLastGpuMs = double(ns) * 1e-6;
+    checkGl("GlRenderer: drawing");
+}
+
+Image GlRenderer::render(const Camera& camera, const RenderSettings& settings, int width,
+                         int height) {
+    const TraceSetup s = traceSetup(*mAdf, mRange, camera, settings, width, height, true, mMorph);
+    ensureTargets(width, height);
+    glBindFramebuffer(GL_FRAMEBUFFER, mFbo);
+    const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
+                              GL_COLOR_ATTACHMENT3};
+    glDrawBuffers(4, buffers);
+    const float zero[4] = {0.f, 0.f, 0.f, 0.f};
+    const float inf[4] = {std::numeric_limits<float>::infinity(), 0.f, 0.f, 0.f};
+    const GLint info[4] = {-1, 0, 0, 0};
+    glClearBufferfv(GL_COLOR, 0, zero);
+    glClearBufferfv(GL_COLOR, 1, inf);
+    glClearBufferfv(GL_COLOR, 2, zero);
+    glClearBufferiv(GL_COLOR, 3, info);
+    const float one = 1.f;
+    glClearBufferfv(GL_DEPTH, 0, &one);
+    drawFrame(s);
+
+    Image image;
+    image.resize(width, height);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    readTarget(GL_COLOR_ATTACHMENT0, GL_RGBA, GL_UNSIGNED_BYTE, width, height, 4, image.rgba);
+    readTarget(GL_COLOR_ATTACHMENT1, GL_RED, GL_FLOAT, width, height, 1, image.depth);
+    std::vector<float> normal4;
+    readTarget(GL_COLOR_ATTACHMENT2, GL_RGBA, GL_FLOAT, width, height, 4, normal4);
+    std::vector<std::int32_t> info2;
+    readTarget(GL_COLOR_ATTACHMENT3, GL_RG_INTEGER, GL_INT, width, height, 2, info2);
+    for (std::size_t i = 0; i < image.pixelCount(); ++i) {
+        for (std::size_t k = 0; k < 3; ++k) image.normal[3 * i + k] = normal4[4 * i + k];
+        image.level[i] = info2[2 * i];
+        image.iterations[i] = info2[2 * i + 1];
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    checkGl("GlRenderer: reading the frame back");
+    return image;
+}
+
+Image GlRenderer::renderCompute(const Camera& camera, const RenderSettings& settings, int width,
+                                int height) {
+    const TraceSetup s = traceSetup(*mAdf, mRange, camera, settings, width, height, false, mMorph);
+    if (!mComputeTarget || mComputeWidth != width || mComputeHeight != height) {
+        if (mComputeTarget) glDeleteTextures(1, &mComputeTarget);
+        mComputeTarget = makeTarget(GL_RGBA8, width, height);
+        mComputeWidth = width;
+        mComputeHeight = height;
+    }
+    const GLuint p = mPrograms.computeProgram(s.effects);
+    setUniforms(p, s);
+    glBindImageTexture(0, mComputeTarget, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
+    const auto start = std::chrono::steady_clock::now();
+    glBeginQuery(GL_TIME_ELAPSED, mQuery);
+    glDispatchCompute(GLuint((width + 7) / 8), GLuint((height + 7) / 8), 1);
+    glEndQuery(GL_TIME_ELAPSED);
+    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
+    GLuint64 ns = 0;
+    glGetQueryObjectui64v(mQuery, GL_QUERY_RESULT, &ns);
+    glFinish();
+    mLastWallMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    mLastGpuMs = double(ns) * 1e-6;
+    Image image;
+    image.resize(width, height);
+    std::vector<std::uint8_t> raw(image.rgba.size());
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(mComputeTarget, 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(raw.size()),
+                      raw.data());
+    const std::size_t row = std::size_t(width) * 4;
+    for (int y = 0; y < height; ++y)
+        std::memcpy(image.rgba.data() + std::size_t(height - 1 - y) * row,
+                    raw.data() + std::size_t(y) * row, row);
+    checkGl("GlRenderer: compute ray casting");
+    return image;
+}
+
+void GlRenderer::draw(const Camera& camera, const RenderSettings& settings, int width, int height) {
+    const TraceSetup s = traceSetup(*mAdf, mRange, camera, settings, width, height, false, mMorph);
+    drawFrame(s);
+}
+
+} // namespace adf::render

@@ -1,0 +1,90 @@
+#pragma once
+
+#include "camera.h"
+#include "gpu_adf.h"
+#include "image.h"
+#include "program_cache.h"
+#include "render_settings.h"
+#include "trace_setup.h"
+
+#include <adf/pack/packed_adf.h>
+
+#include <epoxy/gl.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace adf::render {
+
+/// @brief The OpenGL ray caster (paper section 4) over one packed ADF: a fragment program per
+/// effect set, drawn over a full-screen triangle, either into its own framebuffer with every AOV
+/// (render) or into the caller's framebuffer (draw, for the viewer).
+/// @note Needs a current OpenGL 4.5 context (OffscreenContext or a window's); destroy it while
+/// that context is still current.
+class GlRenderer {
+public:
+    /// Upload @p adf (kept by reference: it must outlive the renderer).
+    /// @throw GpuError if there is no current context or the upload fails
+    explicit GlRenderer(const Adf& adf);
+    ~GlRenderer();
+    GlRenderer(const GlRenderer&) = delete;
+    GlRenderer& operator=(const GlRenderer&) = delete;
+
+    /// Render a frame offscreen and read back colour, depth, normal, level and iterations.
+    /// @throw InputError as traceSetup does; GpuError on GL failures
+    [[nodiscard]] Image render(const Camera& camera, const RenderSettings& settings, int width,
+                               int height);
+
+    /// Render the colour only with the compute variant of the ray caster (raycast.comp, 8x8
+    /// tiles), to measure it against the fragment program; lastWallMilliseconds() times it.
+    /// @throw InputError as traceSetup does; GpuError on GL failures
+    [[nodiscard]] Image renderCompute(const Camera& camera, const RenderSettings& settings,
+                                      int width, int height);
+
+    /// Draw a frame (colour and depth only) into the framebuffer bound now, viewport
+    /// (0, 0, @p width, @p height). Misses are discarded, so the caller's clear shows through.
+    void draw(const Camera& camera, const RenderSettings& settings, int width, int height);
+
+    /// Upload @p b (kept by reference) as the second volume of morphs, drawn in frames whose
+    /// RenderSettings::morphT is set; see morphFrame for @p fitToA. @throw GpuError on upload
+    void setMorph(const Adf& b, bool fitToA = false);
+    [[nodiscard]] const MorphInput& morph() const { return mMorph; }
+
+    /// GPU time of the last render() or draw(), from a GL_TIME_ELAPSED timer query, milliseconds.
+    /// @note Mesa's llvmpipe under-reports it (its rasteriser runs after the query is timed);
+    /// lastWallMilliseconds() is the honest figure there.
+    [[nodiscard]] double lastGpuMilliseconds() const { return mLastGpuMs; }
+    /// Wall-clock time of the last frame's draw, from submission to glFinish, milliseconds.
+    [[nodiscard]] double lastWallMilliseconds() const { return mLastWallMs; }
+    /// What the last frame bound (see GpuAdf::bind) and the effects it compiled.
+    [[nodiscard]] const std::vector<std::string>& lastBindings() const { return mLastBindings; }
+    [[nodiscard]] Effects lastEffects() const { return mLastEffects; }
+    [[nodiscard]] ProgramCache& programs() { return mPrograms; }
+    [[nodiscard]] const ValueRange& range() const { return mRange; }
+    [[nodiscard]] const Adf& adf() const { return *mAdf; }
+
+private:
+    void drawFrame(const TraceSetup& setup);
+    void setUniforms(GLuint program, const TraceSetup& setup);
+    void ensureTargets(int width, int height);
+    void releaseTargets();
+
+    const Adf* mAdf;
+    ValueRange mRange;
+    std::unique_ptr<GpuAdf> mGpu;
+    std::unique_ptr<GpuAdf> mGpuB; ///< the morph's second volume, uploaded only by setMorph
+    MorphInput mMorph;
+    ProgramCache mPrograms;
+    GLuint mVao = 0, mQuery = 0;
+    GLuint mFbo = 0, mColor = 0, mDepthAov = 0, mNormalAov = 0, mInfoAov = 0, mDepthBuffer = 0;
+    int mTargetWidth = 0, mTargetHeight = 0;
+    GLuint mComputeTarget = 0;
+    int mComputeWidth = 0, mComputeHeight = 0;
+    double mLastGpuMs = 0.0;
+    double mLastWallMs = 0.0;
+    std::vector<std::string> mLastBindings;
+    Effects mLastEffects = 0;
+};
+
+} // namespace adf::render

@@ -1,0 +1,130 @@
+// Upload of a packed ADF (Bastos & Celes 2008, section 3): textures and hash tables exactly as
+// packed by the core, nothing re-laid out, so the shader reads what adf::Query reads.
+
+#include "gpu_adf.h"
+
+#include "gl_context.h"
+
+#include <adf/core/error.h>
+
+#include <string>
+
+namespace adf::render {
+
+namespace {
+
+GLuint makeTexture3D(GLenum internalFormat, GLenum format, GLenum type, const void* data,
+                     const std::array<std::uint32_t, 3>& dim) {
+    GLuint tex = 0;
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_3D, tex);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_BASE_LEVEL, 0);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAX_LEVEL, 0);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glTexImage3D(GL_TEXTURE_3D, 0, GLint(internalFormat), GLsizei(dim[0]), GLsizei(dim[1]),
+                 GLsizei(dim[2]), 0, format, type, data);
+    glBindTexture(GL_TEXTURE_3D, 0);
+    return tex;
+}
+
+GLuint makeBuffer(const void* data, std::size_t bytes) {
+    GLuint buf = 0;
+    glGenBuffers(1, &buf);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buf);
+    // A zero-sized store cannot be bound; every ADF has at least one cell and offset anyway.
+    glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(bytes > 0 ? bytes : 4), data, GL_STATIC_DRAW);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
+    return buf;
+}
+
+void setUniform(GLuint program, const std::string& name, GLuint v) {
+    const GLint loc = glGetUniformLocation(program, name.c_str());
+    if (loc >= 0) glProgramUniform1ui(program, loc, v);
+}
+
+} // namespace
+
+GpuAdf::GpuAdf(const Adf& adf) {
+    if (adf.cells.empty() || adf.offsets.empty() || adf.voxels.empty())
+        throw InputError("GpuAdf: the ADF is empty (no cells or voxels)");
+    const auto dim = adf.texDim();
+    const std::size_t texels = std::size_t(dim[0]) * dim[1] * dim[2];
+    if (adf.voxels.size() != texels || adf.normals.size() != texels)
+        throw InputError("GpuAdf: voxel or normal texture size does not match the block dims");
+    while (glGetError() != GL_NO_ERROR) {
+    }
+    GLint max3d = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
+    for (int a = 0; a < 3; ++a)
+        if (dim[std::size_t(a)] > std::uint32_t(max3d))
+            throw GpuError("GpuAdf: the voxel texture is " + std::to_string(dim[0]) + "x" +
+                           std::to_string(dim[1]) + "x" + std::to_string(dim[2]) +
+                           " texels; this GPU allows " + std::to_string(max3d) + " a side");
+    GLint64 maxBlock = 0;
+    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &maxBlock);
+    if (GLint64(adf.cellBytes()) > maxBlock || GLint64(adf.hashBytes()) > maxBlock)
+        throw GpuError("GpuAdf: the cell table is " + std::to_string(adf.cellBytes()) +
+                       " bytes; this GPU allows shader storage blocks of " +
+                       std::to_string(maxBlock));
+    mVoxels = makeTexture3D(GL_R32F, GL_RED, GL_FLOAT, adf.voxels.data(), dim);
+    mNormals = makeTexture3D(GL_RGB10_A2, GL_RGBA, GL_UNSIGNED_INT_2_10_10_10_REV,
+                             adf.normals.data(), dim);
+    mCells = makeBuffer(adf.cells.data(), adf.cellBytes());
+    mOffsets = makeBuffer(adf.offsets.data(), adf.hashBytes());
+    mSeed0 = adf.seed0;
+    mSeed1 = adf.seed1;
+    mCellCount = std::uint32_t(adf.cells.size());
+    mOffsetCount = std::uint32_t(adf.offsets.size());
+    mBlockDim = adf.blockDim;
+    mBytes = adf.totalBytes();
+    try {
+        checkGl("GpuAdf: uploading the ADF");
+    } catch (...) {
+        glDeleteTextures(1, &mVoxels);
+        glDeleteTextures(1, &mNormals);
+        glDeleteBuffers(1, &mCells);
+        glDeleteBuffers(1, &mOffsets);
+        throw;
+    }
+}
+
+GpuAdf::~GpuAdf() {
+    glDeleteTextures(1, &mVoxels);
+    glDeleteTextures(1, &mNormals);
+    glDeleteBuffers(1, &mCells);
+    glDeleteBuffers(1, &mOffsets);
+}
+
+std::vector<std::string> GpuAdf::bind(GLuint program, int volume, Effects effects) const {
+    const std::string v = std::to_string(volume);
+    const GLuint base = GLuint(2 * volume);
+    std::vector<std::string> bound = {"cells" + v, "offsets" + v, "voxels" + v};
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, base, mCells);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, base + 1, mOffsets);
+    glBindTextureUnit(base, mVoxels);
+    if (!(effects & kEffectCellNormals)) {
+        glBindTextureUnit(base + 1, mNormals);
+        bound.push_back("normals" + v);
+    } else {
+        glBindTextureUnit(base + 1, 0);
+    }
+    const std::string u = "uAdf[" + v + "].";
+    setUniform(program, u + "seed0", mSeed0);
+    setUniform(program, u + "seed1", mSeed1);
+    setUniform(program, u + "cellCount", mCellCount);
+    setUniform(program, u + "offsetCount", mOffsetCount);
+    GLint loc = glGetUniformLocation(program, (u + "blockDim").c_str());
+    if (loc >= 0) glProgramUniform3ui(program, loc, mBlockDim[0], mBlockDim[1], mBlockDim[2]);
+    loc = glGetUniformLocation(program, (u + "invTexDim").c_str());
+    if (loc >= 0)
+        glProgramUniform3f(program, loc, 1.f / float(3 * mBlockDim[0]),
+                           1.f / float(3 * mBlockDim[1]), 1.f / float(3 * mBlockDim[2]));
+    return bound;
+}
+
+} // namespace adf::render

@@ -1,0 +1,46 @@
+#pragma once
+
+#include "render_settings.h"
+
+#include <adf/pack/packed_adf.h>
+
+#include <epoxy/gl.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace adf::render {
+
+/// @brief A packed ADF on the GPU (paper section 3): the voxel texture as a one-channel float 3D
+/// texture with GL_LINEAR filtering (the texture unit does the trilinear reconstruction), the
+/// normal texture in the same texel layout as GL_RGB10_A2, and the cell and offset tables of the
+/// perfect hash as shader storage buffers, all in the layout of shaders/include/adf/gpu/layout.h.
+/// @note Needs a current context; destroy it while that context is still current.
+class GpuAdf {
+public:
+    /// Upload @p adf. @throw GpuError if a texture side exceeds GL_MAX_3D_TEXTURE_SIZE, a table
+    /// exceeds GL_MAX_SHADER_STORAGE_BLOCK_SIZE, or the upload fails (out of memory)
+    explicit GpuAdf(const Adf& adf);
+    ~GpuAdf();
+    GpuAdf(const GpuAdf&) = delete;
+    GpuAdf& operator=(const GpuAdf&) = delete;
+
+    /// Bind what @p effects need as volume @p volume (0, or 1 for the second ADF of a morph) of
+    /// @p program (which must be in use) and set its uAdf[volume] uniforms. The normal texture is
+    /// bound only for smooth normals.
+    /// @return the names of the bindings made, e.g. {"cells0", "offsets0", "voxels0", "normals0"}
+    std::vector<std::string> bind(GLuint program, int volume, Effects effects) const;
+
+    /// Bytes uploaded (textures and buffers).
+    [[nodiscard]] std::uint64_t bytes() const { return mBytes; }
+
+private:
+    GLuint mVoxels = 0, mNormals = 0, mCells = 0, mOffsets = 0;
+    std::uint32_t mSeed0 = 0, mSeed1 = 0, mCellCount = 0, mOffsetCount = 0;
+    std::array<std::uint32_t, 3> mBlockDim{0, 0, 0};
+    std::uint64_t mBytes = 0;
+};
+
+} // namespace adf::render

@@ -1,0 +1,72 @@
+#pragma once
+
+// What a render asks for, and the compile-time effect set that follows from it. The effect set is
+// what the GL renderer compiles (one `#define ADF_EFFECT_...` line per enabled effect, every
+// disabled effect removed by `#if`) and what the CPU tracer mirrors at run time.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace adf::render {
+
+/// @brief Which normal the shading uses.
+enum class NormalMode : std::uint8_t {
+    Smooth, ///< the precomputed normal texture (paper section 4.3), trilinearly filtered
+    Cell    ///< the gradient of the hit cell's trilinear reconstruction (shows the C1 seams)
+};
+
+/// @brief What the colour of a hit pixel shows.
+enum class ColorMode : std::uint8_t {
+    Shade,     ///< Phong shading of a neutral material
+    Level,     ///< Phong shading tinted by the hit cell's octree level (paper Fig. 1b)
+    Iterations ///< a heat map of the sphere-tracing iterations (misses included)
+};
+
+/// @brief The per-render choices of the user.
+struct RenderSettings {
+    /// Iso-surface to draw in world units (offset surfaces, paper Fig. 7); none = the ADF's
+    /// build isovalue.
+    std::optional<double> isovalue;
+    int maxLevel = -1; ///< LOD cap (paper Fig. 8): deepest level used, -1 = none
+    NormalMode normals = NormalMode::Smooth;
+    ColorMode color = ColorMode::Shade;
+    int maxIterations = 128;     ///< sphere-tracing step cap; a ray that reaches it is a miss
+    double toleranceWorld = 0.0; ///< hit tolerance in world units; 0 = automatic (see traceSetup)
+    /// Morph (paper section 5): draw (1 - t) dA + t dB for this t in [0, 1]; needs a second ADF
+    /// (CpuTracer::setMorph, GlRenderer::setMorph). None = the first ADF alone.
+    std::optional<double> morphT;
+    bool boundsCheck = false; ///< compile ADF_BOUNDS_CHECK: bad reads draw magenta
+};
+
+/// @brief One effect that can be compiled into the ray caster. A scene that does not use an
+/// effect does not compile its code, bind its textures or pay for it per pixel.
+enum Effect : std::uint32_t {
+    kEffectOffset = 1u << 0,         ///< ADF_EFFECT_OFFSET: draw the isovalue uIsovalue, not 0
+    kEffectLod = 1u << 1,            ///< ADF_EFFECT_LOD: cap the octree search at uMaxLevel
+    kEffectLevelColor = 1u << 2,     ///< ADF_EFFECT_LEVEL_COLOR: tint by cell level
+    kEffectIterationColor = 1u << 3, ///< ADF_EFFECT_ITERATION_COLOR: heat map of iterations
+    kEffectCellNormals = 1u << 4,    ///< ADF_EFFECT_CELL_NORMALS: cell gradients, no normal texture
+    kEffectScaledStep = 1u << 5,     ///< ADF_EFFECT_SCALED_STEP: superficial ADFs step by
+                                     ///< (1 - relative) * distance (paper section 4.2)
+    kEffectAovs = 1u << 6,           ///< ADF_EFFECT_AOVS: write depth, normal, level, iterations
+    kEffectMorph = 1u << 7,          ///< ADF_EFFECT_MORPH: interpolate the distances and normals
+                                     ///< of two ADFs (paper section 5)
+    kEffectBoundsCheck = 1u << 8,    ///< ADF_BOUNDS_CHECK: range-check every buffer read; a pixel
+                                     ///< whose ray read out of range draws magenta (debugging)
+};
+
+/// @brief A set of Effect bits.
+using Effects = std::uint32_t;
+
+/// @brief The name of every effect bit, in bit order ("offset", "lod", ...).
+[[nodiscard]] const char* effectName(Effect effect);
+
+/// @brief The `#define` lines for @p effects, one `#define ADF_EFFECT_<NAME> 1` per set bit, in
+/// bit order. Disabled effects get no line, so `#if defined(...)` removes their code.
+[[nodiscard]] std::string effectDefines(Effects effects);
+
+/// @brief A short readable list of @p effects ("offset+lod", "none").
+[[nodiscard]] std::string effectList(Effects effects);
+
+} // namespace adf::render

@@ -1,0 +1,195 @@
+// Scene files (issue 5: "simulate only the effects a scene calls for"): a scene names its
+// volumes, camera and effects; everything it does not name stays off, so its program has no code
+// for it. Read with nlohmann::json; every mistake is reported with the key that holds it.
+
+#include "scene.h"
+
+#include <adf/core/error.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace adf::render {
+
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void fail(const std::string& scene, const std::string& what) {
+    throw InputError("scene " + scene + ": " + what);
+}
+
+void onlyKeys(const json& object, const std::set<std::string>& allowed, const std::string& scene,
+              const std::string& where) {
+    if (!object.is_object()) fail(scene, "'" + where + "' must be an object");
+    for (auto it = object.begin(); it != object.end(); ++it)
+        if (!allowed.count(it.key()))
+            fail(scene, "unknown key '" + (where.empty() ? "" : where + ".") + it.key() + "'");
+}
+
+double number(const json& v, const std::string& scene, const std::string& key) {
+    if (!v.is_number()) fail(scene, "'" + key + "' must be a number");
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) fail(scene, "'" + key + "' must be finite");
+    return x;
+}
+
+int integer(const json& v, const std::string& scene, const std::string& key) {
+    if (!v.is_number_integer()) fail(scene, "'" + key + "' must be an integer");
+    return v.get<int>();
+}
+
+std::string text(const json& v, const std::string& scene, const std::string& key) {
+    if (!v.is_string()) fail(scene, "'" + key + "' must be a string");
+    return v.get<std::string>();
+}
+
+Vec3 vec3(const json& v, const std::string& scene, const std::string& key) {
+    if (!v.is_array() || v.size() != 3) fail(scene, "'" + key + "' must be an array of 3 numbers");
+    return {number(v[0], scene, key), number(v[1], scene, key), number(v[2], scene, key)};
+}
+
+std::string resolve(const std::string& path, const std::string& baseDir) {
+    const std::filesystem::path p(path);
+    if (p.is_absolute() || baseDir.empty()) return path;
+    return (std::filesystem::path(baseDir) / p).lexically_normal().string();
+}
+
+} // namespace
+
+Scene parseScene(const std::string& source, const std::string& name, const std::string& baseDir) {
+    json doc;
+    try {
+        doc = json::parse(source);
+    } catch (const json::parse_error& e) {
+        fail(name, std::string("is not valid JSON: ") + e.what());
+    }
+    Scene s;
+    s.name = name;
+    onlyKeys(doc, {"volumes", "image", "camera", "effects", "max_iterations", "tolerance"}, name,
+             "");
+    if (!doc.contains("volumes")) fail(name, "'volumes' is missing (one or two .adf files)");
+    const json& volumes = doc["volumes"];
+    if (!volumes.is_array() || volumes.empty() || volumes.size() > 2)
+        fail(name, "'volumes' must be an array of one or two .adf paths");
+    s.volumeA = resolve(text(volumes[0], name, "volumes[0]"), baseDir);
+    if (volumes.size() == 2) s.volumeB = resolve(text(volumes[1], name, "volumes[1]"), baseDir);
+
+    if (doc.contains("image")) {
+        const json& image = doc["image"];
+        onlyKeys(image, {"width", "height"}, name, "image");
+        if (image.contains("width")) s.width = integer(image["width"], name, "image.width");
+        if (image.contains("height")) s.height = integer(image["height"], name, "image.height");
+        if (s.width <= 0 || s.height <= 0 || s.width > 16384 || s.height > 16384)
+            fail(name, "'image' width and height must be in 1..16384");
+    }
+    if (doc.contains("camera")) {
+        const json& cam = doc["camera"];
+        onlyKeys(cam, {"view", "fov", "eye", "target", "up"}, name, "camera");
+        if (cam.contains("fov")) s.fovYDegrees = number(cam["fov"], name, "camera.fov");
+        if (cam.contains("eye") || cam.contains("target")) {
+            if (cam.contains("view")) fail(name, "'camera' has both 'view' and 'eye'/'target'");
+            if (!cam.contains("eye") || !cam.contains("target"))
+                fail(name, "'camera' needs both 'eye' and 'target'");
+            Camera c;
+            c.eye = vec3(cam["eye"], name, "camera.eye");
+            c.target = vec3(cam["target"], name, "camera.target");
+            if (cam.contains("up")) c.up = vec3(cam["up"], name, "camera.up");
+            c.fovYDegrees = s.fovYDegrees;
+            try {
+                validateCamera(c);
+            } catch (const InputError& e) {
+                fail(name, e.what());
+            }
+            s.camera = c;
+        } else if (cam.contains("view")) {
+            try {
+                s.view = parseView(text(cam["view"], name, "camera.view"));
+            } catch (const InputError& e) {
+                fail(name, std::string("'camera.view': ") + e.what());
+            }
+        }
+        if (!(s.fovYDegrees > 0.0 && s.fovYDegrees < 180.0))
+            fail(name, "'camera.fov' must be in (0, 180) degrees");
+    }
+    if (doc.contains("max_iterations"))
+        s.settings.maxIterations = integer(doc["max_iterations"], name, "max_iterations");
+    if (doc.contains("tolerance"))
+        s.settings.toleranceWorld = number(doc["tolerance"], name, "tolerance");
+
+    bool morph = false;
+    if (doc.contains("effects")) {
+        const json& fx = doc["effects"];
+        onlyKeys(fx, {"isovalue", "lod", "normals", "color", "morph"}, name, "effects");
+        if (fx.contains("isovalue"))
+            s.settings.isovalue = number(fx["isovalue"], name, "effects.isovalue");
+        if (fx.contains("lod")) {
+            s.settings.maxLevel = integer(fx["lod"], name, "effects.lod");
+            if (s.settings.maxLevel < 0) fail(name, "'effects.lod' must be >= 0");
+        }
+        if (fx.contains("normals")) {
+            const std::string n = text(fx["normals"], name, "effects.normals");
+            if (n != "smooth" && n != "cell")
+                fail(name, "'effects.normals' is '" + n + "'; expected smooth or cell");
+            s.settings.normals = n == "cell" ? NormalMode::Cell : NormalMode::Smooth;
+        }
+        if (fx.contains("color")) {
+            const std::string c = text(fx["color"], name, "effects.color");
+            if (c == "shade")
+                s.settings.color = ColorMode::Shade;
+            else if (c == "level")
+                s.settings.color = ColorMode::Level;
+            else if (c == "iterations")
+                s.settings.color = ColorMode::Iterations;
+            else
+                fail(name, "'effects.color' is '" + c + "'; expected shade, level or iterations");
+        }
+        if (fx.contains("morph")) {
+            const json& m = fx["morph"];
+            onlyKeys(m, {"t", "fit", "frames"}, name, "effects.morph");
+            morph = true;
+            double t = 0.5;
+            if (m.contains("t")) t = number(m["t"], name, "effects.morph.t");
+            if (!(t >= 0.0 && t <= 1.0))
+                fail(name, "'effects.morph.t' is " + std::to_string(t) + "; expected [0, 1]");
+            s.settings.morphT = t;
+            if (m.contains("fit")) {
+                if (!m["fit"].is_boolean()) fail(name, "'effects.morph.fit' must be true or false");
+                s.fitMorph = m["fit"].get<bool>();
+            }
+            if (m.contains("frames")) {
+                s.morphFrames = integer(m["frames"], name, "effects.morph.frames");
+                if (s.morphFrames < 0) fail(name, "'effects.morph.frames' must be >= 0");
+            }
+        }
+    }
+    if (morph && !s.volumeB) fail(name, "'effects.morph' needs two 'volumes'");
+    if (!morph && s.volumeB) fail(name, "two 'volumes' but no 'effects.morph'");
+    return s;
+}
+
+Scene loadScene(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw IoError("scene " + path + ": cannot be read");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string base = std::filesystem::path(path).parent_path().string();
+    Scene s = parseScene(ss.str(), path, base);
+    for (const std::string* v : {&s.volumeA, s.volumeB ? &*s.volumeB : nullptr})
+        if (v && !std::filesystem::is_regular_file(*v))
+            throw InputError("scene " + path + ": volume file " + *v + " does not exist");
+    return s;
+}
+
+Camera sceneCamera(const Scene& scene, const Box& surface) {
+    if (scene.camera) return *scene.camera;
+    return cameraFor(surface, scene.view, double(scene.width) / double(scene.height),
+                     scene.fovYDegrees);
+}
+
+} // namespace adf::render

@@ -1,0 +1,59 @@
+#pragma once
+
+#include "camera.h"
+#include "render_settings.h"
+
+#include <optional>
+#include <string>
+
+namespace adf::render {
+
+/// @brief A scene file: the volumes, camera, image and the effects in use. Only the effects it
+/// names are compiled into the ray caster (effectsFor turns the settings into the effect set).
+///
+/// JSON, every key optional except "volumes"; an unknown key is an error that names it:
+/// @code
+/// {
+///   "volumes": ["a.adf", "b.adf"],          // one, or two for a morph; relative to the scene file
+///   "image":   {"width": 512, "height": 512},
+///   "camera":  {"view": "iso", "fov": 40}   // or {"eye": [x,y,z], "target": [x,y,z],
+///                                           //     "up": [x,y,z], "fov": 40}
+///   "effects": {
+///     "isovalue": 0.02,                     // offset surface, world units
+///     "lod": 5,                             // LOD cap
+///     "normals": "smooth" | "cell",
+///     "color": "shade" | "level" | "iterations",
+///     "morph": {"t": 0.25, "fit": false, "frames": 0}  // needs two volumes
+///   },
+///   "max_iterations": 128,
+///   "tolerance": 0                          // world units; 0 = automatic
+/// }
+/// @endcode
+struct Scene {
+    std::string name;                   ///< the scene file, for messages
+    std::string volumeA;                ///< path of the first ADF (resolved)
+    std::optional<std::string> volumeB; ///< path of the second ADF of a morph
+    int width = 512, height = 512;
+    std::optional<Camera> camera; ///< explicit camera, or
+    View view = View::Iso;        ///< the preset fitted to the first volume's surface
+    double fovYDegrees = 40.0;
+    RenderSettings settings; ///< effects and tracing options (morphT set for a morph)
+    bool fitMorph = false;   ///< morph: fit B's surface box onto A's
+    int morphFrames = 0;     ///< morph: frames of a sequence (0 = one image at morphT)
+};
+
+/// @brief Parse scene JSON @p text; @p name names it in messages and relative volume paths are
+/// resolved against @p baseDir.
+/// @throw InputError naming the key or value that is wrong (unknown keys, bad types, t outside
+///        [0, 1], a morph without two volumes, two volumes without a morph)
+[[nodiscard]] Scene parseScene(const std::string& text, const std::string& name,
+                               const std::string& baseDir);
+
+/// @brief Read and parse a scene file; checks that every volume file exists.
+/// @throw IoError if the scene cannot be read; InputError as parseScene, or naming a missing file
+[[nodiscard]] Scene loadScene(const std::string& path);
+
+/// @brief The camera of @p scene for an ADF whose surface box is @p surface.
+[[nodiscard]] Camera sceneCamera(const Scene& scene, const Box& surface);
+
+} // namespace adf::render

@@ -1,0 +1,179 @@
+// Per-frame ray set-up shared by the GL and CPU ray casters (Bastos & Celes 2008, section 4):
+// the camera carried into the ADF's unit cube in double precision, the hit tolerance (greater
+// than the error bound, section 4.1), the step scale of superficial ADFs (section 4.2) and the
+// effect set compiled for the frame.
+
+#include "trace_setup.h"
+
+#include <adf/core/error.h>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace adf::render {
+
+ValueRange voxelRange(const Adf& adf) {
+    const auto dim = adf.texDim();
+    double lo = std::numeric_limits<double>::infinity();
+    double hi = -lo;
+    for (std::uint32_t b = 0; b < adf.blockCount; ++b) {
+        const std::uint32_t ox = gpu::adf_blockX(b, adf.blockDim[0]);
+        const std::uint32_t oy = gpu::adf_blockY(b, adf.blockDim[0], adf.blockDim[1]);
+        const std::uint32_t oz = gpu::adf_blockZ(b, adf.blockDim[0], adf.blockDim[1]);
+        for (std::uint32_t k = 0; k < 3; ++k)
+            for (std::uint32_t j = 0; j < 3; ++j)
+                for (std::uint32_t i = 0; i < 3; ++i) {
+                    const std::size_t t =
+                        (std::size_t(oz + k) * dim[1] + (oy + j)) * dim[0] + (ox + i);
+                    if (t >= adf.voxels.size()) continue;
+                    const double v = adf.voxels[t];
+                    lo = std::min(lo, v);
+                    hi = std::max(hi, v);
+                }
+    }
+    if (!(lo <= hi)) return {};
+    return {lo, hi};
+}
+
+Vec3 TraceSetup::pixelDirection(int x, int y) const {
+    const double ndcX = 2.0 * (double(x) + 0.5) / double(width) - 1.0;
+    const double ndcY = 1.0 - 2.0 * (double(y) + 0.5) / double(height);
+    return forward + ndcX * right + ndcY * up;
+}
+
+Effects effectsFor(const Adf& adf, const RenderSettings& settings, bool aovs) {
+    Effects e = 0;
+    const double iso = settings.isovalue.value_or(adf.options.isovalue);
+    if (iso != 0.0) e |= kEffectOffset;
+    if (settings.maxLevel >= 0 && settings.maxLevel < adf.depth) e |= kEffectLod;
+    if (settings.color == ColorMode::Level) e |= kEffectLevelColor;
+    if (settings.color == ColorMode::Iterations) e |= kEffectIterationColor;
+    if (settings.normals == NormalMode::Cell) e |= kEffectCellNormals;
+    if (adf.options.mode == Mode::Superficial) e |= kEffectScaledStep;
+    if (aovs) e |= kEffectAovs;
+    if (settings.morphT) e |= kEffectMorph;
+    if (settings.boundsCheck) e |= kEffectBoundsCheck;
+    return e;
+}
+
+MorphFrame morphFrame(const Adf& a, const Adf& b, bool fitToA) {
+    // World of A: x = originA + u * sizeA. B's world point for x: x, or with fitToA
+    // cB + (x - cA) / s, where s scales B's surface box onto A's.
+    double s = 1.0;
+    Vec3 cA(0.0), cB(0.0);
+    if (fitToA) {
+        const Box boxA = surfaceBox(a), boxB = surfaceBox(b);
+        const Vec3 sa = boxA.size(), sb = boxB.size();
+        const double la = std::max(sa.x, std::max(sa.y, sa.z));
+        const double lb = std::max(sb.x, std::max(sb.y, sb.z));
+        if (!(la > 0.0 && lb > 0.0)) throw InputError("morph: a volume has an empty surface box");
+        s = la / lb;
+        cA = boxA.center();
+        cB = boxB.center();
+    }
+    MorphFrame f;
+    f.scale = a.frame.size / (s * b.frame.size);
+    f.offset = (cB + (a.frame.origin - cA) / s - b.frame.origin) / b.frame.size;
+    f.distanceScale = s;
+    return f;
+}
+
+TraceSetup traceSetup(const Adf& adf, const ValueRange& range, const Camera& camera,
+                      const RenderSettings& settings, int width, int height, bool aovs,
+                      const MorphInput& morph) {
+    if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+        throw InputError("render: image size " + std::to_string(width) + "x" +
+                         std::to_string(height) + " is outside 1..16384 pixels a side");
+    validateCamera(camera);
+    if (settings.maxIterations < 1 || settings.maxIterations > 100000)
+        throw InputError("render: max iterations " + std::to_string(settings.maxIterations) +
+                         " is outside 1..100000");
+    if (settings.maxLevel < -1 || settings.maxLevel > int(ADF_MAX_LEVEL))
+        throw InputError("render: LOD level " + std::to_string(settings.maxLevel) +
+                         " is outside 0.." + std::to_string(ADF_MAX_LEVEL) + " (-1 = none)");
+    const double iso = settings.isovalue.value_or(adf.options.isovalue);
+    ValueRange held = range;
+    double bound = adf.bound.absolute;
+    double relative = adf.options.mode == Mode::Superficial
+                          ? (adf.bound.relative > 0.0 ? adf.bound.relative : adf.options.relative)
+                          : 0.0;
+    const double t = settings.morphT.value_or(0.0);
+    if (settings.morphT) {
+        if (!morph.adf) throw InputError("render: a morph needs a second ADF");
+        if (!(t >= 0.0 && t <= 1.0))
+            throw InputError("render: morph t " + std::to_string(t) + " is outside [0, 1]");
+        const double k = morph.frame.distanceScale;
+        held.min = (1.0 - t) * range.min + t * k * morph.range.min;
+        held.max = (1.0 - t) * range.max + t * k * morph.range.max;
+        bound = std::max(bound, k * morph.adf->bound.absolute);
+        if (morph.adf->options.mode == Mode::Superficial)
+            relative =
+                std::max(relative, morph.adf->bound.relative > 0.0 ? morph.adf->bound.relative
+                                                                   : morph.adf->options.relative);
+    }
+    if (!std::isfinite(iso) || iso <= held.min || iso >= held.max) {
+        std::ostringstream os;
+        os << "render: isovalue " << iso << " is outside the distances this ADF holds, ("
+           << held.min << ", " << held.max
+           << ") world units: no surface of that value exists in its domain";
+        throw InputError(os.str());
+    }
+    const double size = adf.frame.size;
+    double tolWorld = settings.toleranceWorld;
+    if (tolWorld == 0.0) {
+        tolWorld = std::max(1.5 * bound, 1e-5 * size);
+    } else if (!(tolWorld > bound) || !std::isfinite(tolWorld)) {
+        std::ostringstream os;
+        os << "render: hit tolerance " << tolWorld << " must be finite and greater than the ADF's "
+           << "error bound " << bound << " (sphere tracing could miss the surface)";
+        throw InputError(os.str());
+    }
+
+    TraceSetup s;
+    s.width = width;
+    s.height = height;
+    s.eye = adf.frame.toUnit(camera.eye);
+    const Vec3 target = adf.frame.toUnit(camera.target);
+    s.forward = glm::normalize(target - s.eye);
+    const Vec3 right = glm::normalize(glm::cross(s.forward, camera.up));
+    const Vec3 up = glm::cross(right, s.forward);
+    const double tanHalf = std::tan(0.5 * camera.fovYDegrees * M_PI / 180.0);
+    s.right = right * (tanHalf * double(width) / double(height));
+    s.up = up * tanHalf;
+    s.toLight = glm::normalize(-s.forward + 0.45 * up + 0.30 * right);
+    s.frameSize = size;
+    s.isovalue = iso;
+    s.toleranceUnit = tolWorld / size;
+    if (relative > 0.0) s.stepScale = std::clamp(1.0 - relative, 0.05, 1.0);
+    if (settings.morphT) {
+        s.morphT = t;
+        s.morph = morph.frame;
+        s.frameSizeB = morph.adf->frame.size;
+        // B's cube in A's unit coordinates; the ray's box is the union of both cubes.
+        const Vec3 bMin = -morph.frame.offset / morph.frame.scale;
+        const Vec3 bMax = (Vec3(1.0) - morph.frame.offset) / morph.frame.scale;
+        s.boxMin = glm::min(Vec3(0.0), bMin);
+        s.boxMax = glm::max(Vec3(1.0), bMax);
+    }
+    s.maxIterations = settings.maxIterations;
+    s.maxLevel = settings.maxLevel >= 0 ? settings.maxLevel : int(ADF_MAX_LEVEL);
+    double zMin = std::numeric_limits<double>::infinity(), zMax = -zMin;
+    for (int c = 0; c < 8; ++c) {
+        const Vec3 corner((c & 1) ? s.boxMax.x : s.boxMin.x, (c & 2) ? s.boxMax.y : s.boxMin.y,
+                          (c & 4) ? s.boxMax.z : s.boxMin.z);
+        const double z = glm::dot(corner - s.eye, s.forward);
+        zMin = std::min(zMin, z);
+        zMax = std::max(zMax, z);
+    }
+    s.farUnit = std::max(zMax * 1.01, 1e-6);
+    s.nearUnit = std::max(zMin * 0.99, s.farUnit * 1e-5);
+    s.effects = effectsFor(adf, settings, aovs);
+    if (relative > 0.0) s.effects |= kEffectScaledStep;
+    return s;
+}
+
+} // namespace adf::render

@@ -1,0 +1,446 @@
+// The CPU reference ray caster against the analytic truth, and its hard cases (paper section 4):
+// hit depths within tolerance + error bound, grazing rays, cameras inside, isovalues beyond the
+// ADF, a level-12+ ADF and one far from the origin.
+
+#include "render_test_util.h"
+
+#include <render/camera.h>
+#include <render/cpu_tracer.h>
+#include <render/render_settings.h>
+#include <render/scene.h>
+#include <render/trace_setup.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+using namespace adf;
+using namespace adf::render;
+using adf::test::Shape;
+using ::testing::HasSubstr;
+
+namespace {
+
+/// World tolerance of a frame.
+double tolWorld(const TraceSetup& s) {
+    return s.toleranceUnit * s.frameSize;
+}
+
+/// Check every pixel of a CPU render against an exact intersection function:
+/// - a hit lies within tol + bound of the true surface (|true distance| at the hit point);
+/// - on rays that meet the surface head-on (|cos| > 0.5) the depth is within (tol + bound) / cos;
+/// - rays that pass the surface by more than tol + bound miss, rays that go deeper than that hit.
+template <typename Exact, typename Sdf>
+void checkAgainstTruth(const Adf& adf, const Camera& cam, const RenderSettings& settings, int size,
+                       double iso, Exact exact, Sdf sdf, const char* what) {
+    CpuTracer tracer(adf);
+    const Image img = tracer.render(cam, settings, size, size);
+    const TraceSetup s = traceSetup(adf, tracer.range(), cam, settings, size, size, true);
+    const double slack = tolWorld(s) + adf.bound.absolute * 1.0001 + 1e-9;
+    int hits = 0, checkedDepth = 0;
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            const std::size_t i = std::size_t(y) * size + x;
+            const Vec3 dir = glm::normalize(s.pixelDirection(x, y));
+            double t = 0.0;
+            const bool truth = exact(cam.eye, dir, t);
+            if (img.isHit(i)) {
+                ++hits;
+                const Vec3 p = cam.eye + double(img.depth[i]) * dir;
+                ASSERT_LE(std::abs(sdf(p) - iso), slack * 1.01)
+                    << what << ": pixel " << x << "," << y << " hit off the surface";
+                if (truth) {
+                    const Vec3 n =
+                        glm::normalize(Vec3(sdf(p + Vec3(1e-6, 0, 0)) - sdf(p - Vec3(1e-6, 0, 0)),
+                                            sdf(p + Vec3(0, 1e-6, 0)) - sdf(p - Vec3(0, 1e-6, 0)),
+                                            sdf(p + Vec3(0, 0, 1e-6)) - sdf(p - Vec3(0, 0, 1e-6))));
+                    const double c = std::abs(glm::dot(n, dir));
+                    if (c > 0.5) {
+                        ++checkedDepth;
+                        ASSERT_NEAR(img.depth[i], t, slack / c * 1.01)
+                            << what << ": pixel " << x << "," << y;
+                    }
+                }
+            } else {
+                // A miss: the ray must not pass deeper than slack inside the surface. Sample it.
+                double deepest = 1e300;
+                for (int k = 0; k <= 400; ++k) {
+                    const double tt = glm::length(cam.target - cam.eye) * 2.0 * k / 400.0;
+                    deepest = std::min(deepest, sdf(cam.eye + tt * dir) - iso);
+                }
+                ASSERT_GT(deepest, -slack * 1.5 - 2.0 * s.frameSize / 400.0)
+                    << what << ": pixel " << x << "," << y << " missed a surface it crosses";
+            }
+        }
+    EXPECT_GT(hits, size * size / 10) << what;
+    EXPECT_GT(checkedDepth, hits / 3) << what;
+}
+
+} // namespace
+
+TEST(CpuTracer, SphereHitsMatchTheExactIntersection) {
+    const Adf& adf = test::testAdf(Shape::SphereComplete);
+    const auto sphereSdf = [](const Vec3& p) { return glm::length(p) - test::kSphereRadius; };
+    for (View v : {View::Front, View::Iso}) {
+        const Camera cam = cameraFor(surfaceBox(adf), v);
+        checkAgainstTruth(
+            adf, cam, {}, 48, 0.0,
+            [](const Vec3& o, const Vec3& d, double& t) {
+                return test::raySphere(o, d, Vec3(0.0), test::kSphereRadius, t);
+            },
+            sphereSdf, "complete sphere");
+    }
+}
+
+TEST(CpuTracer, SuperficialSphereHitsMatchTheExactIntersection) {
+    const Adf& adf = test::testAdf(Shape::SphereSuperficial);
+    const Camera cam = cameraFor(surfaceBox(adf), View::Iso);
+    checkAgainstTruth(
+        adf, cam, {}, 48, 0.0,
+        [](const Vec3& o, const Vec3& d, double& t) {
+            return test::raySphere(o, d, Vec3(0.0), test::kSphereRadius, t);
+        },
+        [](const Vec3& p) { return glm::length(p) - test::kSphereRadius; }, "superficial sphere");
+}
+
+TEST(CpuTracer, BoxHitsMatchTheExactIntersection) {
+    const Adf& adf = test::testAdf(Shape::BoxComplete);
+    const Camera cam = cameraFor(surfaceBox(adf), View::Iso);
+    RenderSettings cell;
+    cell.normals = NormalMode::Cell;
+    for (const RenderSettings& s : {RenderSettings{}, cell})
+        checkAgainstTruth(
+            adf, cam, s, 48, 0.0,
+            [](const Vec3& o, const Vec3& d, double& t) {
+                return test::rayBox(o, d, test::boxHalf(), t);
+            },
+            [](const Vec3& p) { return test::boxSdf(p, test::boxHalf()); }, "box");
+}
+
+TEST(CpuTracer, OffsetSurfaceIsTheGrownSphere) {
+    const Adf& adf = test::testAdf(Shape::SphereComplete);
+    const Camera cam = cameraFor(adf.frame.box(), View::Front);
+    RenderSettings s;
+    s.isovalue = 0.2;
+    checkAgainstTruth(
+        adf, cam, s, 48, 0.2,
+        [](const Vec3& o, const Vec3& d, double& t) {
+            return test::raySphere(o, d, Vec3(0.0), test::kSphereRadius + 0.2, t);
+        },
+        [](const Vec3& p) { return glm::length(p) - test::kSphereRadius; }, "offset sphere");
+}
+
+TEST(CpuTracer, FarFromTheOriginRendersLikeAtTheOrigin) {
+    const Adf& adf = test::testAdf(Shape::Far);
+    const Vec3 c = test::farCenter();
+    const Camera cam = cameraFor(surfaceBox(adf), View::Iso);
+    checkAgainstTruth(
+        adf, cam, {}, 40, 0.0,
+        [c](const Vec3& o, const Vec3& d, double& t) {
+            return test::raySphere(o, d, c, test::kSphereRadius, t);
+        },
+        [c](const Vec3& p) { return glm::length(p - c) - test::kSphereRadius; }, "far sphere");
+}
+
+TEST(CpuTracer, LodCapLimitsTheHitLevel) {
+    const Adf& adf = test::testAdf(Shape::SphereComplete);
+    ASSERT_GE(adf.depth, 4);
+    CpuTracer tracer(adf);
+    const Camera cam = cameraFor(surfaceBox(adf), View::Front);
+    RenderSettings s;
+    s.maxLevel = 3;
+    s.color = ColorMode::Level;
+    const Image img = tracer.render(cam, s, 32, 32);
+    int hits = 0, maxLevel = -1;
+    for (std::size_t i = 0; i < img.pixelCount(); ++i)
+        if (img.isHit(i)) ++hits, maxLevel = std::max(maxLevel, img.level[i]);
+    EXPECT_GT(hits, 100);
+    EXPECT_LE(maxLevel, 3);
+    const Image full = tracer.render(cam, {}, 32, 32);
+    int fullMax = -1;
+    for (std::size_t i = 0; i < full.pixelCount(); ++i) fullMax = std::max(fullMax, full.level[i]);
+    EXPECT_GT(fullMax, 3);
+}
+
+TEST(CpuTracer, IsovalueBeyondTheAdfIsAClearError) {
+    const Adf& adf = test::testAdf(Shape::SphereComplete);
+    CpuTracer tracer(adf);
+    RenderSettings s;
+    s.isovalue = 50.0;
+    const Camera cam = cameraFor(surfaceBox(adf), View::Front);
+    try {
+        (void)tracer.render(cam, s, 8, 8);
+        FAIL() << "expected InputError";
+    } catch (const InputError& e) {
+        EXPECT_THAT(e.what(), HasSubstr("isovalue 50 is outside the distances this ADF holds"));
+    }
+    s.isovalue = -50.0;
+    EXPECT_THROW((void)tracer.render(cam, s, 8, 8), InputError);
+    s.isovalue.reset();
+    s.toleranceWorld = adf.bound.absolute * 0.5;
+    if (adf.bound.absolute > 0.0) {
+        EXPECT_THROW((void)tracer.render(cam, s, 8, 8), InputError);
+    }
+}
+
+TEST(CpuTracer, BadArgumentsAreClearErrors) {
+    const Adf& adf = test::testAdf(Shape::SphereComplete);
+    CpuTracer tracer(adf);
+    Camera cam = cameraFor(surfaceBox(adf), View::Front);
+    EXPECT_THROW((void)tracer.render(cam, {}, 0, 8), InputError);
+    RenderSettings s;
+    s.maxIterations = 0;
+    EXPECT_THROW((void)tracer.render(cam, s, 8, 8), InputError);
+    s = {};
+    s.maxLevel = -2;
+    EXPECT_THROW((void)tracer.render(cam, s, 8, 8), InputError);
+    cam.target = cam.eye;
+    EXPECT_THROW((void)tracer.render(cam, {}, 8, 8), InputError);
+    EXPECT_THROW((void)parseCamera("1,2,3"), InputError);
+    EXPECT_THROW((void)parseCamera("0,0,5,0,0,0,0,1,0,200"), InputError);
+    EXPECT_THROW((void)parseCamera("0,0,5,0,0,0,0,0,1,x"), InputError);
+    EXPECT_THROW((void)parseView("behind"), InputError);
+    const Camera c = parseCamera("0,0,5,0,0,0,0,1,0,30");
+    EXPECT_EQ(c.fovYDegrees, 30.0);
+    EXPECT_EQ(c.eye.z, 5.0);
+}
+
+TEST(CpuTracer, GrazingRaysStopAtTheIterationCap) {
+    const Adf& adf = test::testAdf(Shape::BoxComplete);
+    CpuTracer tracer(adf);
+    // A camera in the plane of the box's top face: rays graze it.
+    Camera cam;
+    cam.eye = Vec3(0.0, test::boxHalf().y, 3.0);
+    cam.target = Vec3(0.0, test::boxHalf().y, 0.0);
+    RenderSettings s;
+    s.maxIterations = 24;
+    const Image img = tracer.render(cam, s, 32, 32);
+    int capped = 0;
+    for (std::size_t i = 0; i < img.pixelCount(); ++i) {
+        ASSERT_LE(img.iterations[i], 24);
+        if (img.iterations[i] == 24 && !img.isHit(i)) ++capped;
+    }
+    // The lower half of the image sees the front face head-on: no holes there.
+    for (int y = 20; y < 28; ++y)
+        for (int x = 12; x < 20; ++x)
+            EXPECT_TRUE(img.isHit(std::size_t(y) * 32 + x)) << x << "," << y;
+    (void)capped;
+}
+
+TEST(CpuTracer, CameraInsideTheBoxSeesTheSurface) {
+    const Adf& adf = test::testAdf(Shape::SphereComplete);
+    CpuTracer tracer(adf);
+    Camera cam;
+    cam.eye = Vec3(0.0, 0.0, 1.2); // inside the root cube, outside the sphere
+    cam.target = Vec3(0.0);
+    cam.fovYDegrees = 60.0;
+    const Image img = tracer.render(cam, {}, 24, 24);
+    const std::size_t centre = 12 * 24 + 12;
+    ASSERT_TRUE(img.isHit(centre));
+    EXPECT_NEAR(img.depth[centre], 0.2, 0.02);
+}
+
+TEST(CpuTracer, CameraInsideTheSolidHitsAtTheEye) {
+    // Documented result: a ray that starts inside the solid hits at once, at depth 0.
+    const Adf& adf = test::testAdf(Shape::SphereComplete);
+    CpuTracer tracer(adf);
+    Camera cam;
+    cam.eye = Vec3(0.1, 0.0, 0.2);
+    cam.target = Vec3(0.0, 0.0, -1.0);
+    const Image img = tracer.render(cam, {}, 16, 16);
+    for (std::size_t i = 0; i < img.pixelCount(); ++i) {
+        ASSERT_TRUE(img.isHit(i));
+        EXPECT_EQ(img.depth[i], 0.f);
+        EXPECT_EQ(img.iterations[i], 1);
+    }
+}
+
+TEST(CpuTracer, DeepAdfRendersPastLevel12) {
+    const Adf& adf = test::testAdf(Shape::Deep);
+    ASSERT_GE(adf.depth, 12);
+    CpuTracer tracer(adf);
+    const Camera cam = cameraFor(surfaceBox(adf), View::Front);
+    const Image img = tracer.render(cam, {}, 32, 32);
+    int hits = 0, maxLevel = 0;
+    for (std::size_t i = 0; i < img.pixelCount(); ++i)
+        if (img.isHit(i)) ++hits, maxLevel = std::max(maxLevel, img.level[i]);
+    EXPECT_GT(hits, 200);
+    EXPECT_GE(maxLevel, 12);
+    const std::size_t centre = 16 * 32 + 16;
+    ASSERT_TRUE(img.isHit(centre));
+    const double dist = glm::length(cam.eye);
+    EXPECT_NEAR(img.depth[centre], dist - 0.004, 2e-4);
+}
+
+TEST(Effects, DefinesNameEveryEnabledEffectAndNoOther) {
+    EXPECT_EQ(effectDefines(0), "");
+    EXPECT_EQ(effectDefines(kEffectLod | kEffectOffset),
+              "#define ADF_EFFECT_OFFSET 1\n#define ADF_EFFECT_LOD 1\n");
+    EXPECT_EQ(effectList(kEffectLod | kEffectCellNormals), "lod+cell-normals");
+    EXPECT_EQ(effectList(0), "none");
+    const Adf& adf = test::testAdf(Shape::SphereComplete);
+    RenderSettings s;
+    EXPECT_EQ(effectsFor(adf, s, false), 0u);
+    s.isovalue = 0.1;
+    s.maxLevel = 2;
+    s.normals = NormalMode::Cell;
+    s.color = ColorMode::Level;
+    EXPECT_EQ(effectsFor(adf, s, true),
+              kEffectOffset | kEffectLod | kEffectCellNormals | kEffectLevelColor | kEffectAovs);
+    s = {};
+    s.maxLevel = adf.depth; // a cap at the depth changes nothing: no LOD code
+    EXPECT_EQ(effectsFor(adf, s, false), 0u);
+    EXPECT_EQ(effectsFor(test::testAdf(Shape::SphereSuperficial), {}, false), kEffectScaledStep);
+}
+
+TEST(CpuMorph, SphereToBoxHitsTheInterpolatedField) {
+    const Adf& a = test::testAdf(Shape::SphereComplete);
+    const Adf& b = test::testAdf(Shape::BoxComplete);
+    CpuTracer tracer(a);
+    tracer.setMorph(b);
+    const auto truth = [](const Vec3& p, double t) {
+        return (1.0 - t) * (glm::length(p) - test::kSphereRadius) +
+               t * test::boxSdf(p, test::boxHalf());
+    };
+    for (double t : {0.25, 0.5, 0.75}) {
+        RenderSettings s;
+        s.morphT = t;
+        const Camera cam = cameraFor(surfaceBox(a), View::Iso);
+        const int size = 40;
+        const Image img = tracer.render(cam, s, size, size);
+        const TraceSetup setup =
+            traceSetup(a, tracer.range(), cam, s, size, size, true, tracer.morph());
+        const double slack = setup.toleranceUnit * setup.frameSize +
+                             std::max(a.bound.absolute, b.bound.absolute) + 1e-9;
+        int hits = 0;
+        for (int y = 0; y < size; ++y)
+            for (int x = 0; x < size; ++x) {
+                const std::size_t i = std::size_t(y) * size + x;
+                const Vec3 dir = glm::normalize(setup.pixelDirection(x, y));
+                if (img.isHit(i)) {
+                    ++hits;
+                    const Vec3 p = cam.eye + double(img.depth[i]) * dir;
+                    ASSERT_LE(std::abs(truth(p, t)), slack * 1.01)
+                        << "t " << t << " pixel " << x << "," << y;
+                } else {
+                    double deepest = 1e300;
+                    for (int k = 0; k <= 400; ++k)
+                        deepest = std::min(deepest, truth(cam.eye + (8.0 * k / 400.0) * dir, t));
+                    ASSERT_GT(deepest, -slack * 1.5 - 0.02)
+                        << "t " << t << " pixel " << x << "," << y;
+                }
+            }
+        EXPECT_GT(hits, size * size / 10);
+    }
+}
+
+TEST(CpuMorph, BadMorphsAreClearErrors) {
+    const Adf& a = test::testAdf(Shape::SphereComplete);
+    CpuTracer tracer(a);
+    RenderSettings s;
+    s.morphT = 0.5;
+    const Camera cam = cameraFor(surfaceBox(a), View::Iso);
+    EXPECT_THROW((void)tracer.render(cam, s, 8, 8), InputError) << "no second ADF";
+    tracer.setMorph(test::testAdf(Shape::BoxComplete));
+    s.morphT = 1.5;
+    try {
+        (void)tracer.render(cam, s, 8, 8);
+        FAIL() << "expected InputError";
+    } catch (const InputError& e) {
+        EXPECT_THAT(e.what(), HasSubstr("outside [0, 1]"));
+    }
+}
+
+TEST(CpuMorph, FitToAScalesBOntoA) {
+    const Adf& a = test::testAdf(Shape::SphereComplete);
+    const Adf& far = test::testAdf(Shape::Far); // the same sphere, 2e5 away
+    const MorphFrame f = morphFrame(a, far, true);
+    EXPECT_NEAR(f.distanceScale, 1.0, 1e-6);
+    const Vec3 uB = Vec3(0.5) * f.scale + f.offset; // A's cube centre lands on B's sphere centre
+    const Vec3 worldB = far.frame.toWorld(uB);
+    EXPECT_NEAR(glm::length(worldB - test::farCenter()), 0.0, 0.05);
+    const MorphFrame same = morphFrame(a, a, false);
+    EXPECT_DOUBLE_EQ(same.scale, 1.0);
+    EXPECT_DOUBLE_EQ(same.offset.x, 0.0);
+}
+
+TEST(Scene, ParsesVolumesCameraAndOnlyTheEffectsNamed) {
+    const Scene s = parseScene(R"({"volumes": ["a.adf"], "image": {"width": 64, "height": 32},
+        "camera": {"view": "top", "fov": 30}, "effects": {"lod": 3, "normals": "cell"}})",
+                               "s.json", "/data");
+    EXPECT_EQ(s.volumeA, "/data/a.adf");
+    EXPECT_FALSE(s.volumeB);
+    EXPECT_EQ(s.width, 64);
+    EXPECT_EQ(s.height, 32);
+    EXPECT_EQ(s.view, View::Top);
+    EXPECT_EQ(s.fovYDegrees, 30.0);
+    EXPECT_EQ(s.settings.maxLevel, 3);
+    EXPECT_EQ(s.settings.normals, NormalMode::Cell);
+    EXPECT_FALSE(s.settings.isovalue);
+    EXPECT_FALSE(s.settings.morphT);
+    const Adf& adf = test::testAdf(Shape::SphereComplete);
+    ASSERT_GT(adf.depth, 3);
+    EXPECT_EQ(effectsFor(adf, s.settings, false), kEffectLod | kEffectCellNormals)
+        << "no morph, offset or colour code in this scene's program";
+
+    const Scene m = parseScene(R"({"volumes": ["a.adf", "/abs/b.adf"],
+        "camera": {"eye": [0, 0, 5], "target": [0, 0, 0]},
+        "effects": {"morph": {"t": 0.25, "fit": true, "frames": 8}}})",
+                               "m.json", "dir");
+    EXPECT_EQ(m.volumeA, "dir/a.adf");
+    EXPECT_EQ(*m.volumeB, "/abs/b.adf");
+    ASSERT_TRUE(m.camera);
+    EXPECT_EQ(m.camera->eye.z, 5.0);
+    EXPECT_EQ(*m.settings.morphT, 0.25);
+    EXPECT_TRUE(m.fitMorph);
+    EXPECT_EQ(m.morphFrames, 8);
+    EXPECT_EQ(effectsFor(adf, m.settings, false), kEffectMorph);
+}
+
+TEST(Scene, BadScenesNameTheKeyOrFile) {
+    const auto error = [](const std::string& text) {
+        try {
+            (void)parseScene(text, "bad.json", "");
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    EXPECT_THAT(error(R"({"volumes": ["a.adf"], "colour": 1})"), HasSubstr("unknown key 'colour'"));
+    EXPECT_THAT(error(R"({"volumes": ["a.adf"], "effects": {"shadows": true}})"),
+                HasSubstr("unknown key 'effects.shadows'"));
+    EXPECT_THAT(error(R"({"image": {"width": 4}})"), HasSubstr("'volumes' is missing"));
+    EXPECT_THAT(error(R"({"volumes": ["a.adf", "b.adf"], "effects": {"morph": {"t": 1.5}}})"),
+                HasSubstr("'effects.morph.t' is 1.5"));
+    EXPECT_THAT(error(R"({"volumes": ["a.adf"], "effects": {"morph": {"t": 0.5}}})"),
+                HasSubstr("needs two 'volumes'"));
+    EXPECT_THAT(error(R"({"volumes": ["a.adf", "b.adf"]})"), HasSubstr("no 'effects.morph'"));
+    EXPECT_THAT(error(R"({"volumes": ["a.adf"], "effects": {"normals": "flat"}})"),
+                HasSubstr("'effects.normals' is 'flat'"));
+    EXPECT_THAT(error(R"({"volumes": ["a.adf"], "image": {"width": "wide"}})"),
+                HasSubstr("'image.width' must be an integer"));
+    EXPECT_THAT(error(R"({"volumes": ["a.adf"], "camera": {"view": "behind"}})"),
+                HasSubstr("'camera.view'"));
+    EXPECT_THAT(error("{not json"), HasSubstr("is not valid JSON"));
+    try {
+        (void)loadScene("/nonexistent/scene.json");
+        FAIL();
+    } catch (const IoError& e) {
+        EXPECT_THAT(e.what(), HasSubstr("/nonexistent/scene.json"));
+    }
+    const std::string dir = std::string(ADF_TEST_OUTPUT_DIR);
+    std::filesystem::create_directories(dir);
+    {
+        std::ofstream f(dir + "/missing_volume.json");
+        f << R"({"volumes": ["nowhere.adf"]})";
+    }
+    try {
+        (void)loadScene(dir + "/missing_volume.json");
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_THAT(e.what(), HasSubstr("nowhere.adf does not exist"));
+    }
+}

@@ -1,0 +1,438 @@
+// The OpenGL ray caster on an EGL offscreen context (llvmpipe in CI): against the CPU reference
+// tracer, against golden images, on the hard cases, and its programs per effect set. A missing
+// context is a failure, never a skip.
+
+#include "render_test_util.h"
+
+#include <render/camera.h>
+#include <render/cpu_tracer.h>
+#include <render/gl_context.h>
+#include <render/gl_renderer.h>
+#include <render/program_cache.h>
+#include <render/shader_sources.h>
+
+#include <adf/gpu/layout.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdlib>
+#include <memory>
+
+using namespace adf;
+using namespace adf::render;
+using adf::test::Shape;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+namespace {
+
+/// One context for the whole test program (creating one costs ~100 ms on llvmpipe).
+OffscreenContext& context() {
+    // Two llvmpipe threads unless the caller chose (the test machines have 2 shared cores).
+    ::setenv("LP_NUM_THREADS", "2", 0);
+    static std::unique_ptr<OffscreenContext> ctx = std::make_unique<OffscreenContext>();
+    ctx->makeCurrent();
+    return *ctx;
+}
+
+/// One renderer per ADF, kept (the upload and the shader JIT are the slow parts).
+GlRenderer& renderer(Shape shape) {
+    context();
+    static std::map<Shape, std::unique_ptr<GlRenderer>> cache;
+    auto& r = cache[shape];
+    if (!r) r = std::make_unique<GlRenderer>(test::testAdf(shape));
+    return *r;
+}
+
+struct Agreement {
+    double maskAgree = 0.0;    ///< fraction of pixels where both hit or both miss
+    double depthOk = 0.0;      ///< fraction of common hits with |depth difference| <= tol + bound
+    double maxDepthDiff = 0.0; ///< over common hits, world units
+    double colorWithin = 0.0;  ///< fraction of common hits with colour within 4/255
+    int maxColorDiff = 0;
+    std::size_t commonHits = 0;
+};
+
+Agreement compare(const Image& gl, const Image& cpu, double depthTolerance) {
+    Agreement a;
+    std::size_t same = 0, depthOk = 0, colorOk = 0;
+    for (std::size_t i = 0; i < gl.pixelCount(); ++i) {
+        if (gl.isHit(i) == cpu.isHit(i)) ++same;
+        if (!(gl.isHit(i) && cpu.isHit(i))) continue;
+        ++a.commonHits;
+        const double dd = std::abs(double(gl.depth[i]) - double(cpu.depth[i]));
+        a.maxDepthDiff = std::max(a.maxDepthDiff, dd);
+        if (dd <= depthTolerance) ++depthOk;
+        int m = 0;
+        for (int k = 0; k < 4; ++k)
+            m = std::max(m, std::abs(int(gl.rgba[4 * i + k]) - int(cpu.rgba[4 * i + k])));
+        a.maxColorDiff = std::max(a.maxColorDiff, m);
+        if (m <= 4) ++colorOk;
+    }
+    const double n = double(gl.pixelCount());
+    a.maskAgree = double(same) / n;
+    a.depthOk = a.commonHits ? double(depthOk) / double(a.commonHits) : 1.0;
+    a.colorWithin = a.commonHits ? double(colorOk) / double(a.commonHits) : 1.0;
+    return a;
+}
+
+struct Case {
+    const char* name;
+    Shape shape;
+    View view;
+    RenderSettings settings;
+};
+
+RenderSettings with(void (*edit)(RenderSettings&)) {
+    RenderSettings s;
+    edit(s);
+    return s;
+}
+
+std::vector<Case> agreementCases() {
+    return {
+        {"sphere_smooth", Shape::SphereComplete, View::Iso, {}},
+        {"sphere_superficial", Shape::SphereSuperficial, View::Iso, {}},
+        {"box_cell_normals", Shape::BoxComplete, View::Iso,
+         with([](RenderSettings& s) { s.normals = NormalMode::Cell; })},
+        {"torus_offset", Shape::Torus, View::Iso,
+         with([](RenderSettings& s) { s.isovalue = 0.08; })},
+        {"torus_lod", Shape::Torus, View::Front, with([](RenderSettings& s) {
+             s.maxLevel = 3;
+             s.color = ColorMode::Level;
+         })},
+        {"far_sphere", Shape::Far, View::Front, {}},
+        {"deep_sphere", Shape::Deep, View::Front, {}},
+    };
+}
+
+} // namespace
+
+TEST(GlContext, OffscreenContextIsOpenGl45) {
+    const std::string d = context().describe();
+    EXPECT_THAT(d, HasSubstr("4.")) << d;
+    GLint major = 0, minor = 0;
+    glGetIntegerv(GL_MAJOR_VERSION, &major);
+    glGetIntegerv(GL_MINOR_VERSION, &minor);
+    EXPECT_GE(major * 10 + minor, 45) << d;
+}
+
+TEST(GlVsCpu, HitMasksDepthsAndShadingAgree) {
+    for (const Case& c : agreementCases()) {
+        const Adf& adf = test::testAdf(c.shape);
+        const Camera cam = cameraFor(surfaceBox(adf), c.view);
+        const int size = 96;
+        const Image gl = renderer(c.shape).render(cam, c.settings, size, size);
+        const Image cpu = CpuTracer(adf).render(cam, c.settings, size, size);
+        const TraceSetup s = traceSetup(adf, voxelRange(adf), cam, c.settings, size, size, true);
+        const double tol = s.toleranceUnit * s.frameSize + adf.bound.absolute;
+        const Agreement a = compare(gl, cpu, tol);
+        std::printf("[ agree    ] %-20s mask %.4f  depth<=tol+bound %.4f (max %.3g, tol+bound %.3g)"
+                    "  colour<=4 %.4f (max %d)  hits %zu\n",
+                    c.name, a.maskAgree, a.depthOk, a.maxDepthDiff, tol, a.colorWithin,
+                    a.maxColorDiff, a.commonHits);
+        EXPECT_GE(a.maskAgree, 0.995) << c.name;
+        EXPECT_GT(a.commonHits, std::size_t(size * size / 20)) << c.name;
+        EXPECT_GE(a.depthOk, 0.995) << c.name;
+        EXPECT_GE(a.colorWithin, 0.99) << c.name;
+    }
+}
+
+TEST(GlVsCpu, IterationHeatMapCoversMissesToo) {
+    const Adf& adf = test::testAdf(Shape::Torus);
+    RenderSettings s;
+    s.color = ColorMode::Iterations;
+    const Camera cam = cameraFor(surfaceBox(adf), View::Front);
+    const Image gl = renderer(Shape::Torus).render(cam, s, 64, 64);
+    const Image cpu = CpuTracer(adf).render(cam, s, 64, 64);
+    const test::ImageDiff d = test::compareRgba(gl.rgba, cpu.rgba, 4);
+    EXPECT_GE(d.withinFraction, 0.99);
+    EXPECT_EQ(gl.rgba[3], 255) << "a miss in the heat map is opaque";
+    std::size_t same = 0;
+    for (std::size_t i = 0; i < gl.pixelCount(); ++i) same += gl.iterations[i] == cpu.iterations[i];
+    EXPECT_GE(double(same) / double(gl.pixelCount()), 0.95);
+}
+
+TEST(GlGolden, EffectsMatchTheirGoldenImages) {
+    struct G {
+        const char* name;
+        Shape shape;
+        View view;
+        RenderSettings settings;
+    };
+    const std::vector<G> goldens = {
+        {"torus_smooth", Shape::Torus, View::Iso, {}},
+        {"torus_cell_normals", Shape::Torus, View::Iso,
+         with([](RenderSettings& s) { s.normals = NormalMode::Cell; })},
+        {"torus_levels", Shape::Torus, View::Iso,
+         with([](RenderSettings& s) { s.color = ColorMode::Level; })},
+        {"torus_offset", Shape::Torus, View::Iso,
+         with([](RenderSettings& s) { s.isovalue = 0.1; })},
+        {"torus_lod2", Shape::Torus, View::Iso, with([](RenderSettings& s) {
+             s.maxLevel = 2;
+             s.normals = NormalMode::Cell;
+         })},
+        {"torus_lod4", Shape::Torus, View::Iso, with([](RenderSettings& s) {
+             s.maxLevel = 4;
+             s.normals = NormalMode::Cell;
+         })},
+        {"torus_iterations", Shape::Torus, View::Front,
+         with([](RenderSettings& s) { s.color = ColorMode::Iterations; })},
+        {"sphere_superficial", Shape::SphereSuperficial, View::Iso, {}},
+        {"box_cell_normals", Shape::BoxComplete, View::Iso,
+         with([](RenderSettings& s) { s.normals = NormalMode::Cell; })},
+    };
+    for (const G& g : goldens) {
+        const Adf& adf = test::testAdf(g.shape);
+        const Camera cam = cameraFor(surfaceBox(adf), g.view);
+        const Image img = renderer(g.shape).render(cam, g.settings, 256, 256);
+        const std::string msg = test::checkGolden(img, g.name);
+        EXPECT_EQ(msg, "") << msg;
+    }
+}
+
+TEST(GlHardCases, CameraInsideTheSolidHitsAtTheEye) {
+    Camera cam;
+    cam.eye = Vec3(0.1, 0.0, 0.2);
+    cam.target = Vec3(0.0, 0.0, -1.0);
+    const Image img = renderer(Shape::SphereComplete).render(cam, {}, 16, 16);
+    for (std::size_t i = 0; i < img.pixelCount(); ++i) {
+        ASSERT_TRUE(img.isHit(i));
+        EXPECT_EQ(img.depth[i], 0.f);
+    }
+}
+
+TEST(GlHardCases, CameraInsideTheBoxSeesTheSurface) {
+    Camera cam;
+    cam.eye = Vec3(0.0, 0.0, 1.2);
+    cam.target = Vec3(0.0);
+    cam.fovYDegrees = 60.0;
+    const Image img = renderer(Shape::SphereComplete).render(cam, {}, 24, 24);
+    const std::size_t centre = 12 * 24 + 12;
+    ASSERT_TRUE(img.isHit(centre));
+    EXPECT_NEAR(img.depth[centre], 0.2, 0.02);
+}
+
+TEST(GlHardCases, GrazingRaysTerminateAtTheCap) {
+    const Adf& adf = test::testAdf(Shape::BoxComplete);
+    Camera cam;
+    cam.eye = Vec3(0.0, test::boxHalf().y, 3.0);
+    cam.target = Vec3(0.0, test::boxHalf().y, 0.0);
+    RenderSettings s;
+    s.maxIterations = 24;
+    const Image img = renderer(Shape::BoxComplete).render(cam, s, 32, 32);
+    for (std::size_t i = 0; i < img.pixelCount(); ++i) ASSERT_LE(img.iterations[i], 24);
+    for (int y = 20; y < 28; ++y)
+        for (int x = 12; x < 20; ++x)
+            EXPECT_TRUE(img.isHit(std::size_t(y) * 32 + x)) << x << "," << y;
+    (void)adf;
+}
+
+TEST(GlHardCases, IsovalueBeyondTheAdfIsAClearError) {
+    const Adf& adf = test::testAdf(Shape::SphereComplete);
+    RenderSettings s;
+    s.isovalue = 100.0;
+    EXPECT_THROW((void)renderer(Shape::SphereComplete)
+                     .render(cameraFor(surfaceBox(adf), View::Front), s, 8, 8),
+                 InputError);
+}
+
+TEST(GlHardCases, DeepAdfRendersPastLevel12) {
+    const Adf& adf = test::testAdf(Shape::Deep);
+    const Image img =
+        renderer(Shape::Deep).render(cameraFor(surfaceBox(adf), View::Front), {}, 32, 32);
+    int maxLevel = -1;
+    for (std::size_t i = 0; i < img.pixelCount(); ++i) maxLevel = std::max(maxLevel, img.level[i]);
+    EXPECT_GE(maxLevel, 12);
+}
+
+TEST(GlPrograms, OnlyTheEffectsInUseAreCompiledAndBound) {
+    GlRenderer& r = renderer(Shape::Torus);
+    const Adf& adf = test::testAdf(Shape::Torus);
+    const Camera cam = cameraFor(surfaceBox(adf), View::Front);
+    (void)r.render(cam, {}, 8, 8);
+    const std::size_t before = r.programs().size();
+    EXPECT_EQ(r.lastEffects(), kEffectAovs);
+    EXPECT_EQ(r.lastBindings(),
+              (std::vector<std::string>{"cells0", "offsets0", "voxels0", "normals0"}));
+    (void)r.render(cam, {}, 8, 8);
+    EXPECT_EQ(r.programs().size(), before) << "the program of an effect set is cached";
+    RenderSettings cell;
+    cell.normals = NormalMode::Cell;
+    (void)r.render(cam, cell, 8, 8);
+    EXPECT_EQ(r.lastBindings(), (std::vector<std::string>{"cells0", "offsets0", "voxels0"}))
+        << "cell normals bind no normal texture";
+    EXPECT_TRUE(r.programs().contains(kEffectAovs | kEffectCellNormals));
+
+    // The plain program carries no code of the effects it does not use.
+    const std::string plain = ProgramCache::fragmentSource(0).text;
+    EXPECT_THAT(plain, Not(HasSubstr("#define ADF_EFFECT_")));
+    const std::string lod = ProgramCache::fragmentSource(kEffectLod).text;
+    EXPECT_THAT(lod, HasSubstr("#define ADF_EFFECT_LOD 1\n"));
+    // Every effect's code sits behind its #if: compiling without it drops its uniforms.
+    const GLuint p0 = r.programs().program(0);
+    EXPECT_EQ(glGetUniformLocation(p0, "uAdfMaxLevel"), -1);
+    EXPECT_EQ(glGetUniformLocation(p0, "uIsovalue"), -1);
+    EXPECT_EQ(glGetUniformLocation(p0, "uStepScale"), -1);
+    const GLuint p1 = r.programs().program(kEffectLod | kEffectOffset | kEffectScaledStep);
+    EXPECT_NE(glGetUniformLocation(p1, "uAdfMaxLevel"), -1);
+    EXPECT_NE(glGetUniformLocation(p1, "uIsovalue"), -1);
+    EXPECT_NE(glGetUniformLocation(p1, "uStepScale"), -1);
+    const GLuint pc = r.programs().program(kEffectCellNormals);
+    EXPECT_EQ(glGetUniformLocation(pc, "adfNormals0"), -1);
+    EXPECT_NE(glGetUniformLocation(p0, "adfNormals0"), -1);
+}
+
+TEST(GlPrograms, CellStructMatchesTheSharedLayout) {
+    const GLuint p = renderer(Shape::Torus).programs().program(0);
+    const GLenum props[] = {GL_OFFSET, GL_TOP_LEVEL_ARRAY_STRIDE};
+    const struct {
+        const char* name;
+        std::size_t offset;
+    } members[] = {{"adfCells0[0].keyLo", offsetof(gpu::AdfCell, keyLo)},
+                   {"adfCells0[0].keyHi", offsetof(gpu::AdfCell, keyHi)},
+                   {"adfCells0[0].block", offsetof(gpu::AdfCell, block)},
+                   {"adfCells0[0].flags", offsetof(gpu::AdfCell, flags)}};
+    for (const auto& m : members) {
+        const GLuint index = glGetProgramResourceIndex(p, GL_BUFFER_VARIABLE, m.name);
+        ASSERT_NE(index, GL_INVALID_INDEX) << m.name;
+        GLint values[2] = {-1, -1};
+        glGetProgramResourceiv(p, GL_BUFFER_VARIABLE, index, 2, props, 2, nullptr, values);
+        EXPECT_EQ(values[0], GLint(m.offset)) << m.name;
+        EXPECT_EQ(values[1], GLint(sizeof(gpu::AdfCell))) << m.name;
+    }
+}
+
+TEST(GlPrograms, CompileErrorsNameTheFileAndLine) {
+    context();
+    ShaderSource vs = assembleShader(raycastVertexParts(), 0);
+    ShaderSource fs;
+    fs.text = "#version 450 core\n#line 100001 1\nvoid main() {\n  undefined_thing = 1;\n}\n";
+    fs.files = {"<preamble>", "broken.frag"};
+    try {
+        (void)buildProgram(vs, fs);
+        FAIL() << "expected GpuError";
+    } catch (const GpuError& e) {
+        EXPECT_THAT(e.what(), HasSubstr("broken.frag")) << e.what();
+        EXPECT_THAT(e.what(), Not(HasSubstr("100002"))) << e.what();
+    }
+}
+
+TEST(GlTiming, TimerQueriesReportFrameTimes) {
+    const Adf& adf = test::testAdf(Shape::Torus);
+    GlRenderer& r = renderer(Shape::Torus);
+    (void)r.render(cameraFor(surfaceBox(adf), View::Iso), {}, 64, 64);
+    EXPECT_GT(r.lastGpuMilliseconds(), 0.0);
+}
+
+namespace {
+
+/// The sphere ADF with the box ADF as its morph target.
+GlRenderer& morphRenderer() {
+    context();
+    static std::unique_ptr<GlRenderer> r;
+    if (!r) {
+        r = std::make_unique<GlRenderer>(test::testAdf(Shape::SphereComplete));
+        r->setMorph(test::testAdf(Shape::BoxComplete));
+    }
+    return *r;
+}
+
+} // namespace
+
+TEST(GlMorph, EndsRenderTheTwoVolumesAlone) {
+    const Adf& a = test::testAdf(Shape::SphereComplete);
+    const Camera cam = cameraFor(surfaceBox(a), View::Iso);
+    const int size = 96;
+    // The same hit tolerance for all (a morph's default is the larger of both ADFs').
+    RenderSettings plain;
+    plain.toleranceWorld =
+        1.5 * std::max(a.bound.absolute, test::testAdf(Shape::BoxComplete).bound.absolute);
+    for (double t : {0.0, 1.0}) {
+        RenderSettings s = plain;
+        s.morphT = t;
+        const Image morph = morphRenderer().render(cam, s, size, size);
+        const Image alone = renderer(t == 0.0 ? Shape::SphereComplete : Shape::BoxComplete)
+                                .render(cam, plain, size, size);
+        const Agreement ag = compare(morph, alone, 2.0 * (a.bound.absolute + 0.03));
+        std::printf("[ morph    ] t=%.0f vs alone: mask %.4f colour<=4 %.4f (max %d)\n", t,
+                    ag.maskAgree, ag.colorWithin, ag.maxColorDiff);
+        EXPECT_GE(ag.maskAgree, 0.995) << "t " << t;
+        // The morph's rays start at the union of both cubes, so they reach the surface by other
+        // steps and stop elsewhere within the tolerance: on the box's sharp edges the normal
+        // then differs. Elsewhere the colour is the same.
+        EXPECT_GE(ag.colorWithin, 0.95) << "t " << t;
+        if (ag.colorWithin < 0.95) {
+            writePng(morph, std::string(ADF_TEST_OUTPUT_DIR) + "/morph_t" + std::to_string(int(t)) +
+                                ".png");
+            writePng(alone, std::string(ADF_TEST_OUTPUT_DIR) + "/alone_t" + std::to_string(int(t)) +
+                                ".png");
+        }
+    }
+    EXPECT_EQ(morphRenderer().lastBindings(),
+              (std::vector<std::string>{"cells0", "offsets0", "voxels0", "normals0", "cells1",
+                                        "offsets1", "voxels1", "normals1"}));
+}
+
+TEST(GlMorph, HalfwayAgreesWithTheCpuTracer) {
+    const Adf& a = test::testAdf(Shape::SphereComplete);
+    CpuTracer cpu(a);
+    cpu.setMorph(test::testAdf(Shape::BoxComplete));
+    for (NormalMode normals : {NormalMode::Smooth, NormalMode::Cell}) {
+        RenderSettings s;
+        s.morphT = 0.5;
+        s.normals = normals;
+        const Camera cam = cameraFor(surfaceBox(a), View::Iso);
+        const Image gl = morphRenderer().render(cam, s, 96, 96);
+        const Image ref = cpu.render(cam, s, 96, 96);
+        const TraceSetup setup = traceSetup(a, cpu.range(), cam, s, 96, 96, true, cpu.morph());
+        const double tol = setup.toleranceUnit * setup.frameSize + a.bound.absolute;
+        const Agreement ag = compare(gl, ref, tol);
+        std::printf("[ morph    ] t=0.5 GL vs CPU: mask %.4f depth<=tol+bound %.4f (max %.3g) "
+                    "colour<=4 %.4f (max %d)\n",
+                    ag.maskAgree, ag.depthOk, ag.maxDepthDiff, ag.colorWithin, ag.maxColorDiff);
+        EXPECT_GE(ag.maskAgree, 0.995);
+        EXPECT_GE(ag.depthOk, 0.995);
+        EXPECT_GE(ag.colorWithin, 0.99);
+    }
+}
+
+TEST(GlBoundsCheck, GoodAdfsAreUnchangedAndBadReadsDrawMagenta) {
+    const Adf& good = test::testAdf(Shape::SphereComplete);
+    const Camera cam = cameraFor(surfaceBox(good), View::Front);
+    RenderSettings checked;
+    checked.boundsCheck = true;
+    const Image plain = renderer(Shape::SphereComplete).render(cam, {}, 48, 48);
+    const Image withCheck = renderer(Shape::SphereComplete).render(cam, checked, 48, 48);
+    EXPECT_EQ(plain.rgba, withCheck.rgba);
+    EXPECT_THAT(ProgramCache::fragmentSource(kEffectBoundsCheck).text,
+                HasSubstr("#define ADF_BOUNDS_CHECK 1\n"));
+
+    // Damage every cell's block pointer: the shader must not read outside the texture.
+    Adf bad = good;
+    for (auto& cell : bad.cells)
+        if (cell.keyLo | cell.keyHi) cell.block = 0xFFFFFFF0u;
+    context();
+    GlRenderer r(bad);
+    const Image img = r.render(cam, checked, 48, 48);
+    std::size_t magenta = 0;
+    for (std::size_t i = 0; i < img.pixelCount(); ++i)
+        magenta += img.rgba[4 * i] == 255 && img.rgba[4 * i + 1] == 0 && img.rgba[4 * i + 2] == 255;
+    EXPECT_GT(magenta, img.pixelCount() / 4);
+}
+
+TEST(GlCompute, ComputeVariantDrawsTheSameColours) {
+    const Adf& adf = test::testAdf(Shape::Torus);
+    const Camera cam = cameraFor(surfaceBox(adf), View::Iso);
+    for (const RenderSettings& s :
+         {RenderSettings{}, with([](RenderSettings& r) { r.color = ColorMode::Iterations; })}) {
+        const Image frag = renderer(Shape::Torus).render(cam, s, 72, 56);
+        const Image comp = renderer(Shape::Torus).renderCompute(cam, s, 72, 56);
+        const test::ImageDiff d = test::compareRgba(frag.rgba, comp.rgba, 1);
+        EXPECT_GE(d.withinFraction, 0.999);
+        EXPECT_LE(d.maxDiff, 4);
+    }
+}
