@@ -28,6 +28,14 @@ if ((${#missing[@]})); then
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
+# The real meshes of Debian's libcgal-demo (armadillo, fandisk, knot1, ChineseDragon, ...), for
+# the demo, the tests and the benchmarks: unpacked once into build/data/meshes.
+meshes=$build/data/meshes
+if [ ! -f "$meshes/armadillo.off" ]; then
+    mkdir -p "$build/data"
+    tar -xzf /usr/share/doc/libcgal-dev/data.tar.gz -C "$build/data" --strip-components=1 data/meshes
+fi
+
 werror=OFF
 [ -n "${CI:-}" ] && werror=ON
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DADF_WERROR="$werror" \

@@ -488,7 +488,8 @@ def convert(
             source voxel.
         isovalue: the iso-surface a superficial ADF refines, world units.
         grid: ``.vdb`` files: the grid to read (None = the only level set in the file).
-        resolution: meshes: voxels along the longest side of the bounding box (None = 128).
+        resolution: meshes: voxels along the longest side of the bounding box
+            (None = 116, so the domain cube is 128 voxels a side).
         voxel_size: meshes: voxel size, world units (overrides ``resolution``).
         extend: band extension: ``"fast-sweeping"``, ``"exact"`` or ``"none"``.
         progress: ``progress(stage, fraction)`` callback, or None.
@@ -509,7 +510,7 @@ def convert(
     progress = _check_progress(progress, where)
     if grid is not None and not isinstance(grid, str):
         raise TypeError(f"{where}: grid must be a grid name (str) or None")
-    res = 128 if resolution is None else integer(resolution, "resolution", where, 1, 1 << 16)
+    res = 116 if resolution is None else integer(resolution, "resolution", where, 1, 1 << 16)
     vsize = positive(voxel_size, "voxel_size", where)
 
     def run(path: str, grid_name: str) -> Field:

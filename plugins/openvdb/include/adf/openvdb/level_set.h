@@ -1,0 +1,164 @@
+#pragma once
+
+/// @file level_set.h
+/// @brief VDB level sets and meshes as the core's DistanceField, and ADFs back to VDB: the
+/// OpenVDB-free face of the plugin, used by the `adf` program and by Python.
+///
+/// A narrow-band level set holds true distances only within its band (usually 3 voxels); beyond it
+/// the values are clamped to the background. The builder samples the whole domain cube, so the
+/// importers extend the field over that cube first (see ExtendMethod and README.md). The extended
+/// grid is the field the ADF is built from, and the one its error bound is proven against.
+
+#include <adf/build/octree.h>
+#include <adf/core/progress.h>
+#include <adf/field/distance_field.h>
+#include <adf/pack/packed_adf.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace adf::vdb {
+
+/// @brief How the distance field is extended beyond the narrow band.
+enum class ExtendMethod : std::uint8_t {
+    /// OpenVDB's sparse fast sweeping (tools::maskSdf) from the band's values: an eikonal
+    /// solution, first-order accurate; the band's own values are kept.
+    FastSweeping = 0,
+    /// Exact distances to the zero iso-surface: for meshes, OpenVDB's meshToVolume with a band
+    /// wide enough to cover the domain; for VDB files, the same applied to the band's zero
+    /// iso-surface (tools::volumeToMesh), with the band's own values kept.
+    Exact = 1,
+    /// No extension: only allowed when the whole domain lies inside the band (it never does for a
+    /// real level set); otherwise importLevelSet throws instead of building from clamped values.
+    None = 2
+};
+
+/// @brief Name used on the command line and in SourceInfo ("fast-sweeping", "exact", "none").
+[[nodiscard]] const char* extendMethodName(ExtendMethod method);
+/// @brief Inverse of extendMethodName. @throw InputError on an unknown name
+[[nodiscard]] ExtendMethod parseExtendMethod(const std::string& name);
+
+/// @brief Options of the band extension.
+struct ExtendOptions {
+    ExtendMethod method = ExtendMethod::FastSweeping;
+    int sweeps = 1;            ///< FastSweeping: iterations (each is 8 directional sweeps)
+    double marginVoxels = 2.0; ///< empty room added around the band's bounding box, in voxels
+    double isovalue = 0.0;     ///< the iso-surface the ADF is for: a positive one beyond the band
+                               ///< widens the bounds so the offset surface fits in the domain
+};
+
+/// @brief What a mesh import found (zero-initialised for VDB files).
+struct MeshReport {
+    bool isMesh = false;
+    std::uint64_t vertices = 0;
+    std::uint64_t triangles = 0;
+    std::uint64_t boundaryEdges = 0;    ///< > 0: the mesh is open; signs may be wrong
+    std::uint64_t nonManifoldEdges = 0; ///< > 0: the mesh is not a 2-manifold
+    double voxelSize = 0.0;             ///< world units
+    [[nodiscard]] bool isClosed() const { return boundaryEdges == 0 && nonManifoldEdges == 0; }
+};
+
+/// @brief An imported source: the extended field, what to record about it, and what it cost.
+struct ImportedField {
+    std::unique_ptr<DistanceField> field; ///< piecewise trilinear on the source voxels (lattice)
+    SourceInfo source;                    ///< file, grid name, voxel size, index-to-world
+    ExtendMethod method = ExtendMethod::FastSweeping;
+    double extendSeconds = 0.0;       ///< wall-clock time of the band extension
+    double loadSeconds = 0.0;         ///< reading (and meshing) before the extension
+    std::uint64_t bandVoxels = 0;     ///< active voxels of the source band
+    std::uint64_t extendedVoxels = 0; ///< voxels of the extended grid
+    double bandHalfWidth = 0.0;       ///< background of the source, world units
+    Frame frame;                      ///< domain cube the extension covers (chooseFrame)
+    MeshReport mesh;
+};
+
+/// @brief Read a level set from a .vdb file and extend it over the ADF's domain cube.
+/// @param gridName  grid to read; empty = the only level set in the file
+/// @throw IoError if the file cannot be opened; FormatError if it is not a VDB file or is
+///        truncated; InputError (naming the grid and file) if the grid is missing (the message
+///        lists the level sets present), if the file holds several level sets and none was named,
+///        if the grid is a fog volume or of another class, holds vectors or integers, has a
+///        non-uniform, rotated or non-linear transform, is empty, holds NaN or infinite values, or
+///        has a voxel size outside [1e-5, 1e5]. Double grids are accepted (converted to float).
+[[nodiscard]] ImportedField importLevelSet(const std::string& path,
+                                           const std::string& gridName = {},
+                                           const ExtendOptions& extend = {});
+
+/// @brief Voxel size of a mesh conversion.
+struct MeshOptions {
+    int resolution = 116;         ///< voxels along the longest side of the mesh's bounding box;
+                                  ///< 116 keeps the domain cube (band + margin) at 128^3
+    double voxelSize = 0.0;       ///< world units; > 0 overrides resolution
+    double halfWidthVoxels = 3.0; ///< narrow band of the intermediate level set
+};
+
+/// @brief Read a mesh (see readMesh), make a level set of it with OpenVDB's meshToLevelSet and
+/// extend it like importLevelSet. An open mesh is converted all the same: the returned
+/// MeshReport says so, and the caller warns.
+/// @throw as readMesh; InputError if the resolution or voxel size is out of range
+[[nodiscard]] ImportedField importMesh(const std::string& path, const MeshOptions& mesh = {},
+                                       const ExtendOptions& extend = {});
+
+/// @brief Mesh to narrow-band level set written as a .vdb file (grid named after the file stem),
+/// atomically. Returns what the mesh import found.
+/// @throw as importMesh; IoError if the output cannot be written
+MeshReport meshToLevelSet(const std::string& meshPath, const std::string& vdbPath,
+                          const MeshOptions& mesh = {});
+
+/// @brief Options of exportLevelSet / toLevelSet.
+struct ExportOptions {
+    double halfWidthVoxels = 3.0; ///< narrow band half width, in voxels (>= 1)
+    double voxelSize = 0.0;       ///< world units; 0 = the source's transform (or, without one, the
+                                  ///< finest cell of the ADF)
+    std::string gridName;         ///< empty = the source's grid name (or "adf")
+};
+
+/// @brief What an export wrote.
+struct ExportReport {
+    std::string gridName;
+    double voxelSize = 0.0;
+    std::uint64_t activeVoxels = 0;
+    std::uint64_t queries = 0; ///< ADF queries made
+    double seconds = 0.0;
+};
+
+/// @brief Sample @p adf into a narrow-band level set (GRID_LEVEL_SET, background halfWidth *
+/// voxelSize, signed flood fill, metadata adf_mode, adf_max_error, adf_error_bound, adf_relative,
+/// adf_max_depth, adf_isovalue) and write it to @p outPath atomically: the file appears complete
+/// or not at all.
+/// @throw InputError on bad options; IoError if the file cannot be written
+ExportReport exportLevelSet(const Adf& adf, const std::string& outPath,
+                            const ExportOptions& options = {});
+
+/// @brief Everything `adf convert` (and Python's convert) needs.
+struct ConvertOptions {
+    BuildOptions build;   ///< maxError 0 = half a source voxel; maxDepth <= 0 = so the finest
+                          ///< cell is one source voxel (chooseFrame derives it)
+    std::string gridName; ///< .vdb inputs: grid to read (empty = the only level set)
+    MeshOptions mesh;     ///< mesh inputs
+    ExtendOptions extend; ///< its isovalue is taken from build.isovalue
+};
+
+/// @brief The ADF and what the import found (the CLI turns an open mesh into a warning).
+struct ConvertResult {
+    Adf adf;
+    MeshReport mesh;
+    ExtendMethod method = ExtendMethod::FastSweeping;
+    double loadSeconds = 0.0;
+    std::vector<std::string> warnings; ///< one line each, for the caller to print
+};
+
+/// @brief Import @p path (.vdb level set, or a mesh by extension), extend it, build and pack the
+/// ADF, and fill its SourceInfo and timings.extend. Used by `adf convert` and Python.
+/// @throw as importLevelSet / importMesh / buildAdf
+[[nodiscard]] ConvertResult convertFile(const std::string& path, const ConvertOptions& options = {},
+                                        const ProgressFn& progress = {});
+
+/// @brief Re-import the source an ADF was built from, the way it was built (same grid, same mesh
+/// voxel size and extension method, read from @p adf.source), or @p againstPath instead if given.
+/// @throw as importLevelSet / importMesh
+[[nodiscard]] ImportedField reimportSource(const Adf& adf, const std::string& againstPath = {});
+
+} // namespace adf::vdb

@@ -1,0 +1,97 @@
+// One call from a path to a packed ADF: import (VDB level set or mesh), band extension, top-down
+// build and packing (Bastos & Celes 2008, sections 2-3). Free of OpenVDB types, so the CLI and the
+// Python module compile fast.
+
+#include <adf/build/builder.h>
+#include <adf/core/error.h>
+#include <adf/openvdb/level_set.h>
+#include <adf/openvdb/mesh.h>
+#include <adf/pack/pack.h>
+
+#include <adf/gpu/layout.h>
+
+#include <filesystem>
+#include <sstream>
+
+namespace adf::vdb {
+
+namespace {
+
+bool isVdbPath(const std::string& path) {
+    std::string e = std::filesystem::path(path).extension().string();
+    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return e == ".vdb";
+}
+
+ImportedField importAny(const std::string& path, const std::string& gridName,
+                        const MeshOptions& mesh, const ExtendOptions& extend) {
+    if (isMeshPath(path)) return importMesh(path, mesh, extend);
+    if (!gridName.empty() || isVdbPath(path)) return importLevelSet(path, gridName, extend);
+    // Unknown extension: try VDB, whose reader says clearly when it is not one.
+    return importLevelSet(path, gridName, extend);
+}
+
+} // namespace
+
+ConvertResult convertFile(const std::string& path, const ConvertOptions& options,
+                          const ProgressFn& progress) {
+    ExtendOptions extend = options.extend;
+    extend.isovalue = options.build.isovalue;
+    if (progress) progress("import", 0.0);
+    ImportedField imported = importAny(path, options.gridName, options.mesh, extend);
+    if (progress) progress("import", 1.0);
+
+    BuildOptions build = options.build;
+    if (build.maxError <= 0.0) build.maxError = 0.5 * imported.source.voxelSize;
+    if (build.maxDepth <= 0) {
+        // Deep enough that the finest cell is one source voxel: chooseFrame clamps it to that.
+        int depth = int(ADF_MAX_LEVEL);
+        (void)chooseFrame(*imported.field, depth);
+        build.maxDepth = depth;
+    }
+    ConvertResult result;
+    result.adf = buildAdf(*imported.field, build, progress);
+    const Frame& f = result.adf.frame;
+    if (f.size != imported.frame.size || f.origin != imported.frame.origin) {
+        std::ostringstream s;
+        s << "convertFile: the builder chose a domain (origin " << f.origin.x << ' ' << f.origin.y
+          << ' ' << f.origin.z << ", side " << f.size << ") other than the one the band was "
+          << "extended over (side " << imported.frame.size << ")";
+        throw std::logic_error(s.str());
+    }
+    result.adf.source = imported.source;
+    result.adf.timings.extend = imported.extendSeconds;
+    result.mesh = imported.mesh;
+    result.method = imported.method;
+    result.loadSeconds = imported.loadSeconds;
+    if (imported.mesh.isMesh && !imported.mesh.isClosed()) {
+        std::ostringstream s;
+        s << std::filesystem::path(path).filename().string() << " is not closed ("
+          << imported.mesh.boundaryEdges << " boundary edges, " << imported.mesh.nonManifoldEdges
+          << " non-manifold edges): inside/outside signs of the level set may be wrong";
+        result.warnings.push_back(s.str());
+    }
+    return result;
+}
+
+ImportedField reimportSource(const Adf& adf, const std::string& againstPath) {
+    const SourceInfo& src = adf.source;
+    ExtendOptions extend;
+    extend.isovalue = adf.options.isovalue;
+    // importers end the description with "extended by <method>"
+    const std::string tag = "extended by ";
+    const auto at = src.description.rfind(tag);
+    if (at != std::string::npos) {
+        std::string name = src.description.substr(at + tag.size());
+        name = name.substr(0, name.find_first_of(" ;,)"));
+        extend.method = parseExtendMethod(name);
+    }
+    const std::string path = againstPath.empty() ? src.file : againstPath;
+    if (path.empty())
+        throw InputError("reimportSource: the ADF records no source file; name one (--against)");
+    MeshOptions mesh;
+    mesh.voxelSize = src.voxelSize; // rebuild the mesh's level set on the same lattice
+    return importAny(path, src.gridName, mesh, extend);
+}
+
+} // namespace adf::vdb

@@ -1,0 +1,205 @@
+// Meshes to level sets (OpenVDB's meshToVolume, Museth 2013's exact closest-primitive distances
+// in a band) and the exact extension of a level set's band over the ADF domain.
+
+#include "detail.h"
+
+#include <adf/core/error.h>
+#include <adf/io/atomic_file.h>
+#include <adf/openvdb/vdb.h>
+
+#include <openvdb/io/File.h>
+#include <openvdb/tools/MeshToVolume.h>
+#include <openvdb/tools/VolumeToMesh.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+namespace adf::vdb {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct OvdbMesh {
+    std::vector<openvdb::Vec3s> points; // index space
+    std::vector<openvdb::Vec3I> triangles;
+    std::vector<openvdb::Vec4I> quads;
+};
+
+OvdbMesh toIndexSpace(const TriangleMesh& mesh, const openvdb::math::Transform& xform) {
+    OvdbMesh m;
+    m.points.reserve(mesh.points.size());
+    for (const auto& p : mesh.points)
+        m.points.push_back(openvdb::Vec3s(xform.worldToIndex(openvdb::Vec3d(p[0], p[1], p[2]))));
+    m.triangles.reserve(mesh.triangles.size());
+    for (const auto& t : mesh.triangles) m.triangles.emplace_back(t[0], t[1], t[2]);
+    return m;
+}
+
+/// Band widths (voxels) that reach every voxel of @p box from a surface inside @p surfaceBox.
+void bandsFor(const openvdb::CoordBBox& box, const openvdb::CoordBBox& surfaceBox, float& ex,
+              float& in) {
+    const openvdb::Coord d = box.dim();
+    ex = float(std::sqrt(double(d.x()) * d.x() + double(d.y()) * d.y() + double(d.z()) * d.z())) +
+         2.f;
+    const openvdb::Coord s = surfaceBox.dim();
+    in = float(std::max({s.x(), s.y(), s.z()})) * 0.5f + 2.f;
+}
+
+} // namespace
+
+openvdb::FloatGrid::Ptr meshToLevelSet(const TriangleMesh& mesh, double voxelSize,
+                                       double halfWidthVoxels) {
+    initializeOpenVdb();
+    if (!(voxelSize >= 1e-5 && voxelSize <= 1e5)) {
+        std::ostringstream s;
+        s << "meshToLevelSet: voxel size " << voxelSize << " is outside [1e-5, 1e5]";
+        throw InputError(s.str());
+    }
+    if (!(halfWidthVoxels >= 1.0 && halfWidthVoxels <= 1000.0))
+        throw InputError("meshToLevelSet: the half width must be in [1, 1000] voxels");
+    if (mesh.triangles.empty()) throw InputError("meshToLevelSet: the mesh has no triangles");
+    auto xform = openvdb::math::Transform::createLinearTransform(voxelSize);
+    const OvdbMesh m = toIndexSpace(mesh, *xform);
+    openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> adapter(m.points,
+                                                                                       m.triangles);
+    auto grid = openvdb::tools::meshToVolume<openvdb::FloatGrid>(
+        adapter, *xform, float(halfWidthVoxels), float(halfWidthVoxels));
+    grid->setGridClass(openvdb::GRID_LEVEL_SET);
+    return grid;
+}
+
+namespace detail {
+
+openvdb::FloatGrid::Ptr extendExact(const openvdb::FloatGrid& band, const TriangleMesh* mesh,
+                                    const openvdb::CoordBBox& box) {
+    const auto& xform = band.transform();
+    OvdbMesh m;
+    if (mesh) {
+        m = toIndexSpace(*mesh, xform);
+    } else {
+        // The band's zero iso-surface, in world space, back to index space.
+        std::vector<openvdb::Vec3s> points;
+        openvdb::tools::volumeToMesh(band, points, m.triangles, m.quads, 0.0, 0.0, true);
+        m.points.reserve(points.size());
+        for (const auto& p : points) m.points.push_back(openvdb::Vec3s(xform.worldToIndex(p)));
+    }
+    if (m.triangles.empty() && m.quads.empty())
+        throw InputError("importLevelSet: grid '" + band.getName() +
+                         "' has no zero crossing; the exact extension needs a surface");
+    float ex = 0.f, in = 0.f;
+    bandsFor(box, band.evalActiveVoxelBoundingBox(), ex, in);
+    // Quads (from volumeToMesh) split into triangles: one adapter type, one instantiation.
+    for (const auto& q : m.quads) {
+        m.triangles.emplace_back(q[0], q[1], q[2]);
+        m.triangles.emplace_back(q[0], q[2], q[3]);
+    }
+    openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> adapter(m.points,
+                                                                                       m.triangles);
+    openvdb::FloatGrid::Ptr out =
+        openvdb::tools::meshToVolume<openvdb::FloatGrid>(adapter, xform, ex, in);
+    if (!mesh) {
+        // Keep the source's own band values: the ADF must reproduce them.
+        const float bg = band.background();
+        auto acc = out->getAccessor();
+        for (auto it = band.tree().cbeginValueOn(); it; ++it)
+            if (it.isVoxelValue() && std::abs(*it) < bg) acc.setValue(it.getCoord(), *it);
+    }
+    return out;
+}
+
+} // namespace detail
+
+ImportedField importMesh(const std::string& path, const MeshOptions& options,
+                         const ExtendOptions& extend) {
+    const auto t0 = Clock::now();
+    const TriangleMesh mesh = readMesh(path);
+    const MeshTopology topo = meshTopology(mesh);
+    double vs = options.voxelSize;
+    if (vs <= 0.0) {
+        if (options.resolution < 8 || options.resolution > 4096)
+            throw InputError("importMesh: resolution " + std::to_string(options.resolution) +
+                             " is outside [8, 4096] voxels");
+        std::array<float, 3> lo = mesh.points.front(), hi = lo;
+        for (const auto& p : mesh.points)
+            for (int a = 0; a < 3; ++a) {
+                lo[std::size_t(a)] = std::min(lo[std::size_t(a)], p[std::size_t(a)]);
+                hi[std::size_t(a)] = std::max(hi[std::size_t(a)], p[std::size_t(a)]);
+            }
+        const double longest =
+            std::max({double(hi[0] - lo[0]), double(hi[1] - lo[1]), double(hi[2] - lo[2])});
+        if (!(longest > 0.0))
+            throw InputError("importMesh: " + detail::baseName(path) +
+                             " is flat or a point (zero extent)");
+        vs = longest / double(options.resolution);
+    }
+    openvdb::FloatGrid::Ptr grid = meshToLevelSet(mesh, vs, options.halfWidthVoxels);
+    grid->setName(std::filesystem::path(path).stem().string());
+    if (grid->tree().activeVoxelCount() == 0)
+        throw InputError("importMesh: " + detail::baseName(path) +
+                         " gave an empty level set (is the voxel size far larger than the mesh?)");
+    const double load = std::chrono::duration<double>(Clock::now() - t0).count();
+    ImportedField out = detail::makeField(grid, extend, detail::baseName(path), &mesh);
+    out.loadSeconds = load;
+    std::error_code ec;
+    out.source.file = std::filesystem::absolute(path, ec).string();
+    out.mesh.isMesh = true;
+    out.mesh.vertices = mesh.points.size();
+    out.mesh.triangles = mesh.triangles.size();
+    out.mesh.boundaryEdges = topo.boundaryEdges;
+    out.mesh.nonManifoldEdges = topo.nonManifoldEdges;
+    out.mesh.voxelSize = vs;
+    out.source.description = "mesh " + detail::baseName(path) + " (" +
+                             std::to_string(mesh.triangles.size()) + " triangles), " +
+                             out.source.description;
+    return out;
+}
+
+MeshReport meshToLevelSet(const std::string& meshPath, const std::string& vdbPath,
+                          const MeshOptions& options) {
+    initializeOpenVdb();
+    if (sameFile(meshPath, vdbPath))
+        throw InputError("meshToLevelSet: the output " + vdbPath + " is the input");
+    const TriangleMesh mesh = readMesh(meshPath);
+    const MeshTopology topo = meshTopology(mesh);
+    double vs = options.voxelSize;
+    if (vs <= 0.0) {
+        std::array<float, 3> lo = mesh.points.front(), hi = lo;
+        for (const auto& p : mesh.points)
+            for (std::size_t a = 0; a < 3; ++a) {
+                lo[a] = std::min(lo[a], p[a]);
+                hi[a] = std::max(hi[a], p[a]);
+            }
+        const double longest =
+            std::max({double(hi[0] - lo[0]), double(hi[1] - lo[1]), double(hi[2] - lo[2])});
+        if (options.resolution < 8 || options.resolution > 4096)
+            throw InputError("meshToLevelSet: resolution " + std::to_string(options.resolution) +
+                             " is outside [8, 4096] voxels");
+        vs = longest / double(options.resolution);
+    }
+    openvdb::FloatGrid::Ptr grid = meshToLevelSet(mesh, vs, options.halfWidthVoxels);
+    grid->setName(std::filesystem::path(meshPath).stem().string());
+    grid->setSaveFloatAsHalf(false);
+    AtomicFile file(vdbPath);
+    try {
+        openvdb::io::File f(file.tempPath());
+        f.write({grid});
+        f.close();
+    } catch (const openvdb::Exception& e) {
+        throw IoError("meshToLevelSet: cannot write " + vdbPath + ": " + e.what());
+    }
+    file.commit();
+    MeshReport r;
+    r.isMesh = true;
+    r.vertices = mesh.points.size();
+    r.triangles = mesh.triangles.size();
+    r.boundaryEdges = topo.boundaryEdges;
+    r.nonManifoldEdges = topo.nonManifoldEdges;
+    r.voxelSize = vs;
+    return r;
+}
+
+} // namespace adf::vdb

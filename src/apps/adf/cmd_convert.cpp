@@ -1,0 +1,104 @@
+// adf convert: a VDB level set or a closed mesh to an ADF (or a mesh to a VDB level set).
+
+#include "cli.h"
+
+#include <adf/adf.h>
+#include <adf/openvdb/level_set.h>
+#include <adf/openvdb/mesh.h>
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iostream>
+
+namespace adf::cli {
+
+namespace {
+
+bool endsWithVdb(const std::string& path) {
+    std::string e = std::filesystem::path(path).extension().string();
+    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return e == ".vdb";
+}
+
+} // namespace
+
+int runConvert(const std::vector<std::string>& args) {
+    CLI::App app{"Convert a VDB level set (.vdb) or a closed mesh (.off .obj .stl .ply) into an "
+                 "ADF. Narrow bands are extended over the whole domain first (--extend), so the "
+                 "ADF is never built from clamped values. With a mesh and an OUT ending in .vdb, "
+                 "write the mesh's narrow-band level set instead.",
+                 "adf convert"};
+    std::string in, out, grid, mode = "superficial", extend = "fast-sweeping";
+    vdb::ConvertOptions options;
+    options.build.maxDepth = 0;
+    bool json = false;
+    app.add_option("IN", in, "input .vdb level set or mesh")->required();
+    app.add_option("OUT", out, "output .adf file (or .vdb for a mesh's level set)")->required();
+    app.add_option("--grid", grid, "grid to read from a .vdb (default: its only level set)");
+    app.add_option("--mode", mode, "complete or superficial")->capture_default_str();
+    app.add_option("--max-error", options.build.maxError,
+                   "absolute error bound, world units (default: half a source voxel)");
+    app.add_option("--relative", options.build.relative,
+                   "superficial: relative discard rule (paper: 0.1)")
+        ->capture_default_str();
+    app.add_option("--max-depth", options.build.maxDepth,
+                   "levels below the root (default: the finest cell is one source voxel)");
+    app.add_option("--isovalue", options.build.isovalue,
+                   "iso-surface refined by a superficial ADF, world units")
+        ->capture_default_str();
+    app.add_option("--resolution", options.mesh.resolution,
+                   "meshes: voxels along the longest side of the bounding box (the domain "
+                   "is a power of two of voxels: 116 fits a 128^3 cube, 128 needs 256^3, 8x "
+                   "the extension work)")
+        ->capture_default_str();
+    app.add_option("--voxel-size", options.mesh.voxelSize,
+                   "meshes: voxel size in world units (overrides --resolution)");
+    app.add_option("--extend", extend,
+                   "band extension: fast-sweeping, exact (slower, exact distances to the zero "
+                   "iso-surface) or none (refuses a domain beyond the band)")
+        ->capture_default_str();
+    app.add_option("--sweeps", options.extend.sweeps, "fast-sweeping: iterations")
+        ->capture_default_str();
+    app.add_flag("--json", json, "print the statistics as JSON");
+    if (const int code = parse(app, args); code >= 0) return code;
+    if (mode != "complete" && mode != "superficial")
+        throw UsageError("--mode must be complete or superficial, got '" + mode + "'");
+    options.build.mode = mode == "complete" ? Mode::Complete : Mode::Superficial;
+    options.gridName = grid;
+    try {
+        options.extend.method = vdb::parseExtendMethod(extend);
+    } catch (const InputError& e) {
+        throw UsageError(std::string("--extend: ") + e.what());
+    }
+    if (!std::filesystem::exists(in)) throw IoError("cannot open '" + in + "': no such file");
+    if (sameFile(in, out))
+        throw InputError("the output " + out + " is the input; refusing to overwrite it");
+
+    if (vdb::isMeshPath(in) && endsWithVdb(out)) {
+        const vdb::MeshReport r = vdb::meshToLevelSet(in, out, options.mesh);
+        if (!r.isClosed())
+            std::cerr << "adf convert: warning: " << in << " is not closed (" << r.boundaryEdges
+                      << " boundary edges, " << r.nonManifoldEdges
+                      << " non-manifold edges): inside/outside signs may be wrong\n";
+        std::cout << "wrote        " << out << " (" << r.triangles << " triangles, voxel "
+                  << r.voxelSize << ")\n";
+        return kOk;
+    }
+
+    vdb::ConvertResult result = vdb::convertFile(in, options, terminalProgress("convert"));
+    endProgress();
+    for (const auto& w : result.warnings) std::cerr << "adf convert: warning: " << w << '\n';
+    saveAdf(result.adf, out);
+    if (json) {
+        std::cout << infoJson(result.adf);
+    } else {
+        std::cout << infoText(result.adf);
+        std::cout << "extension    " << vdb::extendMethodName(result.method) << " in "
+                  << result.adf.timings.extend << " s (load " << result.loadSeconds << " s)\n";
+        std::cout << "wrote        " << out << "\n";
+    }
+    return kOk;
+}
+
+} // namespace adf::cli

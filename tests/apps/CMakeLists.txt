@@ -1,0 +1,24 @@
+# End-to-end tests of the `adf` program: real files in a temporary folder, exit codes, messages,
+# no output left behind on failure, output == input refused.
+if(NOT TARGET adf OR NOT TARGET adf::openvdb)
+    return()
+endif()
+include(${PROJECT_SOURCE_DIR}/tests/openvdb/test_data.cmake)
+
+add_executable(make_cli_inputs make_cli_inputs.cpp)
+target_link_libraries(make_cli_inputs PRIVATE adf::openvdb)
+
+set(_work ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
+add_test(NAME cli.inputs COMMAND ${CMAKE_COMMAND} -E make_directory ${_work}/inputs)
+add_test(NAME cli.inputs_vdb COMMAND make_cli_inputs ${_work}/inputs)
+set_tests_properties(cli.inputs PROPERTIES FIXTURES_SETUP cli_dir LABELS cpu)
+set_tests_properties(cli.inputs_vdb PROPERTIES FIXTURES_SETUP cli_inputs FIXTURES_REQUIRED cli_dir
+    LABELS cpu)
+
+foreach(case help usage convert_mesh convert_vdb open_mesh bad_input same_file check_fails
+        export_errors)
+    add_test(NAME cli.${case}
+        COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${case} $<TARGET_FILE:adf>
+                ${ADF_TEST_MESH_DIR} ${_work}/inputs ${_work}/${case})
+    set_tests_properties(cli.${case} PROPERTIES FIXTURES_REQUIRED cli_inputs LABELS cpu TIMEOUT 120)
+endforeach()

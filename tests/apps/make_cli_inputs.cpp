@@ -1,0 +1,43 @@
+// Writes the .vdb inputs of the CLI tests into the folder given as argv[1]: sphere.vdb (level set
+// 'sphere', r 10, voxel 0.5), sphere9.vdb (the same name, r 9: a wrong source for `adf check`),
+// two.vdb (level sets 'a' and 'b'), fog.vdb (a fog volume 'density').
+
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
+
+#include <iostream>
+#include <string>
+
+namespace {
+
+openvdb::FloatGrid::Ptr sphere(float radius, const std::string& name) {
+    auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(radius, openvdb::Vec3f(0.f),
+                                                                      0.5f, 3.f);
+    g->setName(name);
+    return g;
+}
+
+void write(const std::string& path, const openvdb::GridPtrVec& grids) {
+    openvdb::io::File f(path);
+    f.write(grids);
+    f.close();
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc != 2) {
+        std::cerr << "usage: make_cli_inputs FOLDER\n";
+        return 1;
+    }
+    openvdb::initialize();
+    const std::string dir = argv[1];
+    write(dir + "/sphere.vdb", {sphere(10.f, "sphere")});
+    write(dir + "/sphere9.vdb", {sphere(9.f, "sphere")});
+    write(dir + "/two.vdb", {sphere(10.f, "a"), sphere(8.f, "b")});
+    auto fog = sphere(6.f, "density");
+    fog->setGridClass(openvdb::GRID_FOG_VOLUME);
+    write(dir + "/fog.vdb", {fog});
+    return 0;
+}

@@ -1,0 +1,263 @@
+// VDB -> ADF -> VDB round trips on real meshes and generated level sets, and direct ADF queries
+// against OpenVDB's BoxSampler on the extended source. The bound tested is the one the ADF claims
+// (absolute; max(absolute, relative * |d - iso|) for superficial ADFs) at each point.
+
+#include "vdb_test_util.h"
+
+#include <adf/core/error.h>
+#include <adf/io/adf_file.h>
+#include <adf/openvdb/check.h>
+#include <adf/openvdb/vdb.h>
+#include <adf/pack/pack.h>
+#include <adf/query/query.h>
+
+#include <openvdb/tools/Interpolation.h>
+#include <openvdb/tools/LevelSetPlatonic.h>
+#include <openvdb/tools/LevelSetSphere.h>
+
+#include <glm/geometric.hpp>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <random>
+
+using namespace adf;
+using namespace adf::test;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// Float rounding allowance: the bound is proven on float samples.
+double slack(double voxel, double d) {
+    return 1e-5 * voxel + 1e-6 * std::abs(d);
+}
+
+/// Round trip of @p src (a narrow-band level set): on every active voxel, the exported value is
+/// within the ADF's claimed bound of the source, signs agree beyond the bound, and the exported
+/// grid keeps the transform, name and class.
+void roundTrip(const openvdb::FloatGrid::Ptr& src, Mode mode, const std::string& label) {
+    SCOPED_TRACE(label + " " + modeName(mode));
+    const auto t0 = Clock::now();
+    vdb::ImportedField imported = vdb::levelSetField(src, {}, label);
+    const double tExtend = since(t0);
+    BuildOptions options;
+    options.mode = mode;
+    options.maxError = 0.5 * imported.source.voxelSize;
+    options.maxDepth = 0; // derived: the finest cell is one voxel
+    const auto t1 = Clock::now();
+    Adf adf = buildAdf(*imported.field, options);
+    const double tBuild = since(t1);
+    adf.source = imported.source;
+    const auto t2 = Clock::now();
+    vdb::ExportReport report;
+    const openvdb::FloatGrid::Ptr out = vdb::toLevelSet(adf, {}, &report);
+    const double tExport = since(t2);
+
+    EXPECT_EQ(out->getName(), src->getName());
+    EXPECT_EQ(out->getGridClass(), openvdb::GRID_LEVEL_SET);
+    EXPECT_EQ(out->transform(), src->transform());
+    EXPECT_FLOAT_EQ(out->background(), src->background()); // both 3 voxels
+    EXPECT_EQ(out->metaValue<std::string>("adf_mode"), modeName(mode));
+    EXPECT_DOUBLE_EQ(out->metaValue<double>("adf_error_bound"), adf.bound.absolute);
+
+    const double voxel = imported.source.voxelSize;
+    auto acc = out->getConstAccessor();
+    std::uint64_t n = 0, bad = 0, badSign = 0;
+    double maxErr = 0.0;
+    for (auto it = src->tree().cbeginValueOn(); it; ++it) {
+        const double want = *it;
+        const double got = acc.getValue(it.getCoord());
+        const double bound = vdb::claimedBound(adf, want);
+        const double err = std::abs(got - want);
+        maxErr = std::max(maxErr, err);
+        ++n;
+        if (err > bound + slack(voxel, want)) {
+            if (bad++ < 5)
+                ADD_FAILURE() << "voxel " << it.getCoord() << ": exported " << got << ", source "
+                              << want << ", bound " << bound;
+        }
+        if (std::abs(want) > bound + slack(voxel, want) && (got < 0) != (want < 0)) ++badSign;
+    }
+    EXPECT_EQ(bad, 0u) << "of " << n << " active voxels";
+    EXPECT_EQ(badSign, 0u);
+    EXPECT_GT(n, 1000u);
+    std::cout << "[ figures  ] " << label << " " << modeName(mode) << ": " << n
+              << " band voxels, voxel " << voxel << ", domain " << imported.frame.size / voxel
+              << " voxels, " << adf.cellCount << " cells, depth " << adf.depth << ", bound "
+              << adf.bound.absolute << ", max round-trip error " << maxErr << "; extend " << tExtend
+              << " s, build " << tBuild << " s, export " << tExport << " s\n";
+}
+
+openvdb::FloatGrid::Ptr meshLevelSet(const std::string& name, int resolution) {
+    vdb::MeshOptions options;
+    options.resolution = resolution;
+    const vdb::TriangleMesh mesh = vdb::readMesh(kMeshes + "/" + name);
+    float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+    for (const auto& p : mesh.points)
+        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
+    const double longest = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+    auto grid = vdb::meshToLevelSet(mesh, longest / resolution, 3.0);
+    grid->setName(name);
+    return grid;
+}
+
+} // namespace
+
+TEST(RoundTrip, Armadillo) {
+    roundTrip(meshLevelSet("armadillo.off", 96), Mode::Superficial, "armadillo");
+}
+TEST(RoundTrip, FandiskSharpEdges) {
+    roundTrip(meshLevelSet("fandisk.off", 64), Mode::Superficial, "fandisk");
+}
+TEST(RoundTrip, KnotThinTubes) {
+    roundTrip(meshLevelSet("knot1.off", 96), Mode::Superficial, "knot1");
+}
+
+TEST(RoundTrip, SphereBothModes) {
+    vdb::initializeOpenVdb();
+    auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+        12.f, openvdb::Vec3f(1.f, 2.f, 3.f), 0.4f, 3.f);
+    g->setName("sphere");
+    roundTrip(g, Mode::Superficial, "sphere");
+    roundTrip(g, Mode::Complete, "sphere");
+}
+
+TEST(RoundTrip, PlatonicSolids) {
+    vdb::initializeOpenVdb();
+    for (int faces : {4, 8, 12}) {
+        auto g = openvdb::tools::createLevelSetPlatonic<openvdb::FloatGrid>(
+            faces, 10.f, openvdb::Vec3f(0.f), 0.5f, 3.f);
+        g->setName("platonic" + std::to_string(faces));
+        roundTrip(g, Mode::Superficial, g->getName());
+    }
+}
+
+TEST(RoundTrip, FarFromOrigin) {
+    vdb::initializeOpenVdb();
+    auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+        5.f, openvdb::Vec3f(20000.f, -15000.f, 9000.f), 0.25f, 3.f);
+    g->setName("far");
+    roundTrip(g, Mode::Superficial, "far");
+}
+
+TEST(RoundTrip, FileAndMetadata) {
+    TempDir dir;
+    auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(8.f, openvdb::Vec3f(0.f),
+                                                                      0.5f, 3.f);
+    g->setName("ball");
+    writeVdb(dir.file("ball.vdb"), {g});
+    vdb::ConvertOptions options;
+    const vdb::ConvertResult r = vdb::convertFile(dir.file("ball.vdb"), options);
+    EXPECT_EQ(r.adf.source.gridName, "ball");
+    EXPECT_DOUBLE_EQ(r.adf.source.voxelSize, 0.5);
+    EXPECT_DOUBLE_EQ(r.adf.options.maxError, 0.25);
+    EXPECT_GT(r.adf.timings.extend, 0.0);
+    EXPECT_DOUBLE_EQ(r.adf.frame.cellSize(r.adf.options.maxDepth), 0.5); // finest cell = 1 voxel
+    saveAdf(r.adf, dir.file("ball.adf"));
+    const Adf back = loadAdf(dir.file("ball.adf"));
+    vdb::exportLevelSet(back, dir.file("out.vdb"));
+    openvdb::io::File f(dir.file("out.vdb"));
+    f.open();
+    auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(f.readGrid("ball"));
+    ASSERT_TRUE(grid);
+    EXPECT_EQ(grid->transform(), g->transform());
+    EXPECT_EQ(grid->metaValue<std::string>("adf_mode"), "superficial");
+    EXPECT_DOUBLE_EQ(grid->metaValue<double>("adf_max_error"), 0.25);
+    EXPECT_DOUBLE_EQ(grid->metaValue<double>("adf_relative"), r.adf.bound.relative);
+    EXPECT_EQ(grid->metaValue<int>("adf_max_depth"), r.adf.options.maxDepth);
+    // No temporary file left beside the output.
+    int files = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir.path())) (void)e, ++files;
+    EXPECT_EQ(files, 3);
+    // Re-import the recorded source and check it (what `adf check` does).
+    const vdb::ImportedField again = vdb::reimportSource(back);
+    const vdb::CheckReport check = vdb::checkAdf(back, *again.field, {20000, 3});
+    EXPECT_TRUE(check.passed()) << check.text();
+}
+
+// ADF queries vs OpenVDB's BoxSampler on the extended source, at random points in the band and
+// in the whole domain, within the claimed bound.
+TEST(DirectQuery, AgainstBoxSamplerBothModes) {
+    auto src = meshLevelSet("armadillo.off", 64);
+    const vdb::ImportedField imported = vdb::levelSetField(src, {}, "armadillo");
+    const auto ext = vdb::extendedGrid(*imported.field);
+    ASSERT_TRUE(ext);
+    const double voxel = imported.source.voxelSize;
+    std::vector<openvdb::Coord> band;
+    for (auto it = src->tree().cbeginValueOn(); it; ++it) band.push_back(it.getCoord());
+    for (Mode mode : {Mode::Superficial, Mode::Complete}) {
+        BuildOptions options;
+        options.mode = mode;
+        options.maxError = 0.5 * voxel;
+        options.maxDepth = 0;
+        const Adf adf = buildAdf(*imported.field, options);
+        const std::uint64_t seed = 11;
+        std::mt19937_64 rng(seed);
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        const int n = 100000;
+        for (const bool inBand : {true, false}) {
+            std::vector<double> pts(3 * n), got(n);
+            for (int i = 0; i < n; ++i) {
+                Vec3 p;
+                if (inBand) {
+                    const openvdb::Coord c = band[std::size_t(rng() % band.size())];
+                    const openvdb::Vec3d w = ext->indexToWorld(openvdb::Vec3d(
+                        c.x() + u(rng) - 0.5, c.y() + u(rng) - 0.5, c.z() + u(rng) - 0.5));
+                    p = Vec3(w[0], w[1], w[2]);
+                } else {
+                    p = adf.frame.toWorld(Vec3(u(rng), u(rng), u(rng)));
+                }
+                pts[3 * i] = p.x, pts[3 * i + 1] = p.y, pts[3 * i + 2] = p.z;
+            }
+            queryBatch(adf, QueryKind::Distance, pts.data(), std::size_t(n), got.data());
+            openvdb::tools::GridSampler<openvdb::FloatGrid, openvdb::tools::BoxSampler> sampler(
+                *ext);
+            int bad = 0;
+            double maxErr = 0.0;
+            for (int i = 0; i < n; ++i) {
+                const double want =
+                    sampler.wsSample(openvdb::Vec3d(pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]));
+                const double err = std::abs(got[std::size_t(i)] - want);
+                maxErr = std::max(maxErr, err);
+                if (err > vdb::claimedBound(adf, want) + slack(voxel, want) && bad++ < 5)
+                    ADD_FAILURE() << "seed " << seed << ", point " << i << " (" << pts[3 * i]
+                                  << ", " << pts[3 * i + 1] << ", " << pts[3 * i + 2] << "): ADF "
+                                  << got[std::size_t(i)] << ", BoxSampler " << want;
+            }
+            EXPECT_EQ(bad, 0) << modeName(mode) << (inBand ? " band" : " domain") << ", seed "
+                              << seed;
+            std::cout << "[ figures  ] direct query " << modeName(mode)
+                      << (inBand ? " band" : " domain") << ": max |ADF - BoxSampler| " << maxErr
+                      << " (bound " << adf.bound.absolute << ", voxel " << voxel << ")\n";
+        }
+    }
+}
+
+// An isovalue beyond the band: the offset surface is in the extended region and is refined.
+TEST(Isovalue, BeyondTheBand) {
+    vdb::initializeOpenVdb();
+    auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(6.f, openvdb::Vec3f(0.f),
+                                                                      0.25f, 3.f);
+    g->setName("s");
+    vdb::ExtendOptions extend;
+    extend.isovalue = 4.0; // 16 voxels out, the band is 3
+    const vdb::ImportedField f = vdb::levelSetField(g, extend, "test");
+    EXPECT_GE(f.field->bounds().max.x, 10.0); // the offset surface fits
+    BuildOptions options;
+    options.isovalue = 4.0;
+    options.maxError = 0.125;
+    options.maxDepth = 0;
+    const Adf adf = buildAdf(*f.field, options);
+    Query q(adf);
+    for (const Vec3& dir : {Vec3(1, 0, 0), Vec3(0, -1, 0), glm::normalize(Vec3(1, 1, 1))}) {
+        const double d = q.distance(dir * 10.0); // on the offset sphere
+        EXPECT_NEAR(d, 4.0, 0.125 + 0.3) << "extension + bound";
+    }
+}
