@@ -4,6 +4,8 @@
 // what the GL renderer compiles (one `#define ADF_EFFECT_...` line per enabled effect, every
 // disabled effect removed by `#if`) and what the CPU tracer mirrors at run time.
 
+#include <adf/core/types.h>
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -33,6 +35,9 @@ struct RenderSettings {
     ColorMode color = ColorMode::Shade;
     int maxIterations = 128;     ///< sphere-tracing step cap; a ray that reaches it is a miss
     double toleranceWorld = 0.0; ///< hit tolerance in world units; 0 = automatic (see traceSetup)
+    /// World direction towards a directional light; none = a light attached to the camera (above
+    /// and to the right of the eye).
+    std::optional<Vec3> toLight;
     /// Morph (paper section 5): draw (1 - t) dA + t dB for this t in [0, 1]; needs a second ADF
     /// (CpuTracer::setMorph, GlRenderer::setMorph). None = the first ADF alone.
     std::optional<double> morphT;

@@ -6,6 +6,7 @@
 
 #include <adf/core/error.h>
 
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -71,8 +72,8 @@ Scene parseScene(const std::string& source, const std::string& name, const std::
     }
     Scene s;
     s.name = name;
-    onlyKeys(doc, {"volumes", "image", "camera", "effects", "max_iterations", "tolerance"}, name,
-             "");
+    onlyKeys(doc, {"volumes", "image", "camera", "light", "effects", "max_iterations", "tolerance"},
+             name, "");
     if (!doc.contains("volumes")) fail(name, "'volumes' is missing (one or two .adf files)");
     const json& volumes = doc["volumes"];
     if (!volumes.is_array() || volumes.empty() || volumes.size() > 2)
@@ -116,6 +117,14 @@ Scene parseScene(const std::string& source, const std::string& name, const std::
         }
         if (!(s.fovYDegrees > 0.0 && s.fovYDegrees < 180.0))
             fail(name, "'camera.fov' must be in (0, 180) degrees");
+    }
+    if (doc.contains("light")) {
+        const json& light = doc["light"];
+        onlyKeys(light, {"direction"}, name, "light");
+        if (!light.contains("direction")) fail(name, "'light' needs a 'direction'");
+        const Vec3 d = vec3(light["direction"], name, "light.direction");
+        if (!(glm::length(d) > 0.0)) fail(name, "'light.direction' must not be zero");
+        s.settings.toLight = d;
     }
     if (doc.contains("max_iterations"))
         s.settings.maxIterations = integer(doc["max_iterations"], name, "max_iterations");

@@ -18,6 +18,8 @@ namespace adf::render {
 ///   "image":   {"width": 512, "height": 512},
 ///   "camera":  {"view": "iso", "fov": 40}   // or {"eye": [x,y,z], "target": [x,y,z],
 ///                                           //     "up": [x,y,z], "fov": 40}
+///   "light":   {"direction": [x,y,z]}       // world direction towards a directional light;
+///                                           // without it the light rides with the camera
 ///   "effects": {
 ///     "isovalue": 0.02,                     // offset surface, world units
 ///     "lod": 5,                             // LOD cap

@@ -144,7 +144,15 @@ TraceSetup traceSetup(const Adf& adf, const ValueRange& range, const Camera& cam
     const double tanHalf = std::tan(0.5 * camera.fovYDegrees * M_PI / 180.0);
     s.right = right * (tanHalf * double(width) / double(height));
     s.up = up * tanHalf;
-    s.toLight = glm::normalize(-s.forward + 0.45 * up + 0.30 * right);
+    if (settings.toLight) {
+        const Vec3 l = *settings.toLight; // uniform scaling keeps directions in the unit cube
+        const double len = glm::length(l);
+        if (!(std::isfinite(len) && len > 0.0))
+            throw InputError("render: the light direction must be a finite, nonzero vector");
+        s.toLight = l / len;
+    } else {
+        s.toLight = glm::normalize(-s.forward + 0.45 * up + 0.30 * right);
+    }
     s.frameSize = size;
     s.isovalue = iso;
     s.toleranceUnit = tolWorld / size;

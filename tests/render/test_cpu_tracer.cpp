@@ -367,6 +367,33 @@ TEST(CpuMorph, FitToAScalesBOntoA) {
     EXPECT_DOUBLE_EQ(same.offset.x, 0.0);
 }
 
+TEST(CpuTracer, DirectionalLightLightsTheSideItComesFrom) {
+    const Adf& adf = test::testAdf(Shape::SphereComplete);
+    const Camera cam = cameraFor(adf.frame.box(), View::Front);
+    CpuTracer tracer(adf);
+    RenderSettings s;
+    const TraceSetup setup = traceSetup(adf, tracer.range(), cam, s, 48, 48, false);
+    const Vec3 right = glm::normalize(setup.right);
+    auto brightness = [&](const Vec3& toLight, bool rightHalf) {
+        RenderSettings lit;
+        lit.toLight = toLight;
+        const Image img = tracer.render(cam, lit, 48, 48);
+        double sum = 0;
+        for (int y = 0; y < 48; ++y)
+            for (int x = rightHalf ? 24 : 0; x < (rightHalf ? 48 : 24); ++x) {
+                const std::size_t i = std::size_t(y) * 48 + std::size_t(x);
+                if (img.isHit(i))
+                    sum += img.rgba[4 * i] + img.rgba[4 * i + 1] + img.rgba[4 * i + 2];
+            }
+        return sum;
+    };
+    EXPECT_GT(brightness(right, true), 1.5 * brightness(right, false));
+    EXPECT_GT(brightness(-right, false), 1.5 * brightness(-right, true));
+    RenderSettings bad;
+    bad.toLight = Vec3(0.0);
+    EXPECT_THROW((void)tracer.render(cam, bad, 8, 8), InputError);
+}
+
 TEST(Scene, ParsesVolumesCameraAndOnlyTheEffectsNamed) {
     const Scene s = parseScene(R"({"volumes": ["a.adf"], "image": {"width": 64, "height": 32},
         "camera": {"view": "top", "fov": 30}, "effects": {"lod": 3, "normals": "cell"}})",
@@ -381,6 +408,11 @@ TEST(Scene, ParsesVolumesCameraAndOnlyTheEffectsNamed) {
     EXPECT_EQ(s.settings.normals, NormalMode::Cell);
     EXPECT_FALSE(s.settings.isovalue);
     EXPECT_FALSE(s.settings.morphT);
+    EXPECT_FALSE(s.settings.toLight) << "without 'light' the light rides with the camera";
+    const Scene lit =
+        parseScene(R"({"volumes": ["a.adf"], "light": {"direction": [1, 2, 3]}})", "l.json", "");
+    ASSERT_TRUE(lit.settings.toLight);
+    EXPECT_EQ(lit.settings.toLight->z, 3.0);
     const Adf& adf = test::testAdf(Shape::SphereComplete);
     ASSERT_GT(adf.depth, 3);
     EXPECT_EQ(effectsFor(adf, s.settings, false), kEffectLod | kEffectCellNormals)
@@ -424,6 +456,10 @@ TEST(Scene, BadScenesNameTheKeyOrFile) {
                 HasSubstr("'image.width' must be an integer"));
     EXPECT_THAT(error(R"({"volumes": ["a.adf"], "camera": {"view": "behind"}})"),
                 HasSubstr("'camera.view'"));
+    EXPECT_THAT(error(R"({"volumes": ["a.adf"], "light": {"direction": [0, 0, 0]}})"),
+                HasSubstr("'light.direction' must not be zero"));
+    EXPECT_THAT(error(R"({"volumes": ["a.adf"], "light": {"colour": [1, 1, 1]}})"),
+                HasSubstr("unknown key 'light.colour'"));
     EXPECT_THAT(error("{not json"), HasSubstr("is not valid JSON"));
     try {
         (void)loadScene("/nonexistent/scene.json");
