@@ -57,6 +57,7 @@ struct Context {
     double absThreshold; ///< accept below this absolute error
     double relThreshold; ///< relative factor accepted (superficial)
     double safety;       ///< 1 for lattice fields, options.sampleSafety otherwise
+    double lipschitz;    ///< bound of |grad d|, for the surface test
 };
 
 /// Corner values of a cell, read from the block that holds them.
@@ -92,7 +93,8 @@ Verdict testCell(const Context& ctx, FieldSampler& sampler, const CellCoord& coo
     Verdict v;
     if (superficial) {
         const double dc = sampler.distance(cellMin + Vec3(0.5 * h));
-        v.surface = std::abs(dc - opt.isovalue) <= 0.5 * std::sqrt(3.0) * h * 1.0001;
+        v.surface =
+            std::abs(dc - opt.isovalue) <= ctx.lipschitz * 0.5 * std::sqrt(3.0) * h * 1.0001;
     }
     const bool relativeApplies = superficial && !v.surface;
     double minAbs = INFINITY;
@@ -245,7 +247,10 @@ Octree buildOctree(const DistanceField& field, const BuildOptions& options,
     validateOptions(tree.options, tree.frame);
     const BuildOptions& opt = tree.options;
 
-    Context ctx{&tree.frame, &opt, {}, 0.0, 0.0, 1.0};
+    Context ctx{&tree.frame, &opt, {}, 0.0, 0.0, 1.0, field.lipschitz()};
+    if (!(std::isfinite(ctx.lipschitz) && ctx.lipschitz > 0.0))
+        throw InputError("buildOctree: the field '" + field.describe() +
+                         "' reports a non-positive Lipschitz bound");
     if (const auto lat = field.lattice()) {
         ctx.lattice.present = true;
         ctx.lattice.depth = int(std::lround(std::log2(tree.frame.size / lat->spacing)));
