@@ -78,14 +78,7 @@ ImportedField reimportSource(const Adf& adf, const std::string& againstPath) {
     const SourceInfo& src = adf.source;
     ExtendOptions extend;
     extend.isovalue = adf.options.isovalue;
-    // importers end the description with "extended by <method>"
-    const std::string tag = "extended by ";
-    const auto at = src.description.rfind(tag);
-    if (at != std::string::npos) {
-        std::string name = src.description.substr(at + tag.size());
-        name = name.substr(0, name.find_first_of(" ;,)"));
-        extend.method = parseExtendMethod(name);
-    }
+    if (!src.extension.empty()) extend.method = parseExtendMethod(src.extension);
     const std::string path = againstPath.empty() ? src.file : againstPath;
     if (path.empty())
         throw InputError("reimportSource: the ADF records no source file; name one (--against)");

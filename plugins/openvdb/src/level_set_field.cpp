@@ -435,6 +435,7 @@ ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& exten
       << (where.empty() ? std::string() : " from " + where) << ", voxel " << vs << ", band +-"
       << halfWidth << ", extended by " << extendMethodName(extend.method);
     out.source.description = d.str();
+    out.source.extension = extendMethodName(extend.method);
     out.field = std::make_unique<VdbField>(extended, bounds, valid, lattice, d.str());
     return out;
 }

@@ -105,7 +105,7 @@ void encodeMeta(Writer& w, const Adf& a) {
     const BuildTimings& t = a.timings;
     w.put(t.extend), w.put(t.subdivide), w.put(t.normals), w.put(t.pack), w.put(t.hash);
     w.putString(a.source.description), w.putString(a.source.file), w.putString(a.source.gridName);
-    w.put(a.source.voxelSize);
+    w.put(a.source.voxelSize), w.putString(a.source.extension);
     for (double v : a.source.indexToWorld) w.put(v);
     w.put(std::int32_t(a.depth)), w.put(a.cellCount), w.put(a.uniqueVoxels);
 }
@@ -128,6 +128,7 @@ void decodeMeta(Reader& r, Adf& a) {
     t.pack = r.get<double>(), t.hash = r.get<double>();
     a.source.description = r.getString(), a.source.file = r.getString();
     a.source.gridName = r.getString(), a.source.voxelSize = r.get<double>();
+    a.source.extension = r.getString();
     for (double& v : a.source.indexToWorld) v = r.get<double>();
     a.depth = r.get<std::int32_t>(), a.cellCount = r.get<std::uint64_t>();
     a.uniqueVoxels = r.get<std::uint64_t>();

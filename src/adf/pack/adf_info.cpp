@@ -111,7 +111,8 @@ std::string infoJson(const Adf& a) {
        << ", \"hash\": " << num(t.hash) << ", \"total\": " << num(t.total()) << "},\n";
     os << "  \"source\": {\"description\": " << quote(a.source.description)
        << ", \"file\": " << quote(a.source.file) << ", \"grid\": " << quote(a.source.gridName)
-       << ", \"voxel_size\": " << num(a.source.voxelSize) << "}\n";
+       << ", \"voxel_size\": " << num(a.source.voxelSize)
+       << ", \"extension\": " << quote(a.source.extension) << "}\n";
     os << "}\n";
     return os.str();
 }
