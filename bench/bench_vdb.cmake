@@ -1,0 +1,42 @@
+# The benchmarks against OpenVDB and NanoVDB (issue 7), included by bench/CMakeLists.txt. They need
+# the OpenVDB plugin (mesh -> level set -> extended field -> ADF); the ray-casting and frame-time
+# parts use the renderer's CPU tracer (adf::trace) and GL ray caster (adf::render) when built.
+# scripts/bench.sh builds them into build-bench/ and writes docs/BENCHMARKS.md.
+if(NOT TARGET adf::openvdb)
+    message(STATUS "bench: adf::openvdb not built (ADF_PLUGIN_OPENVDB=OFF); skipping the VDB benchmarks")
+    return()
+endif()
+
+# PLATFORM.md: TBB and OpenEXR by CONFIG first, then OpenVDB's find module. NanoVDB is header-only.
+find_package(TBB CONFIG REQUIRED)
+find_package(OpenEXR CONFIG QUIET)
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB 10 REQUIRED)
+find_path(ADF_NANOVDB_INCLUDE nanovdb/NanoVDB.h REQUIRED)
+
+foreach(name adf_bench_vdb adf_sweep_vdb)
+    if(name STREQUAL adf_bench_vdb)
+        add_executable(${name} bench_vdb.cpp)
+        target_link_libraries(${name} PRIVATE benchmark::benchmark)
+    else()
+        add_executable(${name} sweep_vdb.cpp)
+    endif()
+    target_include_directories(${name} PRIVATE ${ADF_NANOVDB_INCLUDE})
+    target_link_libraries(${name} PRIVATE adf::openvdb OpenVDB::openvdb TBB::tbb adf_warnings)
+    if(TARGET adf::trace)
+        target_link_libraries(${name} PRIVATE adf::trace)
+        target_compile_definitions(${name} PRIVATE ADF_BENCH_HAVE_TRACE)
+    endif()
+    if(TARGET adf::render)
+        target_link_libraries(${name} PRIVATE adf::render)
+        target_compile_definitions(${name} PRIVATE ADF_BENCH_HAVE_GL)
+    endif()
+endforeach()
+
+# A smoke run of the whole driver on one tiny input (seconds), writing under the build tree.
+if(ADF_BUILD_TESTS)
+    add_test(NAME bench_smoke
+        COMMAND ${PROJECT_SOURCE_DIR}/scripts/bench.sh --smoke --bin ${CMAKE_CURRENT_BINARY_DIR}
+                --out ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+    set_tests_properties(bench_smoke PROPERTIES LABELS slow TIMEOUT 120)
+endif()

@@ -1,0 +1,499 @@
+// adf head to head with OpenVDB and NanoVDB on the same level set (issue 7, parts 3 and 4), as
+// Google Benchmark programs registered per input:
+//
+// - BM_Query/<mesh>@<res>/<set>/<method>/threads:<t>: one pass of distance queries over N world
+//   points (set band: random points in the narrow band; box: uniform in the band's bounding box;
+//   path: coherent paths of 256 evenly spaced points, as a ray marcher asks). Methods: adf
+//   (adf::queryBatch: coherent linear search, Bastos & Celes 2008 section 3.4), adf-naive (the same
+//   loop with coherence off), openvdb-{band,extended} (tools::BoxSampler through a cached
+//   accessor), nanovdb-{band,extended} (nanovdb::SampleFromVoxels order 1 through its accessor).
+//   "band" is the narrow-band level set users hold; "extended" is the plugin's extension of it
+//   over the ADF domain, i.e. the field the ADF reproduces within its bound.
+// - BM_Rays/<mesh>@<res>/<view>/<method>/threads:<t>: one frame of W x W primary rays. Methods:
+//   adf-cpu (the project's CPU reference tracer, sphere tracing with smooth normals),
+//   openvdb-lsri (tools::LevelSetRayIntersector, hit point and normal), nanovdb-zc
+//   (nanovdb::ZeroCrossing, normal by central differences), all on the same camera rays.
+// - BM_Frame/<mesh>@<res>/<view>/adf-gl: the GL ray caster's frame time from GL timer queries
+//   (--gl, where an OpenGL 4.5 context exists; llvmpipe here).
+//
+// Set-up (level set, extension, build, point sets, reference values, hit masks) is untimed.
+//
+// With --csv, the input first goes through the accuracy/cost sweep of sweep.h (same options as
+// adf_sweep_vdb), so its band extension is paid once.
+//
+//   adf_bench_vdb --mesh armadillo.off --res 128 [--points 10000000] [--frame 512]
+//                 [--threads 1,2] [--views front,iso] [--sets band,box,path] [--gl]
+//                 [--csv sweep.csv --memory-csv memory.csv --scaling-csv scaling.csv
+//                  sweep options] [benchmark flags]
+
+#include "sweep.h"
+
+#include <nanovdb/util/HDDA.h>
+#include <nanovdb/util/OpenToNanoVDB.h>
+#include <nanovdb/util/Ray.h>
+#include <nanovdb/util/SampleFromVoxels.h>
+#include <openvdb/tools/Interpolation.h>
+#include <openvdb/tools/RayIntersector.h>
+
+#include <benchmark/benchmark.h>
+#include <glm/geometric.hpp>
+#include <tbb/global_control.h>
+
+#ifdef ADF_BENCH_HAVE_TRACE
+#include <render/camera.h>
+#include <render/cpu_tracer.h>
+#include <render/trace_setup.h>
+#endif
+#ifdef ADF_BENCH_HAVE_GL
+#include <render/gl_context.h>
+#include <render/gl_renderer.h>
+#endif
+
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <sstream>
+
+using namespace adf;
+using namespace adf::bench;
+
+namespace {
+
+struct Options {
+    std::vector<std::string> meshes;
+    std::vector<int> resolutions{128};
+    std::size_t points = 10000000;
+    int frame = 512;
+    std::vector<int> threads{1, 2};
+    std::vector<std::string> views{"front", "iso"};
+    std::vector<std::string> sets{"band", "box", "path"};
+    bool gl = false;
+    SweepOptions sweep;
+    SweepOutputs sweepOut;
+};
+
+using NanoHandle = nanovdb::GridHandle<nanovdb::HostBuffer>;
+
+/// One named point set with the extended field's value at every point (the reference).
+struct PointSet {
+    std::string name;
+    std::vector<double> pts;
+    std::vector<double> want;
+    double probesCoherent = 0, probesNaive = 0; ///< hash probes per query, sequential
+};
+
+/// What one ray caster found for a frame: hit mask and world distance along the ray.
+struct TraceFrame {
+    std::vector<std::uint8_t> hit;
+    std::vector<float> t;
+};
+
+struct Setup {
+    Input in;
+    Adf adf;
+    NanoHandle nanoBand, nanoExt;
+    std::vector<PointSet> sets;
+    std::vector<double> out;
+};
+
+std::vector<std::unique_ptr<Setup>> gSetups;
+
+const nanovdb::FloatGrid& nanoGrid(const NanoHandle& h) {
+    const nanovdb::FloatGrid* g = h.grid<float>();
+    if (!g) throw std::logic_error("adf_bench_vdb: NanoVDB handle holds no float grid");
+    return *g;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Point queries. Every method writes out[i] for every point, in TBB chunks of 1024 (the grain of
+// adf::queryBatch), one accessor / Query per chunk.
+
+using QueryFn = void (*)(const Setup&, const std::vector<double>&, std::vector<double>&);
+
+void adfBatch(const Setup& s, const std::vector<double>& p, std::vector<double>& out) {
+    queryBatch(s.adf, QueryKind::Distance, p.data(), p.size() / 3, out.data());
+}
+
+void adfNaive(const Setup& s, const std::vector<double>& p, std::vector<double>& out) {
+    parallelChunks(p.size() / 3, 1024, [&](std::size_t b, std::size_t e) {
+        Query q(s.adf);
+        q.setCoherent(false);
+        for (std::size_t i = b; i < e; ++i)
+            out[i] = q.distance(Vec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]));
+    });
+}
+
+void vdbSample(const openvdb::FloatGrid& grid, const std::vector<double>& p,
+               std::vector<double>& out) {
+    const openvdb::math::Transform& xf = grid.transform();
+    parallelChunks(p.size() / 3, 1024, [&](std::size_t b, std::size_t e) {
+        auto acc = grid.getConstAccessor();
+        for (std::size_t i = b; i < e; ++i) {
+            const openvdb::Vec3d ip =
+                xf.worldToIndex(openvdb::Vec3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]));
+            out[i] = double(openvdb::tools::BoxSampler::sample(acc, ip));
+        }
+    });
+}
+
+void vdbBand(const Setup& s, const std::vector<double>& p, std::vector<double>& out) {
+    vdbSample(*s.in.band, p, out);
+}
+
+void vdbExt(const Setup& s, const std::vector<double>& p, std::vector<double>& out) {
+    vdbSample(*s.in.extended, p, out);
+}
+
+void nanoSample(const nanovdb::FloatGrid& grid, const std::vector<double>& p,
+                std::vector<double>& out) {
+    parallelChunks(p.size() / 3, 1024, [&](std::size_t b, std::size_t e) {
+        auto acc = grid.getAccessor();
+        auto sampler = nanovdb::createSampler<1>(acc);
+        for (std::size_t i = b; i < e; ++i) {
+            const nanovdb::Vec3d ip =
+                grid.worldToIndex(nanovdb::Vec3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]));
+            out[i] = double(sampler(ip));
+        }
+    });
+}
+
+void nanoBand(const Setup& s, const std::vector<double>& p, std::vector<double>& out) {
+    nanoSample(nanoGrid(s.nanoBand), p, out);
+}
+
+void nanoExt(const Setup& s, const std::vector<double>& p, std::vector<double>& out) {
+    nanoSample(nanoGrid(s.nanoExt), p, out);
+}
+
+void queryBenchmark(benchmark::State& state, Setup* s, const PointSet* set, QueryFn fn, int threads,
+                    bool isAdf, bool naive) {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    s->out.assign(set->want.size(), 0.0);
+    for (auto _ : state) {
+        fn(*s, set->pts, s->out);
+        benchmark::ClobberMemory();
+    }
+    const std::size_t n = set->want.size();
+    double maxDev = 0;
+    for (std::size_t i = 0; i < n; ++i)
+        maxDev = std::max(maxDev, std::abs(s->out[i] - set->want[i]));
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
+    state.counters["points"] = double(n);
+    state.counters["max_dev_vox"] = maxDev / s->in.voxelSize;
+    if (isAdf) state.counters["probes_per_query"] = naive ? set->probesNaive : set->probesCoherent;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Ray casting. The rays of every method are those of the project's tracer (traceSetup): the same
+// eye and pixel directions, carried to world space.
+
+#ifdef ADF_BENCH_HAVE_TRACE
+struct RayJob {
+    Setup* s = nullptr;
+    render::Camera camera;
+    render::TraceSetup setup;
+    Vec3 eyeWorld{0.0};
+    std::map<std::string, TraceFrame> frames; ///< one untimed frame per method, for the hit masks
+
+    [[nodiscard]] Vec3 dir(int x, int y) const {
+        return glm::normalize(setup.pixelDirection(x, y));
+    }
+};
+
+std::vector<std::unique_ptr<RayJob>> gRayJobs;
+
+TraceFrame adfFrame(RayJob& j, int w) {
+    const render::CpuTracer tracer(j.s->adf);
+    const render::Image img = tracer.render(j.camera, {}, w, w);
+    TraceFrame f;
+    f.hit.resize(img.pixelCount());
+    f.t.resize(img.pixelCount());
+    for (std::size_t i = 0; i < img.pixelCount(); ++i) {
+        f.hit[i] = img.isHit(i);
+        f.t[i] = img.depth[i];
+    }
+    return f;
+}
+
+TraceFrame vdbFrame(RayJob& j, int w) {
+    using Ray = openvdb::math::Ray<double>;
+    const openvdb::tools::LevelSetRayIntersector<openvdb::FloatGrid> proto(*j.s->in.band);
+    TraceFrame f;
+    f.hit.assign(std::size_t(w) * std::size_t(w), 0);
+    f.t.assign(f.hit.size(), 0.f);
+    parallelChunks(std::size_t(w), 1, [&](std::size_t b, std::size_t e) {
+        auto lsri = proto; // not thread-safe: one copy per task
+        const openvdb::Vec3d eye(j.eyeWorld.x, j.eyeWorld.y, j.eyeWorld.z);
+        for (std::size_t y = b; y < e; ++y)
+            for (int x = 0; x < w; ++x) {
+                const Vec3 d = j.dir(x, int(y));
+                const Ray ray(eye, openvdb::Vec3d(d.x, d.y, d.z));
+                openvdb::Vec3d xyz, n;
+                double t = 0;
+                const std::size_t i = y * std::size_t(w) + std::size_t(x);
+                if (lsri.intersectsWS(ray, xyz, n, t)) f.hit[i] = 1, f.t[i] = float(t);
+            }
+    });
+    return f;
+}
+
+TraceFrame nanoFrame(RayJob& j, int w) {
+    using Ray = nanovdb::Ray<float>;
+    const nanovdb::FloatGrid& grid = nanoGrid(j.s->nanoBand);
+    const float vs = float(grid.voxelSize()[0]);
+    TraceFrame f;
+    f.hit.assign(std::size_t(w) * std::size_t(w), 0);
+    f.t.assign(f.hit.size(), 0.f);
+    parallelChunks(std::size_t(w), 1, [&](std::size_t b, std::size_t e) {
+        auto acc = grid.getAccessor();
+        const nanovdb::Vec3f eye(float(j.eyeWorld.x), float(j.eyeWorld.y), float(j.eyeWorld.z));
+        for (std::size_t y = b; y < e; ++y)
+            for (int x = 0; x < w; ++x) {
+                const Vec3 d = j.dir(x, int(y));
+                Ray iRay = Ray(eye, nanovdb::Vec3f(float(d.x), float(d.y), float(d.z)))
+                               .worldToIndexF(grid);
+                nanovdb::Coord ijk;
+                float v = 0, t = 0;
+                const std::size_t i = y * std::size_t(w) + std::size_t(x);
+                if (nanovdb::ZeroCrossing(iRay, acc, ijk, v, t)) {
+                    // shading normal by central differences, as a renderer would
+                    const float gx =
+                        acc.getValue(ijk.offsetBy(1, 0, 0)) - acc.getValue(ijk.offsetBy(-1, 0, 0));
+                    const float gy =
+                        acc.getValue(ijk.offsetBy(0, 1, 0)) - acc.getValue(ijk.offsetBy(0, -1, 0));
+                    const float gz =
+                        acc.getValue(ijk.offsetBy(0, 0, 1)) - acc.getValue(ijk.offsetBy(0, 0, -1));
+                    benchmark::DoNotOptimize(gx + gy + gz);
+                    f.hit[i] = 1, f.t[i] = t * vs;
+                }
+            }
+    });
+    return f;
+}
+
+using FrameFn = TraceFrame (*)(RayJob&, int);
+
+void rayBenchmark(benchmark::State& state, RayJob* j, const std::string method, FrameFn fn, int w,
+                  int threads) {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    for (auto _ : state) benchmark::DoNotOptimize(fn(*j, w));
+    const TraceFrame& f = j->frames.at(method);
+    const TraceFrame& ref = j->frames.at("adf-cpu");
+    std::uint64_t hits = 0, agree = 0, both = 0;
+    std::vector<double> dt;
+    for (std::size_t i = 0; i < f.hit.size(); ++i) {
+        hits += f.hit[i];
+        agree += f.hit[i] == ref.hit[i];
+        if (f.hit[i] && ref.hit[i]) ++both, dt.push_back(std::abs(double(f.t[i]) - ref.t[i]));
+    }
+    const double n = double(f.hit.size());
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(f.hit.size()));
+    state.counters["hit_fraction"] = double(hits) / n;
+    state.counters["agree_with_adf"] = double(agree) / n;
+    state.counters["depth_diff_med_vox"] = median(dt) / j->s->in.voxelSize;
+}
+#endif
+
+#ifdef ADF_BENCH_HAVE_GL
+std::unique_ptr<render::OffscreenContext> gGl;
+std::vector<std::unique_ptr<render::GlRenderer>> gRenderers;
+
+// Manual time = wall-clock time of a whole frame (draw, glFinish-equivalent readback of every AOV):
+// llvmpipe's GL_TIME_ELAPSED covers only part of its work, so the timer query is a counter.
+void glBenchmark(benchmark::State& state, render::GlRenderer* r, render::Camera cam, int w) {
+    (void)r->render(cam, {}, w, w); // shader JIT and upload, untimed
+    std::vector<double> gpu;
+    for (auto _ : state) {
+        const auto t0 = Clock::now();
+        (void)r->render(cam, {}, w, w);
+        state.SetIterationTime(secondsSince(t0));
+        gpu.push_back(r->lastGpuMilliseconds());
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * w * w);
+    state.counters["gpu_timer_ms"] = median(gpu);
+}
+#endif
+
+void registerInput(const Options& o, const std::string& mesh, int res) {
+    auto s = std::make_unique<Setup>();
+    std::fprintf(stderr, "adf_bench_vdb: %s at %d voxels: level set, extension, ADF...\n",
+                 mesh.c_str(), res);
+    s->in = loadInput(mesh, res);
+    std::fprintf(stderr, "  level set %.2f s, extension %.2f s, domain %.0f voxels\n",
+                 s->in.meshSeconds, s->in.imported.extendSeconds,
+                 s->in.imported.frame.size / s->in.voxelSize);
+    if (o.sweepOut.sweep || o.sweepOut.scaling) {
+        SweepOptions so = o.sweep;
+        so.frame = o.frame;
+#ifdef ADF_BENCH_HAVE_GL
+        so.gl = gGl != nullptr;
+#endif
+        runSweep(s->in, so, o.sweepOut);
+    }
+    s->adf = buildAdf(s->in.field(), optionsFor(s->in, Mode::Superficial, 0.5));
+    s->nanoBand = nanovdb::openToNanoVDB(*s->in.band);
+    s->nanoExt = nanovdb::openToNanoVDB(*s->in.extended);
+    const Box box = s->in.bandBox();
+    for (const std::string& name : o.sets) {
+        PointSet set;
+        set.name = name;
+        set.pts = name == "band"  ? bandPoints(s->in, o.points, 1)
+                  : name == "box" ? boxPoints(box, o.points, 2)
+                                  : pathPoints(box, o.points, 3);
+        set.want.resize(o.points);
+        vdbExt(*s, set.pts, set.want);
+        // probes per query of a sequential (single Query) pass, coherent and naive
+        for (bool coherent : {true, false}) {
+            Query q(s->adf);
+            q.setCoherent(coherent);
+            const std::size_t m = std::min<std::size_t>(o.points, 1000000);
+            for (std::size_t i = 0; i < m; ++i)
+                (void)q.distance(Vec3(set.pts[3 * i], set.pts[3 * i + 1], set.pts[3 * i + 2]));
+            (coherent ? set.probesCoherent : set.probesNaive) = double(q.probes()) / double(m);
+        }
+        s->sets.push_back(std::move(set));
+    }
+    Setup* sp = s.get();
+    const std::string label = s->in.label();
+    const struct {
+        const char* name;
+        QueryFn fn;
+        bool isAdf, naive;
+    } methods[] = {
+        {"adf", adfBatch, true, false},           {"adf-naive", adfNaive, true, true},
+        {"openvdb-band", vdbBand, false, false},  {"openvdb-extended", vdbExt, false, false},
+        {"nanovdb-band", nanoBand, false, false}, {"nanovdb-extended", nanoExt, false, false}};
+    for (const PointSet& set : sp->sets)
+        for (int t : o.threads)
+            for (const auto& m : methods) {
+                if (m.naive && set.name == "box") continue; // coherence matters along paths
+                const std::string name = "BM_Query/" + label + "/" + set.name + "/" + m.name +
+                                         "/threads:" + std::to_string(t);
+                benchmark::RegisterBenchmark(name.c_str(), queryBenchmark, sp, &set, m.fn, t,
+                                             m.isAdf, m.naive)
+                    ->Iterations(1)
+                    ->UseRealTime()
+                    ->Unit(benchmark::kMillisecond);
+            }
+#ifdef ADF_BENCH_HAVE_TRACE
+    if (o.frame > 0) {
+        const render::ValueRange range = render::voxelRange(sp->adf);
+        for (const std::string& view : o.views) {
+            auto j = std::make_unique<RayJob>();
+            j->s = sp;
+            j->camera =
+                render::cameraFor(render::surfaceBox(sp->adf), render::parseView(view), 1.0);
+            j->setup = render::traceSetup(sp->adf, range, j->camera, {}, o.frame, o.frame, false);
+            j->eyeWorld = sp->adf.frame.toWorld(j->setup.eye);
+            const struct {
+                const char* name;
+                FrameFn fn;
+            } tracers[] = {
+                {"adf-cpu", adfFrame}, {"openvdb-lsri", vdbFrame}, {"nanovdb-zc", nanoFrame}};
+            for (const auto& tr : tracers) j->frames[tr.name] = tr.fn(*j, o.frame);
+            RayJob* jp = j.get();
+            for (int t : o.threads)
+                for (const auto& tr : tracers) {
+                    const std::string name = "BM_Rays/" + label + "/" + view + "/" + tr.name +
+                                             "/threads:" + std::to_string(t);
+                    benchmark::RegisterBenchmark(name.c_str(), rayBenchmark, jp,
+                                                 std::string(tr.name), tr.fn, o.frame, t)
+                        ->Iterations(1)
+                        ->UseRealTime()
+                        ->Unit(benchmark::kMillisecond);
+                }
+#ifdef ADF_BENCH_HAVE_GL
+            if (gGl) {
+                gRenderers.push_back(std::make_unique<render::GlRenderer>(sp->adf));
+                const std::string name = "BM_Frame/" + label + "/" + view + "/adf-gl";
+                benchmark::RegisterBenchmark(name.c_str(), glBenchmark, gRenderers.back().get(),
+                                             j->camera, o.frame)
+                    ->Iterations(3)
+                    ->UseManualTime()
+                    ->Unit(benchmark::kMillisecond);
+            }
+#endif
+            gRayJobs.push_back(std::move(j));
+        }
+    }
+#endif
+    gSetups.push_back(std::move(s));
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    // Our options first; the rest goes to Google Benchmark.
+    Options o;
+    std::vector<char*> rest{argv[0]};
+    std::unique_ptr<std::ofstream> sweepCsv, memoryCsv, scalingCsv;
+    try {
+        for (int i = 1; i < argc; ++i) {
+            const std::string k = argv[i];
+            auto value = [&]() -> std::string {
+                if (i + 1 >= argc) throw InputError("adf_bench_vdb: " + k + " needs a value");
+                return argv[++i];
+            };
+            if (k == "--mesh") {
+                o.meshes.push_back(value());
+            } else if (k == "--res") {
+                o.resolutions.clear();
+                for (const auto& s : splitList(value())) o.resolutions.push_back(std::stoi(s));
+            } else if (k == "--points") {
+                o.points = std::size_t(std::stoull(value()));
+            } else if (k == "--frame") {
+                o.frame = std::stoi(value());
+            } else if (k == "--threads") {
+                o.threads.clear();
+                for (const auto& s : splitList(value())) o.threads.push_back(std::stoi(s));
+            } else if (k == "--views") {
+                o.views = splitList(value());
+            } else if (k == "--sets") {
+                o.sets = splitList(value());
+            } else if (k == "--gl") {
+                o.gl = true;
+            } else if (k == "--csv") {
+                sweepCsv = openCsv(value(), kSweepHeader);
+            } else if (k == "--memory-csv") {
+                memoryCsv = openCsv(value(), kMemoryHeader);
+            } else if (k == "--scaling-csv") {
+                scalingCsv = openCsv(value(), kSweepHeader);
+            } else if (parseSweepOption(argc, argv, i, o.sweep)) {
+                continue;
+            } else {
+                rest.push_back(argv[i]);
+            }
+        }
+        if (o.meshes.empty()) throw InputError("adf_bench_vdb: --mesh is required");
+        o.sweepOut = {sweepCsv.get(), memoryCsv.get(), scalingCsv.get()};
+        const Machine m = machine();
+        benchmark::AddCustomContext("cpu_model", m.cpu);
+        benchmark::AddCustomContext("compiler", m.compiler);
+        benchmark::AddCustomContext("points", std::to_string(o.points));
+        benchmark::AddCustomContext("frame", std::to_string(o.frame));
+#ifdef ADF_BENCH_HAVE_GL
+        if (o.gl && o.frame > 0) {
+            try {
+                gGl = std::make_unique<render::OffscreenContext>();
+                benchmark::AddCustomContext("gl", gGl->describe());
+            } catch (const std::exception& e) {
+                std::fprintf(stderr, "adf_bench_vdb: no GL frame times (%s)\n", e.what());
+            }
+        }
+#endif
+        for (const std::string& mesh : o.meshes)
+            for (int res : o.resolutions) registerInput(o, mesh, res);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "adf_bench_vdb: error: %s\n", e.what());
+        return dynamic_cast<const InputError*>(&e) ? 2 : 3;
+    }
+    int n = int(rest.size());
+    benchmark::Initialize(&n, rest.data());
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+#ifdef ADF_BENCH_HAVE_GL
+    gRenderers.clear(); // before the context goes
+    gGl.reset();
+#endif
+    return 0;
+}

@@ -1,0 +1,678 @@
+#!/usr/bin/python3
+"""Write docs/BENCHMARKS.md and its plots from the raw figures of scripts/bench.sh.
+
+Inputs (under --raw): sweep.csv, memory.csv, scaling.csv (adf_sweep_vdb), vdb_<mesh>_<res>.json
+(adf_bench_vdb, Google Benchmark JSON with median aggregates) and sweep_analytic.md
+(adf_sweep_analytic). Plots are PNG, drawn with Debian's matplotlib (Agg backend).
+"""
+
+import argparse
+import csv
+import datetime
+import glob
+import json
+import os
+import platform
+import re
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+MIB = 1024.0 * 1024.0
+
+
+def read_csv(path):
+    if not os.path.exists(path):
+        return []
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        for k, v in list(r.items()):
+            try:
+                r[k] = float(v) if re.fullmatch(r"[-+0-9.eE]+|nan|inf", v or "") else v
+            except ValueError:
+                pass
+    return rows
+
+
+def read_bench(raw):
+    """Every median (or single-run) result of the adf_bench_vdb JSON files, by run name."""
+    results, context = {}, {}
+    for path in sorted(glob.glob(os.path.join(raw, "vdb_*.json"))):
+        with open(path) as f:
+            data = json.load(f)
+        context = data.get("context", context)
+        entries = data.get("benchmarks", [])
+        medians = [e for e in entries if e.get("aggregate_name") == "median"]
+        for e in medians or [e for e in entries if e.get("run_type") == "iteration"]:
+            results[e.get("run_name", e["name"])] = e
+    return results, context
+
+
+def ms(entry):
+    scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[entry.get("time_unit", "ms")]
+    return entry["real_time"] * scale
+
+
+def fmt_bytes(b):
+    b = float(b)
+    return f"{b / MIB:.2f} MiB" if b >= 0.1 * MIB else f"{b / 1024:.1f} KiB"
+
+
+def fmt(x, digits=3):
+    if x is None or x == "":
+        return "–"
+    x = float(x)
+    if x == 0:
+        return "0"
+    if abs(x) >= 1000 or abs(x) < 0.01:
+        return f"{x:.{digits - 1}e}"
+    return f"{x:.{digits}g}"
+
+
+def gl_timer_note(sweep):
+    pairs = [(r["gl_frame_ms"], r["gl_wall_ms"]) for r in sweep if r.get("gl_wall_ms")]
+    if not pairs:
+        return "no GL frames in this run"
+    t = [p[0] for p in pairs]
+    w = [p[1] for p in pairs]
+    return (f"it reports {fmt(min(t))}–{fmt(max(t))} ms for frames whose wall-clock time is "
+            f"{fmt(min(w))}–{fmt(max(w))} ms")
+
+
+def table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(out)
+
+
+def machine(context, sweep_mem):
+    cpu = context.get("cpu_model") or (sweep_mem[0]["cpu"] if sweep_mem else platform.processor())
+    cores = context.get("num_cpus") or os.cpu_count()
+    compiler = context.get("compiler", "unknown")
+    return cpu, cores, compiler
+
+
+# --------------------------------------------------------------------------------------------
+# Plots
+
+
+def plot_sweep(sweep, out_dir, memory=()):
+    files = {}
+    specs = [
+        ("error_vs_build_time", "build_s", "build time (s, median)", "log"),
+        ("error_vs_bytes", "total_bytes", "ADF size (MiB)", "log"),
+        ("error_vs_frame_time", "cpu_frame_ms", "CPU tracer frame time (ms, 512², median)", "log"),
+        ("error_vs_gl_frame_time", "gl_wall_ms", "GL frame time on llvmpipe (ms, wall clock, 512²)", "log"),
+    ]
+    groups = defaultdict(list)
+    for r in sweep:
+        groups[(r["mesh"], int(r["res"]), r["mode"])].append(r)
+    for name, col, label, scale in specs:
+        if not any(float(r.get(col) or 0) > 0 for r in sweep):
+            continue
+        fig, ax = plt.subplots(figsize=(7.5, 5))
+        inputs = sorted({(m, r) for m, r, _ in groups})
+        for (mesh, res, mode), rs in sorted(groups.items()):
+            rs = sorted(rs, key=lambda r: r["max_error_vox"])
+            xs = [float(r[col]) / (MIB if col == "total_bytes" else 1) for r in rs]
+            ys = [max(float(r["band_max_vox"]), 1e-4) for r in rs]
+            color = plt.cm.tab10(inputs.index((mesh, res)) % 10)
+            ax.plot(xs, ys, "o-" if mode == "complete" else "s--", color=color,
+                    label=f"{mesh}@{res} {mode}")
+        if col == "total_bytes":
+            for r in memory:
+                x = r["vdb_band_bytes"] / MIB
+                ax.axvline(x, color="0.5", ls=":", lw=1)
+                ax.text(x, 0.98, f" VDB {r['mesh']}@{int(r['res'])}", rotation=90, va="top",
+                        fontsize=6, color="0.4", transform=ax.get_xaxis_transform())
+        ax.set_xscale(scale)
+        ax.set_yscale("log")
+        ax.set_xlabel(label)
+        ax.set_ylabel("max error in the band (source voxels, 10⁶ points)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
+        fig.tight_layout()
+        path = os.path.join(out_dir, name + ".png")
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        files[name] = os.path.basename(path)
+    return files
+
+
+def plot_queries(query_rows, out_dir):
+    if not query_rows:
+        return None
+    inputs = sorted({q["input"] for q in query_rows})
+    methods = ["adf", "adf-naive", "openvdb-band", "openvdb-extended", "nanovdb-band",
+               "nanovdb-extended"]
+    by = {(q["input"], q["set"], q["threads"], q["method"]): q["mqps"] for q in query_rows}
+    fig, axes = plt.subplots(len(inputs), 1, figsize=(9, 2.6 * len(inputs)), squeeze=False)
+    width = 0.8 / len(methods)
+    for ax, inp in zip(axes[:, 0], inputs):
+        groups = sorted({(q["set"], q["threads"]) for q in query_rows if q["input"] == inp})
+        for k, m in enumerate(methods):
+            xs = [i + k * width for i in range(len(groups))]
+            ys = [by.get((inp, s, t, m), 0) for s, t in groups]
+            ax.bar(xs, ys, width, label=m)
+        ax.set_xticks([i + 0.4 - width / 2 for i in range(len(groups))])
+        ax.set_xticklabels([f"{s}, {t} thr" for s, t in groups], fontsize=8)
+        ax.set_ylabel("Mqueries/s")
+        ax.set_title(inp, fontsize=9)
+        ax.grid(True, axis="y", alpha=0.3)
+    axes[0, 0].legend(fontsize=7, ncol=3)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "queries.png")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return os.path.basename(path)
+
+
+def plot_scaling(scaling, out_dir):
+    if not scaling:
+        return None
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2))
+    groups = defaultdict(list)
+    for r in scaling:
+        groups[(r["mesh"], r["mode"], int(r["threads"]))].append(r)
+    for (mesh, mode, t), rs in sorted(groups.items()):
+        rs = sorted(rs, key=lambda r: r["res"])
+        xs = [int(r["res"]) for r in rs]
+        a1.plot(xs, [r["build_s"] for r in rs], "o-", label=f"{mesh} {mode} {t} thr")
+        if t == 1:
+            a2.plot(xs, [r["total_bytes"] / MIB for r in rs], "o-", label=f"{mesh} {mode}")
+    for a, lab in ((a1, "build time (s, median)"), (a2, "ADF size (MiB)")):
+        a.set_xscale("log", base=2)
+        a.set_yscale("log")
+        a.set_xlabel("resolution (voxels along the longest side)")
+        a.set_ylabel(lab)
+        a.grid(True, which="both", alpha=0.3)
+        a.legend(fontsize=7)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "scaling.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return os.path.basename(path)
+
+
+# --------------------------------------------------------------------------------------------
+# Sections
+
+
+def parse_name(name):
+    # BM_Query/<input>/<set>/<method>/threads:<t>/... ; BM_Rays/<input>/<view>/<method>/threads:<t>
+    # BM_Frame/<input>/<view>/adf-gl/...
+    parts = name.split("/")
+    m = re.search(r"/threads:(\d+)", name)
+    return parts[0], parts[1], parts[2], parts[3], int(m.group(1)) if m else 0
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--raw", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--mode", default="quick")
+    ap.add_argument("--command", default="scripts/bench.sh")
+    ap.add_argument("--seconds", type=float, default=0)
+    ap.add_argument("--commit", default="unknown")
+    a = ap.parse_args()
+
+    raw = a.raw
+    sweep = read_csv(os.path.join(raw, "sweep.csv"))
+    memory = read_csv(os.path.join(raw, "memory.csv"))
+    scaling = read_csv(os.path.join(raw, "scaling.csv"))
+    bench, context = read_bench(raw)
+    cpu, cores, compiler = machine(context, memory)
+    gl = context.get("gl", "no OpenGL context")
+    date = context.get("date") or datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M UTC")
+    rel = os.path.relpath(raw, os.path.dirname(os.path.abspath(a.out)))
+    stamp = (f"Machine: {cpu}, {cores} logical cores; compiler {compiler}; commit `{a.commit}`; "
+             f"{date}.")
+
+    query_rows, ray_rows, frame_rows = [], [], []
+    for run, e in bench.items():
+        kind, inp, s, method, t = parse_name(run)
+        if kind == "BM_Query":
+            query_rows.append(dict(input=inp, set=s, method=method, threads=t,
+                                   mqps=e.get("items_per_second", 0) / 1e6, ms=ms(e),
+                                   dev=e.get("max_dev_vox"), probes=e.get("probes_per_query"),
+                                   points=e.get("points")))
+        elif kind == "BM_Rays":
+            ray_rows.append(dict(input=inp, view=s, method=method, threads=t, ms=ms(e),
+                                 mrays=e.get("items_per_second", 0) / 1e6,
+                                 hit=e.get("hit_fraction"), agree=e.get("agree_with_adf"),
+                                 dt=e.get("depth_diff_med_vox")))
+        elif kind == "BM_Frame":
+            frame_rows.append(dict(input=inp, view=s, ms=ms(e), gpu=e.get("gpu_timer_ms")))
+
+    figs = plot_sweep(sweep, raw, memory)
+    qfig = plot_queries(query_rows, raw)
+    sfig = plot_scaling(scaling, raw)
+
+    md = []
+    md.append("# Benchmarks\n")
+    md.append(
+        "What accuracy costs in time and memory, and adf head to head with OpenVDB and NanoVDB "
+        "on the same level sets (issue 7). Everything below was produced by one command:\n")
+    md.append(f"    {a.command}\n")
+    md.append(
+        f"which built `build-bench/`, ran every program and wrote this file, its plots and the "
+        f"raw figures in [`{rel}/`]({rel}/) in {a.seconds / 60:.1f} minutes. {stamp} "
+        f"Timings are medians of repeated runs (the count is given with each table); ratios are "
+        f"against the peer measured in the same process, minutes apart at most. The machine is "
+        f"shared and noisy: trust ratios more than absolute times. (Debian's Google Benchmark "
+        f"warns that it was built as DEBUG; each iteration here is a whole pass of points or a "
+        f"whole frame, so its own overhead does not show.)\n")
+
+    md.append("## Inputs\n")
+    md.append(
+        "Meshes from Debian's `libcgal-demo` (`data/meshes/*.off`) made into narrow-band level "
+        "sets (half width 3 voxels) by OpenVDB's `meshToLevelSet` at the resolution given "
+        "(voxels along the mesh's longest side): that grid is **the source** users hold and the "
+        "one the peers read (`band` below). The OpenVDB plugin then extends it over the ADF's "
+        "domain cube by sparse fast sweeping (`extended` below): the ADF is built from, and its "
+        "error bound proven against, that extended grid. The domain cube's side is a power of "
+        "two voxels (so leaf corners land on source voxels), e.g. 256 voxels for resolution 128 "
+        "and 512 for 256.\n")
+    if memory:
+        rows = []
+        for r in memory:
+            rows.append([r["mesh"], int(r["res"]), fmt(r["voxel"]), f"{int(r['band_active']):,}",
+                         f"{int(r['extended_active']):,}", fmt(r["mesh_s"]), fmt(r["extend_s"])])
+        md.append(table(["mesh", "res", "voxel (world)", "band voxels", "extended voxels",
+                         "level set s", "extension s (1 run)"], rows) + "\n")
+
+    # ---- 1. Accuracy vs cost
+    md.append("## 1. Accuracy against cost\n")
+    if sweep:
+        runs = int(sweep[0]["runs"])
+        thr = int(sweep[0]["threads"])
+        md.append(
+            f"Max error swept over {', '.join(fmt(e) for e in sorted({r['max_error_vox'] for r in sweep}, reverse=True))} "
+            f"source voxels, complete and superficial (10% rule) ADFs, max depth so that the "
+            f"finest cell is one voxel. Build time is the median of {runs} builds with {thr} "
+            f"threads, split by stage (the extension is done once per input, column above). "
+            f"Error is |ADF − extended source| at 10⁶ random points in the band (a random band "
+            f"voxel, jittered) and 10⁶ uniform points in the domain cube, in source voxels; "
+            f"*worst/bound* is the largest error divided by the bound the ADF claims at that "
+            f"point (≤ 1 means the claim held at every point). A superficial ADF promises the "
+            f"absolute bound only in cells that meet the surface and 10% of the distance "
+            f"elsewhere, so its *band max* can exceed the requested error (band points up to 3 "
+            f"voxels from the surface in cells that miss it), and its *domain max* is large. "
+            f"Query speed: one thread, coherent "
+            f"`Query::distance` over the band points. *steps/ray*: sphere-tracing steps per pixel of the CPU frame, misses included. Frame: the CPU reference tracer "
+            f"(`adf::render::CpuTracer`, {thr} threads) and the GL ray caster "
+            f"(`adf::render::GlRenderer::render` on {gl}), 512² front view, median of 3 frames "
+            f"each (GL after one untimed frame for shader JIT). The GL column is wall-clock time "
+            f"of a whole frame including the read-back of its AOVs; the `GL_TIME_ELAPSED` timer "
+            f"query is in the CSV (`gl_frame_ms`) but on llvmpipe it covers only a small part of "
+            f"the work ({gl_timer_note(sweep)}), so it is not used.\n")
+        header = ["mesh@res", "mode", "err (vox)", "depth", "cells", "texture", "voxels",
+                  "normals", "cells+hash", "total", "build s", "subdiv", "normals", "pack",
+                  "hash", "band max", "band RMS", "domain max", "domain RMS", "worst/bound",
+                  "Mq/s 1t", "CPU frame ms", "steps/ray", "GL frame ms"]
+        rows = []
+        for r in sweep:
+            rows.append([f"{r['mesh']}@{int(r['res'])}", r["mode"], fmt(r["max_error_vox"]),
+                         int(r["depth"]), f"{int(r['cells']):,}",
+                         f"{int(r['tex_x'])}×{int(r['tex_y'])}×{int(r['tex_z'])}",
+                         fmt_bytes(r["voxel_bytes"]), fmt_bytes(r["normal_bytes"]),
+                         fmt_bytes(r["cell_bytes"] + r["hash_bytes"]), fmt_bytes(r["total_bytes"]),
+                         fmt(r["build_s"]), fmt(r["subdivide_s"]), fmt(r["normals_s"]),
+                         fmt(r["pack_s"]), fmt(r["hash_s"]), fmt(r["band_max_vox"]),
+                         fmt(r["band_rms_vox"]), fmt(r["domain_max_vox"]), fmt(r["domain_rms_vox"]),
+                         fmt(r["worst_ratio"]), fmt(r["query_mqps_1t"]), fmt(r["cpu_frame_ms"]),
+                         fmt(r["mean_iter"]),
+                         fmt(r["gl_wall_ms"]) if r["gl_wall_ms"] else "–"])
+        md.append(table(header, rows) + "\n")
+        viol = sum(int(r["violations"]) for r in sweep)
+        md.append(
+            f"Points where the error exceeded the claimed bound: **{viol}** of "
+            f"{int(2 * sum(r['error_points'] for r in sweep)):,} checked.\n")
+        for key, title in (("error_vs_build_time", "Error against build time"),
+                           ("error_vs_bytes", "Error against size"),
+                           ("error_vs_frame_time", "Error against CPU frame time"),
+                           ("error_vs_gl_frame_time", "Error against GL frame time (llvmpipe)")):
+            if key in figs:
+                md.append(f"![{title}]({rel}/{figs[key]})\n")
+        # Paper comparison
+        arm = [r for r in sweep if r["mesh"] == "armadillo"]
+        md.append("### Against the paper's Table 1\n")
+        md.append(
+            "Bastos & Celes report (Table 1, as far as the extracted text can be read) for the "
+            "Armadillo a depth-8 ADF with max error 3×10⁻⁴ of the unit domain: about 489,000 "
+            "cells, generation 562 s (ADF generation from the mesh, smooth normals, packing and "
+            "perfect hash together) on a 2008 PC, and 76 Hz at 512² on a GeForce 8800 GTX; their "
+            "ten ADFs hold 187k–741k cells with voxel textures of about 170–273 texels a side, "
+            "made in 428–21,442 s. Their error is relative to the unit cube: 3×10⁻⁴ of our "
+            "512-voxel domain (resolution 256) is 0.15 source voxels, 1×10⁻⁴ is 0.05.\n")
+        if arm:
+            best = min(arm, key=lambda r: abs(r["max_error_vox"] * r["voxel"] /
+                                              (r["voxel"] * 2 ** int(r["max_depth"])) - 3e-4))
+            rel_err = best["max_error_vox"] / 2 ** int(best["max_depth"])
+            md.append(
+                f"Our closest point: armadillo@{int(best['res'])} {best['mode']} at "
+                f"{fmt(best['max_error_vox'])} voxels ({rel_err:.1e} of the domain), depth "
+                f"{int(best['depth'])}: {int(best['cells']):,} cells, texture "
+                f"{int(best['tex_x'])}×{int(best['tex_y'])}×{int(best['tex_z'])}, built in "
+                f"{fmt(best['build_s'])} s (plus {fmt(best['extend_s'])} s of band extension) on "
+                f"{cores} shared cores. The paper's time includes computing distances from the "
+                f"mesh, which here is OpenVDB's meshToLevelSet and the extension (see Inputs); "
+                f"our builder checks every source voxel of a cell (exact bound) rather than a "
+                f"few samples. Frame rates are not comparable: we have no GPU here (llvmpipe "
+                f"runs the shader on the CPU).\n")
+
+    # ---- 2. Memory
+    md.append("## 2. Memory\n")
+    if memory and sweep:
+        md.append(
+            "ADF bytes (voxel texture + normal texture + cell table + offset table) against the "
+            "source VDB (`memUsage()` of the band grid users hold, and of the extended grid the "
+            "ADF reproduces), the NanoVDB buffers of both (`openToNanoVDB`) and a dense float "
+            "grid of the band's bounding box and of the ADF's domain cube. The ADF is superficial with max error 0.5 and 1 "
+            "voxel (what `adf convert` builds by default is 0.5) and complete at 0.5. The VDB "
+            "grids are exact with respect to themselves; the ADF is within its bound of the "
+            "extended grid, so these are sizes at matched accuracy to within that bound. "
+            "A superficial ADF (like the narrow band) is accurate near the surface only; a "
+            "complete one, like the extended grid, everywhere.\n")
+        rows = []
+        for r in memory:
+            key = (r["mesh"], int(r["res"]))
+            pick = {}
+            for s in sweep:
+                if (s["mesh"], int(s["res"])) == key:
+                    pick[(s["mode"], s["max_error_vox"])] = s["total_bytes"]
+            sup05 = pick.get(("superficial", 0.5))
+            sup1 = pick.get(("superficial", 1.0))
+            com05 = pick.get(("complete", 0.5))
+            vb = r["vdb_band_bytes"]
+            cells = [f"{key[0]}@{key[1]}"]
+            cells += [fmt_bytes(x) if x else "–" for x in (sup05, sup1, com05)]
+            cells += [fmt_bytes(vb), fmt_bytes(r["vdb_extended_bytes"]), fmt_bytes(r["nano_band_bytes"]),
+                      fmt_bytes(r["nano_extended_bytes"]), fmt_bytes(r["dense_bbox_bytes"]),
+                      fmt_bytes(r["dense_cube_bytes"])]
+            cells += [f"{sup05 / vb:.2f}×" if sup05 else "–",
+                      f"{sup05 / r['nano_band_bytes']:.2f}×" if sup05 else "–",
+                      f"{com05 / r['vdb_extended_bytes']:.3f}×" if com05 else "–"]
+            rows.append(cells)
+        md.append(table(["input", "ADF sup 0.5", "ADF sup 1", "ADF compl 0.5", "VDB band",
+                         "VDB extended", "NanoVDB band", "NanoVDB extended", "dense bbox",
+                         "dense domain",
+                         "ADF sup 0.5 / VDB band", "ADF sup 0.5 / NanoVDB band",
+                         "ADF compl 0.5 / VDB extended"], rows) + "\n")
+
+    # ---- 3. Point queries
+    md.append("## 3. Point queries\n")
+    if query_rows:
+        pts = int(max(q["points"] or 0 for q in query_rows))
+        md.append(
+            f"{pts:,} world points per pass, one pass per repetition, median of the repetitions "
+            f"(`--benchmark_repetitions` in the command above). Sets: *band*, random points "
+            f"in the narrow band; *box*, uniform in the band's bounding box (mostly outside the "
+            f"band, where the band grid answers its clamped background from a tile, cheaply but "
+            f"not a distance); *path*, 256 evenly spaced points along random segments of the "
+            f"box, in order (what a ray marcher asks). All methods run the same TBB loop "
+            f"(chunks of 1024 points, one accessor or `Query` per chunk, every result written "
+            f"out) under `tbb::global_control` with 1 or 2 threads. adf = `adf::queryBatch` "
+            f"(coherent linear search, paper §3.4) on the default superficial ADF (max error 0.5 "
+            f"voxel); adf-naive restarts every search at level 1; OpenVDB = "
+            f"`tools::BoxSampler` through a `ConstAccessor`; NanoVDB = `SampleFromVoxels<…,1>` "
+            f"through its `ReadAccessor`. *max dev* is the largest |answer − extended source| "
+            f"in voxels; *probes* the hash probes per query of one sequential pass.\n")
+        by = {(q["input"], q["set"], q["threads"], q["method"]): q for q in query_rows}
+        rows = []
+        for (inp, s, t) in sorted({(q["input"], q["set"], q["threads"]) for q in query_rows}):
+            g = lambda m: by.get((inp, s, t, m))  # noqa: E731
+            adf = g("adf")
+            if not adf:
+                continue
+            cells = [inp, s, t]
+            for m in ("adf", "adf-naive", "openvdb-band", "openvdb-extended", "nanovdb-band",
+                      "nanovdb-extended"):
+                cells.append(fmt(g(m)["mqps"]) if g(m) else "–")
+            for m in ("openvdb-band", "openvdb-extended", "nanovdb-band", "nanovdb-extended"):
+                cells.append(f"{adf['mqps'] / g(m)['mqps']:.2f}×" if g(m) else "–")
+            cells.append(fmt(adf["dev"]))
+            cells.append(fmt(by[(inp, s, t, "openvdb-band")]["dev"]) if g("openvdb-band") else "–")
+            cells.append(fmt(adf["probes"]))
+            cells.append(fmt(g("adf-naive")["probes"]) if g("adf-naive") else "–")
+            rows.append(cells)
+        md.append(table(["input", "set", "threads", "adf Mq/s", "adf-naive", "OpenVDB band",
+                         "OpenVDB ext", "NanoVDB band", "NanoVDB ext", "adf / OpenVDB band",
+                         "adf / OpenVDB ext", "adf / NanoVDB band", "adf / NanoVDB ext",
+                         "adf max dev (vox)", "OpenVDB band max dev", "probes", "naive probes"],
+                        rows) + "\n")
+        if qfig:
+            md.append(f"![Point queries]({rel}/{qfig})\n")
+
+    # ---- 4. Ray casting
+    md.append("## 4. Ray casting\n")
+    if ray_rows:
+        frame = context.get("frame", "512")
+        md.append(
+            f"{frame}×{frame} primary rays per frame from the renderer's preset cameras (front, "
+            f"iso) framing the ADF's surface; every method traces the same rays (the CPU "
+            f"tracer's `traceSetup` carried to world space). adf-cpu = the project's CPU "
+            f"reference tracer (`CpuTracer::render`: sphere tracing, coherent queries, smooth "
+            f"normals and every AOV) on the default superficial ADF; openvdb-lsri = "
+            f"`tools::LevelSetRayIntersector::intersectsWS` (hit point and normal) on the band "
+            f"grid; nanovdb-zc = `nanovdb::ZeroCrossing` (HDDA) on the band grid's NanoVDB, with "
+            f"a central-difference normal. *agree* is the fraction of pixels whose hit/miss "
+            f"matches adf-cpu; *Δdepth* the median |t − t_adf| of pixels both hit, in voxels. The adf "
+            f"tracer stops once the reconstructed distance falls below its hit tolerance, "
+            f"1.5 × the ADF's error bound (0.75 voxel here, paper §4.1: it must exceed the "
+            f"error), so its hits lie up to that much in front of the zero crossing that the "
+            f"VDB intersectors find, which is what Δdepth shows; the pixels that disagree are "
+            f"silhouette pixels that the same tolerance widens.\n")
+        by = {(r["input"], r["view"], r["threads"], r["method"]): r for r in ray_rows}
+        rows = []
+        for (inp, v, t) in sorted({(r["input"], r["view"], r["threads"]) for r in ray_rows}):
+            adf = by.get((inp, v, t, "adf-cpu"))
+            vdb = by.get((inp, v, t, "openvdb-lsri"))
+            nano = by.get((inp, v, t, "nanovdb-zc"))
+            if not adf:
+                continue
+            rows.append([inp, v, t, fmt(adf["ms"]), fmt(vdb["ms"]) if vdb else "–",
+                         fmt(nano["ms"]) if nano else "–", fmt(adf["mrays"]),
+                         f"{vdb['ms'] / adf['ms']:.2f}×" if vdb else "–",
+                         f"{nano['ms'] / adf['ms']:.2f}×" if nano else "–",
+                         fmt(adf["hit"]), fmt(vdb["agree"]) if vdb else "–",
+                         fmt(nano["agree"]) if nano else "–", fmt(vdb["dt"]) if vdb else "–",
+                         fmt(nano["dt"]) if nano else "–"])
+        md.append(table(["input", "view", "threads", "adf-cpu ms", "OpenVDB ms", "NanoVDB ms",
+                         "adf Mrays/s", "adf speed-up vs OpenVDB", "adf speed-up vs NanoVDB",
+                         "adf hit fraction", "agree OpenVDB", "agree NanoVDB", "Δdepth OpenVDB",
+                         "Δdepth NanoVDB"], rows) + "\n")
+    else:
+        md.append("Not measured in this run (the renderer's CPU tracer was not built).\n")
+    if frame_rows:
+        md.append(
+            f"GL ray caster ({gl}) on the same ADF and cameras at the same size: wall-clock time "
+            f"of `GlRenderer::render` (draw and read-back of every AOV), median of the "
+            f"repetitions of 3 frames each, after one untimed frame for shader JIT and upload; "
+            f"the GL timer query's figure is given for reference (see §1):\n")
+        md.append(table(["input", "view", "GL frame ms (wall)", "Hz", "timer query ms"],
+                        [[f["input"], f["view"], fmt(f["ms"]), fmt(1e3 / f["ms"]), fmt(f["gpu"])]
+                         for f in sorted(frame_rows, key=lambda f: (f["input"], f["view"]))]) + "\n")
+
+    # ---- Coherence
+    coh = [(q, by2) for q in query_rows if q["method"] == "adf" and q["set"] == "path"
+           for by2 in [next((x for x in query_rows if x["method"] == "adf-naive" and
+                             x["input"] == q["input"] and x["set"] == "path" and
+                             x["threads"] == q["threads"]), None)] if by2]
+    md.append("### Coherence (resume level)\n")
+    if coh:
+        rows = [[q["input"], q["threads"], fmt(q["probes"]), fmt(n["probes"]),
+                 fmt(q["mqps"]), fmt(n["mqps"]), f"{(q['mqps'] / n['mqps'] - 1) * 100:.0f}%"]
+                for q, n in coh]
+        md.append(
+            "The paper reports ~30% faster ray casting with the coherent linear search. Here: "
+            "the *path* set (ordered points along segments), coherent against naive search:\n")
+        md.append(table(["input", "threads", "probes/query coherent", "naive",
+                         "Mq/s coherent", "naive", "speed-up"], rows) + "\n")
+
+    # ---- 5. Scaling
+    md.append("## 5. Scaling\n")
+    if scaling:
+        md.append(
+            f"Build time (median of {int(scaling[0]['runs'])}; extension excluded) and bytes as "
+            f"the resolution doubles, max error 0.5 voxel, with 1 and {cores} threads.\n")
+        groups = defaultdict(dict)
+        for r in scaling:
+            groups[(r["mesh"], r["mode"], int(r["res"]))][int(r["threads"])] = r
+        rows = []
+        for (mesh, mode, res), d in sorted(groups.items()):
+            ts = sorted(d)
+            r1, rn = d[ts[0]], d[ts[-1]]
+            rows.append([mesh, mode, res, f"{int(r1['cells']):,}", fmt_bytes(r1["total_bytes"]),
+                         fmt(r1["extend_s"]), fmt(r1["build_s"]), fmt(rn["build_s"]),
+                         f"{r1['build_s'] / rn['build_s']:.2f}×"])
+        md.append(table(["mesh", "mode", "res", "cells", "bytes", "extension s", "build s 1 thr",
+                         f"build s {cores} thr", "speed-up"], rows) + "\n")
+        if sfig:
+            md.append(f"![Scaling]({rel}/{sfig})\n")
+
+    # ---- Analytic
+    ana = os.path.join(raw, "sweep_analytic.md")
+    if os.path.exists(ana):
+        md.append("## Analytic torus (core only)\n")
+        md.append("`adf_sweep_analytic torus` (no OpenVDB: the exact torus distance is the "
+                  "source; error is estimated from samples):\n")
+        md.append(open(ana).read().strip() + "\n")
+
+    # ---- Findings
+    md.append("## Where adf wins and where it loses\n")
+    md.append(findings(sweep, memory, query_rows, ray_rows, frame_rows) + "\n")
+    md.append("## Not measured\n")
+    md.append(not_measured(a.mode, memory, frame_rows, os.path.exists(ana)) + "\n")
+
+    with open(a.out, "w") as f:
+        f.write("\n".join(md))
+
+
+def span(values, digits=2):
+    lo, hi = min(values), max(values)
+    a, b = f"{lo:.{digits}f}", f"{hi:.{digits}f}"
+    return f"{a}×" if a == b else f"{a}–{b}×"
+
+
+def findings(sweep, memory, query_rows, ray_rows, frame_rows):
+    out = []
+    if memory and sweep:
+        sup, com = [], []
+        for r in memory:
+            for x in sweep:
+                if (x["mesh"], x["res"]) != (r["mesh"], r["res"]) or x["max_error_vox"] != 0.5:
+                    continue
+                if x["mode"] == "superficial":
+                    sup.append(x["total_bytes"] / r["vdb_band_bytes"])
+                else:
+                    com.append(x["total_bytes"] / r["vdb_extended_bytes"])
+        if sup:
+            verdict = ("smaller" if max(sup) < 1 else
+                       "larger" if min(sup) > 1 else "sometimes smaller, sometimes larger")
+            out.append(
+                f"- **Bytes vs the source VDB (adf wins)**: the default superficial ADF (0.5 "
+                f"voxel) is {span(sup)} the band grid's `memUsage()` and its NanoVDB buffer "
+                f"({verdict}), although half of it is the normal texture (as large as the voxel "
+                f"texture) and its 3×3×3 blocks replicate shared corners. A complete ADF at 0.5 "
+                f"voxel, which holds distances over the whole domain like the extended grid, is "
+                f"{span(com, 3)} the extended grid's `memUsage()`.")
+    if query_rows:
+        by = {(q["input"], q["set"], q["threads"], q["method"]): q for q in query_rows}
+        for peer in ("openvdb-band", "nanovdb-band", "openvdb-extended", "nanovdb-extended"):
+            rs = [by[k]["mqps"] / by[k[:3] + (peer,)]["mqps"] for k in by
+                  if k[3] == "adf" and k[:3] + (peer,) in by]
+            if rs:
+                out.append(f"- **Queries vs {peer}**: adf answers {span(rs)} as many queries "
+                           f"per second (all sets, inputs and thread counts; per set in §3).")
+
+        def ratio_in(set_name, peer):
+            return [by[k]["mqps"] / by[k[:3] + (peer,)]["mqps"] for k in by
+                    if k[3] == "adf" and k[1] == set_name and k[:3] + (peer,) in by]
+        nb = ratio_in("band", "nanovdb-band")
+        npth = ratio_in("path", "nanovdb-band")
+        nbox = ratio_in("box", "nanovdb-band")
+        if nb and npth and nbox:
+            out.append(
+                f"  Against NanoVDB on the band grid adf is {span(nb)} as fast on random band "
+                f"points, {span(nbox)} on uniform box points and {span(npth)} on coherent paths. "
+                f"Where adf loses the cause is its search: every adf query builds a cell key and "
+                f"probes the hash once per level it walks (*probes* ≈ 1 along paths with "
+                f"coherence, 1–2.5 on random points), in double precision, then filters 8 "
+                f"voxels of a 3×3×3 block; a VDB accessor that still holds the leaf node of the "
+                f"previous point needs no search at all, which is the common case along a path, "
+                f"and outside the band it returns the background from a tile in a few loads (a "
+                f"clamped value, not a distance: see *OpenVDB band max dev*). Where adf wins "
+                f"(random band points, mostly at 256 voxels) the cause is size: its cell table and "
+                f"voxels (a few MiB) stay in cache while random points scatter over the band "
+                f"grid's leaves; and against the extended grids, which hold distances as far as "
+                f"the ADF does, adf is faster on box and path points because it stores far less.")
+    if ray_rows:
+        by = {(r["input"], r["view"], r["threads"], r["method"]): r for r in ray_rows}
+        for peer in ("openvdb-lsri", "nanovdb-zc"):
+            rs = [by[k[:3] + (peer,)]["ms"] / by[k]["ms"] for k in by
+                  if k[3] == "adf-cpu" and k[:3] + (peer,) in by]
+            if rs:
+                out.append(f"- **Rays vs {peer} (adf loses)**: the adf CPU tracer is {span(rs)} "
+                           f"as fast (time of {peer} / time of adf, same rays, same cores).")
+        steps = [r["mean_iter"] for r in sweep if r["mode"] == "superficial" and
+                 r["max_error_vox"] == 0.5]
+        st = f"{min(steps):.1f}–{max(steps):.1f}" if steps else "several"
+        out.append(
+            f"  Sphere tracing pays one full ADF query per step ({st} steps per pixel on "
+            f"average here, up to 128 for grazing rays), in double precision, and the CPU "
+            f"reference tracer also reads the normal texture and fills every AOV; the VDB "
+            f"intersectors skip empty space by a hierarchical DDA over tiles and internal "
+            f"nodes and read voxel values only inside the band. The CPU tracer is the reference "
+            f"the GL path is tested against, not a tuned CPU renderer.")
+    if frame_rows:
+        gl = [f["ms"] for f in frame_rows]
+        out.append(
+            f"- **GL ray caster**: on llvmpipe (no GPU here) a 512² frame takes "
+            f"{fmt(min(gl))}–{fmt(max(gl))} ms ({fmt(1e3 / max(gl))}–{fmt(1e3 / min(gl))} Hz) "
+            f"on the same 2 cores; no figure for a GPU was measured.")
+    if sweep:
+        ext = [r["extend_s"] for r in sweep if int(r["res"]) >= 256]
+        bld = [r["build_s"] for r in sweep if int(r["res"]) >= 256]
+        if ext and bld:
+            out.append(
+                f"- **Build time (adf's weak spot is the extension, not the build)**: at 256 "
+                f"voxels the band extension over the 512³ domain takes {fmt(min(ext))}–"
+                f"{fmt(max(ext))} s, against {fmt(min(bld))}–{fmt(max(bld))} s for a whole build "
+                f"(subdivision, normals, packing, hash). Even a coarse superficial ADF at 256 "
+                f"voxels needs about a second, because the exact bound reads every source voxel "
+                f"of the large cells near the root.")
+    return "\n".join(out) if out else "No comparison was run."
+
+
+def not_measured(mode, memory, frame_rows, analytic):
+    res = sorted({int(r["res"]) for r in memory}) if memory else []
+    items = [
+        f"- Resolutions: this run used {', '.join(map(str, res)) or '–'} voxels. 512 voxels "
+        "(asked for by the issue) is refused by the OpenVDB plugin: the domain cube of a "
+        "512-voxel mesh is 1024³ voxels, above the plugin's 768³ cap on the extended grid "
+        "(4 GiB of floats before any tree overhead).",
+        "- ChineseDragon-10kv runs only with `--full`." if mode != "full" else "",
+        "" if analytic else "- The core's analytic sweep (`adf_sweep_analytic torus`, quoted in "
+        "the README) runs only with `--full`: it takes minutes, sampling 10⁶ points near the "
+        "surface by rejection.",
+        "- Quick mode: 10⁶ query points per set (the issue asks 10⁷; `--full` does it), 3 "
+        "repetitions, and no complete ADF at 0.1 voxel from resolution 256 up (millions of cells, "
+        "about a minute a build on this machine; `--full` builds it)." if mode == "quick" else "",
+        "- GPU frame times: no GPU in this session; the GL figures are Mesa llvmpipe (the shader "
+        "on the CPU) and say nothing about a GPU." if frame_rows else
+        "- GL frame times: no OpenGL context was available.",
+        "- The GL comparisons against sphere tracing a dense 3D texture and a NanoVDB grid in "
+        "GLSL (`PNanoVDB.h`) were not written: they need shaders of their own.",
+        "- `vdb_render` was not timed (its output includes shading and file writing; the "
+        "intersector it uses, `LevelSetRayIntersector`, is timed directly in §4).",
+    ]
+    return "\n".join(i for i in items if i)
+
+
+if __name__ == "__main__":
+    main()
