@@ -71,15 +71,7 @@ inline Input loadInput(const std::string& meshPath, int resolution) {
     in.resolution = resolution;
     const auto t0 = Clock::now();
     const vdb::TriangleMesh mesh = vdb::readMesh(meshPath);
-    std::array<float, 3> lo = mesh.points.front(), hi = lo;
-    for (const auto& p : mesh.points)
-        for (std::size_t a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], p[a]);
-            hi[a] = std::max(hi[a], p[a]);
-        }
-    const double longest =
-        std::max({double(hi[0] - lo[0]), double(hi[1] - lo[1]), double(hi[2] - lo[2])});
-    in.voxelSize = longest / double(resolution);
+    in.voxelSize = vdb::longestSide(mesh) / double(resolution);
     in.band = vdb::meshToLevelSet(mesh, in.voxelSize, 3.0);
     in.band->setName(in.name);
     in.meshSeconds = secondsSince(t0);

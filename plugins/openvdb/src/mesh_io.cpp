@@ -435,6 +435,17 @@ TriangleMesh readMesh(const std::string& path) {
     return mesh;
 }
 
+double longestSide(const TriangleMesh& mesh) {
+    if (mesh.points.empty()) return 0.0;
+    std::array<float, 3> lo = mesh.points.front(), hi = lo;
+    for (const auto& p : mesh.points)
+        for (std::size_t a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], p[a]);
+            hi[a] = std::max(hi[a], p[a]);
+        }
+    return std::max({double(hi[0] - lo[0]), double(hi[1] - lo[1]), double(hi[2] - lo[2])});
+}
+
 MeshTopology meshTopology(const TriangleMesh& mesh) {
     MeshTopology topo;
     std::vector<std::uint64_t> edges;

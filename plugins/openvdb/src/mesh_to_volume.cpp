@@ -49,6 +49,19 @@ void bandsFor(const openvdb::CoordBBox& box, const openvdb::CoordBBox& surfaceBo
     in = float(std::max({s.x(), s.y(), s.z()})) * 0.5f + 2.f;
 }
 
+/// The voxel size of a mesh conversion: options.voxelSize, or the longest side of the mesh's
+/// bounding box over options.resolution. @p who and @p name start the error messages.
+double voxelSizeFor(const TriangleMesh& mesh, const MeshOptions& options, const std::string& who,
+                    const std::string& name) {
+    if (options.voxelSize > 0.0) return options.voxelSize;
+    if (options.resolution < 8 || options.resolution > 4096)
+        throw InputError(who + ": resolution " + std::to_string(options.resolution) +
+                         " is outside [8, 4096] voxels");
+    const double longest = longestSide(mesh);
+    if (!(longest > 0.0)) throw InputError(who + ": " + name + " is flat or a point (zero extent)");
+    return longest / double(options.resolution);
+}
+
 } // namespace
 
 openvdb::FloatGrid::Ptr meshToLevelSet(const TriangleMesh& mesh, double voxelSize,
@@ -118,24 +131,7 @@ ImportedField importMesh(const std::string& path, const MeshOptions& options,
     const auto t0 = Clock::now();
     const TriangleMesh mesh = readMesh(path);
     const MeshTopology topo = meshTopology(mesh);
-    double vs = options.voxelSize;
-    if (vs <= 0.0) {
-        if (options.resolution < 8 || options.resolution > 4096)
-            throw InputError("importMesh: resolution " + std::to_string(options.resolution) +
-                             " is outside [8, 4096] voxels");
-        std::array<float, 3> lo = mesh.points.front(), hi = lo;
-        for (const auto& p : mesh.points)
-            for (int a = 0; a < 3; ++a) {
-                lo[std::size_t(a)] = std::min(lo[std::size_t(a)], p[std::size_t(a)]);
-                hi[std::size_t(a)] = std::max(hi[std::size_t(a)], p[std::size_t(a)]);
-            }
-        const double longest =
-            std::max({double(hi[0] - lo[0]), double(hi[1] - lo[1]), double(hi[2] - lo[2])});
-        if (!(longest > 0.0))
-            throw InputError("importMesh: " + detail::baseName(path) +
-                             " is flat or a point (zero extent)");
-        vs = longest / double(options.resolution);
-    }
+    const double vs = voxelSizeFor(mesh, options, "importMesh", detail::baseName(path));
     openvdb::FloatGrid::Ptr grid = meshToLevelSet(mesh, vs, options.halfWidthVoxels);
     grid->setName(std::filesystem::path(path).stem().string());
     if (grid->tree().activeVoxelCount() == 0)
@@ -165,21 +161,7 @@ MeshReport meshToLevelSet(const std::string& meshPath, const std::string& vdbPat
         throw InputError("meshToLevelSet: the output " + vdbPath + " is the input");
     const TriangleMesh mesh = readMesh(meshPath);
     const MeshTopology topo = meshTopology(mesh);
-    double vs = options.voxelSize;
-    if (vs <= 0.0) {
-        std::array<float, 3> lo = mesh.points.front(), hi = lo;
-        for (const auto& p : mesh.points)
-            for (std::size_t a = 0; a < 3; ++a) {
-                lo[a] = std::min(lo[a], p[a]);
-                hi[a] = std::max(hi[a], p[a]);
-            }
-        const double longest =
-            std::max({double(hi[0] - lo[0]), double(hi[1] - lo[1]), double(hi[2] - lo[2])});
-        if (options.resolution < 8 || options.resolution > 4096)
-            throw InputError("meshToLevelSet: resolution " + std::to_string(options.resolution) +
-                             " is outside [8, 4096] voxels");
-        vs = longest / double(options.resolution);
-    }
+    const double vs = voxelSizeFor(mesh, options, "meshToLevelSet", detail::baseName(meshPath));
     openvdb::FloatGrid::Ptr grid = meshToLevelSet(mesh, vs, options.halfWidthVoxels);
     grid->setName(std::filesystem::path(meshPath).stem().string());
     grid->setSaveFloatAsHalf(false);

@@ -37,6 +37,9 @@ struct MeshTopology {
 /// @brief True if @p path has a mesh extension that readMesh() knows.
 [[nodiscard]] bool isMeshPath(const std::string& path);
 
+/// @brief Longest side of @p mesh's bounding box, world units (0 for a mesh without points).
+[[nodiscard]] double longestSide(const TriangleMesh& mesh);
+
 /// @brief Count boundary, non-manifold edges and degenerate triangles of @p mesh.
 [[nodiscard]] MeshTopology meshTopology(const TriangleMesh& mesh);
 
