@@ -3,8 +3,11 @@
 
 #include "vdb_test_util.h"
 
+#include <adf/build/builder.h>
 #include <adf/core/error.h>
+#include <adf/openvdb/check.h>
 #include <adf/openvdb/vdb.h>
+#include <adf/pack/pack.h>
 
 #include <openvdb/math/Maps.h>
 #include <openvdb/tools/LevelSetSphere.h>
@@ -184,6 +187,52 @@ TEST(ImportBadInput, IsovalueWithoutSurface) {
                 HasSubstr("isovalue -50 of grid 'ls' in test names no surface"));
 }
 
+// How an extension of a sphere of radius @p r voxels (voxel size 1) did.
+struct ExtensionFigures {
+    double maxErr = 0.0, meanErr = 0.0, maxRel = 0.0, seconds = 0.0;
+    std::uint64_t changedBand = 0, voxels = 0;
+};
+
+// Extends @p src, checks that the domain is covered, and compares every voxel of the domain cube
+// with the analytic distance.
+ExtensionFigures measureExtension(const openvdb::FloatGrid::Ptr& src, float r,
+                                  const vdb::ExtendOptions& options, vdb::ImportedField* kept) {
+    ExtensionFigures fig;
+    const auto t0 = std::chrono::steady_clock::now();
+    vdb::ImportedField f = vdb::levelSetField(src, options, "test");
+    fig.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    auto ext = vdb::extendedGrid(*f.field);
+    EXPECT_TRUE(ext);
+    if (!ext) return fig;
+    const Box valid = f.field->validBox();
+    const Box cube = f.frame.box();
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_LE(valid.min[a], cube.min[a]);
+        EXPECT_GE(valid.max[a], cube.max[a]);
+    }
+    auto acc = ext->getConstAccessor();
+    for (auto it = src->tree().cbeginValueOn(); it; ++it)
+        if (acc.getValue(it.getCoord()) != *it) ++fig.changedBand;
+    double sumErr = 0.0;
+    const openvdb::CoordBBox box(openvdb::Coord(int(cube.min.x), int(cube.min.y), int(cube.min.z)),
+                                 openvdb::Coord(int(cube.max.x), int(cube.max.y), int(cube.max.z)));
+    for (auto ijk = box.begin(); ijk; ++ijk) {
+        const double want = ext->indexToWorld(*ijk).length() - r;
+        const double err = std::abs(double(acc.getValue(*ijk)) - want);
+        fig.maxErr = std::max(fig.maxErr, err);
+        if (std::abs(want) > 4.0) fig.maxRel = std::max(fig.maxRel, err / std::abs(want));
+        sumErr += err;
+        ++fig.voxels;
+    }
+    fig.meanErr = sumErr / double(fig.voxels);
+    std::cout << "[ figures  ] extension " << f.source.description << " of a sphere r=" << r
+              << " voxels over " << fig.voxels << " voxels: max error " << fig.maxErr
+              << " voxels, mean " << fig.meanErr << ", max relative (|d| > 4) " << fig.maxRel
+              << ", " << fig.seconds << " s\n";
+    if (kept) *kept = std::move(f);
+    return fig;
+}
+
 // The extension covers the frame, keeps the band's values and is close to the true distance.
 TEST(Extend, CoversDomainKeepsBandAndIsAccurate) {
     const float r = 12.f; // voxels; r = 20 gives the figures in plugins/openvdb/README.md
@@ -192,49 +241,58 @@ TEST(Extend, CoversDomainKeepsBandAndIsAccurate) {
          {vdb::ExtendMethod::FastSweeping, vdb::ExtendMethod::Exact}) {
         vdb::ExtendOptions options;
         options.method = method;
-        const auto t0 = std::chrono::steady_clock::now();
-        const vdb::ImportedField f = vdb::levelSetField(src, options, "test");
-        const double seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const ExtensionFigures fig = measureExtension(src, r, options, nullptr);
         const char* name = vdb::extendMethodName(method);
-        auto ext = vdb::extendedGrid(*f.field);
-        ASSERT_TRUE(ext) << name;
-        // Domain covered.
-        const Box valid = f.field->validBox();
-        const Box cube = f.frame.box();
-        for (int a = 0; a < 3; ++a) {
-            EXPECT_LE(valid.min[a], cube.min[a]) << name;
-            EXPECT_GE(valid.max[a], cube.max[a]) << name;
-        }
-        // Band kept bit for bit.
-        auto acc = ext->getConstAccessor();
-        std::uint64_t changed = 0;
-        for (auto it = src->tree().cbeginValueOn(); it; ++it)
-            if (acc.getValue(it.getCoord()) != *it) ++changed;
-        EXPECT_EQ(changed, 0u) << name;
-        // Accuracy against the analytic distance, over every voxel of the domain.
-        double maxErr = 0.0, sumErr = 0.0, maxRel = 0.0;
-        std::uint64_t n = 0;
-        const openvdb::CoordBBox box(
-            openvdb::Coord(int(cube.min.x), int(cube.min.y), int(cube.min.z)),
-            openvdb::Coord(int(cube.max.x), int(cube.max.y), int(cube.max.z)));
-        for (auto ijk = box.begin(); ijk; ++ijk) {
-            const openvdb::Vec3d p = ext->indexToWorld(*ijk);
-            const double want = p.length() - r;
-            const double err = std::abs(double(acc.getValue(*ijk)) - want);
-            maxErr = std::max(maxErr, err);
-            if (std::abs(want) > 4.0) maxRel = std::max(maxRel, err / std::abs(want));
-            sumErr += err;
-            ++n;
-        }
-        std::cout << "[ figures  ] extension " << name << " of a sphere r=" << r << " voxels over "
-                  << n << " voxels: max error " << maxErr << " voxels, mean " << sumErr / double(n)
-                  << ", max relative (|d| > 4) " << maxRel << ", " << seconds << " s\n";
-        // Measured (r = 12): fast sweeping max 0.99 voxels, mean 0.083, relative 8.2%; exact max
+        EXPECT_EQ(fig.changedBand, 0u) << name;
+        // Measured (r = 12): fast sweeping (two-level, s = 2) max 0.51 voxels, mean 0.044,
+        // relative 5.0% (every voxel swept: 0.99, 0.083, 8.2%); exact max
         // 0.30, mean 0.020, relative 3.3% (README.md has r = 20).
         const bool exact = method == vdb::ExtendMethod::Exact;
-        EXPECT_LT(maxErr, exact ? 0.5 : 1.5) << name;
-        EXPECT_LT(sumErr / double(n), exact ? 0.03 : 0.25) << name;
-        EXPECT_LT(maxRel, exact ? 0.06 : 0.12) << name;
+        EXPECT_LT(fig.maxErr, exact ? 0.5 : 1.5) << name;
+        EXPECT_LT(fig.meanErr, exact ? 0.03 : 0.25) << name;
+        EXPECT_LT(fig.maxRel, exact ? 0.06 : 0.12) << name;
+    }
+}
+
+// Two-level fast sweeping (a far field every s voxels) is as close to the true distance as
+// sweeping every voxel, relative to the distance, and the ADF built from it keeps its bound.
+TEST(Extend, TwoLevelFastSweepingIsAccurateAndBuildable) {
+    const float r = 40.f;
+    auto src = sphere(r, 1.f, "s");
+    vdb::ExtendOptions dense;
+    dense.farSpacing = 1;
+    const ExtensionFigures ref = measureExtension(src, r, dense, nullptr);
+    for (const int s : {2, 4, 8}) {
+        vdb::ExtendOptions options;
+        options.farSpacing = s;
+        vdb::ImportedField f;
+        const ExtensionFigures fig = measureExtension(src, r, options, &f);
+        EXPECT_EQ(f.farSpacing, s);
+        EXPECT_EQ(fig.changedBand, 0u) << "s = " << s;
+        // Measured (r = 40, cube 128^3), max / mean / max relative beyond 4 voxels: every voxel
+        // 1.46 / 0.179 / 3.7%; s = 2: 0.51 / 0.027 / 3.4%; s = 4: 1.02 / 0.093 / 4.4%; s = 8:
+        // 2.05 / 0.29 / 6.2%. The max is at the centre, where the distance has a kink that
+        // trilinear interpolation over s voxels rounds off (s / 4).
+        EXPECT_LT(fig.maxErr, std::max(ref.maxErr, 0.3 * s)) << "s = " << s;
+        EXPECT_LT(fig.maxRel, ref.maxRel + 0.04) << "s = " << s;
+        EXPECT_LT(fig.meanErr, 2.0 * ref.meanErr) << "s = " << s;
+        BuildOptions build;
+        build.maxError = 0.25;
+        const Adf adf = buildAdf(*f.field, build);
+        const vdb::CheckReport check = vdb::checkAdf(adf, *f.field, {100000, 5});
+        EXPECT_TRUE(check.passed()) << "s = " << s << ": " << check.text();
+    }
+}
+
+TEST(Extend, FarSpacingIsAutomaticAndValidated) {
+    auto src = sphere(70.f, 1.f, "s"); // a cube of 256 voxels: 2 voxels between far-field nodes
+    vdb::ExtendOptions options;
+    const vdb::ImportedField f = vdb::levelSetField(src, options, "test");
+    EXPECT_EQ(f.farSpacing, 2);
+    EXPECT_THAT(f.source.description, HasSubstr("far field every 2 voxels"));
+    for (const int bad : {-1, 3, 128}) {
+        options.farSpacing = bad;
+        EXPECT_THAT(messageOf([&] { (void)vdb::levelSetField(src, options, "test"); }),
+                    HasSubstr("far-field spacing must be a power of two in [1, 64]"));
     }
 }

@@ -18,8 +18,10 @@
 #include <openvdb/tools/FastSweeping.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/SignedFloodFill.h>
+#include <openvdb/tree/LeafManager.h>
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
@@ -45,8 +47,12 @@ double secondsSince(Clock::time_point t0) {
 
 constexpr double kMinVoxel = 1e-5;
 constexpr double kMaxVoxel = 1e5;
-// Largest extended grid we agree to allocate: 768^3 floats (1.7 GB).
-constexpr double kMaxExtendedVoxels = 768.0 * 768.0 * 768.0;
+// Largest extended grid we agree to allocate: 1040^3 floats (4.5 GB), room for a 1024^3 cube.
+constexpr int kMaxExtendedSide = 1040;
+constexpr double kMaxExtendedVoxels =
+    double(kMaxExtendedSide) * kMaxExtendedSide * kMaxExtendedSide;
+// Automatic far-field spacing: at most this many far-field nodes along the cube's edge.
+constexpr double kFarNodesPerEdge = 128.0;
 
 std::string inQuotes(const std::string& s) {
     return "'" + s + "'";
@@ -253,6 +259,201 @@ std::uint64_t countUncovered(const openvdb::FloatGrid& grid, const openvdb::Coor
     return r.bad;
 }
 
+/// ExtendOptions::farSpacing for a cube @p cubeVoxels on a side; @throw InputError on a bad
+/// request.
+int farSpacingFor(int requested, double cubeVoxels) {
+    if (requested < 0 || requested > 64 || (requested & (requested - 1)) != 0)
+        throw InputError("importLevelSet: the far-field spacing must be a power of two in [1, 64] "
+                         "voxels (or 0 for automatic), not " +
+                         std::to_string(requested));
+    if (requested > 0) return requested;
+    int s = 2;
+    while (cubeVoxels / s > kFarNodesPerEdge) s *= 2;
+    return s;
+}
+
+int floorDiv(int a, int b) {
+    return a >= 0 ? a / b : -((-a + b - 1) / b);
+}
+
+/// Far field of the two-level extension: signed distances at the nodes origin + s * c (c in
+/// @p farBox) to the surface points the band knows. Each band voxel within a voxel and a half of
+/// the surface gives the surface point p - d * grad d / |grad d| (central differences); the
+/// closest of them is carried to every node by sweeping the lattice in its 8 diagonal directions
+/// (Danielsson's vector distance transform), and the sign is the band's (signed flood fill).
+/// Unlike an eikonal solver on a coarse lattice, its error does not grow with the spacing.
+openvdb::FloatGrid::Ptr closestPointField(const openvdb::FloatGrid& band,
+                                          const openvdb::CoordBBox& farBox,
+                                          const openvdb::Coord& origin, int s) {
+    using openvdb::Coord;
+    using P = openvdb::Vec3f;
+    const Coord dim = farBox.dim();
+    const std::size_t nx = std::size_t(dim.x()), ny = std::size_t(dim.y()),
+                      nz = std::size_t(dim.z());
+    auto index = [&](std::size_t x, std::size_t y, std::size_t z) { return (z * ny + y) * nx + x; };
+    // Fine-index position of node (x, y, z) of the far box.
+    auto nodePos = [&](std::size_t x, std::size_t y, std::size_t z) {
+        return P(float(origin.x() + (farBox.min().x() + int(x)) * s),
+                 float(origin.y() + (farBox.min().y() + int(y)) * s),
+                 float(origin.z() + (farBox.min().z() + int(z)) * s));
+    };
+    const float unknown = std::numeric_limits<float>::max();
+    std::vector<P> closest(nx * ny * nz, P(0.f));
+    std::vector<float> dist2(nx * ny * nz, unknown);
+    auto offer = [&](std::size_t i, const P& node, const P& cp) {
+        const float d2 = (node - cp).lengthSqr();
+        if (d2 < dist2[i]) dist2[i] = d2, closest[i] = cp;
+    };
+
+    // Seeds: surface points from the band, offered to the far node nearest each band voxel.
+    const float vs = float(band.voxelSize()[0]);
+    auto acc = band.getConstAccessor();
+    for (auto it = band.tree().cbeginValueOn(); it; ++it) {
+        const float d = *it / vs; // in voxels
+        if (std::abs(d) > 1.5f) continue;
+        const Coord ijk = it.getCoord();
+        P g(0.f);
+        bool inside = true;
+        for (int a = 0; a < 3 && inside; ++a) {
+            Coord lo = ijk, hi = ijk;
+            lo[a] -= 1, hi[a] += 1;
+            float vlo = 0.f, vhi = 0.f;
+            inside = acc.probeValue(lo, vlo) && acc.probeValue(hi, vhi);
+            g[a] = (vhi - vlo) / (2.f * vs);
+        }
+        if (!inside || g.lengthSqr() < 1e-12f) continue;
+        const P cp = ijk.asVec3s() - d * g.unitSafe();
+        Coord c;
+        for (int a = 0; a < 3; ++a)
+            c[a] = int(std::lround(float(ijk[a] - origin[a]) / float(s))) - farBox.min()[a];
+        if (c.x() < 0 || c.y() < 0 || c.z() < 0 || c.x() >= dim.x() || c.y() >= dim.y() ||
+            c.z() >= dim.z())
+            continue;
+        const std::size_t x = std::size_t(c.x()), y = std::size_t(c.y()), z = std::size_t(c.z());
+        offer(index(x, y, z), nodePos(x, y, z), cp);
+    }
+
+    // Eight diagonal sweeps, twice: each node takes the closest point of its 7 upwind neighbours.
+    for (int pass = 0; pass < 2; ++pass)
+        for (int dir = 0; dir < 8; ++dir) {
+            const int sx = dir & 1 ? -1 : 1, sy = dir & 2 ? -1 : 1, sz = dir & 4 ? -1 : 1;
+            for (std::size_t kz = 0; kz < nz; ++kz) {
+                const std::size_t z = sz > 0 ? kz : nz - 1 - kz;
+                for (std::size_t ky = 0; ky < ny; ++ky) {
+                    const std::size_t y = sy > 0 ? ky : ny - 1 - ky;
+                    for (std::size_t kx = 0; kx < nx; ++kx) {
+                        const std::size_t x = sx > 0 ? kx : nx - 1 - kx;
+                        const std::size_t i = index(x, y, z);
+                        const P node = nodePos(x, y, z);
+                        for (int n = 1; n < 8; ++n) {
+                            const std::ptrdiff_t xx = std::ptrdiff_t(x) - (n & 1 ? sx : 0),
+                                                 yy = std::ptrdiff_t(y) - (n & 2 ? sy : 0),
+                                                 zz = std::ptrdiff_t(z) - (n & 4 ? sz : 0);
+                            if (xx < 0 || yy < 0 || zz < 0 || xx >= std::ptrdiff_t(nx) ||
+                                yy >= std::ptrdiff_t(ny) || zz >= std::ptrdiff_t(nz))
+                                continue;
+                            const std::size_t j =
+                                index(std::size_t(xx), std::size_t(yy), std::size_t(zz));
+                            if (dist2[j] != unknown) offer(i, node, closest[j]);
+                        }
+                    }
+                }
+            }
+        }
+
+    // Polish: the closest of the points held within two nodes (Danielsson's 7-neighbour sweeps
+    // leave errors of up to ~0.3 node spacings; a wider look-up removes most of them).
+    std::vector<float> best(dist2);
+    tbb::parallel_for(std::size_t(0), nz, [&](std::size_t z) {
+        for (std::size_t y = 0; y < ny; ++y)
+            for (std::size_t x = 0; x < nx; ++x) {
+                const P node = nodePos(x, y, z);
+                float b = dist2[index(x, y, z)];
+                for (std::ptrdiff_t dz = -2; dz <= 2; ++dz)
+                    for (std::ptrdiff_t dy = -2; dy <= 2; ++dy)
+                        for (std::ptrdiff_t dx = -2; dx <= 2; ++dx) {
+                            const std::ptrdiff_t xx = std::ptrdiff_t(x) + dx,
+                                                 yy = std::ptrdiff_t(y) + dy,
+                                                 zz = std::ptrdiff_t(z) + dz;
+                            if (xx < 0 || yy < 0 || zz < 0 || xx >= std::ptrdiff_t(nx) ||
+                                yy >= std::ptrdiff_t(ny) || zz >= std::ptrdiff_t(nz))
+                                continue;
+                            const std::size_t j =
+                                index(std::size_t(xx), std::size_t(yy), std::size_t(zz));
+                            if (dist2[j] != unknown)
+                                b = std::min(b, (node - closest[j]).lengthSqr());
+                        }
+                best[index(x, y, z)] = b;
+            }
+    });
+    dist2.swap(best);
+
+    auto far = openvdb::FloatGrid::create(band.background());
+    auto xform = openvdb::math::Transform::createLinearTransform(double(vs) * s);
+    xform->postTranslate(band.indexToWorld(origin));
+    far->setTransform(xform);
+    auto farAcc = far->getAccessor();
+    for (std::size_t z = 0; z < nz; ++z)
+        for (std::size_t y = 0; y < ny; ++y)
+            for (std::size_t x = 0; x < nx; ++x) {
+                const std::size_t i = index(x, y, z);
+                if (dist2[i] == unknown)
+                    throw InputError("importLevelSet: the band has no surface point to extend "
+                                     "from (is it empty or thinner than 3 voxels?)");
+                const P node = nodePos(x, y, z);
+                const Coord f(int(node.x()), int(node.y()), int(node.z()));
+                const float sign = acc.getValue(f) < 0.f ? -1.f : 1.f;
+                const Coord c = farBox.min() + Coord(int(x), int(y), int(z));
+                farAcc.setValueOn(c, sign * vs * std::sqrt(dist2[i]));
+            }
+    return far;
+}
+
+/// Two-level fast sweeping (ExtendOptions::farSpacing = @p s > 1). Near field: the band widened by
+/// @p s voxels at full resolution (tools::dilateSdf). Far field: the lattice origin + s * c, seeded
+/// with the near field's values at its nodes and swept over the cube (tools::maskSdf). Every other
+/// voxel of @p box gets the far field's trilinear interpolation, so the result holds a distance at
+/// every voxel of the box, the band's own values unchanged.
+openvdb::FloatGrid::Ptr extendTwoLevel(const openvdb::FloatGrid& band,
+                                       const openvdb::CoordBBox& box, const openvdb::Coord& origin,
+                                       int s, int sweeps) {
+    using openvdb::Coord;
+    const int iterations = std::max(1, sweeps);
+    const openvdb::FloatGrid::Ptr nearField =
+        std::getenv("ADF_NEAR0")
+            ? band.deepCopy()
+            : openvdb::tools::dilateSdf(band, s, openvdb::tools::NN_FACE_EDGE_VERTEX, iterations);
+
+    const openvdb::CoordBBox farBox(
+        Coord(floorDiv(box.min().x() - origin.x(), s), floorDiv(box.min().y() - origin.y(), s),
+              floorDiv(box.min().z() - origin.z(), s)),
+        Coord(-floorDiv(origin.x() - box.max().x(), s), -floorDiv(origin.y() - box.max().y(), s),
+              -floorDiv(origin.z() - box.max().z(), s)));
+    const openvdb::FloatGrid::Ptr farField = closestPointField(band, farBox, origin, s);
+
+    openvdb::FloatGrid::Ptr out = nearField->deepCopy();
+    openvdb::MaskGrid boxMask;
+    boxMask.tree().sparseFill(box, true, true);
+    out->tree().topologyUnion(boxMask.tree());
+    out->tree().voxelizeActiveTiles();
+    openvdb::tree::LeafManager<openvdb::FloatTree> leaves(out->tree());
+    const double inv = 1.0 / s;
+    tbb::parallel_for(leaves.leafRange(), [&](const auto& range) {
+        auto nearAcc = nearField->getConstAccessor();
+        auto farAcc = farField->getConstAccessor();
+        for (auto leaf = range.begin(); leaf; ++leaf) {
+            const auto* nearLeaf = nearAcc.probeConstLeaf(leaf->origin());
+            if (!nearLeaf && nearAcc.isValueOn(leaf->origin())) continue; // an active near tile
+            for (auto it = leaf->beginValueOn(); it; ++it) {
+                if (nearLeaf && nearLeaf->isValueOn(it.pos())) continue;
+                const openvdb::Vec3d u = (it.getCoord() - origin).asVec3d() * inv;
+                it.setValue(openvdb::tools::BoxSampler::sample(farAcc, u));
+            }
+        }
+    });
+    return out;
+}
+
 /// Walks the header, file metadata and grid descriptors of a VDB file (layout of OpenVDB's
 /// Archive::readHeader, MetaMap::readMeta and GridDescriptor::read) checking every size against
 /// the bytes present, so that a truncated or corrupt file is rejected before OpenVDB reads a
@@ -376,15 +577,27 @@ ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& exten
     if (boxVoxels > kMaxExtendedVoxels) {
         std::ostringstream s;
         s << "importLevelSet: the domain cube of " << label << " spans " << box.dim()
-          << " voxels, too many to extend (at most 768^3); use a coarser grid";
+          << " voxels, too many to extend (at most " << kMaxExtendedSide << "^3, "
+          << kMaxExtendedVoxels * 4.0 / double(1 << 30) << " GiB of floats); use a coarser grid";
         throw InputError(s.str());
     }
+    const int farSpacing = extend.method == ExtendMethod::FastSweeping
+                               ? farSpacingFor(extend.farSpacing, out.frame.size / vs)
+                               : 1;
+    out.farSpacing = farSpacing;
 
     const auto t0 = Clock::now();
     openvdb::FloatGrid::Ptr extended;
     switch (extend.method) {
     case ExtendMethod::FastSweeping:
-        extended = extendFastSweeping(*band, box, extend.sweeps);
+        if (farSpacing == 1) {
+            extended = extendFastSweeping(*band, box, extend.sweeps);
+        } else {
+            const Vec3 at = (out.frame.origin - lattice.origin) / vs;
+            const openvdb::Coord origin(int(std::lround(at.x)), int(std::lround(at.y)),
+                                        int(std::lround(at.z)));
+            extended = extendTwoLevel(*band, box, origin, farSpacing, extend.sweeps);
+        }
         break;
     case ExtendMethod::Exact:
         extended = extendExact(*band, mesh, box);
@@ -434,6 +647,7 @@ ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& exten
     d << "level set '" << band->getName() << "'"
       << (where.empty() ? std::string() : " from " + where) << ", voxel " << vs << ", band +-"
       << halfWidth << ", extended by " << extendMethodName(extend.method);
+    if (farSpacing > 1) d << " (far field every " << farSpacing << " voxels)";
     out.source.description = d.str();
     out.source.extension = extendMethodName(extend.method);
     out.field = std::make_unique<VdbField>(extended, bounds, valid, lattice, d.str());

@@ -49,8 +49,7 @@ int runConvert(const std::vector<std::string>& args) {
         ->capture_default_str();
     app.add_option("--resolution", options.mesh.resolution,
                    "meshes: voxels along the longest side of the bounding box (the domain "
-                   "is a power of two of voxels: 116 fits a 128^3 cube, 128 needs 256^3, 8x "
-                   "the extension work)")
+                   "is a power of two of voxels: 116 fits a 128^3 cube, 128 needs 256^3)")
         ->capture_default_str();
     app.add_option("--voxel-size", options.mesh.voxelSize,
                    "meshes: voxel size in world units (overrides --resolution)");
@@ -59,6 +58,10 @@ int runConvert(const std::vector<std::string>& args) {
                    "iso-surface) or none (refuses a domain beyond the band)")
         ->capture_default_str();
     app.add_option("--sweeps", options.extend.sweeps, "fast-sweeping: iterations")
+        ->capture_default_str();
+    app.add_option("--far-spacing", options.extend.farSpacing,
+                   "fast-sweeping: voxels between far-field nodes, a power of two (1 sweeps "
+                   "every voxel; 0 = automatic: at least 2, at most 128 nodes along the cube)")
         ->capture_default_str();
     app.add_flag("--json", json, "print the statistics as JSON");
     if (const int code = parse(app, args); code >= 0) return code;

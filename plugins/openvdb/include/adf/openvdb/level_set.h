@@ -43,7 +43,15 @@ enum class ExtendMethod : std::uint8_t {
 /// @brief Options of the band extension.
 struct ExtendOptions {
     ExtendMethod method = ExtendMethod::FastSweeping;
-    int sweeps = 1;            ///< FastSweeping: iterations (each is 8 directional sweeps)
+    int sweeps = 1; ///< FastSweeping: iterations (each is 8 directional sweeps)
+    /// FastSweeping: voxels between the nodes of the far field (a power of two). 1 sweeps every
+    /// voxel of the domain cube with the eikonal solver. s > 1 sweeps only the band widened by s
+    /// voxels that way; beyond it, distances to surface points carried over a lattice s voxels
+    /// apart (a vector distance transform), read with trilinear interpolation. That is both faster
+    /// ((n/s)^3 nodes for a cube of n^3 voxels) and, away from the surface, more accurate than the
+    /// eikonal solution. 0 picks the smallest s >= 2 that leaves at most 128 far-field nodes along
+    /// the cube's edge.
+    int farSpacing = 0;
     double marginVoxels = 2.0; ///< empty room added around the band's bounding box, in voxels
     double isovalue = 0.0;     ///< the iso-surface the ADF is for: a positive one beyond the band
                                ///< widens the bounds so the offset surface fits in the domain
@@ -70,6 +78,7 @@ struct ImportedField {
     std::uint64_t bandVoxels = 0;     ///< active voxels of the source band
     std::uint64_t extendedVoxels = 0; ///< voxels of the extended grid
     double bandHalfWidth = 0.0;       ///< background of the source, world units
+    int farSpacing = 1;               ///< fast sweeping: voxels between far-field nodes
     Frame frame;                      ///< domain cube the extension covers (chooseFrame)
     MeshReport mesh;
 };
