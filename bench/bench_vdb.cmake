@@ -33,6 +33,48 @@ foreach(name adf_bench_vdb adf_sweep_vdb)
     endif()
 endforeach()
 
+# The GL ray caster's peers (gl_peers.cpp): their shaders and PNanoVDB.h are read at run time
+# from these paths, and checked here with glslangValidator when it is installed, as the ray
+# caster's are (cmake/AdfCheckShaders.cmake), so a GLSL error fails the build.
+if(TARGET adf::render)
+    set(ADF_BENCH_PNANOVDB_H ${ADF_NANOVDB_INCLUDE}/nanovdb/PNanoVDB.h)
+    target_sources(adf_bench_vdb PRIVATE gl_peers.cpp)
+    target_compile_definitions(adf_bench_vdb PRIVATE
+        "ADF_BENCH_SHADER_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/shaders\""
+        "ADF_BENCH_PNANOVDB_H=\"${ADF_BENCH_PNANOVDB_H}\"")
+    if(ADF_GLSLANG_VALIDATOR)
+        set(peer_dir ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
+        set(common ${PROJECT_SOURCE_DIR}/shaders/common_ray.glsl
+            ${PROJECT_SOURCE_DIR}/shaders/include/adf/gpu/shading.h)
+        set(checks)
+        foreach(peer dense pnanovdb)
+            if(peer STREQUAL dense)
+                set(files ${common} ${peer_dir}/peer_dense.glsl ${peer_dir}/peer_trace.frag)
+                set(names common_ray.glsl shading.h peer_dense.glsl peer_trace.frag)
+                set(defines "")
+            else()
+                set(files ${common} ${peer_dir}/peer_pnanovdb_buffer.glsl ${ADF_BENCH_PNANOVDB_H}
+                    ${peer_dir}/peer_pnanovdb.glsl ${peer_dir}/peer_trace.frag)
+                set(names common_ray.glsl shading.h peer_pnanovdb_buffer.glsl PNanoVDB.h
+                    peer_pnanovdb.glsl peer_trace.frag)
+                set(defines PNANOVDB_GLSL)
+            endif()
+            set(stamp ${CMAKE_CURRENT_BINARY_DIR}/peer_check_${peer}.stamp)
+            add_custom_command(OUTPUT ${stamp}
+                COMMAND ${CMAKE_COMMAND} "-DVALIDATOR=${ADF_GLSLANG_VALIDATOR}" -DSTAGE=frag
+                        "-DDEFINES=${defines}"
+                        "-DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/peer_${peer}.frag"
+                        "-DFILES=${files}" "-DNAMES=${names}" "-DSTAMP=${stamp}"
+                        -P ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
+                DEPENDS ${files} ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
+                COMMENT "Checking the ${peer}-gl peer shader with glslangValidator" VERBATIM)
+            list(APPEND checks ${stamp})
+        endforeach()
+        add_custom_target(adf_bench_peer_shader_check DEPENDS ${checks})
+        add_dependencies(adf_bench_vdb adf_bench_peer_shader_check)
+    endif()
+endif()
+
 # A smoke run of the whole driver on one tiny input (seconds), writing under the build tree.
 if(ADF_BUILD_TESTS)
     add_test(NAME bench_smoke

@@ -13,8 +13,13 @@
 //   adf-cpu (the project's CPU reference tracer, sphere tracing with smooth normals),
 //   openvdb-lsri (tools::LevelSetRayIntersector, hit point and normal), nanovdb-zc
 //   (nanovdb::ZeroCrossing, normal by central differences), all on the same camera rays.
-// - BM_Frame/<mesh>@<res>/<view>/adf-gl: the GL ray caster's frame time from GL timer queries
-//   (--gl, where an OpenGL 4.5 context exists; llvmpipe here).
+// - BM_Frame/<mesh>@<res>/<view>/<method>: one W x W frame of a GL sphere tracer, wall clock of
+//   draw and read-back, the GL timer query as a counter (--gl, where an OpenGL 4.5 context
+//   exists; llvmpipe here). Methods: adf-gl (the project's ray caster, GlRenderer::render) and its
+//   peers (gl_peers.h), the same sphere tracing on the same rays, tolerance and iteration cap:
+//   dense-gl (the extended grid resampled into a dense R32F 3D texture over the ADF's domain,
+//   GL_LINEAR), pnanovdb-gl (the band grid's NanoVDB in a storage buffer, read through
+//   PNanoVDB.h, trilinear by hand) and pnanovdb-extended-gl (the same on the extended grid).
 //
 // Set-up (level set, extension, build, point sets, reference values, hit masks) is untimed.
 //
@@ -23,6 +28,7 @@
 //
 //   adf_bench_vdb --mesh armadillo.off --res 128 [--points 10000000] [--frame 512]
 //                 [--threads 1,2] [--views front,iso] [--sets band,box,path] [--gl]
+//                 [--gl-png DIR (last GL frames, DIR/<mesh>@<res>_<view>_<method>.png)]
 //                 [--csv sweep.csv --memory-csv memory.csv --scaling-csv scaling.csv
 //                  sweep options] [benchmark flags]
 
@@ -45,11 +51,14 @@
 #include <render/trace_setup.h>
 #endif
 #ifdef ADF_BENCH_HAVE_GL
+#include "gl_peers.h"
+
 #include <render/gl_context.h>
 #include <render/gl_renderer.h>
 #endif
 
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -68,6 +77,7 @@ struct Options {
     std::vector<std::string> views{"front", "iso"};
     std::vector<std::string> sets{"band", "box", "path"};
     bool gl = false;
+    std::string glPng; ///< folder for each GL method's last frame (empty: none)
     SweepOptions sweep;
     SweepOutputs sweepOut;
 };
@@ -297,20 +307,159 @@ void rayBenchmark(benchmark::State& state, RayJob* j, const std::string method, 
 #ifdef ADF_BENCH_HAVE_GL
 std::unique_ptr<render::OffscreenContext> gGl;
 std::vector<std::unique_ptr<render::GlRenderer>> gRenderers;
+std::vector<std::unique_ptr<GlPeerTracer>> gPeers;
+std::string gGlPng;
 
-// Manual time = wall-clock time of a whole frame (draw, glFinish-equivalent readback of every AOV):
-// llvmpipe's GL_TIME_ELAPSED covers only part of its work, so the timer query is a counter.
-void glBenchmark(benchmark::State& state, render::GlRenderer* r, render::Camera cam, int w) {
-    (void)r->render(cam, {}, w, w); // shader JIT and upload, untimed
+/// One view of one input for the GL tracers: the ray caster's frame set-up, whose rays,
+/// tolerance and iteration cap the peers trace too, and its frame (the reference hit mask).
+struct GlJob {
+    Setup* s = nullptr;
+    std::string label; ///< <mesh>@<res>_<view>, for image files
+    render::Camera camera;
+    render::TraceSetup setup;
+    render::Image adf; ///< adf-gl's frame (untimed)
+    std::uint64_t adfBytes = 0;
+};
+
+std::vector<std::unique_ptr<GlJob>> gGlJobs;
+
+/// The extended grid sampled at the nodes of the ADF's domain cube, one node per source voxel
+/// (the cube's side is a whole number of voxels, chooseFrame), by tools::BoxSampler: exact at
+/// the voxels, so the texture's trilinear filter gives back the field the ADF was built from.
+DenseField denseField(const Input& in, const Frame& frame) {
+    const double cells = std::round(frame.size / in.voxelSize);
+    if (!(cells >= 1.0 && std::abs(cells * in.voxelSize - frame.size) < 1e-6 * frame.size))
+        throw std::logic_error("adf_bench_vdb: the ADF's domain is not a whole number of voxels");
+    DenseField f;
+    f.nodes = int(cells) + 1;
+    const std::size_t n = std::size_t(f.nodes);
+    f.values.resize(n * n * n);
+    const openvdb::FloatGrid& grid = *in.extended;
+    const double h = frame.size / cells;
+    parallelChunks(n, 1, [&](std::size_t b, std::size_t e) {
+        auto acc = grid.getConstAccessor();
+        for (std::size_t k = b; k < e; ++k)
+            for (std::size_t j = 0; j < n; ++j)
+                for (std::size_t i = 0; i < n; ++i) {
+                    const Vec3 w = frame.origin + Vec3(double(i), double(j), double(k)) * h;
+                    const openvdb::Vec3d ip = grid.worldToIndex(openvdb::Vec3d(w.x, w.y, w.z));
+                    f.values[(k * n + j) * n + i] = openvdb::tools::BoxSampler::sample(acc, ip);
+                }
+    });
+    return f;
+}
+
+/// A NanoVDB grid with the ADF's domain cube in its index space.
+NanoField nanoField(const NanoHandle& h, const Frame& frame) {
+    const nanovdb::FloatGrid& g = nanoGrid(h);
+    const nanovdb::Vec3d o =
+        g.worldToIndex(nanovdb::Vec3d(frame.origin.x, frame.origin.y, frame.origin.z));
+    NanoField f;
+    f.data = h.data();
+    f.bytes = h.size();
+    f.indexOrigin = Vec3(o[0], o[1], o[2]);
+    f.indexPerUnit = frame.size / g.voxelSize()[0];
+    return f;
+}
+
+/// One GL frame, timed: its image and the GL timer query's milliseconds.
+using GlFrameFn = std::function<std::pair<render::Image, double>()>;
+
+// Manual time = wall-clock time of a whole frame (draw, then read-back of its targets, which
+// waits for the frame like glFinish): llvmpipe's GL_TIME_ELAPSED covers only part of its work,
+// so the timer query is a counter. adf-gl reads back every AOV (32 bytes a pixel), the peers
+// colour, depth and iterations (12 bytes a pixel).
+void glBenchmark(benchmark::State& state, const GlJob* j, const std::string method, GlFrameFn frame,
+                 std::uint64_t bytes) {
+    render::Image img = frame().first; // shader JIT and upload, untimed
     std::vector<double> gpu;
     for (auto _ : state) {
         const auto t0 = Clock::now();
-        (void)r->render(cam, {}, w, w);
+        auto [image, gpuMs] = frame();
         state.SetIterationTime(secondsSince(t0));
-        gpu.push_back(r->lastGpuMilliseconds());
+        img = std::move(image);
+        gpu.push_back(gpuMs);
     }
-    state.SetItemsProcessed(std::int64_t(state.iterations()) * w * w);
+    const render::Image& ref = j->adf;
+    std::uint64_t hits = 0, agree = 0, steps = 0;
+    std::vector<double> dt;
+    for (std::size_t i = 0; i < img.pixelCount(); ++i) {
+        const bool hit = img.isHit(i), refHit = ref.isHit(i);
+        hits += hit;
+        agree += hit == refHit;
+        if (hit) steps += std::uint64_t(img.iterations[i]);
+        if (hit && refHit) dt.push_back(std::abs(double(img.depth[i]) - ref.depth[i]));
+    }
+    const double n = double(img.pixelCount());
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(img.pixelCount()));
     state.counters["gpu_timer_ms"] = median(gpu);
+    state.counters["hit_fraction"] = double(hits) / n;
+    state.counters["agree_with_adf"] = double(agree) / n;
+    state.counters["depth_diff_med_vox"] = median(dt) / j->s->in.voxelSize;
+    state.counters["steps_per_hit"] = hits ? double(steps) / double(hits) : 0.0;
+    state.counters["gpu_bytes"] = double(bytes);
+    if (!gGlPng.empty()) render::writePng(img, gGlPng + "/" + j->label + "_" + method + ".png");
+}
+
+/// The peers of one input, built once for all its views; a peer the context cannot hold (a
+/// buffer above GL_MAX_SHADER_STORAGE_BLOCK_SIZE, say) is left out with a message, any other
+/// failure (a shader that does not compile) ends the run.
+std::vector<std::pair<std::string, GlPeerTracer*>> makePeers(const Setup& s) {
+    std::vector<std::pair<std::string, GlPeerTracer*>> peers;
+    auto add = [&](const char* name, auto&& make) {
+        try {
+            gPeers.push_back(make());
+            peers.emplace_back(name, gPeers.back().get());
+        } catch (const GpuCapacityError& e) {
+            std::fprintf(stderr, "adf_bench_vdb: no %s frames for %s (%s)\n", name,
+                         s.in.label().c_str(), e.what());
+        }
+    };
+    const Frame& frame = s.adf.frame;
+    add("dense-gl", [&] { return std::make_unique<GlPeerTracer>(denseField(s.in, frame)); });
+    add("pnanovdb-gl",
+        [&] { return std::make_unique<GlPeerTracer>(nanoField(s.nanoBand, frame)); });
+    add("pnanovdb-extended-gl",
+        [&] { return std::make_unique<GlPeerTracer>(nanoField(s.nanoExt, frame)); });
+    return peers;
+}
+
+void registerGl(Setup* sp, const render::Camera& camera, const std::string& view, int w,
+                const std::vector<std::pair<std::string, GlPeerTracer*>>& peers) {
+    gRenderers.push_back(std::make_unique<render::GlRenderer>(sp->adf));
+    render::GlRenderer* r = gRenderers.back().get();
+    auto j = std::make_unique<GlJob>();
+    j->s = sp;
+    j->label = sp->in.label() + "_" + view;
+    j->camera = camera;
+    j->setup = render::traceSetup(sp->adf, r->range(), j->camera, {}, w, w, true);
+    j->adf = r->render(j->camera, {}, w, w);
+    j->adfBytes = r->gpuBytes();
+    GlJob* jp = j.get();
+    gGlJobs.push_back(std::move(j));
+    const std::string prefix = "BM_Frame/" + sp->in.label() + "/" + view + "/";
+    auto add = [&](const std::string& method, GlFrameFn fn, std::uint64_t bytes) {
+        benchmark::RegisterBenchmark((prefix + method).c_str(), glBenchmark, jp, method,
+                                     std::move(fn), bytes)
+            ->Iterations(3)
+            ->UseManualTime()
+            ->Unit(benchmark::kMillisecond);
+    };
+    add(
+        "adf-gl",
+        [r, jp, w] {
+            render::Image img = r->render(jp->camera, {}, w, w);
+            return std::make_pair(std::move(img), r->lastGpuMilliseconds());
+        },
+        jp->adfBytes);
+    for (const auto& [name, peer] : peers)
+        add(
+            name,
+            [peer, jp] {
+                render::Image img = peer->render(jp->setup);
+                return std::make_pair(std::move(img), peer->lastGpuMilliseconds());
+            },
+            peer->bytes());
 }
 #endif
 
@@ -378,6 +527,10 @@ void registerInput(const Options& o, const std::string& mesh, int res) {
 #ifdef ADF_BENCH_HAVE_TRACE
     if (o.frame > 0) {
         const render::ValueRange range = render::voxelRange(sp->adf);
+#ifdef ADF_BENCH_HAVE_GL
+        std::vector<std::pair<std::string, GlPeerTracer*>> peers;
+        bool peersMade = false;
+#endif
         for (const std::string& view : o.views) {
             auto j = std::make_unique<RayJob>();
             j->s = sp;
@@ -404,13 +557,11 @@ void registerInput(const Options& o, const std::string& mesh, int res) {
                 }
 #ifdef ADF_BENCH_HAVE_GL
             if (gGl) {
-                gRenderers.push_back(std::make_unique<render::GlRenderer>(sp->adf));
-                const std::string name = "BM_Frame/" + label + "/" + view + "/adf-gl";
-                benchmark::RegisterBenchmark(name.c_str(), glBenchmark, gRenderers.back().get(),
-                                             j->camera, o.frame)
-                    ->Iterations(3)
-                    ->UseManualTime()
-                    ->Unit(benchmark::kMillisecond);
+                if (!peersMade) {
+                    peers = makePeers(*sp);
+                    peersMade = true;
+                }
+                registerGl(sp, j->camera, view, o.frame, peers);
             }
 #endif
             gRayJobs.push_back(std::move(j));
@@ -452,6 +603,8 @@ int main(int argc, char** argv) {
                 o.sets = splitList(value());
             } else if (k == "--gl") {
                 o.gl = true;
+            } else if (k == "--gl-png") {
+                o.glPng = value();
             } else if (k == "--csv") {
                 sweepCsv = openCsv(value(), kSweepHeader);
             } else if (k == "--memory-csv") {
@@ -476,6 +629,8 @@ int main(int argc, char** argv) {
             try {
                 gGl = std::make_unique<render::OffscreenContext>();
                 benchmark::AddCustomContext("gl", gGl->describe());
+                gGlPng = o.glPng;
+                if (!gGlPng.empty()) std::filesystem::create_directories(gGlPng);
             } catch (const std::exception& e) {
                 std::fprintf(stderr, "adf_bench_vdb: no GL frame times (%s)\n", e.what());
             }
@@ -492,7 +647,9 @@ int main(int argc, char** argv) {
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
 #ifdef ADF_BENCH_HAVE_GL
-    gRenderers.clear(); // before the context goes
+    gPeers.clear(); // GL objects, before the context goes
+    gRenderers.clear();
+    gGlJobs.clear();
     gGl.reset();
 #endif
     return 0;

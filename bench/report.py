@@ -204,7 +204,7 @@ def plot_scaling(scaling, out_dir):
 
 def parse_name(name):
     # BM_Query/<input>/<set>/<method>/threads:<t>/... ; BM_Rays/<input>/<view>/<method>/threads:<t>
-    # BM_Frame/<input>/<view>/adf-gl/...
+    # BM_Frame/<input>/<view>/<method>/... (adf-gl, dense-gl, pnanovdb-gl, pnanovdb-extended-gl)
     parts = name.split("/")
     m = re.search(r"/threads:(\d+)", name)
     return parts[0], parts[1], parts[2], parts[3], int(m.group(1)) if m else 0
@@ -246,7 +246,10 @@ def main():
                                  hit=e.get("hit_fraction"), agree=e.get("agree_with_adf"),
                                  dt=e.get("depth_diff_med_vox")))
         elif kind == "BM_Frame":
-            frame_rows.append(dict(input=inp, view=s, ms=ms(e), gpu=e.get("gpu_timer_ms")))
+            frame_rows.append(dict(input=inp, view=s, method=method, ms=ms(e),
+                                   gpu=e.get("gpu_timer_ms"), hit=e.get("hit_fraction"),
+                                   agree=e.get("agree_with_adf"), dt=e.get("depth_diff_med_vox"),
+                                   steps=e.get("steps_per_hit"), bytes=e.get("gpu_bytes")))
 
     figs = plot_sweep(sweep, raw, memory)
     qfig = plot_queries(query_rows, raw)
@@ -489,14 +492,7 @@ def main():
     else:
         md.append("Not measured in this run (the renderer's CPU tracer was not built).\n")
     if frame_rows:
-        md.append(
-            f"GL ray caster ({gl}) on the same ADF and cameras at the same size: wall-clock time "
-            f"of `GlRenderer::render` (draw and read-back of every AOV), median of the "
-            f"repetitions of 3 frames each, after one untimed frame for shader JIT and upload; "
-            f"the GL timer query's figure is given for reference (see §1):\n")
-        md.append(table(["input", "view", "GL frame ms (wall)", "Hz", "timer query ms"],
-                        [[f["input"], f["view"], fmt(f["ms"]), fmt(1e3 / f["ms"]), fmt(f["gpu"])]
-                         for f in sorted(frame_rows, key=lambda f: (f["input"], f["view"]))]) + "\n")
+        md.append(gl_frames(frame_rows, gl, context.get("frame", "512")))
 
     # ---- Coherence
     coh = [(q, by2) for q in query_rows if q["method"] == "adf" and q["set"] == "path"
@@ -551,6 +547,70 @@ def main():
 
     with open(a.out, "w") as f:
         f.write("\n".join(md))
+
+
+GL_PEERS = (("dense-gl", "dense"), ("pnanovdb-gl", "NanoVDB band"),
+            ("pnanovdb-extended-gl", "NanoVDB ext"))
+
+
+def gl_frames(frame_rows, gl, frame):
+    """The GL frame table: the ray caster against its peers, same rays and budget."""
+    by = {(f["input"], f["view"], f["method"]): f for f in frame_rows}
+    out = [
+        f"GL frames ({gl}), {frame}×{frame}, same cameras as above: adf-gl is the project's ray "
+        f"caster (`GlRenderer::render`, every AOV read back) on the default superficial ADF; its "
+        f"peers (`bench/gl_peers.cpp`, `bench/shaders/`) run the same sphere tracing in a "
+        f"fragment shader over a full-screen triangle, on the same rays, hit tolerance (1.5 × "
+        f"the ADF's error bound) and iteration cap (128), entering at the ADF's domain cube and "
+        f"stepping by the field's value, with the same Phong shading and a central-difference "
+        f"normal: *dense* = the extended grid resampled at the domain cube's voxel nodes into a "
+        f"dense `GL_R32F` 3D texture filtered by the texture unit (`GL_LINEAR`); *NanoVDB band* "
+        f"= the band grid users hold, `openToNanoVDB`, in a shader storage buffer read through "
+        f"`PNanoVDB.h` (GLSL mode; one read accessor per ray, 8 `pnanovdb_read_float` lookups "
+        f"per trilinear sample), so beyond the band it reads the clamped background and steps "
+        f"3 voxels at a time (a long way across a large domain, within the same 128-step cap); "
+        f"*NanoVDB ext* = the same on the extended grid (the field the ADF "
+        f"reproduces). Time: wall clock of one frame (draw, then read-back of the targets, which "
+        f"waits for the frame), median of the repetitions of 3 frames each after one untimed "
+        f"frame for shader JIT and upload; the `GL_TIME_ELAPSED` query is in the JSON "
+        f"(`gpu_timer_ms`; see §1 for why it is not used). The superficial ADF steps by (1 − its "
+        f"relative bound) × the distance (paper §4.2, about 0.9), the peers by the full value. "
+        f"**adf time / peer time**: above "
+        f"1 the ADF is slower than that peer, below 1 faster. *agree* = share of pixels whose "
+        f"hit/miss matches adf-gl's (the others are silhouette pixels, where the ADF's "
+        f"reconstruction, within its 0.5-voxel bound of the field, decides a grazing ray the "
+        f"other way: with a complete ADF at 0.1 voxel the masks agree on 99.98%, knot1@64, "
+        f"256²); *steps/hit* = "
+        f"sphere-tracing steps per hit pixel.\n"]
+    rows = []
+    for (inp, v) in sorted({(f["input"], f["view"]) for f in frame_rows}):
+        adf = by.get((inp, v, "adf-gl"))
+        if not adf:
+            continue
+        peers = [by.get((inp, v, m)) for m, _ in GL_PEERS]
+        cells = [inp, v, fmt(adf["ms"])]
+        cells += [fmt(p["ms"]) if p else "–" for p in peers]
+        cells += [f"{fmt(adf['ms'] / p['ms'])}×" if p else "–" for p in peers]
+        cells += [f"{p['agree'] * 100:.2f}%" if p else "–" for p in peers]
+        cells += [fmt(f["steps"]) if f else "–" for f in [adf] + peers]
+        rows.append(cells)
+    names = [n for _, n in GL_PEERS]
+    out.append(table(["input", "view", "adf-gl ms"] + [f"{n} ms" for n in names] +
+                     [f"adf time / {n} time" for n in names] +
+                     [f"agree {n}" for n in names] +
+                     ["steps/hit adf"] + [f"steps/hit {n}" for n in names], rows) + "\n")
+    sizes = {}
+    for f in frame_rows:
+        if f.get("bytes"):
+            sizes.setdefault(f["input"], {})[f["method"]] = f["bytes"]
+    if sizes:
+        out.append("What each GL tracer holds on the GPU (the ADF's textures and tables; the "
+                   "dense texture; the NanoVDB buffers):\n")
+        rows = [[inp] + [fmt_bytes(d[m]) if m in d else "–"
+                         for m in ["adf-gl"] + [m for m, _ in GL_PEERS]]
+                for inp, d in sorted(sizes.items())]
+        out.append(table(["input", "adf-gl"] + names, rows) + "\n")
+    return "\n".join(out)
 
 
 def span(values, digits=2):
@@ -630,11 +690,29 @@ def findings(sweep, memory, query_rows, ray_rows, frame_rows):
             f"nodes and read voxel values only inside the band. The CPU tracer is the reference "
             f"the GL path is tested against, not a tuned CPU renderer.")
     if frame_rows:
-        gl = [f["ms"] for f in frame_rows]
+        gl = [f["ms"] for f in frame_rows if f["method"] == "adf-gl"]
         out.append(
-            f"- **GL ray caster**: on llvmpipe (no GPU here) a 512² frame takes "
+            f"- **GL ray caster**: on llvmpipe (no GPU here) a frame (size as in §4) takes "
             f"{fmt(min(gl))}–{fmt(max(gl))} ms ({fmt(1e3 / max(gl))}–{fmt(1e3 / min(gl))} Hz) "
             f"on the same 2 cores; no figure for a GPU was measured.")
+        by = {(f["input"], f["view"], f["method"]): f for f in frame_rows}
+        for m, name in GL_PEERS:
+            rs = [by[k]["ms"] / by[k[:2] + (m,)]["ms"] for k in by
+                  if k[2] == "adf-gl" and k[:2] + (m,) in by]
+            ag = [by[k[:2] + (m,)]["agree"] for k in by
+                  if k[2] == "adf-gl" and k[:2] + (m,) in by]
+            if rs:
+                verdict = ("adf slower" if min(rs) > 1 else "adf faster" if max(rs) < 1 else
+                           "adf sometimes faster, sometimes slower")
+                out.append(
+                    f"  Against the {name} peer (`{m}`, same rays and budget) adf-gl's frame "
+                    f"time is {span(rs)} its time ({verdict}); their hit masks agree on "
+                    f"{min(ag) * 100:.1f}–{max(ag) * 100:.1f}% of the pixels.")
+        out.append(
+            "  The dense texture is one filtered fetch a step, as cheap as a field gets on a GPU, "
+            "but its size grows with the cube of the domain; the ADF pays a hash search per step "
+            "for its small size. PNanoVDB pays a tree walk (or an accessor hit) for each of 8 "
+            "voxels a step, and on the band grid also short steps outside the band.")
     if sweep:
         ext = [r["extend_s"] for r in sweep if int(r["res"]) >= 256]
         bld = [r["build_s"] for r in sweep if int(r["res"]) >= 256]
@@ -647,6 +725,22 @@ def findings(sweep, memory, query_rows, ray_rows, frame_rows):
                 f"voxels needs about a second, because the exact bound reads every source voxel "
                 f"of the large cells near the root.")
     return "\n".join(out) if out else "No comparison was run."
+
+
+def missing_peers(frame_rows):
+    """A line naming the GL peers left out of some inputs (adf_bench_vdb's log says why)."""
+    have = defaultdict(set)
+    for f in frame_rows:
+        have[f["input"]].add(f["method"])
+    gaps = [f"{m} at {inp}" for inp, ms_ in sorted(have.items()) if "adf-gl" in ms_
+            for m, _ in GL_PEERS if m not in ms_]
+    if not gaps:
+        return ""
+    return (f"- GL peers missing from this run's figures: {', '.join(gaps)}. adf_bench_vdb "
+            f"leaves out a peer whose data exceed the context's limits (llvmpipe's "
+            f"`GL_MAX_SHADER_STORAGE_BLOCK_SIZE`, 128 MiB, for a NanoVDB buffer: the extended "
+            f"grid's from resolution 256 up; `GL_MAX_3D_TEXTURE_SIZE` for the dense texture) and "
+            f"says so in its log.")
 
 
 def not_measured(mode, memory, frame_rows, analytic):
@@ -666,8 +760,7 @@ def not_measured(mode, memory, frame_rows, analytic):
         "- GPU frame times: no GPU in this session; the GL figures are Mesa llvmpipe (the shader "
         "on the CPU) and say nothing about a GPU." if frame_rows else
         "- GL frame times: no OpenGL context was available.",
-        "- The GL comparisons against sphere tracing a dense 3D texture and a NanoVDB grid in "
-        "GLSL (`PNanoVDB.h`) were not written: they need shaders of their own.",
+        missing_peers(frame_rows),
         "- `vdb_render` was not timed (its output includes shading and file writing; the "
         "intersector it uses, `LevelSetRayIntersector`, is timed directly in §4).",
     ]

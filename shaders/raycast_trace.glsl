@@ -7,8 +7,7 @@
 // below the tolerance (greater than the error bound), and is discarded when it leaves the cube or
 // spends the iteration cap. src/render/cpu_tracer.cpp is the same algorithm on the CPU.
 //
-// Everything is in the ADF's unit cube: the camera was carried into it on the CPU in double
-// precision, so the numbers here are of order 1 wherever the ADF sits in the world.
+// The camera uniforms and the ray-box test are common_ray.glsl's.
 //
 // Effects (compile-time, from render_settings.h): ADF_EFFECT_OFFSET, ADF_EFFECT_LOD,
 // ADF_EFFECT_LEVEL_COLOR, ADF_EFFECT_ITERATION_COLOR, ADF_EFFECT_CELL_NORMALS,
@@ -16,16 +15,6 @@
 // read range-checked; a pixel whose ray read out of range draws magenta). A disabled effect has
 // no code and no uniform.
 
-uniform vec3 uEye;         // unit-cube eye
-uniform vec3 uForward;     // unit view direction
-uniform vec3 uRight;       // right * tan(fov / 2) * aspect
-uniform vec3 uUp;          // up * tan(fov / 2)
-uniform vec3 uToLight;     // unit direction to the light
-uniform vec2 uResolution;  // image size in pixels
-uniform float uTolerance;  // hit tolerance, unit-cube units
-uniform float uInvFrameSize; // 1 / world side of the root cube
-uniform float uFrameSize;  // world side of the root cube
-uniform int uMaxIterations;
 uniform float uNear, uFar; // clip planes of the depth buffer, unit-cube units
 #if defined(ADF_EFFECT_OFFSET)
 uniform float uIsovalue;   // world units
@@ -44,24 +33,6 @@ uniform float uFrameSizeB; // world side of B's root cube
 uniform vec3 uBoxMin, uBoxMax; // the union of both cubes, A's unit coordinates
 #endif
 
-
-/// Entry and exit of the ray with a box; false if it misses (the CPU's intersectBox).
-bool adf_intersectBox(vec3 o, vec3 d, vec3 lo, vec3 hi, out float tNear, out float tFar) {
-    tNear = -3.0e38;
-    tFar = 3.0e38;
-    for (int a = 0; a < 3; ++a) {
-        if (d[a] == 0.0) {
-            if (o[a] < lo[a] || o[a] > hi[a]) return false;
-            continue;
-        }
-        float inv = 1.0 / d[a];
-        float t0 = (lo[a] - o[a]) * inv;
-        float t1 = (hi[a] - o[a]) * inv;
-        tNear = max(tNear, min(t0, t1));
-        tFar = min(tFar, max(t0, t1));
-    }
-    return tFar >= max(tNear, 0.0);
-}
 
 #if defined(ADF_EFFECT_MORPH)
 /// Distance of volume @p v at unit point @p u of its cube, world units; outside the cube, the
@@ -99,8 +70,7 @@ struct AdfPixel {
 
 /// Trace the ray through the pixel whose centre is @p fragCoord (window coordinates, y up).
 AdfPixel adf_tracePixel(vec2 fragCoord) {
-    vec2 ndc = fragCoord / uResolution * 2.0 - 1.0;
-    vec3 dir = normalize(uForward + ndc.x * uRight + ndc.y * uUp);
+    vec3 dir = adf_rayDirection(fragCoord);
 #if defined(ADF_EFFECT_OFFSET)
     float iso = uIsovalue;
 #else

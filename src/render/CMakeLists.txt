@@ -29,12 +29,13 @@ set(shader_files
     ${ADF_SHADER_DIR}/include/adf/gpu/layout.h
     ${ADF_SHADER_DIR}/include/adf/gpu/shading.h
     ${ADF_SHADER_DIR}/common_query.glsl
+    ${ADF_SHADER_DIR}/common_ray.glsl
     ${ADF_SHADER_DIR}/raycast_trace.glsl
     ${ADF_SHADER_DIR}/raycast.vert
     ${ADF_SHADER_DIR}/raycast.frag
     ${ADF_SHADER_DIR}/raycast.comp)
-set(shader_names layout.h shading.h common_query.glsl raycast_trace.glsl raycast.vert raycast.frag
-    raycast.comp)
+set(shader_names layout.h shading.h common_query.glsl common_ray.glsl raycast_trace.glsl
+    raycast.vert raycast.frag raycast.comp)
 set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
 add_custom_command(OUTPUT ${embedded}
     COMMAND ${CMAKE_COMMAND} "-DOUTPUT=${embedded}" "-DFILES=${shader_files}"
@@ -47,8 +48,10 @@ find_program(ADF_GLSLANG_VALIDATOR glslangValidator)
 if(ADF_GLSLANG_VALIDATOR)
     set(frag_files ${ADF_SHADER_DIR}/include/adf/gpu/layout.h
         ${ADF_SHADER_DIR}/include/adf/gpu/shading.h ${ADF_SHADER_DIR}/common_query.glsl
-        ${ADF_SHADER_DIR}/raycast_trace.glsl ${ADF_SHADER_DIR}/raycast.frag)
-    set(frag_names layout.h shading.h common_query.glsl raycast_trace.glsl raycast.frag)
+        ${ADF_SHADER_DIR}/common_ray.glsl ${ADF_SHADER_DIR}/raycast_trace.glsl
+        ${ADF_SHADER_DIR}/raycast.frag)
+    set(frag_names layout.h shading.h common_query.glsl common_ray.glsl raycast_trace.glsl
+        raycast.frag)
     # Every effect off, every effect on, and the other normal mode: each #if branch is compiled.
     set(variants "none" "ADF_EFFECT_OFFSET,ADF_EFFECT_LOD,ADF_EFFECT_LEVEL_COLOR,ADF_EFFECT_SCALED_STEP,ADF_EFFECT_AOVS"
         "ADF_EFFECT_CELL_NORMALS,ADF_EFFECT_ITERATION_COLOR,ADF_EFFECT_AOVS"
@@ -83,7 +86,8 @@ if(ADF_GLSLANG_VALIDATOR)
     set(comp_files ${frag_files})
     list(REMOVE_AT comp_files -1)
     list(APPEND comp_files ${ADF_SHADER_DIR}/raycast.comp)
-    set(comp_names layout.h shading.h common_query.glsl raycast_trace.glsl raycast.comp)
+    set(comp_names layout.h shading.h common_query.glsl common_ray.glsl raycast_trace.glsl
+        raycast.comp)
     set(stamp ${CMAKE_CURRENT_BINARY_DIR}/shader_check_comp.stamp)
     add_custom_command(OUTPUT ${stamp}
         COMMAND ${CMAKE_COMMAND} "-DVALIDATOR=${ADF_GLSLANG_VALIDATOR}" -DSTAGE=comp

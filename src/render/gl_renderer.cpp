@@ -35,6 +35,10 @@ void set3f(GLuint p, const char* name, const Vec3& v) {
     if (loc >= 0) glProgramUniform3f(p, loc, float(v.x), float(v.y), float(v.z));
 }
 
+} // namespace
+
+namespace detail {
+
 GLuint makeTarget(GLenum format, int w, int h) {
     GLuint tex = 0;
     glGenTextures(1, &tex);
@@ -46,21 +50,25 @@ GLuint makeTarget(GLenum format, int w, int h) {
     return tex;
 }
 
-template <typename T>
-void readTarget(GLenum attachment, GLenum format, GLenum type, int w, int h, int channels,
-                std::vector<T>& out) {
-    std::vector<T> raw(std::size_t(w) * std::size_t(h) * std::size_t(channels));
-    glReadBuffer(attachment);
-    glReadPixels(0, 0, w, h, format, type, raw.data());
-    // GL's row 0 is the bottom one; Image's is the top.
-    const std::size_t row = std::size_t(w) * std::size_t(channels);
-    out.resize(raw.size());
-    for (int y = 0; y < h; ++y)
-        std::memcpy(out.data() + std::size_t(h - 1 - y) * row, raw.data() + std::size_t(y) * row,
-                    row * sizeof(T));
-}
+} // namespace detail
 
-} // namespace
+using detail::makeTarget;
+using detail::readTarget;
+
+void setFrameUniforms(GLuint p, const TraceSetup& s) {
+    set3f(p, "uEye", s.eye);
+    set3f(p, "uForward", s.forward);
+    set3f(p, "uRight", s.right);
+    set3f(p, "uUp", s.up);
+    set3f(p, "uToLight", s.toLight);
+    set2f(p, "uResolution", s.width, s.height);
+    set1f(p, "uTolerance", s.toleranceUnit);
+    set1f(p, "uInvFrameSize", 1.0 / s.frameSize);
+    set1f(p, "uFrameSize", s.frameSize);
+    set1i(p, "uMaxIterations", s.maxIterations);
+    set1f(p, "uNear", s.nearUnit);
+    set1f(p, "uFar", s.farUnit);
+}
 
 GlRenderer::GlRenderer(const Adf& adf) : mAdf(&adf), mRange(voxelRange(adf)) {
     if (!glGetString(GL_VERSION)) throw GpuError("GlRenderer: no OpenGL context is current");
@@ -142,18 +150,7 @@ void GlRenderer::setUniforms(GLuint p, const TraceSetup& s) {
         set3f(p, "uBoxMax", s.boxMax);
     }
     mLastEffects = s.effects;
-    set3f(p, "uEye", s.eye);
-    set3f(p, "uForward", s.forward);
-    set3f(p, "uRight", s.right);
-    set3f(p, "uUp", s.up);
-    set3f(p, "uToLight", s.toLight);
-    set2f(p, "uResolution", s.width, s.height);
-    set1f(p, "uTolerance", s.toleranceUnit);
-    set1f(p, "uInvFrameSize", 1.0 / s.frameSize);
-    set1f(p, "uFrameSize", s.frameSize);
-    set1i(p, "uMaxIterations", s.maxIterations);
-    set1f(p, "uNear", s.nearUnit);
-    set1f(p, "uFar", s.farUnit);
+    setFrameUniforms(p, s);
     if (s.effects & kEffectOffset) set1f(p, "uIsovalue", s.isovalue);
     if (s.effects & kEffectScaledStep) set1f(p, "uStepScale", s.stepScale);
     if (s.effects & kEffectLod) set1i(p, "uAdfMaxLevel", s.maxLevel);

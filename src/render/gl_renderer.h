@@ -11,11 +11,39 @@
 
 #include <epoxy/gl.h>
 
+#include <cstdint>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace adf::render {
+
+namespace detail {
+/// A @p width x @p height 2D texture of @p format, one level, nearest filtering: a render target.
+[[nodiscard]] GLuint makeTarget(GLenum format, int width, int height);
+
+/// Read @p attachment of the bound framebuffer (@p channels values of @p type a pixel) into
+/// @p out with row 0 at the top, as Image holds it (GL's row 0 is the bottom one).
+template <typename T>
+void readTarget(GLenum attachment, GLenum format, GLenum type, int width, int height, int channels,
+                std::vector<T>& out) {
+    std::vector<T> raw(std::size_t(width) * std::size_t(height) * std::size_t(channels));
+    glReadBuffer(attachment);
+    glReadPixels(0, 0, width, height, format, type, raw.data());
+    const std::size_t row = std::size_t(width) * std::size_t(channels);
+    out.resize(raw.size());
+    for (int y = 0; y < height; ++y)
+        std::memcpy(out.data() + std::size_t(height - 1 - y) * row,
+                    raw.data() + std::size_t(y) * row, row * sizeof(T));
+}
+} // namespace detail
+
+/// @brief Set the frame uniforms of shaders/common_ray.glsl (eye, view basis, light, image size,
+/// hit tolerance, iteration cap, root-cube size) and the depth-buffer clip planes of @p program
+/// from @p setup, so that every program tracing a frame's rays (the ray caster, the benchmarks'
+/// peer tracers) gets the same ones. Uniforms @p program does not use are skipped.
+void setFrameUniforms(GLuint program, const TraceSetup& setup);
 
 /// @brief The OpenGL ray caster (paper section 4) over one packed ADF: a fragment program per
 /// effect set, drawn over a full-screen triangle, either into its own framebuffer with every AOV
@@ -57,6 +85,8 @@ public:
     [[nodiscard]] double lastGpuMilliseconds() const { return mLastGpuMs; }
     /// Wall-clock time of the last frame's draw, from submission to glFinish, milliseconds.
     [[nodiscard]] double lastWallMilliseconds() const { return mLastWallMs; }
+    /// Bytes of the ADF on the GPU (GpuAdf::bytes: textures and buffers).
+    [[nodiscard]] std::uint64_t gpuBytes() const { return mGpu->bytes(); }
     /// What the last frame bound (see GpuAdf::bind) and the effects it compiled.
     [[nodiscard]] const std::vector<std::string>& lastBindings() const { return mLastBindings; }
     [[nodiscard]] Effects lastEffects() const { return mLastEffects; }

@@ -20,21 +20,28 @@ const char* shaderText(const std::string& name) {
     throw GpuError("shader file '" + name + "' is not embedded in this build");
 }
 
-ShaderSource assembleShader(const std::vector<std::string>& parts, Effects effects,
-                            const std::string& extraDefines) {
+ShaderSource assembleShaderParts(const std::vector<ShaderPart>& parts, const std::string& defines) {
     ShaderSource s;
     s.files.push_back("<preamble>");
-    s.text = "#version 450 core\n" + effectDefines(effects) + extraDefines;
+    s.text = "#version 450 core\n" + defines;
     for (const auto& part : parts) {
         // "#line L N": N is the source-string number; Mesa reports 0 whatever N says, so the line
         // also carries it (file N starts at line N * kLinesPerFile + 1). mapShaderLog undoes both.
         const std::size_t n = s.files.size();
         s.text += "#line " + std::to_string(n * kLinesPerFile + 1) + " " + std::to_string(n) + "\n";
-        s.text += shaderText(part);
+        s.text += part.text;
         s.text += "\n";
-        s.files.push_back(part);
+        s.files.push_back(part.name);
     }
     return s;
+}
+
+ShaderSource assembleShader(const std::vector<std::string>& parts, Effects effects,
+                            const std::string& extraDefines) {
+    std::vector<ShaderPart> texts;
+    texts.reserve(parts.size());
+    for (const auto& part : parts) texts.push_back({part, shaderText(part)});
+    return assembleShaderParts(texts, effectDefines(effects) + extraDefines);
 }
 
 const std::vector<std::string>& raycastVertexParts() {
@@ -43,13 +50,15 @@ const std::vector<std::string>& raycastVertexParts() {
 }
 
 const std::vector<std::string>& raycastFragmentParts() {
-    static const std::vector<std::string> parts = {"layout.h", "shading.h", "common_query.glsl",
+    static const std::vector<std::string> parts = {"layout.h",           "shading.h",
+                                                   "common_query.glsl",  "common_ray.glsl",
                                                    "raycast_trace.glsl", "raycast.frag"};
     return parts;
 }
 
 const std::vector<std::string>& raycastComputeParts() {
-    static const std::vector<std::string> parts = {"layout.h", "shading.h", "common_query.glsl",
+    static const std::vector<std::string> parts = {"layout.h",           "shading.h",
+                                                   "common_query.glsl",  "common_ray.glsl",
                                                    "raycast_trace.glsl", "raycast.comp"};
     return parts;
 }

@@ -33,6 +33,18 @@ struct ShaderSource {
 [[nodiscard]] ShaderSource assembleShader(const std::vector<std::string>& parts, Effects effects,
                                           const std::string& extraDefines = {});
 
+/// @brief One part of a stage given by its text rather than by an embedded file's name (for
+/// programs outside the renderer, such as the benchmarks' peers, which read files at run time).
+struct ShaderPart {
+    std::string name; ///< what compiler messages call it, e.g. "PNanoVDB.h"
+    std::string text; ///< its whole text
+};
+
+/// @brief Assemble a stage as assembleShader does: "#version 450 core", @p defines (whole
+/// `#define` lines), then "#line L N" and the text of each of @p parts.
+[[nodiscard]] ShaderSource assembleShaderParts(const std::vector<ShaderPart>& parts,
+                                               const std::string& defines = {});
+
 /// @brief The files of the ray caster's stages, in order.
 [[nodiscard]] const std::vector<std::string>& raycastVertexParts();
 [[nodiscard]] const std::vector<std::string>& raycastFragmentParts();
