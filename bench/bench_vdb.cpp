@@ -333,6 +333,13 @@ DenseField denseField(const Input& in, const Frame& frame) {
     DenseField f;
     f.nodes = int(cells) + 1;
     const std::size_t n = std::size_t(f.nodes);
+    // The texture and its staging copy both live in host memory under llvmpipe, beside the
+    // extended grid and its NanoVDB: above 2 GiB a 512-voxel input would not fit in 23 GB.
+    const double gib = double(n * n * n) * sizeof(float) / double(1u << 30);
+    if (gib > 2.0)
+        throw GpuCapacityError("a dense texture of " + std::to_string(n) + "^3 floats (" +
+                               std::to_string(gib).substr(0, 4) +
+                               " GiB) is more than this benchmark allocates (2 GiB)");
     f.values.resize(n * n * n);
     const openvdb::FloatGrid& grid = *in.extended;
     const double h = frame.size / cells;
