@@ -10,7 +10,8 @@
 //   "band" is the narrow-band level set users hold; "extended" is the plugin's extension of it
 //   over the ADF domain, i.e. the field the ADF reproduces within its bound.
 // - BM_Rays/<mesh>@<res>/<view>/<method>/threads:<t>: one frame of W x W primary rays. Methods:
-//   adf-cpu (the project's CPU reference tracer, sphere tracing with smooth normals),
+//   adf-cpu (the project's CPU reference tracer, sphere tracing with smooth normals), adf-cpu-naive
+//   (the same with coherence off: every cell search from the root),
 //   openvdb-lsri (tools::LevelSetRayIntersector, hit point and normal), nanovdb-zc
 //   (nanovdb::ZeroCrossing, normal by central differences), all on the same camera rays.
 // - BM_Frame/<mesh>@<res>/<view>/<method>: one W x W frame of a GL sphere tracer, wall clock of
@@ -212,8 +213,9 @@ struct RayJob {
 
 std::vector<std::unique_ptr<RayJob>> gRayJobs;
 
-TraceFrame adfFrame(RayJob& j, int w) {
-    const render::CpuTracer tracer(j.s->adf);
+TraceFrame adfTrace(RayJob& j, int w, bool coherent) {
+    render::CpuTracer tracer(j.s->adf);
+    tracer.setCoherent(coherent);
     const render::Image img = tracer.render(j.camera, {}, w, w);
     TraceFrame f;
     f.hit.resize(img.pixelCount());
@@ -223,6 +225,14 @@ TraceFrame adfFrame(RayJob& j, int w) {
         f.t[i] = img.depth[i];
     }
     return f;
+}
+
+TraceFrame adfFrame(RayJob& j, int w) {
+    return adfTrace(j, w, true);
+}
+
+TraceFrame adfNaiveFrame(RayJob& j, int w) {
+    return adfTrace(j, w, false);
 }
 
 TraceFrame vdbFrame(RayJob& j, int w) {
@@ -548,8 +558,10 @@ void registerInput(const Options& o, const std::string& mesh, int res) {
             const struct {
                 const char* name;
                 FrameFn fn;
-            } tracers[] = {
-                {"adf-cpu", adfFrame}, {"openvdb-lsri", vdbFrame}, {"nanovdb-zc", nanoFrame}};
+            } tracers[] = {{"adf-cpu", adfFrame},
+                           {"adf-cpu-naive", adfNaiveFrame},
+                           {"openvdb-lsri", vdbFrame},
+                           {"nanovdb-zc", nanoFrame}};
             for (const auto& tr : tracers) j->frames[tr.name] = tr.fn(*j, o.frame);
             RayJob* jp = j.get();
             for (int t : o.threads)

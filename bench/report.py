@@ -509,6 +509,20 @@ def main():
             "the *path* set (ordered points along segments), coherent against naive search:\n")
         md.append(table(["input", "threads", "probes/query coherent", "naive",
                          "Mq/s coherent", "naive", "speed-up"], rows) + "\n")
+    ray_by = {(r["input"], r["view"], r["threads"], r["method"]): r for r in ray_rows}
+    ray_coh = [(k, r, ray_by[k[:3] + ("adf-cpu-naive",)]) for k, r in sorted(ray_by.items())
+               if k[3] == "adf-cpu" and k[:3] + ("adf-cpu-naive",) in ray_by]
+    if ray_coh:
+        md.append(
+            "On rays: the CPU tracer's frames (section 4) with coherence on (adf-cpu) and off "
+            "(adf-cpu-naive: `CpuTracer::setCoherent(false)`, every cell search starts at the "
+            "root); same rays, same hits (*agree* is the naive frame's hit mask against the "
+            "coherent one):\n")
+        rows = [[k[0], k[1], k[2], fmt(r["ms"]), fmt(n["ms"]),
+                 f"{(n['ms'] / r['ms'] - 1) * 100:.0f}%", fmt(n["agree"])]
+                for k, r, n in ray_coh]
+        md.append(table(["input", "view", "threads", "coherent ms", "naive ms",
+                         "speed-up from coherence", "agree"], rows) + "\n")
 
     # ---- 5. Scaling
     md.append("## 5. Scaling\n")

@@ -94,6 +94,7 @@ def convert_file(
     resolution: int,
     voxel_size: float,
     extend: str,
+    far_spacing: int,
     progress: _Progress,
 ) -> Tuple[Adf, List[str], Dict[str, Any], str]: ...
 def export_vdb(

@@ -469,6 +469,7 @@ def convert(
     resolution: Optional[int] = None,
     voxel_size: Optional[float] = None,
     extend: str = "fast-sweeping",
+    far_spacing: int = 0,
     progress: Optional[ProgressCallback] = None,
 ) -> Field:
     """Convert a VDB level set or a closed mesh into an ADF (what ``adf convert`` does).
@@ -492,6 +493,9 @@ def convert(
             (None = 116, so the domain cube is 128 voxels a side).
         voxel_size: meshes: voxel size, world units (overrides ``resolution``).
         extend: band extension: ``"fast-sweeping"``, ``"exact"`` or ``"none"``.
+        far_spacing: fast sweeping: voxels between the far field's nodes, a power of two in
+            [1, 64] (1 sweeps every voxel of the cube; 0 = automatic: at least 2, at most 128
+            nodes along the cube's edge). See plugins/openvdb/README.md.
         progress: ``progress(stage, fraction)`` callback, or None.
 
     Raises:
@@ -512,10 +516,13 @@ def convert(
         raise TypeError(f"{where}: grid must be a grid name (str) or None")
     res = 116 if resolution is None else integer(resolution, "resolution", where, 1, 1 << 16)
     vsize = positive(voxel_size, "voxel_size", where)
+    spacing = integer(far_spacing, "far_spacing", where, 0, 64)
+    if spacing & (spacing - 1):
+        raise ValueError(f"{where}: far_spacing must be 0 or a power of two up to 64, not {spacing}")
 
     def run(path: str, grid_name: str) -> Field:
         impl, warnings, _mesh, _method = _adf.convert_file(
-            path, mode, error, rel, depth, iso, grid_name, res, vsize, extend, progress
+            path, mode, error, rel, depth, iso, grid_name, res, vsize, extend, spacing, progress
         )
         for line in warnings:
             import warnings as _warnings  # noqa: PLC0415

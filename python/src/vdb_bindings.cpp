@@ -35,7 +35,7 @@ py::dict meshReport(const vdb::MeshReport& r) {
 py::tuple convertFilePy(const std::string& path, const std::string& mode, double maxError,
                         double relative, int maxDepth, double isovalue, const std::string& grid,
                         int resolution, double voxelSize, const std::string& extend,
-                        const py::object& progress) {
+                        int farSpacing, const py::object& progress) {
     vdb::ConvertOptions options;
     options.build.mode = parseMode(mode, "adf.convert");
     options.build.maxError = maxError;
@@ -50,6 +50,7 @@ py::tuple convertFilePy(const std::string& path, const std::string& mode, double
     } catch (const InputError& e) {
         throw InputError(std::string("adf.convert: extend: ") + e.what());
     }
+    options.extend.farSpacing = farSpacing;
     auto adf = std::make_shared<Adf>();
     vdb::ConvertResult result = withProgress(
         progress, [&](const ProgressFn& fn) { return vdb::convertFile(path, options, fn); });
@@ -99,7 +100,8 @@ py::dict meshToVdbPy(const std::string& meshPath, const std::string& vdbPath, in
 void bindVdb(py::module_& m) {
     m.def("convert_file", &convertFilePy, py::arg("path"), py::arg("mode"), py::arg("max_error"),
           py::arg("relative"), py::arg("max_depth"), py::arg("isovalue"), py::arg("grid"),
-          py::arg("resolution"), py::arg("voxel_size"), py::arg("extend"), py::arg("progress"));
+          py::arg("resolution"), py::arg("voxel_size"), py::arg("extend"), py::arg("far_spacing"),
+          py::arg("progress"));
     m.def("export_vdb", &exportVdbPy, py::arg("adf"), py::arg("path"), py::arg("half_width"),
           py::arg("voxel_size"), py::arg("grid_name"));
     m.def("mesh_to_vdb", &meshToVdbPy, py::arg("mesh_path"), py::arg("vdb_path"),

@@ -132,6 +132,17 @@ def test_open_mesh_warns(tmp_path):
         adf.convert(path, resolution=16, max_depth=4)
 
 
+def test_far_spacing_is_recorded_and_checked(source_grid):
+    every = adf.convert(source_grid, far_spacing=1)
+    two = adf.convert(source_grid, far_spacing=2)
+    assert "far field" not in every.info["source"]["description"]
+    assert "far field every 2 voxels" in two.info["source"]["description"]
+    assert two.bound_exact and two.error_bound <= 0.5 * VOXEL + 1e-9
+    for bad in (3, -1, 128):
+        with pytest.raises(ValueError, match="far_spacing"):
+            adf.convert(source_grid, far_spacing=bad)
+
+
 def test_progress_during_convert(source_grid):
     stages = []
     adf.convert(source_grid, progress=lambda stage, f: stages.append(stage))

@@ -118,8 +118,10 @@ RayHit traceWith(Query& query, Query* queryB, const Adf& adf, const Adf* adfB, c
 RayHit CpuTracer::trace(const TraceSetup& setup, const Vec3& origin, const Vec3& direction) const {
     const int cap = (setup.effects & kEffectLod) ? setup.maxLevel : -1;
     Query query(*mAdf, cap);
+    query.setCoherent(mCoherent);
     if (mMorph.adf) {
         Query queryB(*mMorph.adf, cap);
+        queryB.setCoherent(mCoherent);
         return traceWith(query, &queryB, *mAdf, mMorph.adf, setup, origin, direction);
     }
     return traceWith(query, nullptr, *mAdf, nullptr, setup, origin, direction);
@@ -140,8 +142,12 @@ Image CpuTracer::render(const Camera& camera, const RenderSettings& settings, in
     tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
         const int cap = (s.effects & kEffectLod) ? s.maxLevel : -1;
         Query query(*mAdf, cap);
+        query.setCoherent(mCoherent);
         std::unique_ptr<Query> queryB;
-        if (mMorph.adf) queryB = std::make_unique<Query>(*mMorph.adf, cap);
+        if (mMorph.adf) {
+            queryB = std::make_unique<Query>(*mMorph.adf, cap);
+            queryB->setCoherent(mCoherent);
+        }
         for (int y = rows.begin(); y != rows.end(); ++y)
             for (int x = 0; x < width; ++x) {
                 const Vec3 dir = glm::normalize(s.pixelDirection(x, y));

@@ -41,6 +41,10 @@ public:
     void setMorph(const Adf& b, bool fitToA = false);
     [[nodiscard]] const MorphInput& morph() const { return mMorph; }
 
+    /// Resume each cell search from the previous query's level (true, the paper's coherence,
+    /// section 3.4) or start every one from the root like the naive search (false, to measure).
+    void setCoherent(bool coherent) { mCoherent = coherent; }
+
     [[nodiscard]] const ValueRange& range() const { return mRange; }
     [[nodiscard]] const Adf& adf() const { return *mAdf; }
 
@@ -48,6 +52,7 @@ private:
     const Adf* mAdf;
     ValueRange mRange;
     MorphInput mMorph;
+    bool mCoherent = true;
 };
 
 /// @brief Ray / box slab test against the box [@p boxMin, @p boxMax].

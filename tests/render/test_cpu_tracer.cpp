@@ -275,6 +275,27 @@ TEST(CpuTracer, DeepAdfRendersPastLevel12) {
     EXPECT_NEAR(img.depth[centre], dist - 0.004, 2e-4);
 }
 
+// Coherence (resuming the cell search from the last level) is a speed-up only: the frame is the
+// same bit for bit with it off, on a deep ADF where the search spans many levels.
+TEST(CpuTracer, CoherenceChangesNothingButTheSearch) {
+    const Adf& adf = test::testAdf(Shape::Deep);
+    const Camera cam = cameraFor(surfaceBox(adf), View::Iso);
+    CpuTracer coherent(adf), naive(adf);
+    naive.setCoherent(false);
+    const Image a = coherent.render(cam, {}, 40, 40);
+    const Image b = naive.render(cam, {}, 40, 40);
+    int hits = 0;
+    for (std::size_t i = 0; i < a.pixelCount(); ++i) {
+        ASSERT_EQ(a.isHit(i), b.isHit(i)) << "pixel " << i;
+        hits += a.isHit(i);
+        EXPECT_EQ(a.depth[i], b.depth[i]) << "pixel " << i;
+        EXPECT_EQ(a.level[i], b.level[i]) << "pixel " << i;
+        EXPECT_EQ(a.iterations[i], b.iterations[i]) << "pixel " << i;
+    }
+    EXPECT_GT(hits, 100);
+    EXPECT_EQ(a.rgba, b.rgba);
+}
+
 TEST(Effects, DefinesNameEveryEnabledEffectAndNoOther) {
     EXPECT_EQ(effectDefines(0), "");
     EXPECT_EQ(effectDefines(kEffectLod | kEffectOffset),
