@@ -437,17 +437,51 @@ openvdb::FloatGrid::Ptr extendTwoLevel(const openvdb::FloatGrid& band,
     out->tree().topologyUnion(boxMask.tree());
     out->tree().voxelizeActiveTiles();
     openvdb::tree::LeafManager<openvdb::FloatTree> leaves(out->tree());
-    const double inv = 1.0 / s;
+    // Trilinear interpolation of the far field, a leaf at a time: the few far nodes a leaf spans
+    // are fetched once, and each axis's node and weight are the same along a leaf's rows.
+    constexpr int kDim = int(openvdb::FloatTree::LeafNodeType::DIM);
     tbb::parallel_for(leaves.leafRange(), [&](const auto& range) {
         auto nearAcc = nearField->getConstAccessor();
         auto farAcc = farField->getConstAccessor();
+        int node[3][kDim];
+        float weight[3][kDim];
+        std::vector<float> block;
         for (auto leaf = range.begin(); leaf; ++leaf) {
-            const auto* nearLeaf = nearAcc.probeConstLeaf(leaf->origin());
-            if (!nearLeaf && nearAcc.isValueOn(leaf->origin())) continue; // an active near tile
+            const Coord o = leaf->origin();
+            const auto* nearLeaf = nearAcc.probeConstLeaf(o);
+            if (!nearLeaf && nearAcc.isValueOn(o)) continue; // an active near tile
+            int n[3];
+            for (int a = 0; a < 3; ++a) {
+                for (int i = 0; i < kDim; ++i) {
+                    const int rel = o[a] + i - origin[a];
+                    const int c = floorDiv(rel, s);
+                    node[a][i] = c - floorDiv(o[a] - origin[a], s);
+                    weight[a][i] = float(rel - c * s) / float(s);
+                }
+                n[a] = node[a][kDim - 1] + 2;
+            }
+            const Coord first(floorDiv(o.x() - origin.x(), s), floorDiv(o.y() - origin.y(), s),
+                              floorDiv(o.z() - origin.z(), s));
+            block.resize(std::size_t(n[0] * n[1] * n[2]));
+            for (int z = 0; z < n[2]; ++z)
+                for (int y = 0; y < n[1]; ++y)
+                    for (int x = 0; x < n[0]; ++x)
+                        block[std::size_t((z * n[1] + y) * n[0] + x)] =
+                            farAcc.getValue(first + Coord(x, y, z));
+            auto at = [&](int x, int y, int z) {
+                return block[std::size_t((z * n[1] + y) * n[0] + x)];
+            };
             for (auto it = leaf->beginValueOn(); it; ++it) {
                 if (nearLeaf && nearLeaf->isValueOn(it.pos())) continue;
-                const openvdb::Vec3d u = (it.getCoord() - origin).asVec3d() * inv;
-                it.setValue(openvdb::tools::BoxSampler::sample(farAcc, u));
+                const Coord l = it.getCoord() - o;
+                const int x = node[0][l.x()], y = node[1][l.y()], z = node[2][l.z()];
+                const float wx = weight[0][l.x()], wy = weight[1][l.y()], wz = weight[2][l.z()];
+                auto lerp = [](float p, float q, float t) { return p + (q - p) * t; };
+                const float c00 = lerp(at(x, y, z), at(x + 1, y, z), wx);
+                const float c10 = lerp(at(x, y + 1, z), at(x + 1, y + 1, z), wx);
+                const float c01 = lerp(at(x, y, z + 1), at(x + 1, y, z + 1), wx);
+                const float c11 = lerp(at(x, y + 1, z + 1), at(x + 1, y + 1, z + 1), wx);
+                it.setValue(lerp(lerp(c00, c10, wy), lerp(c01, c11, wy), wz));
             }
         }
     });
