@@ -276,10 +276,14 @@ def main():
         "sets (half width 3 voxels) by OpenVDB's `meshToLevelSet` at the resolution given "
         "(voxels along the mesh's longest side): that grid is **the source** users hold and the "
         "one the peers read (`band` below). The OpenVDB plugin then extends it over the ADF's "
-        "domain cube by sparse fast sweeping (`extended` below): the ADF is built from, and its "
-        "error bound proven against, that extended grid. The domain cube's side is a power of "
-        "two voxels (so leaf corners land on source voxels), e.g. 256 voxels for resolution 128 "
-        "and 512 for 256.\n")
+        "domain cube (`extended` below) by its default two-level fast sweeping: the band "
+        "widened by s voxels with OpenVDB's sparse fast sweeping, and beyond it distances to "
+        "the band's surface points carried over a lattice s voxels apart, interpolated at "
+        "every voxel (s = 2, 4, 8 for cubes of 256, 512, 1024 voxels; "
+        "plugins/openvdb/README.md). The ADF is built from, and its error bound proven "
+        "against, that extended grid. The domain cube's side is a power of two voxels (so "
+        "leaf corners land on source voxels), e.g. 256 voxels for resolution 128, 512 for 256 "
+        "and 1024 for 512.\n")
     if memory:
         rows = []
         for r in memory:
@@ -582,7 +586,9 @@ def gl_frames(frame_rows, gl, frame):
         f"= the band grid users hold, `openToNanoVDB`, in a shader storage buffer read through "
         f"`PNanoVDB.h` (GLSL mode; one read accessor per ray, 8 `pnanovdb_read_float` lookups "
         f"per trilinear sample), so beyond the band it reads the clamped background and steps "
-        f"3 voxels at a time (a long way across a large domain, within the same 128-step cap); "
+        f"3 voxels at a time (a long way across a large domain, within the same 128-step cap: "
+        f"across a 1024-voxel cube many rays run out of steps before the surface, which is why "
+        f"its hit mask agrees least at 512 voxels); "
         f"*NanoVDB ext* = the same on the extended grid (the field the ADF "
         f"reproduces). Time: wall clock of one frame (draw, then read-back of the targets, which "
         f"waits for the frame), median of the repetitions of 3 frames each after one untimed "
@@ -728,16 +734,21 @@ def findings(sweep, memory, query_rows, ray_rows, frame_rows):
             "for its small size. PNanoVDB pays a tree walk (or an accessor hit) for each of 8 "
             "voxels a step, and on the band grid also short steps outside the band.")
     if sweep:
-        ext = [r["extend_s"] for r in sweep if int(r["res"]) >= 256]
-        bld = [r["build_s"] for r in sweep if int(r["res"]) >= 256]
-        if ext and bld:
-            out.append(
-                f"- **Build time (adf's weak spot is the extension, not the build)**: at 256 "
-                f"voxels the band extension over the 512³ domain takes {fmt(min(ext))}–"
-                f"{fmt(max(ext))} s, against {fmt(min(bld))}–{fmt(max(bld))} s for a whole build "
-                f"(subdivision, normals, packing, hash). Even a coarse superficial ADF at 256 "
-                f"voxels needs about a second, because the exact bound reads every source voxel "
-                f"of the large cells near the root.")
+        by_res = defaultdict(lambda: ([], []))
+        for r in sweep:
+            by_res[int(r["res"])][0].append(r["extend_s"])
+            by_res[int(r["res"])][1].append(r["build_s"])
+        def span(v):
+            return fmt(min(v)) if min(v) == max(v) else f"{fmt(min(v))}–{fmt(max(v))}"
+
+        parts = [f"{res} voxels (a {2 * res}³ cube): extension {span(e)} s, builds {span(b)} s"
+                 for res, (e, b) in sorted(by_res.items())]
+        out.append(
+            "- **Build time (the extension still dominates at large resolutions)**: "
+            + "; ".join(parts) + " (a build: subdivision, normals, packing, hash, over every "
+            "error and mode of §1). Even a coarse superficial ADF needs every source voxel of "
+            "the large cells near the root read (the exact bound), so its build grows with the "
+            "cube too.")
     return "\n".join(out) if out else "No comparison was run."
 
 
@@ -753,18 +764,18 @@ def missing_peers(frame_rows):
     return (f"- GL peers missing from this run's figures: {', '.join(gaps)}. adf_bench_vdb "
             f"leaves out a peer whose data exceed the context's limits (llvmpipe's "
             f"`GL_MAX_SHADER_STORAGE_BLOCK_SIZE`, 128 MiB, for a NanoVDB buffer: the extended "
-            f"grid's from resolution 256 up; `GL_MAX_3D_TEXTURE_SIZE` for the dense texture) and "
-            f"says so in its log.")
+            f"grid's from resolution 256 up; `GL_MAX_3D_TEXTURE_SIZE` for the dense texture), and the "
+            f"dense texture above 2 GiB (a 1025³ float texture and its staging copy would not fit "
+            f"beside the extended grids in this machine's 23 GB), and says so in its log.")
 
 
 def not_measured(mode, memory, frame_rows, analytic):
     res = sorted({int(r["res"]) for r in memory}) if memory else []
     items = [
-        f"- Resolutions: this run used {', '.join(map(str, res)) or '–'} voxels. 512 voxels "
-        "(asked for by the issue) is refused by the OpenVDB plugin: the domain cube of a "
-        "512-voxel mesh is 1024³ voxels, above the plugin's 768³ cap on the extended grid "
-        "(4 GiB of floats before any tree overhead).",
-        "- ChineseDragon-10kv runs only with `--full`." if mode != "full" else "",
+        f"- Resolutions: this run used {', '.join(map(str, res)) or '–'} voxels"
+        + (" (512 on the first mesh only; `--full` runs every mesh at 512)" if mode == "quick"
+           else "") + ". 1024 voxels is refused by the OpenVDB plugin: its 2048³ domain cube "
+        "is above the plugin's 1040³ cap on the (dense) extended grid, 4.2 GiB of floats.",
         "" if analytic else "- The core's analytic sweep (`adf_sweep_analytic torus`, quoted in "
         "the README) runs only with `--full`: it takes minutes, sampling 10⁶ points near the "
         "surface by rejection.",

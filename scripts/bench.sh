@@ -3,11 +3,11 @@
 # side by side with OpenVDB and NanoVDB, and write docs/BENCHMARKS.md, its plots (PNG) and the raw
 # figures (CSV, Google Benchmark JSON) under docs/bench/.
 #
-#   scripts/bench.sh            quick: armadillo, fandisk, knot1 at 128 and 256 voxels and the
-#                               first of them at 512 too (default), 10^6 query points,
-#                               3 repetitions
-#   scripts/bench.sh --full     also ChineseDragon-10kv, every mesh at 512, 10^7 points,
-#                               5 repetitions, complete ADFs at 0.1 voxel at 256 too
+#   scripts/bench.sh            quick: armadillo, fandisk, knot1, ChineseDragon-10kv at 128 and
+#                               256 voxels and the first of them at 512 too (default), 10^6
+#                               query points, 3 repetitions (about 35 minutes)
+#   scripts/bench.sh --full     every mesh at 512 too, 10^7 points, 5 repetitions, complete
+#                               ADFs at 0.1 voxel at 256, the analytic sweep
 #   scripts/bench.sh --smoke    seconds: one tiny input, into build-bench/smoke (a CTest test)
 #
 # Options: --out DIR (default docs), --bin DIR (prebuilt bench/ folder; skips the build),
@@ -43,7 +43,8 @@ smoke)
     [[ $out == "$root/docs" ]] && out=$root/build-bench/smoke
     ;;
 quick)
-    : "${meshes:=armadillo fandisk knot1}"; : "${resolutions:=128 256}"; : "${first_only:=512}"
+    : "${meshes:=armadillo fandisk knot1 ChineseDragon-10kv}"; : "${resolutions:=128 256}"
+    : "${first_only:=512}"
     # complete ADFs at 0.1 voxel from 256 voxels up: millions of cells, a minute a build here (at
     # 512, complete ADFs only at 2 and 1 voxels); the analytic sweep (minutes: it samples 10^6
     # points near the surface by rejection) only in full
