@@ -738,10 +738,10 @@ def findings(sweep, memory, query_rows, ray_rows, frame_rows):
         for r in sweep:
             by_res[int(r["res"])][0].append(r["extend_s"])
             by_res[int(r["res"])][1].append(r["build_s"])
-        def span(v):
+        def extent(v):
             return fmt(min(v)) if min(v) == max(v) else f"{fmt(min(v))}–{fmt(max(v))}"
 
-        parts = [f"{res} voxels (a {2 * res}³ cube): extension {span(e)} s, builds {span(b)} s"
+        parts = [f"{res} voxels (a {2 * res}³ cube): extension {extent(e)} s, builds {extent(b)} s"
                  for res, (e, b) in sorted(by_res.items())]
         out.append(
             "- **Build time (the extension still dominates at large resolutions)**: "
