@@ -284,6 +284,21 @@ TEST(Extend, TwoLevelFastSweepingIsAccurateAndBuildable) {
     }
 }
 
+// A band only 1.5 voxels wide still seeds the far field (its outer neighbours read the clamped
+// background) and the extension stays close to the true distance.
+TEST(Extend, TwoLevelFromAThinBand) {
+    vdb::initializeOpenVdb();
+    const float r = 30.f;
+    auto src =
+        openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(r, openvdb::Vec3f(0.f), 1.f, 1.5f);
+    vdb::ExtendOptions options;
+    options.farSpacing = 4;
+    const ExtensionFigures fig = measureExtension(src, r, options, nullptr);
+    EXPECT_EQ(fig.changedBand, 0u);
+    EXPECT_LT(fig.maxErr, 1.6);
+    EXPECT_LT(fig.maxRel, 0.1);
+}
+
 TEST(Extend, FarSpacingIsAutomaticAndValidated) {
     auto src = sphere(70.f, 1.f, "s"); // a cube of 256 voxels: 2 voxels between far-field nodes
     vdb::ExtendOptions options;

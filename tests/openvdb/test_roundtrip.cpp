@@ -182,6 +182,47 @@ TEST(RoundTrip, FileAndMetadata) {
     EXPECT_TRUE(check.passed()) << check.text();
 }
 
+// The extension's far-field spacing is recorded, and `adf check` re-extends with the same one:
+// the re-imported field is the very grid the ADF was built from, voxel for voxel.
+TEST(RoundTrip, ReimportRebuildsTheSameExtension) {
+    TempDir dir;
+    auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(20.f, openvdb::Vec3f(0.f),
+                                                                      0.5f, 3.f);
+    g->setName("ball");
+    writeVdb(dir.file("ball.vdb"), {g});
+    for (const int s : {1, 4}) {
+        vdb::ConvertOptions options;
+        options.extend.farSpacing = s;
+        const vdb::ImportedField first =
+            vdb::importLevelSet(dir.file("ball.vdb"), "", options.extend);
+        const vdb::ConvertResult r = vdb::convertFile(dir.file("ball.vdb"), options);
+        EXPECT_EQ(r.adf.source.extension, "fast-sweeping:" + std::to_string(s));
+        saveAdf(r.adf, dir.file("ball.adf"));
+        const Adf back = loadAdf(dir.file("ball.adf"));
+        const vdb::ImportedField again = vdb::reimportSource(back);
+        EXPECT_EQ(again.farSpacing, s);
+        auto a = vdb::extendedGrid(*first.field), b = vdb::extendedGrid(*again.field);
+        ASSERT_TRUE(a && b);
+        std::uint64_t differ = 0;
+        auto bAcc = b->getConstAccessor();
+        for (auto it = a->tree().cbeginValueOn(); it; ++it)
+            if (bAcc.getValue(it.getCoord()) != *it) ++differ;
+        EXPECT_EQ(differ, 0u) << "s = " << s;
+        EXPECT_EQ(a->activeVoxelCount(), b->activeVoxelCount()) << "s = " << s;
+        const vdb::CheckReport check = vdb::checkAdf(back, *again.field, {20000, 3});
+        EXPECT_TRUE(check.passed()) << check.text();
+    }
+    // Records: a bare name from before the two-level extension means every voxel swept.
+    vdb::ExtendOptions e;
+    vdb::parseExtensionRecord("fast-sweeping", e);
+    EXPECT_EQ(e.method, vdb::ExtendMethod::FastSweeping);
+    EXPECT_EQ(e.farSpacing, 1);
+    vdb::parseExtensionRecord("exact", e);
+    EXPECT_EQ(e.method, vdb::ExtendMethod::Exact);
+    for (const char* bad : {"fast-sweeping:3", "fast-sweeping:", "fast-sweeping:x", "exact:2"})
+        EXPECT_THROW(vdb::parseExtensionRecord(bad, e), InputError) << bad;
+}
+
 // ADF queries vs OpenVDB's BoxSampler on the extended source, at random points in the band and
 // in the whole domain, within the claimed bound.
 TEST(DirectQuery, AgainstBoxSamplerBothModes) {

@@ -78,7 +78,7 @@ ImportedField reimportSource(const Adf& adf, const std::string& againstPath) {
     const SourceInfo& src = adf.source;
     ExtendOptions extend;
     extend.isovalue = adf.options.isovalue;
-    if (!src.extension.empty()) extend.method = parseExtendMethod(src.extension);
+    if (!src.extension.empty()) parseExtensionRecord(src.extension, extend);
     const std::string path = againstPath.empty() ? src.file : againstPath;
     if (path.empty())
         throw InputError("reimportSource: the ADF records no source file; name one (--against)");

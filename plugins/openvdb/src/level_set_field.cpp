@@ -312,16 +312,15 @@ openvdb::FloatGrid::Ptr closestPointField(const openvdb::FloatGrid& band,
         const float d = *it / vs; // in voxels
         if (std::abs(d) > 1.5f) continue;
         const Coord ijk = it.getCoord();
+        // Central differences; a neighbour beyond a thin band reads the +-background it was
+        // clamped to, which still points the right way.
         P g(0.f);
-        bool inside = true;
-        for (int a = 0; a < 3 && inside; ++a) {
+        for (int a = 0; a < 3; ++a) {
             Coord lo = ijk, hi = ijk;
             lo[a] -= 1, hi[a] += 1;
-            float vlo = 0.f, vhi = 0.f;
-            inside = acc.probeValue(lo, vlo) && acc.probeValue(hi, vhi);
-            g[a] = (vhi - vlo) / (2.f * vs);
+            g[a] = (acc.getValue(hi) - acc.getValue(lo)) / (2.f * vs);
         }
-        if (!inside || g.lengthSqr() < 1e-12f) continue;
+        if (g.lengthSqr() < 1e-12f) continue;
         const P cp = ijk.asVec3s() - d * g.unitSafe();
         Coord c;
         for (int a = 0; a < 3; ++a)
@@ -683,7 +682,7 @@ ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& exten
       << halfWidth << ", extended by " << extendMethodName(extend.method);
     if (farSpacing > 1) d << " (far field every " << farSpacing << " voxels)";
     out.source.description = d.str();
-    out.source.extension = extendMethodName(extend.method);
+    out.source.extension = extensionRecord(extend.method, farSpacing);
     out.field = std::make_unique<VdbField>(extended, bounds, valid, lattice, d.str());
     return out;
 }
@@ -712,6 +711,33 @@ ExtendMethod parseExtendMethod(const std::string& name) {
         if (name == extendMethodName(m)) return m;
     throw InputError("unknown extension method '" + name +
                      "'; expected fast-sweeping, exact or none");
+}
+
+std::string extensionRecord(ExtendMethod method, int farSpacing) {
+    std::string r = extendMethodName(method);
+    if (method == ExtendMethod::FastSweeping) r += ":" + std::to_string(farSpacing);
+    return r;
+}
+
+void parseExtensionRecord(const std::string& record, ExtendOptions& options) {
+    const std::size_t colon = record.find(':');
+    options.method = parseExtendMethod(record.substr(0, colon));
+    if (options.method != ExtendMethod::FastSweeping) {
+        if (colon != std::string::npos)
+            throw InputError("unknown extension record '" + record + "'");
+        return;
+    }
+    if (colon == std::string::npos) {
+        options.farSpacing = 1;
+        return;
+    }
+    const std::string digits = record.substr(colon + 1);
+    if (digits.empty() || digits.size() > 2 ||
+        digits.find_first_not_of("0123456789") != std::string::npos)
+        throw InputError("unknown extension record '" + record +
+                         "'; expected fast-sweeping:<spacing>");
+    options.farSpacing = std::stoi(digits);
+    (void)farSpacingFor(options.farSpacing, 1.0); // validates it
 }
 
 ImportedField levelSetField(openvdb::FloatGrid::ConstPtr grid, const ExtendOptions& extend,

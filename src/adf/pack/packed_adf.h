@@ -18,7 +18,7 @@ struct SourceInfo {
     std::string file;        ///< source path, if any
     std::string gridName;    ///< VDB grid name, if any
     double voxelSize = 0.0;  ///< source voxel size in world units (0 = none)
-    std::string extension;   ///< how the source was extended beyond its band ("fast-sweeping",
+    std::string extension;   ///< how the source was extended beyond its band ("fast-sweeping:2",
                              ///< "exact"; empty = not extended), so a check rebuilds the same field
     /// Source index-to-world transform, row-major 4x4 (OpenVDB convention: world = [i j k 1] * M);
     /// all zero when the source had none.

@@ -40,6 +40,16 @@ enum class ExtendMethod : std::uint8_t {
 /// @brief Inverse of extendMethodName. @throw InputError on an unknown name
 [[nodiscard]] ExtendMethod parseExtendMethod(const std::string& name);
 
+struct ExtendOptions;
+/// @brief What SourceInfo::extension records of an extension, so that a check rebuilds the same
+/// field: the method's name, and for fast sweeping ":s", the far-field spacing used
+/// ("fast-sweeping:4").
+[[nodiscard]] std::string extensionRecord(ExtendMethod method, int farSpacing);
+/// @brief Set @p options' method and far-field spacing from an extensionRecord. A bare
+/// "fast-sweeping" (files written before the two-level extension) means every voxel swept.
+/// @throw InputError on anything else
+void parseExtensionRecord(const std::string& record, ExtendOptions& options);
+
 /// @brief Options of the band extension.
 struct ExtendOptions {
     ExtendMethod method = ExtendMethod::FastSweeping;
