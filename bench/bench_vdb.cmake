@@ -35,7 +35,7 @@ endforeach()
 
 # The GL ray caster's peers (gl_peers.cpp): their shaders and PNanoVDB.h are read at run time
 # from these paths, and checked here with glslangValidator when it is installed, as the ray
-# caster's are (cmake/AdfCheckShaders.cmake), so a GLSL error fails the build.
+# caster's are (adf_check_shader, cmake/AdfShaderCheck.cmake), so a GLSL error fails the build.
 if(TARGET adf::render)
     set(ADF_BENCH_PNANOVDB_H ${ADF_NANOVDB_INCLUDE}/nanovdb/PNanoVDB.h)
     target_sources(adf_bench_vdb PRIVATE gl_peers.cpp)
@@ -43,6 +43,7 @@ if(TARGET adf::render)
         "ADF_BENCH_SHADER_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/shaders\""
         "ADF_BENCH_PNANOVDB_H=\"${ADF_BENCH_PNANOVDB_H}\"")
     if(ADF_GLSLANG_VALIDATOR)
+        include(${PROJECT_SOURCE_DIR}/cmake/AdfShaderCheck.cmake)
         set(peer_dir ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
         set(common ${PROJECT_SOURCE_DIR}/shaders/common_ray.glsl
             ${PROJECT_SOURCE_DIR}/shaders/include/adf/gpu/shading.h)
@@ -59,16 +60,8 @@ if(TARGET adf::render)
                     peer_pnanovdb.glsl peer_trace.frag)
                 set(defines PNANOVDB_GLSL)
             endif()
-            set(stamp ${CMAKE_CURRENT_BINARY_DIR}/peer_check_${peer}.stamp)
-            add_custom_command(OUTPUT ${stamp}
-                COMMAND ${CMAKE_COMMAND} "-DVALIDATOR=${ADF_GLSLANG_VALIDATOR}" -DSTAGE=frag
-                        "-DDEFINES=${defines}"
-                        "-DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/peer_${peer}.frag"
-                        "-DFILES=${files}" "-DNAMES=${names}" "-DSTAMP=${stamp}"
-                        -P ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
-                DEPENDS ${files} ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
-                COMMENT "Checking the ${peer}-gl peer shader with glslangValidator" VERBATIM)
-            list(APPEND checks ${stamp})
+            adf_check_shader(checks peer_${peer} STAGE frag DEFINES ${defines} FILES ${files}
+                NAMES ${names} LABEL "the ${peer}-gl peer shader")
         endforeach()
         add_custom_target(adf_bench_peer_shader_check DEPENDS ${checks})
         add_dependencies(adf_bench_vdb adf_bench_peer_shader_check)

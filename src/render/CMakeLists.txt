@@ -43,6 +43,7 @@ add_custom_command(OUTPUT ${embedded}
     DEPENDS ${shader_files} ${PROJECT_SOURCE_DIR}/cmake/AdfEmbedShaders.cmake
     COMMENT "Embedding shaders" VERBATIM)
 
+include(${PROJECT_SOURCE_DIR}/cmake/AdfShaderCheck.cmake)
 set(shader_checks)
 find_program(ADF_GLSLANG_VALIDATOR glslangValidator)
 if(ADF_GLSLANG_VALIDATOR)
@@ -63,40 +64,19 @@ if(ADF_GLSLANG_VALIDATOR)
         if(variant STREQUAL "none")
             set(defines "")
         endif()
-        set(stamp ${CMAKE_CURRENT_BINARY_DIR}/shader_check_${i}.stamp)
-        add_custom_command(OUTPUT ${stamp}
-            COMMAND ${CMAKE_COMMAND} "-DVALIDATOR=${ADF_GLSLANG_VALIDATOR}" -DSTAGE=frag
-                    "-DDEFINES=${defines}" "-DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/raycast_${i}.frag"
-                    "-DFILES=${frag_files}" "-DNAMES=${frag_names}" "-DSTAMP=${stamp}"
-                    -P ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
-            DEPENDS ${frag_files} ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
-            COMMENT "Checking raycast.frag (${variant}) with glslangValidator" VERBATIM)
-        list(APPEND shader_checks ${stamp})
+        adf_check_shader(shader_checks raycast_${i} STAGE frag DEFINES ${defines}
+            FILES ${frag_files} NAMES ${frag_names} LABEL "raycast.frag (${variant})")
         math(EXPR i "${i} + 1")
     endforeach()
-    set(stamp ${CMAKE_CURRENT_BINARY_DIR}/shader_check_vert.stamp)
-    add_custom_command(OUTPUT ${stamp}
-        COMMAND ${CMAKE_COMMAND} "-DVALIDATOR=${ADF_GLSLANG_VALIDATOR}" -DSTAGE=vert "-DDEFINES="
-                "-DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/raycast.vert"
-                "-DFILES=${ADF_SHADER_DIR}/raycast.vert" "-DNAMES=raycast.vert" "-DSTAMP=${stamp}"
-                -P ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
-        DEPENDS ${ADF_SHADER_DIR}/raycast.vert ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
-        COMMENT "Checking raycast.vert with glslangValidator" VERBATIM)
-    list(APPEND shader_checks ${stamp})
+    adf_check_shader(shader_checks raycast_vert STAGE vert FILES ${ADF_SHADER_DIR}/raycast.vert
+        NAMES raycast.vert LABEL raycast.vert)
     set(comp_files ${frag_files})
     list(REMOVE_AT comp_files -1)
     list(APPEND comp_files ${ADF_SHADER_DIR}/raycast.comp)
     set(comp_names layout.h shading.h common_query.glsl common_ray.glsl raycast_trace.glsl
         raycast.comp)
-    set(stamp ${CMAKE_CURRENT_BINARY_DIR}/shader_check_comp.stamp)
-    add_custom_command(OUTPUT ${stamp}
-        COMMAND ${CMAKE_COMMAND} "-DVALIDATOR=${ADF_GLSLANG_VALIDATOR}" -DSTAGE=comp
-                "-DDEFINES=ADF_EFFECT_LOD" "-DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/raycast.comp"
-                "-DFILES=${comp_files}" "-DNAMES=${comp_names}" "-DSTAMP=${stamp}"
-                -P ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
-        DEPENDS ${comp_files} ${PROJECT_SOURCE_DIR}/cmake/AdfCheckShaders.cmake
-        COMMENT "Checking raycast.comp with glslangValidator" VERBATIM)
-    list(APPEND shader_checks ${stamp})
+    adf_check_shader(shader_checks raycast_comp STAGE comp DEFINES ADF_EFFECT_LOD FILES ${comp_files}
+        NAMES ${comp_names} LABEL raycast.comp)
 endif()
 add_custom_target(adf_shader_check DEPENDS ${shader_checks})
 
