@@ -202,14 +202,7 @@ render::Image GlPeerTracer::render(const render::TraceSetup& s) {
     render::setFrameUniforms(mProgram, s);
     if (mTexture) glBindTextureUnit(0, mTexture);
     if (mBuffer) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, mBuffer);
-    glBindVertexArray(mVao);
-    glBeginQuery(GL_TIME_ELAPSED, mQuery);
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    glEndQuery(GL_TIME_ELAPSED);
-    glBindVertexArray(0);
-    GLuint64 ns = 0;
-    glGetQueryObjectui64v(mQuery, GL_QUERY_RESULT, &ns);
-    mLastGpuMs = double(ns) * 1e-6;
+    mLastGpuMs = render::detail::drawFullScreenTimed(mVao, mQuery);
 
     render::Image image;
     image.resize(s.width, s.height);

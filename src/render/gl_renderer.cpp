@@ -39,6 +39,17 @@ void set3f(GLuint p, const char* name, const Vec3& v) {
 
 namespace detail {
 
+double drawFullScreenTimed(GLuint vao, GLuint query) {
+    glBindVertexArray(vao);
+    glBeginQuery(GL_TIME_ELAPSED, query);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glEndQuery(GL_TIME_ELAPSED);
+    glBindVertexArray(0);
+    GLuint64 ns = 0;
+    glGetQueryObjectui64v(query, GL_QUERY_RESULT, &ns);
+    return double(ns) * 1e-6;
+}
+
 GLuint makeTarget(GLenum format, int w, int h) {
     GLuint tex = 0;
     glGenTextures(1, &tex);
@@ -163,18 +174,11 @@ void GlRenderer::drawFrame(const TraceSetup& s) {
     glDisable(GL_BLEND);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LEQUAL); // misses drawn in the iteration heat map sit at depth 1
-    glBindVertexArray(mVao);
     const auto start = std::chrono::steady_clock::now();
-    glBeginQuery(GL_TIME_ELAPSED, mQuery);
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    glEndQuery(GL_TIME_ELAPSED);
-    glBindVertexArray(0);
-    GLuint64 ns = 0;
-    glGetQueryObjectui64v(mQuery, GL_QUERY_RESULT, &ns);
+    mLastGpuMs = detail::drawFullScreenTimed(mVao, mQuery);
     glFinish();
     mLastWallMs =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    mLastGpuMs = double(ns) * 1e-6;
     checkGl("GlRenderer: drawing");
 }
 

@@ -37,6 +37,9 @@ void readTarget(GLenum attachment, GLenum format, GLenum type, int width, int he
         std::memcpy(out.data() + std::size_t(height - 1 - y) * row,
                     raw.data() + std::size_t(y) * row, row * sizeof(T));
 }
+/// Draw the full-screen triangle of @p vao with the bound program and framebuffer, timed by the
+/// GL_TIME_ELAPSED query @p query; returns that time in milliseconds (waits for it).
+[[nodiscard]] double drawFullScreenTimed(GLuint vao, GLuint query);
 } // namespace detail
 
 /// @brief Set the frame uniforms of shaders/common_ray.glsl (eye, view basis, light, image size,
