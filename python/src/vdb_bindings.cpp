@@ -34,8 +34,8 @@ py::dict meshReport(const vdb::MeshReport& r) {
 
 py::tuple convertFilePy(const std::string& path, const std::string& mode, double maxError,
                         double relative, int maxDepth, double isovalue, const std::string& grid,
-                        int resolution, double voxelSize, const std::string& extend,
-                        int farSpacing, const py::object& progress) {
+                        int resolution, double voxelSize, const std::string& extend, int farSpacing,
+                        const py::object& progress) {
     vdb::ConvertOptions options;
     options.build.mode = parseMode(mode, "adf.convert");
     options.build.maxError = maxError;
