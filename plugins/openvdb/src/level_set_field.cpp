@@ -409,19 +409,17 @@ openvdb::FloatGrid::Ptr closestPointField(const openvdb::FloatGrid& band,
 }
 
 /// Two-level fast sweeping (ExtendOptions::farSpacing = @p s > 1). Near field: the band widened by
-/// @p s voxels at full resolution (tools::dilateSdf). Far field: the lattice origin + s * c, seeded
-/// with the near field's values at its nodes and swept over the cube (tools::maskSdf). Every other
-/// voxel of @p box gets the far field's trilinear interpolation, so the result holds a distance at
-/// every voxel of the box, the band's own values unchanged.
+/// @p s voxels at full resolution (tools::dilateSdf, the eikonal solver). Far field: distances at
+/// the lattice origin + s * c to the band's surface points (closestPointField). Every other voxel
+/// of @p box gets the far field's trilinear interpolation, so the result holds a distance at every
+/// voxel of the box, the band's own values unchanged.
 openvdb::FloatGrid::Ptr extendTwoLevel(const openvdb::FloatGrid& band,
                                        const openvdb::CoordBBox& box, const openvdb::Coord& origin,
                                        int s, int sweeps) {
     using openvdb::Coord;
     const int iterations = std::max(1, sweeps);
     const openvdb::FloatGrid::Ptr nearField =
-        std::getenv("ADF_NEAR0")
-            ? band.deepCopy()
-            : openvdb::tools::dilateSdf(band, s, openvdb::tools::NN_FACE_EDGE_VERTEX, iterations);
+        openvdb::tools::dilateSdf(band, s, openvdb::tools::NN_FACE_EDGE_VERTEX, iterations);
 
     const openvdb::CoordBBox farBox(
         Coord(floorDiv(box.min().x() - origin.x(), s), floorDiv(box.min().y() - origin.y(), s),
