@@ -33,6 +33,7 @@
 #include <iterator>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 namespace adf::vdb {
@@ -291,6 +292,14 @@ openvdb::FloatGrid::Ptr closestPointField(const openvdb::FloatGrid& band,
     const std::size_t nx = std::size_t(dim.x()), ny = std::size_t(dim.y()),
                       nz = std::size_t(dim.z());
     auto index = [&](std::size_t x, std::size_t y, std::size_t z) { return (z * ny + y) * nx + x; };
+    // Index of node (x, y, z) if it lies in the far box, else none.
+    auto indexIfInside = [&](std::ptrdiff_t x, std::ptrdiff_t y,
+                             std::ptrdiff_t z) -> std::optional<std::size_t> {
+        if (x < 0 || y < 0 || z < 0 || x >= std::ptrdiff_t(nx) || y >= std::ptrdiff_t(ny) ||
+            z >= std::ptrdiff_t(nz))
+            return std::nullopt;
+        return index(std::size_t(x), std::size_t(y), std::size_t(z));
+    };
     // Fine-index position of node (x, y, z) of the far box.
     auto nodePos = [&](std::size_t x, std::size_t y, std::size_t z) {
         return P(float(origin.x() + (farBox.min().x() + int(x)) * s),
@@ -345,15 +354,10 @@ openvdb::FloatGrid::Ptr closestPointField(const openvdb::FloatGrid& band,
                         const std::size_t i = index(x, y, z);
                         const P node = nodePos(x, y, z);
                         for (int n = 1; n < 8; ++n) {
-                            const std::ptrdiff_t xx = std::ptrdiff_t(x) - (n & 1 ? sx : 0),
-                                                 yy = std::ptrdiff_t(y) - (n & 2 ? sy : 0),
-                                                 zz = std::ptrdiff_t(z) - (n & 4 ? sz : 0);
-                            if (xx < 0 || yy < 0 || zz < 0 || xx >= std::ptrdiff_t(nx) ||
-                                yy >= std::ptrdiff_t(ny) || zz >= std::ptrdiff_t(nz))
-                                continue;
-                            const std::size_t j =
-                                index(std::size_t(xx), std::size_t(yy), std::size_t(zz));
-                            if (dist2[j] != unknown) offer(i, node, closest[j]);
+                            const auto j = indexIfInside(std::ptrdiff_t(x) - (n & 1 ? sx : 0),
+                                                         std::ptrdiff_t(y) - (n & 2 ? sy : 0),
+                                                         std::ptrdiff_t(z) - (n & 4 ? sz : 0));
+                            if (j && dist2[*j] != unknown) offer(i, node, closest[*j]);
                         }
                     }
                 }
@@ -371,16 +375,11 @@ openvdb::FloatGrid::Ptr closestPointField(const openvdb::FloatGrid& band,
                 for (std::ptrdiff_t dz = -2; dz <= 2; ++dz)
                     for (std::ptrdiff_t dy = -2; dy <= 2; ++dy)
                         for (std::ptrdiff_t dx = -2; dx <= 2; ++dx) {
-                            const std::ptrdiff_t xx = std::ptrdiff_t(x) + dx,
-                                                 yy = std::ptrdiff_t(y) + dy,
-                                                 zz = std::ptrdiff_t(z) + dz;
-                            if (xx < 0 || yy < 0 || zz < 0 || xx >= std::ptrdiff_t(nx) ||
-                                yy >= std::ptrdiff_t(ny) || zz >= std::ptrdiff_t(nz))
-                                continue;
-                            const std::size_t j =
-                                index(std::size_t(xx), std::size_t(yy), std::size_t(zz));
-                            if (dist2[j] != unknown)
-                                b = std::min(b, (node - closest[j]).lengthSqr());
+                            const auto j =
+                                indexIfInside(std::ptrdiff_t(x) + dx, std::ptrdiff_t(y) + dy,
+                                              std::ptrdiff_t(z) + dz);
+                            if (j && dist2[*j] != unknown)
+                                b = std::min(b, (node - closest[*j]).lengthSqr());
                         }
                 best[index(x, y, z)] = b;
             }
