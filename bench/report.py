@@ -658,9 +658,10 @@ def findings(sweep, memory, query_rows, ray_rows, frame_rows):
                 f"- **Bytes vs the source VDB (adf wins)**: the default superficial ADF (0.5 "
                 f"voxel) is {span(sup)} the band grid's `memUsage()` and its NanoVDB buffer "
                 f"({verdict}), although half of it is the normal texture (as large as the voxel "
-                f"texture) and its 3×3×3 blocks replicate shared corners. A complete ADF at 0.5 "
-                f"voxel, which holds distances over the whole domain like the extended grid, is "
-                f"{span(com, 3)} the extended grid's `memUsage()`.")
+                f"texture) and its 3×3×3 blocks replicate shared corners." + (
+                    f" A complete ADF at 0.5 voxel, which holds distances over the whole domain "
+                    f"like the extended grid, is {span(com, 3)} the extended grid's `memUsage()`."
+                    if com else ""))
     if query_rows:
         by = {(q["input"], q["set"], q["threads"], q["method"]): q for q in query_rows}
         for peer in ("openvdb-band", "nanovdb-band", "openvdb-extended", "nanovdb-extended"):
