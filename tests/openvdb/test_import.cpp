@@ -29,14 +29,6 @@ using ::testing::HasSubstr;
 
 namespace {
 
-openvdb::FloatGrid::Ptr sphere(float radius = 10.f, float voxel = 0.5f, const char* name = "ls") {
-    vdb::initializeOpenVdb();
-    auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(radius, openvdb::Vec3f(0.f),
-                                                                      voxel, 3.f);
-    g->setName(name);
-    return g;
-}
-
 std::string importMessage(const std::string& path, const std::string& grid = {},
                           const vdb::ExtendOptions& extend = {}) {
     return messageOf([&] { (void)vdb::importLevelSet(path, grid, extend); });
@@ -287,10 +279,8 @@ TEST(Extend, TwoLevelFastSweepingIsAccurateAndBuildable) {
 // A band only 1.5 voxels wide still seeds the far field (its outer neighbours read the clamped
 // background) and the extension stays close to the true distance.
 TEST(Extend, TwoLevelFromAThinBand) {
-    vdb::initializeOpenVdb();
     const float r = 30.f;
-    auto src =
-        openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(r, openvdb::Vec3f(0.f), 1.f, 1.5f);
+    auto src = sphere(r, 1.f, "", 1.5f);
     vdb::ExtendOptions options;
     options.farSpacing = 4;
     const ExtensionFigures fig = measureExtension(src, r, options, nullptr);

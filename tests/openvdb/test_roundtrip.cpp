@@ -149,9 +149,7 @@ TEST(RoundTrip, FarFromOrigin) {
 
 TEST(RoundTrip, FileAndMetadata) {
     TempDir dir;
-    auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(8.f, openvdb::Vec3f(0.f),
-                                                                      0.5f, 3.f);
-    g->setName("ball");
+    auto g = sphere(8.f, 0.5f, "ball");
     writeVdb(dir.file("ball.vdb"), {g});
     vdb::ConvertOptions options;
     const vdb::ConvertResult r = vdb::convertFile(dir.file("ball.vdb"), options);
@@ -186,9 +184,7 @@ TEST(RoundTrip, FileAndMetadata) {
 // the re-imported field is the very grid the ADF was built from, voxel for voxel.
 TEST(RoundTrip, ReimportRebuildsTheSameExtension) {
     TempDir dir;
-    auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(20.f, openvdb::Vec3f(0.f),
-                                                                      0.5f, 3.f);
-    g->setName("ball");
+    auto g = sphere(20.f, 0.5f, "ball");
     writeVdb(dir.file("ball.vdb"), {g});
     for (const int s : {1, 4}) {
         vdb::ConvertOptions options;

@@ -1,10 +1,11 @@
 #pragma once
 
-// Helpers of the OpenVDB plugin tests: temporary folders, VDB files, exception messages.
+// Helpers of the OpenVDB plugin tests: temporary folders, VDB files, spheres, exception messages.
 
 #include <adf/openvdb/vdb.h>
 
 #include <openvdb/io/File.h>
+#include <openvdb/tools/LevelSetSphere.h>
 
 #include <gtest/gtest.h>
 
@@ -39,6 +40,16 @@ inline void writeVdb(const std::string& path, const openvdb::GridPtrVec& grids) 
     openvdb::io::File f(path);
     f.write(grids);
     f.close();
+}
+
+/// A narrow-band level set of a sphere of @p radius world units at the origin, named @p name.
+inline openvdb::FloatGrid::Ptr sphere(float radius = 10.f, float voxel = 0.5f,
+                                      const char* name = "ls", float halfWidthVoxels = 3.f) {
+    vdb::initializeOpenVdb();
+    auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(radius, openvdb::Vec3f(0.f),
+                                                                      voxel, halfWidthVoxels);
+    g->setName(name);
+    return g;
 }
 
 template <typename Fn> std::string messageOf(Fn&& fn) {
