@@ -11,6 +11,7 @@ import csv
 import datetime
 import glob
 import json
+import math
 import os
 import platform
 import re
@@ -198,6 +199,49 @@ def plot_scaling(scaling, out_dir):
     return os.path.basename(path)
 
 
+def with_full_depth(depth_rows, sweep):
+    """The capped-depth rows, each input and mode with its sweep row at the same error (the
+    default depth), and each row's finest cell in source voxels."""
+    default = {(r["mesh"], r["res"]): int(r["max_depth"]) for r in sweep}
+    out = []
+    for key in sorted({(r["mesh"], r["res"], r["mode"], r["max_error_vox"]) for r in depth_rows}):
+        rs = [r for r in depth_rows if (r["mesh"], r["res"], r["mode"], r["max_error_vox"]) == key]
+        rs += [r for r in sweep if (r["mesh"], r["res"], r["mode"], r["max_error_vox"]) == key]
+        for r in sorted(rs, key=lambda r: -r["max_depth"]):
+            full = default.get((r["mesh"], r["res"]), int(r["max_depth"]))
+            out.append(dict(r, finest_vox=2 ** (full - int(r["max_depth"]))))
+    return out
+
+
+def plot_depth(depth_rows, out_dir):
+    if not depth_rows:
+        return None
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2))
+    groups = defaultdict(list)
+    for r in depth_rows:
+        groups[(r["mesh"], int(r["res"]), r["mode"])].append(r)
+    inputs = sorted({(m, r) for m, r, _ in groups})
+    for (mesh, res, mode), rs in sorted(groups.items()):
+        xs = [r["finest_vox"] for r in rs]
+        color = plt.cm.tab10(inputs.index((mesh, res)) % 10)
+        style = "o-" if mode == "complete" else "s--"
+        label = f"{mesh}@{res} {mode} {fmt(rs[0]['max_error_vox'])} vox"
+        a1.plot(xs, [max(r["band_max_vox"], 1e-4) for r in rs], style, color=color, label=label)
+        a2.plot(xs, [r["cells"] for r in rs], style, color=color, label=label)
+    for a, lab in ((a1, "max error in the band (source voxels)"), (a2, "cells")):
+        a.set_xscale("log", base=2)
+        a.set_yscale("log")
+        a.set_xlabel("finest cell allowed by the max depth (source voxels)")
+        a.set_ylabel(lab)
+        a.grid(True, which="both", alpha=0.3)
+    a1.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "depth.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return os.path.basename(path)
+
+
 # --------------------------------------------------------------------------------------------
 # Sections
 
@@ -221,7 +265,9 @@ def main():
     a = ap.parse_args()
 
     raw = a.raw
-    sweep = read_csv(os.path.join(raw, "sweep.csv"))
+    measured = read_csv(os.path.join(raw, "sweep.csv"))
+    sweep = [r for r in measured if r["tag"] == "sweep"]
+    depth_rows = with_full_depth([r for r in measured if r["tag"] == "depth"], sweep)
     memory = read_csv(os.path.join(raw, "memory.csv"))
     scaling = read_csv(os.path.join(raw, "scaling.csv"))
     bench, context = read_bench(raw)
@@ -254,6 +300,7 @@ def main():
     figs = plot_sweep(sweep, raw, memory)
     qfig = plot_queries(query_rows, raw)
     sfig = plot_scaling(scaling, raw)
+    dfig = plot_depth(depth_rows, raw)
 
     md = []
     md.append("# Benchmarks\n")
@@ -335,16 +382,42 @@ def main():
                          fmt(r["mean_iter"]),
                          fmt(r["gl_wall_ms"]) if r["gl_wall_ms"] else "–"])
         md.append(table(header, rows) + "\n")
-        viol = sum(int(r["violations"]) for r in sweep)
+        viol = sum(int(r["violations"]) for r in measured)
         md.append(
             f"Points where the error exceeded the claimed bound: **{viol}** of "
-            f"{int(2 * sum(r['error_points'] for r in sweep)):,} checked.\n")
+            f"{int(2 * sum(r['error_points'] for r in measured)):,} checked"
+            + (" (these ADFs and those of the max-depth table below)" if depth_rows else "")
+            + ".\n")
         for key, title in (("error_vs_build_time", "Error against build time"),
                            ("error_vs_bytes", "Error against size"),
                            ("error_vs_frame_time", "Error against CPU frame time"),
                            ("error_vs_gl_frame_time", "Error against GL frame time (llvmpipe)")):
             if key in figs:
                 md.append(f"![{title}]({rel}/{figs[key]})\n")
+    if depth_rows:
+        md.append("### Max depth\n")
+        below = sorted({int(math.log2(r["finest_vox"])) for r in depth_rows} - {0})
+        md.append(
+            f"The same builds and measurements with the max depth capped "
+            f"{', '.join(map(str, below))} level(s) below "
+            "the default, at the tightest error swept for each mode (the default-depth row, from "
+            "the table above, is included). Leaves at the cap that miss the requested error are "
+            "kept: the ADF then claims the worst error it measured in them (*bound*, source "
+            "voxels), and *worst/bound* checks that claim at the same 2×10⁶ points. *finest*: "
+            "the side of the deepest cells allowed, in source voxels.\n")
+        rows = []
+        for r in depth_rows:
+            rows.append([f"{r['mesh']}@{int(r['res'])}", r["mode"], fmt(r["max_error_vox"]),
+                         int(r["max_depth"]), int(r["finest_vox"]), f"{int(r['cells']):,}",
+                         fmt_bytes(r["total_bytes"]), fmt(r["build_s"]), fmt(r["bound_abs_vox"]),
+                         fmt(r["band_max_vox"]), fmt(r["band_rms_vox"]), fmt(r["domain_max_vox"]),
+                         fmt(r["worst_ratio"]), fmt(r["cpu_frame_ms"]),
+                         fmt(r["gl_wall_ms"]) if r["gl_wall_ms"] else "–"])
+        md.append(table(["mesh@res", "mode", "err (vox)", "max depth", "finest (vox)", "cells",
+                         "total", "build s", "bound", "band max", "band RMS", "domain max",
+                         "worst/bound", "CPU frame ms", "GL frame ms"], rows) + "\n")
+        if dfig:
+            md.append(f"![Error and cells against max depth]({rel}/{dfig})\n")
         # Paper comparison
         arm = [r for r in sweep if r["mesh"] == "armadillo"]
         md.append("### Against the paper's Table 1\n")
@@ -773,9 +846,7 @@ def missing_peers(frame_rows):
 def not_measured(mode, memory, frame_rows, analytic):
     res = sorted({int(r["res"]) for r in memory}) if memory else []
     items = [
-        f"- Resolutions: this run used {', '.join(map(str, res)) or '–'} voxels"
-        + (" (512 on the first mesh only; `--full` runs every mesh at 512)" if mode == "quick"
-           else "") + ". 1024 voxels is refused by the OpenVDB plugin: its 2048³ domain cube "
+        f"- Resolutions: this run used {', '.join(map(str, res)) or '–'} voxels. 1024 voxels is refused by the OpenVDB plugin: its 2048³ domain cube "
         "is above the plugin's 1040³ cap on the (dense) extended grid, 4.2 GiB of floats.",
         "" if analytic else "- The core's analytic sweep (`adf_sweep_analytic torus`, quoted in "
         "the README) runs only with `--full`: it takes minutes, sampling 10⁶ points near the "

@@ -7,6 +7,8 @@
 // in the narrow band and uniform over the domain, with the worst ratio to the claimed bound),
 // single-thread query speed and the frame times of the project's tracers; once per input, the
 // memory of the peers (OpenVDB band and extended grids, their NanoVDB buffers, dense grids).
+// With depth offsets, the same columns for ADFs whose max depth is capped below the default
+// (rows tagged "depth", at the tightest error swept): what a coarser finest cell costs.
 // Method: Bastos & Celes 2008 (top-down build section 2, packing section 3, sphere tracing 4).
 
 #include "bench_common.h"
@@ -41,9 +43,10 @@ struct SweepOptions {
     double scalingError = 0.5;       ///< max error (voxels) of the scaling rows
     int runs = 3;                    ///< builds per point (median)
     std::size_t errorPoints = 1000000;
-    int frame = 512;     ///< frame side of the frame times; 0 = none
-    bool gl = false;     ///< a GL context is current: also GL frame times
-    bool measure = true; ///< error, query and frame columns
+    int frame = 512;               ///< frame side of the frame times; 0 = none
+    bool gl = false;               ///< a GL context is current: also GL frame times
+    bool measure = true;           ///< error, query and frame columns
+    std::vector<int> depthOffsets; ///< max depths (below the default) of the depth rows
 };
 
 /// @brief Where runSweep writes (null = nowhere).
@@ -208,70 +211,76 @@ inline void runSweep(const Input& in, const SweepOptions& opt, const SweepOutput
             << hitFrac << '\n';
         csv.flush();
     };
-    for (Mode mode : opt.modes)
-        for (double ev : mode == Mode::Complete && !opt.completeErrorsVoxels.empty()
-                             ? opt.completeErrorsVoxels
-                             : opt.errorsVoxels) {
-            const BuildOptions o = optionsFor(in, mode, ev);
-            const Timed t = timedBuilds(in, o, opt.threads, opt.runs);
-            const Adf& adf = t.adf;
-            ErrorStats es;
-            double qs = 0, cpuMs = 0, glMs = 0, glWall = 0, meanIter = 0, hitFrac = 0;
-            if (opt.measure) {
-                tbb::global_control gc(tbb::global_control::max_allowed_parallelism,
-                                       std::size_t(opt.threads));
-                measureError(adf, in.field(), vs, band, es.bandMax, es.bandRms, es.worstRatio,
-                             es.violations);
-                measureError(adf, in.field(), vs, domain, es.domainMax, es.domainRms, es.worstRatio,
-                             es.violations);
-                qs = querySeconds(adf, band, 3);
-            }
+    // One ADF: timed builds, then the error, query and frame columns; a row tagged @p tag.
+    auto measureOne = [&](const char* tag, Mode mode, double ev, const BuildOptions& o) {
+        const Timed t = timedBuilds(in, o, opt.threads, opt.runs);
+        const Adf& adf = t.adf;
+        ErrorStats es;
+        double qs = 0, cpuMs = 0, glMs = 0, glWall = 0, meanIter = 0, hitFrac = 0;
+        if (opt.measure) {
+            tbb::global_control gc(tbb::global_control::max_allowed_parallelism,
+                                   std::size_t(opt.threads));
+            measureError(adf, in.field(), vs, band, es.bandMax, es.bandRms, es.worstRatio,
+                         es.violations);
+            measureError(adf, in.field(), vs, domain, es.domainMax, es.domainRms, es.worstRatio,
+                         es.violations);
+            qs = querySeconds(adf, band, 3);
+        }
 #ifdef ADF_BENCH_HAVE_TRACE
-            if (opt.measure && opt.frame > 0) {
-                tbb::global_control gc(tbb::global_control::max_allowed_parallelism,
-                                       std::size_t(opt.threads));
-                const render::Camera cam =
-                    render::cameraFor(render::surfaceBox(adf), render::View::Front, 1.0);
-                const render::CpuTracer tracer(adf);
-                std::vector<double> times;
-                render::Image img;
+        if (opt.measure && opt.frame > 0) {
+            tbb::global_control gc(tbb::global_control::max_allowed_parallelism,
+                                   std::size_t(opt.threads));
+            const render::Camera cam =
+                render::cameraFor(render::surfaceBox(adf), render::View::Front, 1.0);
+            const render::CpuTracer tracer(adf);
+            std::vector<double> times;
+            render::Image img;
+            for (int r = 0; r < 3; ++r) {
+                const auto t0 = Clock::now();
+                img = tracer.render(cam, {}, opt.frame, opt.frame);
+                times.push_back(secondsSince(t0));
+            }
+            cpuMs = 1e3 * median(times);
+            std::uint64_t hits = 0, iters = 0;
+            for (std::size_t i = 0; i < img.pixelCount(); ++i)
+                hits += img.isHit(i), iters += std::uint64_t(img.iterations[i]);
+            meanIter = double(iters) / double(img.pixelCount());
+            hitFrac = double(hits) / double(img.pixelCount());
+#ifdef ADF_BENCH_HAVE_GL
+            if (opt.gl) {
+                render::GlRenderer renderer(adf);
+                (void)renderer.render(cam, {}, opt.frame, opt.frame); // shader JIT, upload
+                std::vector<double> gpu, wall;
                 for (int r = 0; r < 3; ++r) {
                     const auto t0 = Clock::now();
-                    img = tracer.render(cam, {}, opt.frame, opt.frame);
-                    times.push_back(secondsSince(t0));
+                    (void)renderer.render(cam, {}, opt.frame, opt.frame);
+                    wall.push_back(secondsSince(t0));
+                    gpu.push_back(renderer.lastGpuMilliseconds());
                 }
-                cpuMs = 1e3 * median(times);
-                std::uint64_t hits = 0, iters = 0;
-                for (std::size_t i = 0; i < img.pixelCount(); ++i)
-                    hits += img.isHit(i), iters += std::uint64_t(img.iterations[i]);
-                meanIter = double(iters) / double(img.pixelCount());
-                hitFrac = double(hits) / double(img.pixelCount());
-#ifdef ADF_BENCH_HAVE_GL
-                if (opt.gl) {
-                    render::GlRenderer renderer(adf);
-                    (void)renderer.render(cam, {}, opt.frame, opt.frame); // shader JIT, upload
-                    std::vector<double> gpu, wall;
-                    for (int r = 0; r < 3; ++r) {
-                        const auto t0 = Clock::now();
-                        (void)renderer.render(cam, {}, opt.frame, opt.frame);
-                        wall.push_back(secondsSince(t0));
-                        gpu.push_back(renderer.lastGpuMilliseconds());
-                    }
-                    glMs = median(gpu);
-                    glWall = 1e3 * median(wall);
-                }
-#endif
+                glMs = median(gpu);
+                glWall = 1e3 * median(wall);
             }
 #endif
-            std::fprintf(stderr,
-                         "  %s %s e=%.3g vox, %d thr: build %.3f s, %llu cells, %.2f MiB, "
-                         "band max %.3g vox, worst/bound %.3f\n",
-                         in.label().c_str(), modeName(mode), ev, opt.threads, t.total,
-                         (unsigned long long)adf.cellCount, double(adf.totalBytes()) / 1048576.0,
-                         es.bandMax / vs, es.worstRatio);
-            if (out.sweep)
-                row(*out.sweep, "sweep", mode, ev, o.maxDepth, opt.threads, opt.runs, t, es, qs,
-                    cpuMs, glMs, glWall, meanIter, hitFrac);
+        }
+#endif
+        std::fprintf(stderr,
+                     "  %s %s e=%.3g vox, depth %d, %d thr: build %.3f s, %llu cells, %.2f MiB, "
+                     "band max %.3g vox, worst/bound %.3f\n",
+                     in.label().c_str(), modeName(mode), ev, o.maxDepth, opt.threads, t.total,
+                     (unsigned long long)adf.cellCount, double(adf.totalBytes()) / 1048576.0,
+                     es.bandMax / vs, es.worstRatio);
+        if (out.sweep)
+            row(*out.sweep, tag, mode, ev, o.maxDepth, opt.threads, opt.runs, t, es, qs, cpuMs,
+                glMs, glWall, meanIter, hitFrac);
+        return t;
+    };
+    for (Mode mode : opt.modes) {
+        const std::vector<double>& errors =
+            mode == Mode::Complete && !opt.completeErrorsVoxels.empty() ? opt.completeErrorsVoxels
+                                                                        : opt.errorsVoxels;
+        for (double ev : errors) {
+            const BuildOptions o = optionsFor(in, mode, ev);
+            const Timed t = measureOne("sweep", mode, ev, o);
             if (out.scaling && ev == opt.scalingError) {
                 row(*out.scaling, "scaling", mode, ev, o.maxDepth, opt.threads, opt.runs, t, {}, 0,
                     0, 0, 0, 0, 0);
@@ -285,6 +294,17 @@ inline void runSweep(const Input& in, const SweepOptions& opt, const SweepOutput
                 }
             }
         }
+        // Max depth below the finest-cell-one-voxel default, at the mode's tightest error (so a
+        // depth row costs no more than that error's row): leaves at the cap that miss the error
+        // are kept, and the bound the ADF claims grows to the worst of them.
+        if (errors.empty()) continue;
+        const double ev = *std::min_element(errors.begin(), errors.end());
+        for (int offset : opt.depthOffsets) {
+            BuildOptions o = optionsFor(in, mode, ev);
+            o.maxDepth += offset;
+            if (o.maxDepth >= 1) (void)measureOne("depth", mode, ev, o);
+        }
+    }
 }
 
 /// @brief Parse one sweep option at argv[i] (advancing i past its value). @return false if
@@ -319,6 +339,15 @@ inline bool parseSweepOption(int argc, char** argv, int& i, SweepOptions& o) {
         o.runs = std::max(1, std::stoi(value()));
     } else if (k == "--error-points") {
         o.errorPoints = std::size_t(std::stoull(value()));
+    } else if (k == "--depths") {
+        o.depthOffsets.clear();
+        for (const auto& x : splitList(value())) {
+            o.depthOffsets.push_back(std::stoi(x));
+            if (o.depthOffsets.back() >= 0)
+                throw InputError("--depths: expected offsets below the default depth (-1, -2, "
+                                 "...), found " +
+                                 x);
+        }
     } else if (k == "--no-measure") {
         o.measure = false;
     } else {

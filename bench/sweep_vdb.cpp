@@ -5,8 +5,8 @@
 //
 //   adf_sweep_vdb --mesh armadillo.off --res 64,128 [--errors 2,1,0.5] [--modes complete]
 //                 [--runs 3] [--build-threads 2] [--scaling-threads 1] [--frame 512] [--gl]
-//                 [--no-measure] [--csv sweep.csv] [--memory-csv memory.csv]
-//                 [--scaling-csv scaling.csv]
+//                 [--depths -1,-2,-3] [--no-measure] [--csv sweep.csv]
+//                 [--memory-csv memory.csv] [--scaling-csv scaling.csv]
 
 #include "sweep.h"
 

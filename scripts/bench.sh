@@ -3,15 +3,15 @@
 # side by side with OpenVDB and NanoVDB, and write docs/BENCHMARKS.md, its plots (PNG) and the raw
 # figures (CSV, Google Benchmark JSON) under docs/bench/.
 #
-#   scripts/bench.sh            quick: armadillo, fandisk, knot1, ChineseDragon-10kv at 128 and
-#                               256 voxels and the first of them at 512 too (default), 10^6
-#                               query points, 3 repetitions (about 35 minutes)
-#   scripts/bench.sh --full     every mesh at 512 too, 10^7 points, 5 repetitions, complete
-#                               ADFs at 0.1 voxel at 256, the analytic sweep
+#   scripts/bench.sh            quick: armadillo, fandisk, knot1, ChineseDragon-10kv at 128, 256
+#                               and 512 voxels (default), 10^6 query points, 3 repetitions
+#                               (about 75 minutes on 2 cores)
+#   scripts/bench.sh --full     the same with 10^7 points, 5 repetitions, complete ADFs at 0.1
+#                               voxel at 256 and 0.5 at 512, the analytic sweep
 #   scripts/bench.sh --smoke    seconds: one tiny input, into build-bench/smoke (a CTest test)
 #
 # Options: --out DIR (default docs), --bin DIR (prebuilt bench/ folder; skips the build),
-#          --meshes "a b", --res "128 256" (replaces every resolution, the extra 512 too).
+#          --meshes "a b", --res "128 256".
 # Timings are medians of repeated runs; each ratio is against the peer measured in the same run.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -28,7 +28,7 @@ while [[ $# -gt 0 ]]; do
     --out) out=$2; shift ;;
     --bin) bin=$2; shift ;;
     --meshes) meshes=$2; shift ;;
-    --res) resolutions=$2; first_only=none; shift ;;
+    --res) resolutions=$2; shift ;;
     -h | --help) sed -n '2,14p' "${BASH_SOURCE[0]}"; exit 0 ;;
     *) echo "bench.sh: error: unknown option $1" >&2; exit 1 ;;
     esac
@@ -37,25 +37,23 @@ done
 
 case $mode in
 smoke)
-    : "${meshes:=knot1}"; : "${resolutions:=32}"; : "${first_only:=}"
-    errors=2,0.5; big_complete=2,0.5; huge_complete=2; runs=1; points=20000; error_points=20000; frame=64; reps=1
-    scaling=16; analytic_runs=0
+    : "${meshes:=knot1}"; : "${resolutions:=32}"
+    errors=2,0.5; big_complete=2,0.5; huge_complete=2; depths=-1; runs=1; points=20000
+    error_points=20000; frame=64; reps=1; scaling=16; analytic_runs=0
     [[ $out == "$root/docs" ]] && out=$root/build-bench/smoke
     ;;
 quick)
-    : "${meshes:=armadillo fandisk knot1 ChineseDragon-10kv}"; : "${resolutions:=128 256}"
-    : "${first_only:=512}"
+    : "${meshes:=armadillo fandisk knot1 ChineseDragon-10kv}"; : "${resolutions:=128 256 512}"
     # complete ADFs at 0.1 voxel from 256 voxels up: millions of cells, a minute a build here (at
     # 512, complete ADFs only at 2 and 1 voxels); the analytic sweep (minutes: it samples 10^6
     # points near the surface by rejection) only in full
-    errors=2,1,0.5,0.25,0.1; big_complete=2,1,0.5,0.25; huge_complete=2,1; runs=3; points=1000000
-    error_points=1000000; frame=512; reps=3; scaling=64; analytic_runs=0
+    errors=2,1,0.5,0.25,0.1; big_complete=2,1,0.5,0.25; huge_complete=2,1; depths=-1,-2,-3
+    runs=3; points=1000000; error_points=1000000; frame=512; reps=3; scaling=64; analytic_runs=0
     ;;
 full)
     : "${meshes:=armadillo fandisk knot1 ChineseDragon-10kv}"; : "${resolutions:=128 256 512}"
-    : "${first_only:=}"
-    errors=2,1,0.5,0.25,0.1; big_complete=$errors; huge_complete=2,1,0.5; runs=3; points=10000000
-    error_points=1000000; frame=512; reps=5; scaling=64; analytic_runs=3
+    errors=2,1,0.5,0.25,0.1; big_complete=$errors; huge_complete=2,1,0.5; depths=-1,-2,-3
+    runs=3; points=10000000; error_points=1000000; frame=512; reps=5; scaling=64; analytic_runs=3
     ;;
 esac
 
@@ -99,9 +97,7 @@ fi
 
 first=${meshes%% *}
 for m in $meshes; do
-    res_m=$resolutions
-    [[ $m == "$first" && -n $first_only && $first_only != none ]] && res_m="$resolutions $first_only"
-    for r in $res_m; do
+    for r in $resolutions; do
         # One process per input: the sweep, then the head-to-head benchmarks, on one extension.
         scale=()
         [[ $m == "$first" ]] && scale=(--scaling-threads 1 --scaling-csv "$tmp/scaling.csv")
@@ -112,7 +108,8 @@ for m in $meshes; do
         "$bin/adf_bench_vdb" --mesh "$data/meshes/$m.off" --res "$r" --points "$points" \
             --frame "$frame" --threads 1,2 --gl \
             --csv "$tmp/sweep.csv" --memory-csv "$tmp/memory.csv" "${scale[@]}" \
-            --errors "$errors" --complete-errors "$complete" --modes complete,superficial \
+            --errors "$errors" --complete-errors "$complete" --depths "$depths" \
+            --modes complete,superficial \
             --runs "$runs" \
             --build-threads "$(nproc)" --error-points "$error_points" \
             --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true \
