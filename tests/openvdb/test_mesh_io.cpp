@@ -4,43 +4,25 @@
 #include <adf/core/error.h>
 #include <adf/openvdb/mesh.h>
 
+#include "vdb_test_util.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <fstream>
 #include <string>
 
 using namespace adf;
 using namespace adf::vdb;
+using namespace adf::test;
 using ::testing::HasSubstr;
 
 namespace {
-
-const std::string kMeshes = ADF_TEST_MESH_DIR;
-
-std::string tempDir() {
-    const auto dir =
-        std::filesystem::temp_directory_path() /
-        ("adf_mesh_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
-         ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir);
-    return dir.string();
-}
 
 std::string writeText(const std::string& dir, const std::string& name, const std::string& text) {
     const std::string path = dir + "/" + name;
     std::ofstream(path, std::ios::binary) << text;
     return path;
-}
-
-template <typename Fn> std::string messageOf(Fn&& fn) {
-    try {
-        fn();
-    } catch (const std::exception& e) {
-        return e.what();
-    }
-    return "(no exception)";
 }
 
 } // namespace
@@ -70,7 +52,8 @@ TEST(MeshIo, EveryFormatReadsTheSameMesh) {
     const TriangleMesh ref = readMesh(kMeshes + "/sphere.ply"); // ASCII PLY from CGAL
     ASSERT_EQ(ref.triangles.size(), 320u);
     ASSERT_EQ(ref.points.size(), 162u);
-    const std::string dir = tempDir();
+    const TempDir tmp;
+    const std::string& dir = tmp.path();
     struct Case {
         const char* name;
         bool binary;
@@ -89,19 +72,18 @@ TEST(MeshIo, EveryFormatReadsTheSameMesh) {
                 EXPECT_FLOAT_EQ(m.points[m.triangles[0][k]][a], ref.points[ref.triangles[0][k]][a])
                     << c.name;
     }
-    std::filesystem::remove_all(dir);
 }
 
 TEST(MeshIo, PlyWithExtraPropertiesAndPolygons) {
     const TriangleMesh m = readMesh(kMeshes + "/colored_tetra.ply");
     EXPECT_EQ(m.points.size(), 4u);
     EXPECT_EQ(m.triangles.size(), 4u);
-    const std::string dir = tempDir();
+    const TempDir tmp;
+    const std::string& dir = tmp.path();
     const std::string quad = writeText(dir, "quad.obj",
                                        "# a square\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
                                        "vn 0 0 1\nf 1//1 2//1 3//1 4//1\nf -4 -3 -2\n");
     EXPECT_EQ(readMesh(quad).triangles.size(), 3u); // fan of 2 + 1 with negative indices
-    std::filesystem::remove_all(dir);
 }
 
 TEST(MeshIoBadInput, NoTriangles) {
@@ -111,7 +93,8 @@ TEST(MeshIoBadInput, NoTriangles) {
 }
 
 TEST(MeshIoBadInput, MalformedFiles) {
-    const std::string dir = tempDir();
+    const TempDir tmp;
+    const std::string& dir = tmp.path();
     struct Case {
         const char* name;
         std::string text;
@@ -142,5 +125,4 @@ TEST(MeshIoBadInput, MalformedFiles) {
     EXPECT_THROW((void)readMesh(dir + "/missing.off"), IoError);
     EXPECT_THAT(messageOf([&] { (void)readMesh(dir + "/mesh.xyz"); }),
                 HasSubstr("unknown mesh extension"));
-    std::filesystem::remove_all(dir);
 }
