@@ -112,30 +112,38 @@ def plot_sweep(sweep, out_dir, memory=()):
     groups = defaultdict(list)
     for r in sweep:
         groups[(r["mesh"], int(r["res"]), r["mode"])].append(r)
+    resolutions = sorted({res for _, res, _ in groups})
+    meshes = sorted({mesh for mesh, _, _ in groups})
     for name, col, label, scale in specs:
         if not any(float(r.get(col) or 0) > 0 for r in sweep):
             continue
-        fig, ax = plt.subplots(figsize=(7.5, 5))
-        inputs = sorted({(m, r) for m, r, _ in groups})
-        for (mesh, res, mode), rs in sorted(groups.items()):
-            rs = sorted(rs, key=lambda r: r["max_error_vox"])
-            xs = [float(r[col]) / (MIB if col == "total_bytes" else 1) for r in rs]
-            ys = [max(float(r["band_max_vox"]), 1e-4) for r in rs]
-            color = plt.cm.tab10(inputs.index((mesh, res)) % 10)
-            ax.plot(xs, ys, "o-" if mode == "complete" else "s--", color=color,
-                    label=f"{mesh}@{res} {mode}")
-        if col == "total_bytes":
-            for r in memory:
-                x = r["vdb_band_bytes"] / MIB
-                ax.axvline(x, color="0.5", ls=":", lw=1)
-                ax.text(x, 0.98, f" VDB {r['mesh']}@{int(r['res'])}", rotation=90, va="top",
-                        fontsize=6, color="0.4", transform=ax.get_xaxis_transform())
-        ax.set_xscale(scale)
-        ax.set_yscale("log")
-        ax.set_xlabel(label)
-        ax.set_ylabel("max error in the band (source voxels, 10⁶ points)")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7, ncol=2)
+        # One panel per resolution, a colour per mesh: complete solid, superficial dashed.
+        fig, axes = plt.subplots(1, len(resolutions), figsize=(4.2 * len(resolutions) + 1, 4.6),
+                                 sharey=True, squeeze=False)
+        for ax, res in zip(axes[0], resolutions):
+            for (mesh, r_, mode), rs in sorted(groups.items()):
+                if r_ != res:
+                    continue
+                rs = sorted(rs, key=lambda r: r["max_error_vox"])
+                xs = [float(r[col]) / (MIB if col == "total_bytes" else 1) for r in rs]
+                ys = [max(float(r["band_max_vox"]), 1e-4) for r in rs]
+                ax.plot(xs, ys, "o-" if mode == "complete" else "s--",
+                        color=plt.cm.tab10(meshes.index(mesh) % 10), label=f"{mesh} {mode}")
+            if col == "total_bytes":
+                for r in memory:
+                    if int(r["res"]) != res:
+                        continue
+                    x = r["vdb_band_bytes"] / MIB
+                    ax.axvline(x, color=plt.cm.tab10(meshes.index(r["mesh"]) % 10), ls=":", lw=1)
+                    ax.text(x, 0.98, f" VDB {r['mesh']}", rotation=90, va="top", fontsize=6,
+                            color="0.4", transform=ax.get_xaxis_transform())
+            ax.set_title(f"{res} voxels", fontsize=9)
+            ax.set_xscale(scale)
+            ax.set_yscale("log")
+            ax.set_xlabel(label, fontsize=8)
+            ax.grid(True, which="both", alpha=0.3)
+        axes[0][0].set_ylabel("max error in the band (source voxels, 10⁶ points)")
+        axes[0][0].legend(fontsize=6)
         fig.tight_layout()
         path = os.path.join(out_dir, name + ".png")
         fig.savefig(path, dpi=110)
@@ -172,6 +180,22 @@ def plot_queries(query_rows, out_dir):
     return os.path.basename(path)
 
 
+def save_log_panels(fig, panels, xlabel, out_dir, name, rect=(0, 0, 1, 1)):
+    """Log-log axes (x in powers of two) with their labels; saves out_dir/name.png (the axes
+    laid out within rect, figure fractions)."""
+    for a, ylabel in panels:
+        a.set_xscale("log", base=2)
+        a.set_yscale("log")
+        a.set_xlabel(xlabel)
+        a.set_ylabel(ylabel)
+        a.grid(True, which="both", alpha=0.3)
+    fig.tight_layout(rect=rect)
+    path = os.path.join(out_dir, name + ".png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return os.path.basename(path)
+
+
 def plot_scaling(scaling, out_dir):
     if not scaling:
         return None
@@ -185,18 +209,10 @@ def plot_scaling(scaling, out_dir):
         a1.plot(xs, [r["build_s"] for r in rs], "o-", label=f"{mesh} {mode} {t} thr")
         if t == 1:
             a2.plot(xs, [r["total_bytes"] / MIB for r in rs], "o-", label=f"{mesh} {mode}")
-    for a, lab in ((a1, "build time (s, median)"), (a2, "ADF size (MiB)")):
-        a.set_xscale("log", base=2)
-        a.set_yscale("log")
-        a.set_xlabel("resolution (voxels along the longest side)")
-        a.set_ylabel(lab)
-        a.grid(True, which="both", alpha=0.3)
-        a.legend(fontsize=7)
-    fig.tight_layout()
-    path = os.path.join(out_dir, "scaling.png")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return os.path.basename(path)
+    a1.legend(fontsize=7)
+    a2.legend(fontsize=7)
+    return save_log_panels(fig, ((a1, "build time (s, median)"), (a2, "ADF size (MiB)")),
+                           "resolution (voxels along the longest side)", out_dir, "scaling")
 
 
 def with_full_depth(depth_rows, sweep):
@@ -216,30 +232,22 @@ def with_full_depth(depth_rows, sweep):
 def plot_depth(depth_rows, out_dir):
     if not depth_rows:
         return None
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 6))
     groups = defaultdict(list)
     for r in depth_rows:
         groups[(r["mesh"], int(r["res"]), r["mode"])].append(r)
     inputs = sorted({(m, r) for m, r, _ in groups})
     for (mesh, res, mode), rs in sorted(groups.items()):
         xs = [r["finest_vox"] for r in rs]
-        color = plt.cm.tab10(inputs.index((mesh, res)) % 10)
+        color = plt.cm.tab20(inputs.index((mesh, res)) % 20)
         style = "o-" if mode == "complete" else "s--"
         label = f"{mesh}@{res} {mode} {fmt(rs[0]['max_error_vox'])} vox"
         a1.plot(xs, [max(r["band_max_vox"], 1e-4) for r in rs], style, color=color, label=label)
         a2.plot(xs, [r["cells"] for r in rs], style, color=color, label=label)
-    for a, lab in ((a1, "max error in the band (source voxels)"), (a2, "cells")):
-        a.set_xscale("log", base=2)
-        a.set_yscale("log")
-        a.set_xlabel("finest cell allowed by the max depth (source voxels)")
-        a.set_ylabel(lab)
-        a.grid(True, which="both", alpha=0.3)
-    a1.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    path = os.path.join(out_dir, "depth.png")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return os.path.basename(path)
+    fig.legend(*a1.get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=6)
+    return save_log_panels(fig, ((a1, "max error in the band (source voxels)"), (a2, "cells")),
+                           "finest cell allowed by the max depth (source voxels)", out_dir, "depth",
+                           rect=(0, 0.2, 1, 1))
 
 
 # --------------------------------------------------------------------------------------------
