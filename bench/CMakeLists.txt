@@ -1,4 +1,5 @@
-# Benchmarks: built only with ADF_BUILD_BENCHMARKS, never run by plain ctest. Results go to docs/.
+# Benchmarks: built only with ADF_BUILD_BENCHMARKS (scripts/test.sh turns it on for the bench_smoke
+# test); scripts/bench.sh runs them and writes docs/.
 add_executable(adf_sweep_analytic sweep_analytic.cpp)
 target_link_libraries(adf_sweep_analytic PRIVATE adf::core adf_warnings)
 

@@ -68,10 +68,17 @@ if(TARGET adf::render)
     endif()
 endif()
 
-# A smoke run of the whole driver on one tiny input (seconds), writing under the build tree.
+# A smoke run of the whole driver on one tiny input (seconds), writing under the build tree: every
+# section of the report is written, its plots exist and no checked point broke the claimed bound.
 if(ADF_BUILD_TESTS)
+    set(smoke ${CMAKE_CURRENT_BINARY_DIR}/smoke)
     add_test(NAME bench_smoke
-        COMMAND ${PROJECT_SOURCE_DIR}/scripts/bench.sh --smoke --bin ${CMAKE_CURRENT_BINARY_DIR}
-                --out ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+        COMMAND bash -c "set -e
+            '${PROJECT_SOURCE_DIR}/scripts/bench.sh' --smoke --bin '${CMAKE_CURRENT_BINARY_DIR}' --out '${smoke}'
+            for s in '## 1. Accuracy' '### Max depth' '## 2. Memory' '## 3. Point queries' \\
+                     '## 4. Ray casting' '## 5. Scaling' 'exceeded the claimed bound: **0**'; do
+                grep -qF \"$s\" '${smoke}/BENCHMARKS.md' || { echo \"missing: $s\"; exit 1; }
+            done
+            for p in error_vs_bytes depth scaling queries; do test -s '${smoke}/bench/'$p.png; done")
     set_tests_properties(bench_smoke PROPERTIES LABELS slow TIMEOUT 120)
 endif()

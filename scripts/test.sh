@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Set up adf (scripts/setup.sh) and run every test: the whole CTest suite of the Release build
-# (C++ tests, GL tests on Mesa's llvmpipe, CLI and Python tests), then the core and file tests
-# again under AddressSanitizer + UndefinedBehaviorSanitizer.
+# (C++ tests, GL tests on Mesa's llvmpipe, CLI and Python tests, a smoke run of the benchmarks),
+# then the core and file tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-"$root/scripts/setup.sh"
+# The benchmarks are built too, for the smoke run of scripts/bench.sh (the bench_smoke test).
+ADF_CMAKE_ARGS="${ADF_CMAKE_ARGS:-} -DADF_BUILD_BENCHMARKS=ON" "$root/scripts/setup.sh"
 
 export LP_NUM_THREADS=${LP_NUM_THREADS:-2}
 ctest --test-dir "$root/build" --output-on-failure -j "$(nproc)" --timeout 900
