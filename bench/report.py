@@ -217,16 +217,14 @@ def plot_scaling(scaling, out_dir):
 
 def with_full_depth(depth_rows, sweep):
     """The capped-depth rows, each input and mode with its sweep row at the same error (the
-    default depth), and each row's finest cell in source voxels."""
+    default depth), deepest first, and each row's finest cell in source voxels."""
     default = {(r["mesh"], r["res"]): int(r["max_depth"]) for r in sweep}
-    out = []
-    for key in sorted({(r["mesh"], r["res"], r["mode"], r["max_error_vox"]) for r in depth_rows}):
-        rs = [r for r in depth_rows if (r["mesh"], r["res"], r["mode"], r["max_error_vox"]) == key]
-        rs += [r for r in sweep if (r["mesh"], r["res"], r["mode"], r["max_error_vox"]) == key]
-        for r in sorted(rs, key=lambda r: -r["max_depth"]):
-            full = default.get((r["mesh"], r["res"]), int(r["max_depth"]))
-            out.append(dict(r, finest_vox=2 ** (full - int(r["max_depth"]))))
-    return out
+    key = lambda r: (r["mesh"], r["res"], r["mode"], r["max_error_vox"])  # noqa: E731
+    wanted = {key(r) for r in depth_rows}
+    rows = depth_rows + [r for r in sweep if key(r) in wanted]
+    return [dict(r, finest_vox=2 ** (default.get((r["mesh"], r["res"]), int(r["max_depth"])) -
+                                     int(r["max_depth"])))
+            for r in sorted(rows, key=lambda r: (key(r), -r["max_depth"]))]
 
 
 def plot_depth(depth_rows, out_dir):
@@ -714,10 +712,12 @@ def gl_frames(frame_rows, gl, frame):
     return "\n".join(out)
 
 
-def span(values, digits=2):
-    lo, hi = min(values), max(values)
-    a, b = f"{lo:.{digits}f}", f"{hi:.{digits}f}"
-    return f"{a}×" if a == b else f"{a}–{b}×"
+def span(values, digits=2, unit="×", show=None):
+    """'lo–hi' of values (one figure when both read the same), each shown by show (default: a
+    fixed number of digits), followed by unit."""
+    show = show or (lambda x: f"{x:.{digits}f}")
+    a, b = show(min(values)), show(max(values))
+    return f"{a}{unit}" if a == b else f"{a}–{b}{unit}"
 
 
 def findings(sweep, memory, query_rows, ray_rows, frame_rows):
@@ -820,11 +820,8 @@ def findings(sweep, memory, query_rows, ray_rows, frame_rows):
         for r in sweep:
             by_res[int(r["res"])][0].append(r["extend_s"])
             by_res[int(r["res"])][1].append(r["build_s"])
-        def extent(v):
-            return fmt(min(v)) if min(v) == max(v) else f"{fmt(min(v))}–{fmt(max(v))}"
-
-        parts = [f"{res} voxels (a {2 * res}³ cube): extension {extent(e)} s, builds {extent(b)} s"
-                 for res, (e, b) in sorted(by_res.items())]
+        parts = [f"{res} voxels (a {2 * res}³ cube): extension {span(e, unit='', show=fmt)} s, "
+                 f"builds {span(b, unit='', show=fmt)} s" for res, (e, b) in sorted(by_res.items())]
         out.append(
             "- **Build time (the extension still dominates at large resolutions)**: "
             + "; ".join(parts) + " (a build: subdivision, normals, packing, hash, over every "
@@ -854,8 +851,8 @@ def missing_peers(frame_rows):
 def not_measured(mode, memory, frame_rows, analytic):
     res = sorted({int(r["res"]) for r in memory}) if memory else []
     items = [
-        f"- Resolutions: this run used {', '.join(map(str, res)) or '–'} voxels. 1024 voxels is refused by the OpenVDB plugin: its 2048³ domain cube "
-        "is above the plugin's 1040³ cap on the (dense) extended grid, 4.2 GiB of floats.",
+        f"- Resolutions: this run used {', '.join(map(str, res)) or '–'} voxels. 1024 voxels is "
+        "refused by the OpenVDB plugin: its 2048³ domain cube is above the plugin's 1040³ cap on the (dense) extended grid, 4.2 GiB of floats.",
         "" if analytic else "- The core's analytic sweep (`adf_sweep_analytic torus`, quoted in "
         "the README) runs only with `--full`: it takes minutes, sampling 10⁶ points near the "
         "surface by rejection.",

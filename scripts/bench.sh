@@ -5,7 +5,7 @@
 #
 #   scripts/bench.sh            quick: armadillo, fandisk, knot1, ChineseDragon-10kv at 128, 256
 #                               and 512 voxels (default), 10^6 query points, 3 repetitions
-#                               (about 75 minutes on 2 cores)
+#                               (63 minutes on 2 cores)
 #   scripts/bench.sh --full     the same with 10^7 points, 5 repetitions, complete ADFs at 0.1
 #                               voxel at 256 and 0.5 at 512, the analytic sweep
 #   scripts/bench.sh --smoke    seconds: one tiny input, into build-bench/smoke (a CTest test)
