@@ -9,6 +9,7 @@
 #include <adf/openvdb/vdb.h>
 
 #include <openvdb/openvdb.h>
+#include <openvdb/tree/LeafManager.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -62,6 +63,40 @@ struct Input {
     }
 };
 
+/// @brief The source field sampled at every voxel of its domain cube into an OpenVDB grid: the
+/// dense peer the "extended" OpenVDB and NanoVDB queries read (the ADF pipeline itself never
+/// holds one). @throw std::length_error above a 1040^3 cube (4.2 GiB of floats)
+inline openvdb::FloatGrid::Ptr denseGridOf(const DistanceField& field) {
+    const vdb::SourceField* src = vdb::sourceField(field);
+    if (!src) throw std::logic_error("denseGridOf: not a VDB source field");
+    const Lattice lat = *field.lattice();
+    const Frame frame = *field.domain();
+    const auto lo =
+        openvdb::Coord::round(openvdb::Vec3d((frame.origin.x - lat.origin.x) / lat.spacing,
+                                             (frame.origin.y - lat.origin.y) / lat.spacing,
+                                             (frame.origin.z - lat.origin.z) / lat.spacing));
+    const int n = int(std::lround(frame.size / lat.spacing));
+    if (n + 3 > 1040)
+        throw std::length_error("denseGridOf: the domain cube is too large to hold densely");
+    const openvdb::CoordBBox box(lo.offsetBy(-1), lo.offsetBy(n + 1));
+    auto grid = openvdb::FloatGrid::create(src->nearGrid().background());
+    grid->setTransform(src->nearGrid().transform().copy());
+    grid->setGridClass(openvdb::GRID_LEVEL_SET);
+    grid->setName(src->nearGrid().getName());
+    grid->tree().sparseFill(box, 0.f, true);
+    grid->tree().voxelizeActiveTiles();
+    openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid->tree());
+    tbb::parallel_for(leaves.leafRange(), [&](const auto& range) {
+        const auto sampler = field.sampler();
+        for (auto leaf = range.begin(); leaf; ++leaf)
+            for (auto it = leaf->beginValueOn(); it; ++it) {
+                const openvdb::Coord c = it.getCoord();
+                it.setValue(float(sampler->node(c.x(), c.y(), c.z())));
+            }
+    });
+    return grid;
+}
+
 /// @brief Read @p meshPath and make its level set with @p resolution voxels along the longest
 /// side, then extend it over the ADF domain with the plugin's default (fast sweeping).
 inline Input loadInput(const std::string& meshPath, int resolution) {
@@ -76,8 +111,7 @@ inline Input loadInput(const std::string& meshPath, int resolution) {
     in.band->setName(in.name);
     in.meshSeconds = secondsSince(t0);
     in.imported = vdb::levelSetField(openvdb::FloatGrid::ConstPtr(in.band), {}, in.name);
-    in.extended = vdb::extendedGrid(*in.imported.field);
-    if (!in.extended) throw std::logic_error("loadInput: the plugin returned no extended grid");
+    in.extended = denseGridOf(in.field());
     return in;
 }
 

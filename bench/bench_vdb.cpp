@@ -487,7 +487,7 @@ void registerInput(const Options& o, const std::string& mesh, int res) {
     s->in = loadInput(mesh, res);
     std::fprintf(stderr, "  level set %.2f s, extension %.2f s, domain %.0f voxels\n",
                  s->in.meshSeconds, s->in.imported.extendSeconds,
-                 s->in.imported.frame.size / s->in.voxelSize);
+                 s->in.imported.frame().size / s->in.voxelSize);
     if (o.sweepOut.sweep || o.sweepOut.scaling) {
         SweepOptions so = o.sweep;
         so.frame = o.frame;

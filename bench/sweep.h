@@ -145,7 +145,7 @@ inline void writeMemory(std::ofstream& csv, const Input& in) {
     const auto nanoBand = nanovdb::openToNanoVDB(*in.band);
     const auto nanoExt = nanovdb::openToNanoVDB(*in.extended);
     const openvdb::Coord dim = in.band->evalActiveVoxelBoundingBox().dim();
-    const double cube = in.imported.frame.size / in.voxelSize;
+    const double cube = in.imported.frame().size / in.voxelSize;
     const double cubeBytes = std::pow(cube + 1.0, 3.0) * 4.0;
     csv << in.name << ',' << in.resolution << ',' << in.voxelSize << ','
         << in.band->activeVoxelCount() << ',' << in.extended->activeVoxelCount() << ','
@@ -190,7 +190,7 @@ inline void runSweep(const Input& in, const SweepOptions& opt, const SweepOutput
     std::vector<double> band, domain;
     if (opt.measure) {
         band = bandPoints(in, opt.errorPoints, 11);
-        domain = boxPoints(in.imported.frame.box(), opt.errorPoints, 12);
+        domain = boxPoints(in.imported.frame().box(), opt.errorPoints, 12);
     }
     auto row = [&](std::ofstream& csv, const char* tag, Mode mode, double ev, int maxDepth,
                    int threads, int runs, const Timed& t, const ErrorStats& es, double qs,

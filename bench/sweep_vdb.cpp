@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
             const Input in = loadInput(mesh, res);
             std::fprintf(stderr, "  level set %.2f s, extension %.2f s, domain %.0f voxels\n",
                          in.meshSeconds, in.imported.extendSeconds,
-                         in.imported.frame.size / in.voxelSize);
+                         in.imported.frame().size / in.voxelSize);
             runSweep(in, opt, out);
         }
         return 0;

@@ -17,9 +17,13 @@ add_library(adf_openvdb STATIC
     src/check.cpp
     src/convert.cpp
     src/export.cpp
-    src/level_set_field.cpp
+    src/band_extension.cpp
+    src/import.cpp
     src/mesh_to_volume.cpp
-    src/mesh_io.cpp)
+    src/mesh_io.cpp
+    src/source_field.cpp
+    src/validate.cpp
+    src/vdb_preflight.cpp)
 add_library(adf::openvdb ALIAS adf_openvdb)
 target_include_directories(adf_openvdb PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

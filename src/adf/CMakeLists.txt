@@ -1,6 +1,7 @@
 add_library(adf_core
     build/builder.cpp
     build/octree.cpp
+    core/memory.cpp
     field/analytic.cpp
     io/adf_file.cpp
     io/atomic_file.cpp

@@ -193,24 +193,26 @@ ExtensionFigures measureExtension(const openvdb::FloatGrid::Ptr& src, float r,
     const auto t0 = std::chrono::steady_clock::now();
     vdb::ImportedField f = vdb::levelSetField(src, options, "test");
     fig.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    auto ext = vdb::extendedGrid(*f.field);
+    const vdb::SourceField* ext = vdb::sourceField(*f.field);
     EXPECT_TRUE(ext);
     if (!ext) return fig;
     const Box valid = f.field->validBox();
-    const Box cube = f.frame.box();
+    const Box cube = f.frame().box();
     for (int a = 0; a < 3; ++a) {
         EXPECT_LE(valid.min[a], cube.min[a]);
         EXPECT_GE(valid.max[a], cube.max[a]);
     }
-    auto acc = ext->getConstAccessor();
+    // The field at every voxel centre of the cube, read through the one view the builder reads.
+    const auto sampler = f.field->sampler();
+    auto value = [&](const openvdb::Coord& c) { return sampler->node(c.x(), c.y(), c.z()); };
     for (auto it = src->tree().cbeginValueOn(); it; ++it)
-        if (acc.getValue(it.getCoord()) != *it) ++fig.changedBand;
+        if (value(it.getCoord()) != double(*it)) ++fig.changedBand;
     double sumErr = 0.0;
     const openvdb::CoordBBox box(openvdb::Coord(int(cube.min.x), int(cube.min.y), int(cube.min.z)),
                                  openvdb::Coord(int(cube.max.x), int(cube.max.y), int(cube.max.z)));
     for (auto ijk = box.begin(); ijk; ++ijk) {
-        const double want = ext->indexToWorld(*ijk).length() - r;
-        const double err = std::abs(double(acc.getValue(*ijk)) - want);
+        const double want = src->indexToWorld(*ijk).length() - r;
+        const double err = std::abs(value(*ijk) - want);
         fig.maxErr = std::max(fig.maxErr, err);
         if (std::abs(want) > 4.0) fig.maxRel = std::max(fig.maxRel, err / std::abs(want));
         sumErr += err;

@@ -89,7 +89,7 @@ void roundTrip(const openvdb::FloatGrid::Ptr& src, Mode mode, const std::string&
     EXPECT_EQ(badSign, 0u);
     EXPECT_GT(n, 1000u);
     std::cout << "[ figures  ] " << label << " " << modeName(mode) << ": " << n
-              << " band voxels, voxel " << voxel << ", domain " << imported.frame.size / voxel
+              << " band voxels, voxel " << voxel << ", domain " << imported.frame().size / voxel
               << " voxels, " << adf.cellCount << " cells, depth " << adf.depth << ", bound "
               << adf.bound.absolute << ", max round-trip error " << maxErr << "; extend " << tExtend
               << " s, build " << tBuild << " s, export " << tExport << " s\n";
@@ -112,6 +112,12 @@ openvdb::FloatGrid::Ptr meshLevelSet(const std::string& name, int resolution) {
 
 TEST(RoundTrip, Armadillo) {
     roundTrip(meshLevelSet("armadillo.off", 96), Mode::Superficial, "armadillo");
+}
+// A production-size level set: the armadillo at 1024 voxels (a 2048^3 domain cube, 10 million
+// active voxels). The bound holds on every active voxel of the source; the field the ADF was
+// built from is sparse (the band, a mid and a far lattice), never dense over the cube.
+TEST(RoundTrip, Armadillo1024) {
+    roundTrip(meshLevelSet("armadillo.off", 1024), Mode::Superficial, "armadillo@1024");
 }
 TEST(RoundTrip, FandiskSharpEdges) {
     roundTrip(meshLevelSet("fandisk.off", 64), Mode::Superficial, "fandisk");
@@ -197,14 +203,19 @@ TEST(RoundTrip, ReimportRebuildsTheSameExtension) {
         const Adf back = loadAdf(dir.file("ball.adf"));
         const vdb::ImportedField again = vdb::reimportSource(back);
         EXPECT_EQ(again.farSpacing, s);
-        auto a = vdb::extendedGrid(*first.field), b = vdb::extendedGrid(*again.field);
+        const vdb::SourceField* a = vdb::sourceField(*first.field);
+        const vdb::SourceField* b = vdb::sourceField(*again.field);
         ASSERT_TRUE(a && b);
         std::uint64_t differ = 0;
-        auto bAcc = b->getConstAccessor();
-        for (auto it = a->tree().cbeginValueOn(); it; ++it)
-            if (bAcc.getValue(it.getCoord()) != *it) ++differ;
+        auto bAcc = b->nearGrid().getConstAccessor();
+        for (auto it = a->nearGrid().tree().cbeginValueOn(); it; ++it)
+            if (!bAcc.isValueOn(it.getCoord()) || bAcc.getValue(it.getCoord()) != *it) ++differ;
         EXPECT_EQ(differ, 0u) << "s = " << s;
-        EXPECT_EQ(a->activeVoxelCount(), b->activeVoxelCount()) << "s = " << s;
+        EXPECT_EQ(a->nearGrid().activeVoxelCount(), b->nearGrid().activeVoxelCount())
+            << "s = " << s;
+        EXPECT_EQ(a->far().spacing, b->far().spacing) << "s = " << s;
+        EXPECT_EQ(a->far().origin, b->far().origin) << "s = " << s;
+        EXPECT_TRUE(a->far().values == b->far().values) << "s = " << s;
         const vdb::CheckReport check = vdb::checkAdf(back, *again.field, {20000, 3});
         EXPECT_TRUE(check.passed()) << check.text();
     }
@@ -219,16 +230,23 @@ TEST(RoundTrip, ReimportRebuildsTheSameExtension) {
         EXPECT_THROW(vdb::parseExtensionRecord(bad, e), InputError) << bad;
 }
 
-// ADF queries vs OpenVDB's BoxSampler on the extended source, at random points in the band and
-// in the whole domain, within the claimed bound.
+// ADF queries vs the source at random points in the band and in the whole domain, within the
+// claimed bound. In the band the source is read by OpenVDB's own BoxSampler on the band (points
+// within half a voxel of band voxels at least 2 voxels inside it, so that all 8 neighbours are
+// band voxels), and the field's sampler is checked to agree with it; in the domain, by the
+// field's sampler.
 TEST(DirectQuery, AgainstBoxSamplerBothModes) {
     auto src = meshLevelSet("armadillo.off", 64);
     const vdb::ImportedField imported = vdb::levelSetField(src, {}, "armadillo");
-    const auto ext = vdb::extendedGrid(*imported.field);
-    ASSERT_TRUE(ext);
+    const vdb::SourceField* field = vdb::sourceField(*imported.field);
+    ASSERT_TRUE(field);
+    const openvdb::FloatGrid* ext = &field->nearGrid();
+    const auto fieldSampler = field->sampler();
     const double voxel = imported.source.voxelSize;
     std::vector<openvdb::Coord> band;
-    for (auto it = src->tree().cbeginValueOn(); it; ++it) band.push_back(it.getCoord());
+    const float inner = src->background() - 2.f * float(src->voxelSize()[0]);
+    for (auto it = src->tree().cbeginValueOn(); it; ++it)
+        if (std::abs(*it) < inner) band.push_back(it.getCoord());
     for (Mode mode : {Mode::Superficial, Mode::Complete}) {
         BuildOptions options;
         options.mode = mode;
@@ -254,13 +272,21 @@ TEST(DirectQuery, AgainstBoxSamplerBothModes) {
                 pts[3 * i] = p.x, pts[3 * i + 1] = p.y, pts[3 * i + 2] = p.z;
             }
             queryBatch(adf, QueryKind::Distance, pts.data(), std::size_t(n), got.data());
-            openvdb::tools::GridSampler<openvdb::FloatGrid, openvdb::tools::BoxSampler> sampler(
+            openvdb::tools::GridSampler<openvdb::FloatGrid, openvdb::tools::BoxSampler> boxSampler(
                 *ext);
+            double fieldVsBox = 0.0;
+            auto source = [&](const openvdb::Vec3d& w) {
+                const double mine = fieldSampler->distance(Vec3(w[0], w[1], w[2]));
+                if (!inBand) return mine;
+                const double box = boxSampler.wsSample(w);
+                fieldVsBox = std::max(fieldVsBox, std::abs(box - mine));
+                return box;
+            };
             int bad = 0;
             double maxErr = 0.0;
             for (int i = 0; i < n; ++i) {
                 const double want =
-                    sampler.wsSample(openvdb::Vec3d(pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]));
+                    source(openvdb::Vec3d(pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]));
                 const double err = std::abs(got[std::size_t(i)] - want);
                 maxErr = std::max(maxErr, err);
                 if (err > vdb::claimedBound(adf, want) + slack(voxel, want) && bad++ < 5)
@@ -270,6 +296,7 @@ TEST(DirectQuery, AgainstBoxSamplerBothModes) {
             }
             EXPECT_EQ(bad, 0) << modeName(mode) << (inBand ? " band" : " domain") << ", seed "
                               << seed;
+            EXPECT_LT(fieldVsBox, 1e-5 * voxel) << "the field's sampler is not BoxSampler's";
             std::cout << "[ figures  ] direct query " << modeName(mode)
                       << (inBand ? " band" : " domain") << ": max |ADF - BoxSampler| " << maxErr
                       << " (bound " << adf.bound.absolute << ", voxel " << voxel << ")\n";
@@ -296,5 +323,61 @@ TEST(Isovalue, BeyondTheBand) {
     for (const Vec3& dir : {Vec3(1, 0, 0), Vec3(0, -1, 0), glm::normalize(Vec3(1, 1, 1))}) {
         const double d = q.distance(dir * 10.0); // on the offset sphere
         EXPECT_NEAR(d, 4.0, 0.125 + 0.3) << "extension + bound";
+    }
+}
+
+// The shortcuts of the sparse field keep the bound exact: with the far lattice 8 voxels apart
+// (and so a mid lattice every 4 voxels), the ADF is within its claimed bound of the field at
+// every voxel centre of the domain cube, the points where the bound would break first if a far or
+// mid cell checked only at its corners were not trilinear. Both modes, two shapes.
+TEST(SparseField, BoundHoldsAtEveryVoxelOfTheCube) {
+    for (const char* mesh : {"knot1.off", "fandisk.off"}) {
+        auto src = meshLevelSet(mesh, 100);
+        vdb::ExtendOptions extend;
+        extend.farSpacing = 8;
+        const vdb::ImportedField imported = vdb::levelSetField(src, extend, mesh);
+        const vdb::SourceField* field = vdb::sourceField(*imported.field);
+        ASSERT_TRUE(field);
+        ASSERT_FALSE(field->mid().empty());
+        ASSERT_FALSE(field->far().empty());
+        const Frame frame = imported.frame();
+        const double voxel = imported.source.voxelSize;
+        const int n = int(std::lround(frame.size / voxel));
+        const Lattice lat = *field->lattice();
+        const openvdb::Coord o(int(std::lround((frame.origin.x - lat.origin.x) / voxel)),
+                               int(std::lround((frame.origin.y - lat.origin.y) / voxel)),
+                               int(std::lround((frame.origin.z - lat.origin.z) / voxel)));
+        for (const Mode mode : {Mode::Superficial, Mode::Complete}) {
+            BuildOptions options;
+            options.mode = mode;
+            options.maxError = 0.5 * voxel;
+            options.maxDepth = 0;
+            const Adf adf = buildAdf(*imported.field, options);
+            std::vector<double> pts, want;
+            const auto sampler = field->sampler();
+            for (int k = 0; k <= n; ++k)
+                for (int j = 0; j <= n; ++j)
+                    for (int i = 0; i <= n; ++i) {
+                        const Vec3 p = lat.origin + Vec3(o.x() + i, o.y() + j, o.z() + k) * voxel;
+                        pts.insert(pts.end(), {p.x, p.y, p.z});
+                        want.push_back(sampler->node(o.x() + i, o.y() + j, o.z() + k));
+                    }
+            std::vector<double> got(want.size());
+            queryBatch(adf, QueryKind::Distance, pts.data(), want.size(), got.data());
+            std::uint64_t bad = 0;
+            double worst = 0.0;
+            for (std::size_t v = 0; v < want.size(); ++v) {
+                const double err = std::abs(got[v] - want[v]);
+                const double allow = vdb::claimedBound(adf, want[v]) + slack(voxel, want[v]);
+                worst = std::max(worst, err / allow);
+                if (err > allow && bad++ < 5)
+                    ADD_FAILURE() << mesh << " " << modeName(mode) << ": node " << v << " ADF "
+                                  << got[v] << ", field " << want[v];
+            }
+            EXPECT_EQ(bad, 0u) << mesh << " " << modeName(mode) << " of " << want.size();
+            std::cout << "[ figures  ] " << mesh << " " << modeName(mode) << ": " << want.size()
+                      << " voxel centres, " << imported.midNodes << " mid and " << imported.farNodes
+                      << " far nodes, worst error / bound " << worst << "\n";
+        }
     }
 }

@@ -43,22 +43,9 @@ ConvertResult convertFile(const std::string& path, const ConvertOptions& options
 
     BuildOptions build = options.build;
     if (build.maxError <= 0.0) build.maxError = 0.5 * imported.source.voxelSize;
-    if (build.maxDepth <= 0) {
-        // Deep enough that the finest cell is one source voxel: chooseFrame clamps it to that.
-        int depth = int(ADF_MAX_LEVEL);
-        (void)chooseFrame(*imported.field, depth);
-        build.maxDepth = depth;
-    }
+    // maxDepth <= 0: the builder goes down to one source voxel, in the domain the import chose.
     ConvertResult result;
     result.adf = buildAdf(*imported.field, build, progress);
-    const Frame& f = result.adf.frame;
-    if (f.size != imported.frame.size || f.origin != imported.frame.origin) {
-        std::ostringstream s;
-        s << "convertFile: the builder chose a domain (origin " << f.origin.x << ' ' << f.origin.y
-          << ' ' << f.origin.z << ", side " << f.size << ") other than the one the band was "
-          << "extended over (side " << imported.frame.size << ")";
-        throw std::logic_error(s.str());
-    }
     result.adf.source = imported.source;
     result.adf.timings.extend = imported.extendSeconds;
     result.mesh = imported.mesh;

@@ -4,9 +4,11 @@
 
 #include <adf/openvdb/level_set.h>
 #include <adf/openvdb/mesh.h>
+#include <adf/openvdb/source_field.h>
 
 #include <openvdb/openvdb.h>
 
+#include <cstdint>
 #include <string>
 
 namespace adf::vdb::detail {
@@ -14,12 +16,81 @@ namespace adf::vdb::detail {
 /// "name.vdb" for messages: the file name without its folders.
 [[nodiscard]] std::string baseName(const std::string& path);
 
+/// floor(a / b) for b > 0, also for negative a.
+[[nodiscard]] inline std::int64_t floorDiv(std::int64_t a, std::int64_t b) {
+    return a >= 0 ? a / b : -((-a + b - 1) / b);
+}
+
+// validate.cpp: what every level set passes before it is used.
+
+/// "'name'"
+[[nodiscard]] std::string inQuotes(const std::string& s);
+/// "grid 'name' in where" (or "in memory"), how messages name a grid.
+[[nodiscard]] std::string gridLabel(const std::string& name, const std::string& where);
+/// Voxel size of a transform that is linear, uniform, unrotated and unmirrored, with a voxel size
+/// in [1e-5, 1e5]. @throw InputError naming @p label otherwise
+double checkTransform(const openvdb::math::Transform& xform, const std::string& label);
+/// A grid of any type as a validated float level set (double grids are converted).
+/// @throw InputError naming the grid, its class, type, transform or the first bad value
+[[nodiscard]] openvdb::FloatGrid::Ptr asFloatLevelSet(const openvdb::GridBase::ConstPtr& base,
+                                                      const std::string& where);
+
+// vdb_preflight.cpp
+
+/// Walks the header, metadata and grid descriptors of the VDB file at @p path, checking every
+/// size against the bytes present, before OpenVDB reads it. @throw FormatError naming @p where
+void preflightVdb(const std::string& path, const std::string& where);
+
+// band_extension.cpp: the band extended over the domain cube.
+
+/// What an extension computed: the near grid (active values = the near field), the mid lattice
+/// and the far lattice (both empty when the near grid covers the whole box).
+struct Extension {
+    openvdb::FloatGrid::Ptr nearGrid;
+    MidLattice mid;
+    FarLattice far;
+};
+
+/// Bytes the extension of @p band with @p method and far spacing @p s over index box @p box will
+/// hold at its peak (estimated from the band's active voxels; the far lattice and dense methods
+/// exactly).
+[[nodiscard]] double extensionPeakBytes(const openvdb::FloatGrid& band, ExtendMethod method, int s,
+                                        const openvdb::CoordBBox& box);
+
+/// Extend @p band over index box @p box whose min corner (the domain's) is voxel @p origin: with
+/// fast sweeping and s > 1, the band itself as the near grid, a mid lattice (when s is larger than
+/// its spacing) and a far lattice s voxels apart from @p origin (source_field.h); with s = 1 or
+/// the exact method, every voxel of the box in the near grid.
+/// @p mesh (may be null) is the mesh the band was made from, for the exact method.
+[[nodiscard]] Extension extendBand(const openvdb::FloatGrid::Ptr& band,
+                                   const ExtendOptions& options, int s,
+                                   const openvdb::CoordBBox& box, const openvdb::Coord& origin,
+                                   const TriangleMesh* mesh);
+
+/// Voxels of index box @p box that @p extension leaves without a finite distance (inactive, not
+/// finite or still "unknown"), and the first of them in @p first. Costs the box for extensions
+/// that cover every voxel, the near grid for two-level ones.
+[[nodiscard]] std::uint64_t countUncovered(const Extension& extension,
+                                           const openvdb::CoordBBox& box, openvdb::Coord& first);
+
+/// ExtendOptions::farSpacing resolved for a cube @p cubeVoxels on a side.
+/// @throw InputError on a bad request
+[[nodiscard]] int farSpacingFor(int requested, double cubeVoxels);
+
 /// Exact extension (see ExtendMethod::Exact): signed distances to @p mesh (or, if null, to the
-/// zero iso-surface of @p band) over index box @p box; the band's own values are kept when
-/// @p keepBand.
+/// zero iso-surface of @p band) over index box @p box; the band's own values are kept.
 [[nodiscard]] openvdb::FloatGrid::Ptr extendExact(const openvdb::FloatGrid& band,
                                                   const TriangleMesh* mesh,
                                                   const openvdb::CoordBBox& box);
+
+/// Exact distances (OpenVDB's meshToVolume) to @p mesh (or, if null, to the zero iso-surface of
+/// @p band) at the voxels of @p xform within @p halfWidth of its voxels from the surface.
+[[nodiscard]] openvdb::FloatGrid::Ptr surfaceDistanceBand(const openvdb::FloatGrid& band,
+                                                          const TriangleMesh* mesh,
+                                                          const openvdb::math::Transform& xform,
+                                                          float halfWidth);
+
+// import.cpp
 
 /// Build the ImportedField of a validated float level set; @p mesh (may be null) is the mesh it
 /// was made from, used by the exact extension.

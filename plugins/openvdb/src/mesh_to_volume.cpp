@@ -87,14 +87,17 @@ openvdb::FloatGrid::Ptr meshToLevelSet(const TriangleMesh& mesh, double voxelSiz
 
 namespace detail {
 
-openvdb::FloatGrid::Ptr extendExact(const openvdb::FloatGrid& band, const TriangleMesh* mesh,
-                                    const openvdb::CoordBBox& box) {
-    const auto& xform = band.transform();
+namespace {
+
+/// @p mesh (or, if null, the zero iso-surface of @p band) in the index space of @p xform, quads
+/// split into triangles (one adapter type, one instantiation).
+OvdbMesh surfaceIn(const openvdb::FloatGrid& band, const TriangleMesh* mesh,
+                   const openvdb::math::Transform& xform) {
     OvdbMesh m;
     if (mesh) {
         m = toIndexSpace(*mesh, xform);
     } else {
-        // The band's zero iso-surface, in world space, back to index space.
+        // The band's zero iso-surface, in world space, to the index space of xform.
         std::vector<openvdb::Vec3s> points;
         openvdb::tools::volumeToMesh(band, points, m.triangles, m.quads, 0.0, 0.0, true);
         m.points.reserve(points.size());
@@ -102,18 +105,31 @@ openvdb::FloatGrid::Ptr extendExact(const openvdb::FloatGrid& band, const Triang
     }
     if (m.triangles.empty() && m.quads.empty())
         throw InputError("importLevelSet: grid '" + band.getName() +
-                         "' has no zero crossing; the exact extension needs a surface");
-    float ex = 0.f, in = 0.f;
-    bandsFor(box, band.evalActiveVoxelBoundingBox(), ex, in);
-    // Quads (from volumeToMesh) split into triangles: one adapter type, one instantiation.
+                         "' has no zero crossing; the extension needs a surface");
     for (const auto& q : m.quads) {
         m.triangles.emplace_back(q[0], q[1], q[2]);
         m.triangles.emplace_back(q[0], q[2], q[3]);
     }
+    m.quads.clear();
+    return m;
+}
+
+openvdb::FloatGrid::Ptr distancesTo(const OvdbMesh& m, const openvdb::math::Transform& xform,
+                                    float exBand, float inBand) {
     openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> adapter(m.points,
                                                                                        m.triangles);
-    openvdb::FloatGrid::Ptr out =
-        openvdb::tools::meshToVolume<openvdb::FloatGrid>(adapter, xform, ex, in);
+    return openvdb::tools::meshToVolume<openvdb::FloatGrid>(adapter, xform, exBand, inBand);
+}
+
+} // namespace
+
+openvdb::FloatGrid::Ptr extendExact(const openvdb::FloatGrid& band, const TriangleMesh* mesh,
+                                    const openvdb::CoordBBox& box) {
+    const auto& xform = band.transform();
+    const OvdbMesh m = surfaceIn(band, mesh, xform);
+    float ex = 0.f, in = 0.f;
+    bandsFor(box, band.evalActiveVoxelBoundingBox(), ex, in);
+    openvdb::FloatGrid::Ptr out = distancesTo(m, xform, ex, in);
     if (!mesh) {
         // Keep the source's own band values: the ADF must reproduce them.
         const float bg = band.background();
@@ -122,6 +138,13 @@ openvdb::FloatGrid::Ptr extendExact(const openvdb::FloatGrid& band, const Triang
             if (it.isVoxelValue() && std::abs(*it) < bg) acc.setValue(it.getCoord(), *it);
     }
     return out;
+}
+
+openvdb::FloatGrid::Ptr surfaceDistanceBand(const openvdb::FloatGrid& band,
+                                            const TriangleMesh* mesh,
+                                            const openvdb::math::Transform& xform,
+                                            float halfWidth) {
+    return distancesTo(surfaceIn(band, mesh, xform), xform, halfWidth, halfWidth);
 }
 
 } // namespace detail

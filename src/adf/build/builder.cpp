@@ -15,6 +15,7 @@
 #include <adf/build/builder.h>
 
 #include <adf/core/error.h>
+#include <adf/core/memory.h>
 #include <adf/detail/trilinear.h>
 
 #include <adf/gpu/layout.h>
@@ -25,6 +26,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace adf {
@@ -117,17 +119,27 @@ Verdict testCell(const Context& ctx, FieldSampler& sampler, const CellCoord& coo
         const std::int64_t j0 = ctx.lattice.origin[1] + std::int64_t(coord.y) * s;
         const std::int64_t k0 = ctx.lattice.origin[2] + std::int64_t(coord.z) * s;
         const double inv = 1.0 / double(s);
-        // Coarse pass first (quarter points) so failing cells stop early, then every node.
-        const std::int64_t strides[2] = {std::max<std::int64_t>(1, s / 4), 1};
-        for (std::int64_t st : strides) {
+        auto checkNode = [&](const NodeValue& n) {
+            return check(n.value, Vec3(double(n.i - i0) * inv, double(n.j - j0) * inv,
+                                       double(n.k - k0) * inv));
+        };
+        // A few nodes first (every quarter of the cell) so that a cell that will be split costs
+        // 125 samples, not a full pass. They are a subset of the nodes checked below, so this
+        // shortcut only stops early; it never accepts anything.
+        if (s >= 8) {
+            const std::int64_t st = s / 4;
             for (std::int64_t k = 0; k <= s; k += st)
                 for (std::int64_t j = 0; j <= s; j += st)
                     for (std::int64_t i = 0; i <= s; i += st)
-                        if (!check(sampler.node(i0 + i, j0 + j, k0 + k),
-                                   Vec3(double(i) * inv, double(j) * inv, double(k) * inv)))
+                        if (!checkNode(NodeValue{i0 + i, j0 + j, k0 + k,
+                                                 sampler.node(i0 + i, j0 + j, k0 + k)}))
                             goto done;
-            if (st == 1) break;
         }
+        // Then the nodes that define the field in the cell (FieldSampler::forEachDefiningNode):
+        // the cell is a union of boxes with visited corners on which the field is trilinear, and
+        // the reconstruction is trilinear on the whole cell, so their difference is trilinear on
+        // each box and its extremes are at visited nodes (see the top of this file).
+        sampler.forEachDefiningNode(i0, j0, k0, s, checkNode);
     } else {
         const int n = opt.samplesPerAxis;
         const int half = (n - 1) / 2;
@@ -176,25 +188,52 @@ void sampleBlock(const Context& ctx, FieldSampler& sampler, const CellCoord& coo
             }
 }
 
+/// Peak bytes a cell costs from subdivision to the packed ADF: the pointer cell (32 B) and an
+/// eighth of a voxel block (13.5 B), the packed cell table (16.5 B), voxel and normal texels
+/// (27 B), and the normal estimation's per-texel positions, vertices and normals (about 90 B),
+/// rounded up for the vectors' growth.
+constexpr double kPeakBytesPerCell = 256.0;
+
+/// Refuse to grow the tree past what memory holds, before allocating it: the next level's cells
+/// are known once the current level's verdicts are.
+void guardMemory(const Octree& tree, const std::vector<Verdict>& verdicts, int level,
+                 double budget) {
+    if (budget <= 0.0) return; // unknown: no guard
+    std::uint64_t splits = 0;
+    for (const Verdict& v : verdicts) splits += v.pass ? 0u : 1u;
+    const double cells = double(tree.cells.size()) + 8.0 * double(splits);
+    const double bytes = cells * kPeakBytesPerCell;
+    if (bytes <= budget && cells < double(std::numeric_limits<std::int32_t>::max())) return;
+    std::ostringstream s;
+    s << "buildOctree: level " << level + 1 << " would bring the tree to " << std::uint64_t(cells)
+      << " cells, about " << formatBytes(bytes) << " to build and pack, but " << formatBytes(budget)
+      << " of memory is available"
+      << (cells >= double(std::numeric_limits<std::int32_t>::max())
+              ? " (and cells are indexed by 32-bit integers)"
+              : "")
+      << "; raise the max error or lower the max depth";
+    throw InputError(s.str());
+}
+
 } // namespace
 
-Frame chooseFrame(const DistanceField& field, int& maxDepth) {
-    const Box b = field.bounds();
+Frame chooseFrame(const Box& b, const std::optional<Lattice>& lat, int& maxDepth,
+                  const std::string& what) {
     if (!isFinite(b.min) || !isFinite(b.max) || b.isEmpty())
-        throw InputError("buildOctree: the field '" + field.describe() +
+        throw InputError("buildOctree: the field '" + what +
                          "' has an empty or non-finite bounding box");
     const double extent = std::max(b.size().x, std::max(b.size().y, b.size().z));
-    if (const auto lat = field.lattice()) {
+    if (lat) {
         const double s = lat->spacing;
         if (!(std::isfinite(s) && s > 0.0) || !isFinite(lat->origin))
-            throw InputError("buildOctree: the field '" + field.describe() +
-                             "' has a bad lattice spacing " + num(s));
+            throw InputError("buildOctree: the field '" + what + "' has a bad lattice spacing " +
+                             num(s));
         int depth = std::max(1, int(std::ceil(std::log2(extent / s) - 1e-9)));
         for (;; ++depth) {
             if (depth > int(ADF_MAX_LEVEL))
-                throw InputError("buildOctree: the field '" + field.describe() + "' spans " +
-                                 num(extent / s) + " lattice spacings, more than 2^" +
-                                 std::to_string(ADF_MAX_LEVEL) + " (the deepest ADF level)");
+                throw InputError("buildOctree: the field '" + what + "' spans " + num(extent / s) +
+                                 " lattice spacings, more than 2^" + std::to_string(ADF_MAX_LEVEL) +
+                                 " (the deepest ADF level)");
             const double side = double(std::int64_t(1) << depth);
             Vec3 lo;
             bool covers = true;
@@ -211,6 +250,25 @@ Frame chooseFrame(const DistanceField& field, int& maxDepth) {
     }
     if (maxDepth <= 0) maxDepth = 8;
     return Frame{b.center() - Vec3(extent / 2), extent};
+}
+
+Frame chooseFrame(const DistanceField& field, int& maxDepth) {
+    const std::optional<Frame> domain = field.domain();
+    if (!domain) return chooseFrame(field.bounds(), field.lattice(), maxDepth, field.describe());
+    if (!isFinite(domain->origin) || !(std::isfinite(domain->size) && domain->size > 0.0))
+        throw InputError("buildOctree: the field '" + field.describe() + "' has a bad domain");
+    if (const auto lat = field.lattice()) {
+        const double levels = std::log2(domain->size / lat->spacing);
+        const int depth = int(std::lround(levels));
+        if (std::abs(levels - depth) > 1e-9 || depth < 1 || depth > int(ADF_MAX_LEVEL))
+            throw InputError("buildOctree: the domain of the field '" + field.describe() +
+                             "' is not 2^D lattice spacings wide (D in 1.." +
+                             std::to_string(ADF_MAX_LEVEL) + ")");
+        if (maxDepth <= 0 || maxDepth > depth) maxDepth = depth;
+    } else if (maxDepth <= 0) {
+        maxDepth = 8;
+    }
+    return *domain;
 }
 
 void validateOptions(BuildOptions& o, const Frame& frame) {
@@ -291,6 +349,8 @@ Octree buildOctree(const DistanceField& field, const BuildOptions& options,
         tree.cells.push_back(OctreeCell{});
     }
 
+    // What this process may still allocate; the field already lives in memory.
+    const double memoryBudget = double(availableMemoryBytes());
     std::size_t levelBegin = 0, levelEnd = 1;
     double cappedError = 0.0;
     std::uint64_t capped = 0;
@@ -309,6 +369,7 @@ Octree buildOctree(const DistanceField& field, const BuildOptions& options,
                 if (!verdicts[n].pass && !atCap) sampleBlock(ctx, s, cell.coord, c, newBlocks[n]);
             }
         });
+        if (!atCap) guardMemory(tree, verdicts, level, memoryBudget);
         for (std::size_t n = 0; n < count; ++n) {
             OctreeCell& cell = tree.cells[levelBegin + n];
             const Verdict& v = verdicts[n];

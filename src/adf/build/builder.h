@@ -4,6 +4,9 @@
 #include <adf/core/progress.h>
 #include <adf/field/distance_field.h>
 
+#include <optional>
+#include <string>
+
 namespace adf {
 
 /// @brief Choose the ADF's cubic domain for @p field and clamp @p maxDepth to what helps.
@@ -13,8 +16,15 @@ namespace adf {
 /// covers bounds(): leaf corners at the finest level then land on source samples, so the finest
 /// level reproduces the source exactly. Otherwise the cube is centred on bounds() with the side of
 /// its longest edge.
+/// A field that knows its domain() (an importer decided it when it extended the field over it) gets
+/// that cube, and only @p maxDepth is clamped.
 /// @throw InputError if the bounds are empty or not finite
 [[nodiscard]] Frame chooseFrame(const DistanceField& field, int& maxDepth);
+
+/// @brief The same rule from a box and an optional lattice, for importers that decide the domain
+/// before the field exists. @p what names the field in messages.
+[[nodiscard]] Frame chooseFrame(const Box& bounds, const std::optional<Lattice>& lattice,
+                                int& maxDepth, const std::string& what);
 
 /// @brief Build an ADF octree top-down (paper sections 2 and 4.2).
 ///

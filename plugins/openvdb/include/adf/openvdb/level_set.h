@@ -6,8 +6,10 @@
 ///
 /// A narrow-band level set holds true distances only within its band (usually 3 voxels); beyond it
 /// the values are clamped to the background. The builder samples the whole domain cube, so the
-/// importers extend the field over that cube first (see ExtendMethod and README.md). The extended
-/// grid is the field the ADF is built from, and the one its error bound is proven against.
+/// importers extend the field over that cube first (see ExtendMethod and README.md), sparsely: a
+/// near grid around the surface and a coarse far lattice (source_field.h says what the field is,
+/// piecewise). That field is the one the ADF is built from, and the one its bound is proven
+/// against.
 
 #include <adf/build/octree.h>
 #include <adf/core/progress.h>
@@ -60,7 +62,8 @@ struct ExtendOptions {
     /// apart (a vector distance transform), read with trilinear interpolation. That is both faster
     /// ((n/s)^3 nodes for a cube of n^3 voxels) and, away from the surface, more accurate than the
     /// eikonal solution. 0 picks the smallest s >= 2 that leaves at most 128 far-field nodes along
-    /// the cube's edge.
+    /// the cube's edge. Neither level is dense over the cube (source_field.h); s = 1 is, and is
+    /// refused when it does not fit in memory.
     int farSpacing = 0;
     double marginVoxels = 2.0; ///< empty room added around the band's bounding box, in voxels
     double isovalue = 0.0;     ///< the iso-surface the ADF is for: a positive one beyond the band
@@ -80,17 +83,24 @@ struct MeshReport {
 
 /// @brief An imported source: the extended field, what to record about it, and what it cost.
 struct ImportedField {
-    std::unique_ptr<DistanceField> field; ///< piecewise trilinear on the source voxels (lattice)
-    SourceInfo source;                    ///< file, grid name, voxel size, index-to-world
+    /// The sparse source field (vdb::SourceField, source_field.h): the band's near grid and the
+    /// far lattice, piecewise trilinear on the source voxels; its domain() is the ADF's cube.
+    std::unique_ptr<DistanceField> field;
+    SourceInfo source; ///< file, grid name, voxel size, index-to-world
     ExtendMethod method = ExtendMethod::FastSweeping;
-    double extendSeconds = 0.0;       ///< wall-clock time of the band extension
-    double loadSeconds = 0.0;         ///< reading (and meshing) before the extension
-    std::uint64_t bandVoxels = 0;     ///< active voxels of the source band
-    std::uint64_t extendedVoxels = 0; ///< voxels of the extended grid
-    double bandHalfWidth = 0.0;       ///< background of the source, world units
-    int farSpacing = 1;               ///< fast sweeping: voxels between far-field nodes
-    Frame frame;                      ///< domain cube the extension covers (chooseFrame)
+    double extendSeconds = 0.0;   ///< wall-clock time of the band extension
+    double loadSeconds = 0.0;     ///< reading (and meshing) before the extension
+    std::uint64_t bandVoxels = 0; ///< active voxels of the source band
+    std::uint64_t nearVoxels = 0; ///< active voxels of the near grid (the band; the whole cube
+                                  ///< for the extensions that compute every voxel)
+    std::uint64_t midNodes = 0;   ///< nodes of the mid lattice (0: none)
+    std::uint64_t farNodes = 0;   ///< nodes of the far lattice (0: the near grid covers the cube)
+    std::uint64_t fieldBytes = 0; ///< memory the field holds (near grid, far lattice, masks)
+    double bandHalfWidth = 0.0;   ///< background of the source, world units
+    int farSpacing = 1;           ///< fast sweeping: voxels between far-field nodes
     MeshReport mesh;
+    /// The ADF's domain cube, decided once by the import (the field's domain()).
+    [[nodiscard]] Frame frame() const { return *field->domain(); }
 };
 
 /// @brief Read a level set from a .vdb file and extend it over the ADF's domain cube.

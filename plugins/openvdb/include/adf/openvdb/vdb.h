@@ -6,6 +6,7 @@
 
 #include <adf/openvdb/level_set.h>
 #include <adf/openvdb/mesh.h>
+#include <adf/openvdb/source_field.h>
 
 #include <openvdb/openvdb.h>
 
@@ -18,8 +19,8 @@ namespace adf::vdb {
 void initializeOpenVdb();
 
 /// @brief Validate @p grid as a level set (see importLevelSet for the checks) and extend it over
-/// the ADF domain cube; the result samples the extended grid with trilinear interpolation at voxel
-/// centres (a Lattice), so the builder's bound is exact with respect to it.
+/// the ADF domain cube; the result is a SourceField (source_field.h), piecewise trilinear on the
+/// voxel lattice, so the builder's bound is exact with respect to it.
 /// @param where  how messages name the grid's origin, e.g. "bunny.vdb" (empty = "memory")
 /// @throw InputError naming the grid and the problem
 [[nodiscard]] ImportedField levelSetField(openvdb::FloatGrid::ConstPtr grid,
@@ -31,10 +32,6 @@ void initializeOpenVdb();
 [[nodiscard]] ImportedField anyGridField(openvdb::GridBase::ConstPtr grid,
                                          const ExtendOptions& extend = {},
                                          const std::string& where = {});
-
-/// @brief The extended grid behind a field returned by levelSetField / importLevelSet /
-/// importMesh (nullptr for any other field).
-[[nodiscard]] openvdb::FloatGrid::ConstPtr extendedGrid(const DistanceField& field);
 
 /// @brief Narrow-band level set of a triangle mesh (openvdb::tools::meshToLevelSet).
 /// @throw InputError if @p voxelSize is not in [1e-5, 1e5] or the mesh has no triangles

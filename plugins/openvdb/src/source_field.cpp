@@ -1,0 +1,329 @@
+// The sparse source field (source_field.h): a near grid, a mid and a far lattice read as one
+// piecewise trilinear field on the voxel lattice, and the walk over the nodes that define it in a
+// cube, which keeps the builder's check exact at a cost that follows the surface, not the cube.
+
+#include "detail.h"
+
+#include <adf/openvdb/source_field.h>
+
+#include <glm/common.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace adf::vdb {
+
+namespace {
+
+using detail::floorDiv;
+using openvdb::Coord;
+
+/// Trilinear interpolation of c[dx | dy << 1 | dz << 2] at fraction (fx, fy, fz).
+double lerp3(const double c[8], double fx, double fy, double fz) {
+    const double x00 = c[0] + (c[1] - c[0]) * fx, x10 = c[2] + (c[3] - c[2]) * fx;
+    const double x01 = c[4] + (c[5] - c[4]) * fx, x11 = c[6] + (c[7] - c[6]) * fx;
+    const double y0 = x00 + (x10 - x00) * fy, y1 = x01 + (x11 - x01) * fy;
+    return y0 + (y1 - y0) * fz;
+}
+
+/// Reads a SourceField; one per thread (it holds OpenVDB accessors).
+class SourceSampler final : public FieldSampler {
+public:
+    explicit SourceSampler(const SourceField& field)
+        : mField(field), mMid(field.mid()), mFar(field.far()),
+          mNear(field.nearGrid().getConstAccessor()), mLattice(*field.lattice()) {
+        if (!mMid.empty()) {
+            mMidAcc.emplace(mMid.grid->getConstAccessor());
+            mMidNearAcc.emplace(field.midNearMask()->getConstAccessor());
+        }
+    }
+
+    double node(std::int64_t i, std::int64_t j, std::int64_t k) override {
+        float v = 0.f;
+        if (mNear.probeValue(Coord(int(i), int(j), int(k)), v) || mFar.empty()) return double(v);
+        double m = 0.0;
+        if (midAt(i, j, k, m)) return m;
+        return farAt(double(i), double(j), double(k));
+    }
+
+    double distance(const Vec3& p) override {
+        const Vec3 u = (p - mLattice.origin) / mLattice.spacing;
+        const Vec3 base = glm::floor(u);
+        const auto i = std::int64_t(base.x), j = std::int64_t(base.y), k = std::int64_t(base.z);
+        if (!mFar.empty()) {
+            // Shortcuts where the field is F or M itself (source_field.h); same values as below.
+            const std::int64_t s = mFar.spacing;
+            if (!mField.isNearCell(int(floorDiv(i - mFar.origin.x(), s)),
+                                   int(floorDiv(j - mFar.origin.y(), s)),
+                                   int(floorDiv(k - mFar.origin.z(), s))))
+                return farAt(u.x, u.y, u.z);
+        }
+        double c[8];
+        for (int n = 0; n < 8; ++n) c[n] = node(i + (n & 1), j + ((n >> 1) & 1), k + (n >> 2));
+        const Vec3 f = u - base;
+        return lerp3(c, f.x, f.y, f.z);
+    }
+
+    bool forEachDefiningNode(std::int64_t i0, std::int64_t j0, std::int64_t k0, std::int64_t n,
+                             NodeVisitor visit) override {
+        if (mFar.empty()) return FieldSampler::forEachDefiningNode(i0, j0, k0, n, visit);
+        const std::int64_t s = mFar.spacing;
+        const std::int64_t ri = i0 - mFar.origin.x(), rj = j0 - mFar.origin.y(),
+                           rk = k0 - mFar.origin.z();
+        if (n < s) {
+            // The cube lies in one far cell (both are aligned powers of two from the domain's
+            // corner). Without near voxels or mid nodes the field is F, trilinear on the whole far
+            // cell, so on the cube too: its 8 corners define it.
+            if (!mField.isNearCell(int(floorDiv(ri, s)), int(floorDiv(rj, s)),
+                                   int(floorDiv(rk, s)))) {
+                for (int c = 0; c < 8; ++c) {
+                    const std::int64_t i = i0 + (c & 1 ? n : 0), j = j0 + (c & 2 ? n : 0),
+                                       k = k0 + (c & 4 ? n : 0);
+                    if (!visit(NodeValue{i, j, k, farAt(double(i), double(j), double(k))}))
+                        return false;
+                }
+                return true;
+            }
+            return visitMidCells(i0, j0, k0, n, visit);
+        }
+        // The cube is m^3 far cells. First the far nodes that are corners of a cell where the
+        // field is F (such a node lies in that cell's closed box, so it is neither a near voxel
+        // nor interpolated by a mid node: its value is the stored far value); they are few and
+        // cheap, and a cell that fails usually fails here.
+        const int m = int(n / s);
+        const int c0x = int(ri / s), c0y = int(rj / s), c0z = int(rk / s);
+        for (int z = 0; z <= m; ++z)
+            for (int y = 0; y <= m; ++y)
+                for (int x = 0; x <= m; ++x) {
+                    bool corner = false;
+                    for (int c = 0; c < 8 && !corner; ++c) {
+                        const int cx = x - (c & 1), cy = y - ((c >> 1) & 1), cz = z - (c >> 2);
+                        corner = cx >= 0 && cy >= 0 && cz >= 0 && cx < m && cy < m && cz < m &&
+                                 !mField.isNearCell(c0x + cx, c0y + cy, c0z + cz);
+                    }
+                    if (!corner) continue;
+                    const std::int64_t i = i0 + std::int64_t(x) * s, j = j0 + std::int64_t(y) * s,
+                                       k = k0 + std::int64_t(z) * s;
+                    if (!visit(NodeValue{i, j, k, double(mFar.at(c0x + x, c0y + y, c0z + z))}))
+                        return false;
+                }
+        // Then the far cells that hold near voxels or mid nodes, a mid cell at a time.
+        for (int z = 0; z < m; ++z)
+            for (int y = 0; y < m; ++y)
+                for (int x = 0; x < m; ++x)
+                    if (mField.isNearCell(c0x + x, c0y + y, c0z + z) &&
+                        !visitMidCells(i0 + std::int64_t(x) * s, j0 + std::int64_t(y) * s,
+                                       k0 + std::int64_t(z) * s, s, visit))
+                        return false;
+        return true;
+    }
+
+private:
+    /// The defining nodes of a cube of side @p n inside one far cell that holds near voxels or
+    /// mid nodes: per mid cell, its 8 corners where the field is M (all 8 present, no near voxel
+    /// in its closed box: every voxel centre in it then takes M, rule 2), else every voxel centre.
+    bool visitMidCells(std::int64_t i0, std::int64_t j0, std::int64_t k0, std::int64_t n,
+                       NodeVisitor visit) {
+        const std::int64_t ms = mMid.spacing;
+        if (mMid.empty() || n < ms) {
+            if (!mMid.empty() && n < ms) {
+                // Inside one mid cell.
+                const Coord cell(int(floorDiv(i0 - mMid.origin.x(), ms)),
+                                 int(floorDiv(j0 - mMid.origin.y(), ms)),
+                                 int(floorDiv(k0 - mMid.origin.z(), ms)));
+                if (isMidCellClean(cell)) return visitCorners(i0, j0, k0, n, visit);
+            }
+            return FieldSampler::forEachDefiningNode(i0, j0, k0, n, visit);
+        }
+        const int m = int(n / ms);
+        const Coord c0(int(floorDiv(i0 - mMid.origin.x(), ms)),
+                       int(floorDiv(j0 - mMid.origin.y(), ms)),
+                       int(floorDiv(k0 - mMid.origin.z(), ms)));
+        for (int z = 0; z < m; ++z)
+            for (int y = 0; y < m; ++y)
+                for (int x = 0; x < m; ++x) {
+                    const std::int64_t i = i0 + x * ms, j = j0 + y * ms, k = k0 + z * ms;
+                    const bool ok = isMidCellClean(c0.offsetBy(x, y, z))
+                                        ? visitCorners(i, j, k, ms, visit)
+                                        : FieldSampler::forEachDefiningNode(i, j, k, ms, visit);
+                    if (!ok) return false;
+                }
+        return true;
+    }
+
+    /// The 8 corners of a cube on which the field is trilinear, values through node().
+    bool visitCorners(std::int64_t i0, std::int64_t j0, std::int64_t k0, std::int64_t n,
+                      NodeVisitor visit) {
+        for (int c = 0; c < 8; ++c) {
+            const std::int64_t i = i0 + (c & 1 ? n : 0), j = j0 + (c & 2 ? n : 0),
+                               k = k0 + (c & 4 ? n : 0);
+            if (!visit(NodeValue{i, j, k, node(i, j, k)})) return false;
+        }
+        return true;
+    }
+
+    /// A mid cell whose 8 corners are present and whose closed box holds no near voxel.
+    bool isMidCellClean(const Coord& cell) {
+        if (mMidNearAcc->isValueOn(cell)) return false;
+        for (int c = 0; c < 8; ++c)
+            if (!mMidAcc->isValueOn(cell.offsetBy(c & 1, (c >> 1) & 1, c >> 2))) return false;
+        return true;
+    }
+
+    /// M at voxel centre (i, j, k), if every mid node that interpolates it is present (rule 2).
+    bool midAt(std::int64_t i, std::int64_t j, std::int64_t k, double& out) {
+        if (mMid.empty()) return false;
+        const std::int64_t ms = mMid.spacing;
+        const std::int64_t r[3] = {i - mMid.origin.x(), j - mMid.origin.y(), k - mMid.origin.z()};
+        Coord a;
+        double f[3];
+        for (int d = 0; d < 3; ++d) {
+            const std::int64_t q = floorDiv(r[d], ms);
+            a[d] = int(q);
+            f[d] = double(r[d] - q * ms) / double(ms);
+        }
+        // A node with zero weight is not needed (v on a mid lattice plane): read its neighbour.
+        const int reach[3] = {f[0] > 0.0, f[1] > 0.0, f[2] > 0.0};
+        double c[8];
+        for (int n = 0; n < 8; ++n) {
+            float v = 0.f;
+            if (!mMidAcc->probeValue(a.offsetBy(std::min(n & 1, reach[0]),
+                                                std::min((n >> 1) & 1, reach[1]),
+                                                std::min(n >> 2, reach[2])),
+                                     v))
+                return false;
+            c[n] = double(v);
+        }
+        out = lerp3(c, f[0], f[1], f[2]);
+        return true;
+    }
+
+    /// F at fine index position (x, y, z): trilinear in the far lattice, in double.
+    double farAt(double x, double y, double z) const {
+        const double s = double(mFar.spacing);
+        const double u[3] = {(x - mFar.origin.x()) / s, (y - mFar.origin.y()) / s,
+                             (z - mFar.origin.z()) / s};
+        int c[3];
+        double w[3];
+        for (int a = 0; a < 3; ++a) {
+            const int last = std::max(0, mFar.dim[a] - 2);
+            c[a] = std::clamp(int(std::floor(u[a])), 0, last);
+            w[a] = std::clamp(u[a] - c[a], 0.0, 1.0);
+        }
+        double v[8];
+        for (int n = 0; n < 8; ++n)
+            v[n] = double(mFar.at(std::min(c[0] + (n & 1), mFar.dim.x() - 1),
+                                  std::min(c[1] + ((n >> 1) & 1), mFar.dim.y() - 1),
+                                  std::min(c[2] + (n >> 2), mFar.dim.z() - 1)));
+        return lerp3(v, w[0], w[1], w[2]);
+    }
+
+    const SourceField& mField;
+    const MidLattice& mMid;
+    const FarLattice& mFar;
+    openvdb::FloatGrid::ConstAccessor mNear;
+    std::optional<openvdb::FloatGrid::ConstAccessor> mMidAcc;
+    std::optional<openvdb::MaskGrid::ConstAccessor> mMidNearAcc;
+    Lattice mLattice;
+};
+
+/// Cells of a lattice with @p spacing from @p origin whose closed box meets index box @p b (a
+/// voxel on a node belongs to the closed boxes of the cells on both sides).
+openvdb::CoordBBox cellsMeeting(const openvdb::CoordBBox& b, const Coord& origin,
+                                std::int64_t spacing) {
+    Coord lo, hi;
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = int(floorDiv(b.min()[a] - origin[a] - 1, spacing));
+        hi[a] = int(floorDiv(b.max()[a] - origin[a], spacing));
+    }
+    return {lo, hi};
+}
+
+/// Calls @p f with the active bounding box of every leaf and the box of every active tile.
+template <typename TreeT, typename F> void forEachActiveBox(const TreeT& tree, F&& f) {
+    for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
+        openvdb::CoordBBox b;
+        leaf->evalActiveBoundingBox(b, /*visitVoxels=*/true);
+        if (!b.empty()) f(b);
+    }
+    auto tiles = tree.cbeginValueOn();
+    tiles.setMaxDepth(TreeT::ValueOnCIter::LEAF_DEPTH - 1);
+    for (; tiles; ++tiles) {
+        openvdb::CoordBBox b;
+        tiles.getBoundingBox(b);
+        f(b);
+    }
+}
+
+} // namespace
+
+SourceField::SourceField(openvdb::FloatGrid::ConstPtr nearGrid, MidLattice mid, FarLattice far,
+                         const Frame& domain, const Box& bounds, const Box& valid,
+                         std::string description)
+    : mNear(std::move(nearGrid)), mMid(std::move(mid)), mFar(std::move(far)), mDomain(domain),
+      mBounds(bounds), mValid(valid), mDescription(std::move(description)) {
+    const openvdb::Vec3d o = mNear->transform().indexToWorld(openvdb::Vec3d(0.0));
+    mLattice = Lattice{Vec3(o[0], o[1], o[2]), mNear->voxelSize()[0]};
+    if (mFar.empty()) return;
+    // Mark the far cells whose closed box meets a near voxel or a mid node, from each leaf's
+    // active bounding box and each active tile's box (conservative: only ever too many cells
+    // are marked, which costs time, never exactness).
+    const int nx = std::max(0, mFar.dim.x() - 1), ny = std::max(0, mFar.dim.y() - 1),
+              nz = std::max(0, mFar.dim.z() - 1);
+    mNearCells.assign(std::size_t(nx) * std::size_t(ny) * std::size_t(nz), 0);
+    auto markFar = [&](const openvdb::CoordBBox& fine) {
+        const openvdb::CoordBBox c = cellsMeeting(fine, mFar.origin, mFar.spacing);
+        for (int z = std::max(0, c.min().z()); z <= std::min(nz - 1, c.max().z()); ++z)
+            for (int y = std::max(0, c.min().y()); y <= std::min(ny - 1, c.max().y()); ++y)
+                for (int x = std::max(0, c.min().x()); x <= std::min(nx - 1, c.max().x()); ++x)
+                    mNearCells[(std::size_t(z) * std::size_t(ny) + std::size_t(y)) *
+                                   std::size_t(nx) +
+                               std::size_t(x)] = 1;
+    };
+    if (!mMid.empty()) mMidNear = openvdb::MaskGrid::create();
+    auto midAcc = mMidNear ? std::optional(mMidNear->getAccessor()) : std::nullopt;
+    forEachActiveBox(mNear->tree(), [&](const openvdb::CoordBBox& b) {
+        markFar(b);
+        if (midAcc) {
+            const openvdb::CoordBBox c = cellsMeeting(b, mMid.origin, mMid.spacing);
+            for (auto ijk = c.begin(); ijk; ++ijk) midAcc->setValueOn(*ijk);
+        }
+    });
+    if (!mMid.empty())
+        forEachActiveBox(mMid.grid->tree(), [&](const openvdb::CoordBBox& b) {
+            const std::int64_t ms = mMid.spacing;
+            markFar(openvdb::CoordBBox(Coord(int(mMid.origin.x() + b.min().x() * ms),
+                                             int(mMid.origin.y() + b.min().y() * ms),
+                                             int(mMid.origin.z() + b.min().z() * ms)),
+                                       Coord(int(mMid.origin.x() + b.max().x() * ms),
+                                             int(mMid.origin.y() + b.max().y() * ms),
+                                             int(mMid.origin.z() + b.max().z() * ms))));
+        });
+}
+
+bool SourceField::isNearCell(int x, int y, int z) const {
+    const int nx = mFar.dim.x() - 1, ny = mFar.dim.y() - 1, nz = mFar.dim.z() - 1;
+    if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz) return true; // no far cell
+    return mNearCells[(std::size_t(z) * std::size_t(ny) + std::size_t(y)) * std::size_t(nx) +
+                      std::size_t(x)] != 0;
+}
+
+std::unique_ptr<FieldSampler> SourceField::sampler() const {
+    return std::make_unique<SourceSampler>(*this);
+}
+
+double SourceField::nodeValue(const openvdb::Coord& ijk) const {
+    return SourceSampler(*this).node(ijk.x(), ijk.y(), ijk.z());
+}
+
+std::uint64_t SourceField::memUsage() const {
+    return std::uint64_t(mNear->memUsage()) + (mMid.grid ? mMid.grid->memUsage() : 0u) +
+           mFar.values.size() * sizeof(float) + mNearCells.size() +
+           (mMidNear ? mMidNear->memUsage() : 0u);
+}
+
+const SourceField* sourceField(const DistanceField& field) {
+    return dynamic_cast<const SourceField*>(&field);
+}
+
+} // namespace adf::vdb
