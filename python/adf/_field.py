@@ -61,8 +61,17 @@ class Field:
     @property
     def info(self) -> Dict[str, Any]:
         """Everything ``adf info`` shows, as a new dict: cells and leaves per level, bytes per
-        part, the error bound and where it holds, the build options and timings, the source."""
+        part, the error bound and where it holds, the build options and timings, the source, and
+        the ``content_digest`` (see :attr:`content_digest`)."""
         return json.loads(self._impl.info_json())
+
+    @property
+    def content_digest(self) -> str:
+        """What the field *is*, as 16 hex digits (FNV-1a 64 over its cells, hash, voxels, normals,
+        frame, build options, bound and source record, but not its timings or file paths): equal
+        for fields built from the same input with the same options, whatever the thread count or
+        the run, and kept by a save and load."""
+        return self._impl.content_digest
 
     @property
     def bounds(self) -> Tuple[Tuple[float, float, float], Tuple[float, float, float]]:

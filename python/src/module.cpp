@@ -295,6 +295,10 @@ PYBIND11_MODULE(_adf, m) {
         .def_property_readonly("depth", [](const Adf& a) { return a.depth; })
         .def_property_readonly("cell_count", [](const Adf& a) { return a.cellCount; })
         .def_property_readonly("total_bytes", [](const Adf& a) { return a.totalBytes(); })
+        .def_property_readonly(
+            "content_digest",
+            py::cpp_function([](const Adf& a) { return digestHex(contentDigest(a)); },
+                             py::call_guard<py::gil_scoped_release>()))
         .def_property_readonly("source_file", [](const Adf& a) { return a.source.file; })
         .def("set_source_file", [](Adf& a, const std::string& file) { a.source.file = file; })
         .def("query_batch", &queryBatchPy, py::arg("kind"), py::arg("points").noconvert(),

@@ -63,6 +63,21 @@ def test_info_dict(torus_superficial):
     assert torus_superficial.info["mode"] == "superficial"
 
 
+def test_content_digest(tmp_path, torus_superficial):
+    digest = torus_superficial.content_digest
+    assert len(digest) == 16 and int(digest, 16) >= 0
+    assert torus_superficial.info["content_digest"] == digest
+    # The same input and options: the same digest, in another run and after a save and load.
+    again = adf.shape("torus", mode="superficial", max_error=2e-3, max_depth=7)
+    assert again.content_digest == digest
+    (tmp_path / "a").mkdir()
+    torus_superficial.save(tmp_path / "a" / "t.adf")
+    assert adf.load(tmp_path / "a" / "t.adf").content_digest == digest
+    # Other options: another digest.
+    other = adf.shape("torus", mode="superficial", max_error=3e-3, max_depth=7)
+    assert other.content_digest != digest
+
+
 def test_shape_parameters_change_the_field(rng):
     small = adf.shape("sphere", radius=0.25, center=(1.0, 2.0, 3.0), mode="complete", max_depth=6)
     (lo, hi) = small.bounds

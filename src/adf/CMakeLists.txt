@@ -7,6 +7,7 @@ add_library(adf_core
     pack/normals.cpp
     pack/pack.cpp
     pack/adf_info.cpp
+    pack/content_digest.cpp
     pack/packed_adf.cpp
     pack/perfect_hash.cpp
     query/query.cpp)

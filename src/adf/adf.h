@@ -14,6 +14,7 @@
 #include <adf/io/adf_file.h>
 #include <adf/io/atomic_file.h>
 #include <adf/pack/adf_info.h>
+#include <adf/pack/content_digest.h>
 #include <adf/pack/pack.h>
 #include <adf/pack/packed_adf.h>
 #include <adf/pack/perfect_hash.h>

@@ -16,7 +16,7 @@ set_tests_properties(cli.inputs_vdb PROPERTIES FIXTURES_SETUP cli_inputs FIXTURE
     LABELS cpu)
 
 foreach(case help usage convert_mesh convert_vdb open_mesh bad_input same_file check_fails
-        export_errors)
+        export_errors digest)
     add_test(NAME cli.${case}
         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${case} $<TARGET_FILE:adf>
                 ${ADF_TEST_MESH_DIR} ${_work}/inputs ${_work}/${case})

@@ -125,6 +125,34 @@ export_errors)
     run 2 export s.adf dir.vdb
     expect_only s.adf cut.adf dir.vdb
     ;;
+digest)
+    # The same input and options give the same content digest: in another run, on one CPU
+    # (TBB follows the affinity mask) or all of them, and from another path.
+    digest_of() { sed -n 's/.*"content_digest": "\([0-9a-f]\{16\}\)".*/\1/p' out.txt; }
+    one_cpu=()
+    if command -v taskset >/dev/null; then one_cpu=(taskset -c 0); fi
+    mkdir sub && cp "$INPUTS/sphere.vdb" sub/moved.vdb
+    for input in "$INPUTS/sphere.vdb" "$MESHES/fandisk.off"; do
+        opts=(--mode complete)
+        case $input in *.off) opts+=(--resolution 32) ;; esac
+        run 0 convert "$input" a.adf "${opts[@]}"
+        run 0 info a.adf --json; want=$(digest_of)
+        [ -n "$want" ] || fail "adf info --json has no content_digest"
+        run 0 convert "$input" b.adf "${opts[@]}"
+        run 0 info b.adf --json; [ "$(digest_of)" = "$want" ] || fail "$input: a second run differs"
+        "${one_cpu[@]}" "$ADF" convert "$input" c.adf "${opts[@]}" >out.txt 2>err.txt ||
+            fail "$input: convert on one CPU failed"
+        run 0 info c.adf --json; [ "$(digest_of)" = "$want" ] || fail "$input: one CPU differs"
+        echo "$input: content digest $want"
+        rm -f a.adf b.adf c.adf
+    done
+    run 0 convert sub/moved.vdb moved.adf --mode complete
+    run 0 convert "$INPUTS/sphere.vdb" here.adf --mode complete
+    run 0 info moved.adf --json; moved=$(digest_of)
+    run 0 info here.adf --json; [ "$(digest_of)" = "$moved" ] || fail "another path, another digest"
+    run 0 info here.adf; expect_out "digest       $moved"
+    expect_only sub moved.adf here.adf
+    ;;
 *)
     fail "unknown case"
     ;;

@@ -7,7 +7,11 @@
 #include <adf/pack/normals.h>
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
+#include <atomic>
+#include <cstdio>
 #include <random>
 #include <set>
 #include <unordered_set>
@@ -246,6 +250,71 @@ TEST(SmoothNormals, EncodingRoundTrips) {
         const Vec3 n = glm::normalize(Vec3(g(rng), g(rng), g(rng)));
         const Vec3 back = unpackNormal(packNormal(n));
         EXPECT_LT(glm::length(back - n), 2e-3);
+    }
+}
+
+/// Forwards to a field and counts the samplers made: one per thread that sampled, per stage.
+class CountingField final : public DistanceField {
+public:
+    explicit CountingField(const DistanceField& f) : mField(f) {}
+    Box bounds() const override { return mField.bounds(); }
+    std::unique_ptr<FieldSampler> sampler() const override {
+        ++mSamplers;
+        return mField.sampler();
+    }
+    std::optional<Lattice> lattice() const override { return mField.lattice(); }
+    double lipschitz() const override { return mField.lipschitz(); }
+    Box validBox() const override { return mField.validBox(); }
+    std::string describe() const override { return mField.describe(); }
+    int takeSamplerCount() const { return mSamplers.exchange(0); }
+
+private:
+    const DistanceField& mField;
+    mutable std::atomic<int> mSamplers{0};
+};
+
+/// Runs @p fn on exactly @p threads threads (oversubscribing a smaller machine).
+template <typename Fn> auto onThreads(int threads, Fn&& fn) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    tbb::task_arena arena(threads);
+    return arena.execute(std::forward<Fn>(fn));
+}
+
+// Issue 15, item 6: the same field and options give the same ADF whatever the thread count or the
+// run. One thread and 2 and 8 threads, twice each, must give one content digest.
+TEST(Determinism, SameDigestForAnyThreadCountAndRun) {
+    struct Case {
+        const char* shape;
+        Mode mode;
+        double maxError;
+        int maxDepth;
+    };
+    for (const Case& c :
+         {Case{"torus", Mode::Superficial, 2e-3, 8}, Case{"capsule", Mode::Complete, 3e-3, 7}}) {
+        const auto shape = makeShape(c.shape);
+        const CountingField field(*shape);
+        BuildOptions o;
+        o.mode = c.mode;
+        o.maxError = c.maxError;
+        o.maxDepth = c.maxDepth;
+        const Adf one = onThreads(1, [&] { return buildAdf(field, o); });
+        EXPECT_EQ(field.takeSamplerCount(), 2) << "one sampler for the build, one for the normals";
+        ASSERT_GT(one.cellCount, 5000u) << "too small to be split over threads";
+        const std::string want = digestHex(contentDigest(one));
+        int samplers = 0; // over the runs below: more than 2 a run where threads shared the work
+        for (const int threads : {2, 8}) {
+            for (int run = 0; run < 2; ++run) {
+                const Adf many = onThreads(threads, [&] { return buildAdf(field, o); });
+                samplers += field.takeSamplerCount();
+                EXPECT_EQ(digestHex(contentDigest(many)), want)
+                    << c.shape << ", " << threads << " threads, run " << run;
+                EXPECT_EQ(many.voxels, one.voxels) << c.shape << ", " << threads << " threads";
+                EXPECT_EQ(many.normals, one.normals) << c.shape << ", " << threads << " threads";
+            }
+        }
+        EXPECT_GT(samplers, 2 * 4) << c.shape << ": the builds ran on one thread only";
+        std::printf("%s: %llu cells, digest %s, %d samplers in 4 threaded builds\n", c.shape,
+                    static_cast<unsigned long long>(one.cellCount), want.c_str(), samplers);
     }
 }
 

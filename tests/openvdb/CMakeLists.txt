@@ -9,6 +9,6 @@ target_compile_definitions(test_openvdb_mesh PRIVATE ADF_TEST_MESH_DIR="${ADF_TE
 
 # Import, extension, round trips and queries against OpenVDB.
 adf_add_test(test_openvdb LABEL cpu
-    SOURCES test_import.cpp test_roundtrip.cpp
+    SOURCES test_import.cpp test_roundtrip.cpp test_determinism.cpp
     LIBS adf::openvdb)
 target_compile_definitions(test_openvdb PRIVATE ADF_TEST_MESH_DIR="${ADF_TEST_MESH_DIR}")

@@ -1,5 +1,7 @@
 #include <adf/pack/adf_info.h>
 
+#include <adf/pack/content_digest.h>
+
 #include <cstdio>
 #include <iomanip>
 #include <sstream>
@@ -112,7 +114,8 @@ std::string infoJson(const Adf& a) {
     os << "  \"source\": {\"description\": " << quote(a.source.description)
        << ", \"file\": " << quote(a.source.file) << ", \"grid\": " << quote(a.source.gridName)
        << ", \"voxel_size\": " << num(a.source.voxelSize)
-       << ", \"extension\": " << quote(a.source.extension) << "}\n";
+       << ", \"extension\": " << quote(a.source.extension) << "},\n";
+    os << "  \"content_digest\": " << quote(digestHex(contentDigest(a))) << "\n";
     os << "}\n";
     return os.str();
 }
@@ -143,6 +146,7 @@ std::string infoText(const Adf& a) {
     os << "hash         " << a.cells.size() << " slots (load " << std::setprecision(3)
        << (a.cells.empty() ? 0.0 : double(a.cellCount) / double(a.cells.size())) << "), "
        << a.offsets.size() << " offsets\n";
+    os << "digest       " << digestHex(contentDigest(a)) << " (content digest, FNV-1a 64)\n";
     const BuildTimings& t = a.timings;
     os << std::fixed << std::setprecision(3);
     os << "build time   " << t.total() << " s = extend " << t.extend << " + subdivide "

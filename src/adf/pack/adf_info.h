@@ -10,7 +10,8 @@ namespace adf {
 /// bound_holds, mode, max_depth, depth, cells, leaves, bytes, bytes_per_part, cells_per_level,
 /// leaves_per_level, texture_dims, block_dims, blocks, replication_ratio, unique_voxels,
 /// hash {table_size, offsets, load}, domain {origin, size}, build {max_error, relative, isovalue,
-/// samples_per_axis}, timings {...}, source {...}). Python's Field.info parses the same text.
+/// samples_per_axis}, timings {...}, source {...}, content_digest (16 hex digits, see
+/// contentDigest)). Python's Field.info parses the same text.
 [[nodiscard]] std::string infoJson(const Adf& adf);
 
 /// @brief The same facts for people: a few aligned lines and a per-level table.
