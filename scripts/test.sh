@@ -20,4 +20,4 @@ cmake -S "$root" -B "$asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DADF_SAN
 cmake --build "$asan" -j "$(nproc)"
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
     ctest --test-dir "$asan" --output-on-failure -j "$(nproc)" --timeout 900 \
-    -R 'AdfFile|PerfectHash|VoxelBlocks|PackedQuery|BuildOptionsCheck|BuildDeep|BuildCapped'
+    -R 'AdfFile|AdfFormat|ContentDigest|PerfectHash|VoxelBlocks|PackedQuery|BuildOptionsCheck|BuildDeep|BuildCapped'

@@ -1,5 +1,7 @@
-// The .adf file: bit-exact round trip, every kind of damage rejected with a clear message; the
-// content digest.
+// The .adf file: bit-exact round trip, every kind of damage rejected with a clear message, the
+// golden files of every format version read, and a digest that holds the layout to its version.
+
+#include "core_test_util.h"
 
 #include <adf/adf.h>
 
@@ -7,8 +9,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 
 using namespace adf;
 using ::testing::HasSubstr;
@@ -106,7 +111,11 @@ TEST(AdfFile, MagicVersionAndTrailingBytesHaveTheirOwnMessages) {
     EXPECT_THAT(decodeError(bad), HasSubstr("bad magic"));
     bad = bytes;
     bad[8] = 99; // version
-    EXPECT_THAT(decodeError(bad), HasSubstr("format version 99 is not supported"));
+    EXPECT_THAT(decodeError(bad),
+                HasSubstr("format version 99 is not supported (this build reads versions 1 to " +
+                          std::to_string(ADF_FORMAT_VERSION) + "; a newer adf wrote it)"));
+    bad[8] = 0;
+    EXPECT_THAT(decodeError(bad), HasSubstr("format version 0 is not supported"));
     bad = bytes;
     bad.push_back(0);
     EXPECT_THAT(decodeError(bad), HasSubstr("trailing bytes"));
@@ -277,6 +286,135 @@ TEST(ContentDigest, EveryFactCountsButTimingsAndPaths) {
         Adf a = base;
         change(a);
         EXPECT_NE(contentDigest(a), d0) << name << " does not change the digest";
+    }
+}
+
+// --- Format versions -----------------------------------------------------------------------
+
+// The layout digest: FNV-1a 64 of the probe's bytes, and the format version they belong to. When
+// this test fails, the bytes of an .adf file changed (a field added, removed, reordered or
+// widened in src/adf/io/adf_file.cpp, or a packed struct in layout.h).
+constexpr std::uint32_t kLayoutVersion = 2;
+constexpr std::uint64_t kLayoutDigest = 0x887d4b632cf7e6e8ull;
+
+TEST(AdfFormat, LayoutDigestBelongsToTheFormatVersion) {
+    const Adf probe = layoutProbe();
+    const auto bytes = encodeAdf(probe);
+    EXPECT_EQ(encodeAdf(decodeAdf(bytes, "probe.adf")), bytes) << "the probe must round-trip";
+    const std::uint64_t digest = fnv1a64(bytes.data(), bytes.size());
+    std::ostringstream what;
+    what << "layout digest 0x" << digestHex(digest) << " (" << bytes.size()
+         << " bytes), ADF_FORMAT_VERSION " << ADF_FORMAT_VERSION << "; this test knows 0x"
+         << digestHex(kLayoutDigest) << " for version " << kLayoutVersion << ".\n";
+    if (ADF_FORMAT_VERSION == kLayoutVersion)
+        what << "The .adf byte layout changed without a version bump. Bump ADF_FORMAT_VERSION "
+                "(shaders/include/adf/gpu/layout.h), make decodeAdf read the old version or "
+                "refuse it by number (src/adf/io/adf_file.cpp, its version list at the top), "
+                "commit a golden file of the new version in tests/data (README.md there), then "
+                "set kLayoutVersion and kLayoutDigest here to the new values.";
+    else
+        what << "ADF_FORMAT_VERSION was bumped: if the layout really changed, add a golden file "
+                "of the new version in tests/data (README.md there), then set kLayoutVersion to "
+             << ADF_FORMAT_VERSION << " and kLayoutDigest to 0x" << digestHex(digest) << ".";
+    EXPECT_TRUE(ADF_FORMAT_VERSION == kLayoutVersion && digest == kLayoutDigest) << what.str();
+}
+
+// The golden files (tests/data/README.md says how each was made): the same complete ADF of the
+// analytic unit sphere, at max depth 3, written by the writer of each format version.
+struct Golden {
+    const char* file;
+    std::uint32_t version;
+    const char* extension; // what the file records; "" where the format could not
+};
+// What the golden sphere holds (printed by `adf info --json` on any of them).
+// Depth 3 holds every cell (1 + 8 + 64 + 512); 304 leaves there miss 0.01 and raise the bound.
+constexpr std::uint64_t kGoldenCells = 585;
+constexpr std::uint32_t kGoldenBlocks = 74;
+constexpr double kGoldenBound = 0.042635174981964168;
+constexpr float kGoldenCentre = -0.5f; // the reconstructed distance at the centre: exact there
+constexpr const char* kGoldenDigest = "e86067e75582c528";
+const Golden kGoldens[] = {
+    {"sphere_v1_before_268ca68.adf", 1, ""},
+    {"sphere_v1.adf", 1, "fast-sweeping:4"},
+    {"sphere_v2.adf", 2, "fast-sweeping:4"},
+};
+
+std::vector<std::uint8_t> readBytes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(AdfFormat, GoldenFilesOfEveryVersionLoad) {
+    const auto sphere = makeShape("sphere");
+    const auto exact = sphere->sampler();
+    std::uint64_t firstDigest = 0;
+    for (const Golden& g : kGoldens) {
+        SCOPED_TRACE(g.file);
+        const std::string path = std::string(ADF_TEST_DATA_DIR) + "/" + g.file;
+        const auto bytes = readBytes(path);
+        ASSERT_GE(bytes.size(), 12u) << "missing or empty: " << path;
+        std::uint32_t version = 0;
+        std::memcpy(&version, bytes.data() + 8, 4);
+        EXPECT_EQ(version, g.version);
+        Adf a;
+        try {
+            a = loadAdf(path);
+        } catch (const std::exception& e) {
+            ADD_FAILURE() << "version " << g.version << " is no longer read: " << e.what();
+            continue;
+        }
+        EXPECT_EQ(a.options.mode, Mode::Complete);
+        EXPECT_EQ(a.options.maxDepth, 3);
+        EXPECT_DOUBLE_EQ(a.options.maxError, 0.01);
+        EXPECT_EQ(a.depth, 3);
+        EXPECT_EQ(a.cellCount, kGoldenCells);
+        EXPECT_EQ(a.blockCount, kGoldenBlocks);
+        EXPECT_DOUBLE_EQ(a.bound.absolute, kGoldenBound);
+        EXPECT_EQ(a.bound.cappedLeaves, 304u);
+        EXPECT_FALSE(a.bound.exact);
+        EXPECT_EQ(a.source.gridName, "golden");
+        EXPECT_DOUBLE_EQ(a.source.voxelSize, 0.125);
+        EXPECT_EQ(a.source.extension, g.extension);
+        EXPECT_EQ(a.timings.total(), 0.0);
+        // The reconstruction is the sphere's to within the bound the file claims.
+        Query q(a);
+        for (const Vec3& p : test::uniformPoints(a.frame.box(), 2000, /*seed=*/11)) {
+            ASSERT_NEAR(q.distance(p), exact->distance(p), a.bound.absolute)
+                << "seed 11, world (" << p.x << ", " << p.y << ", " << p.z << ")";
+        }
+        EXPECT_FLOAT_EQ(float(q.distance(Vec3(0.0))), kGoldenCentre);
+        // Every version holds the same content: only the extension record differs, where the
+        // oldest layout could not store it.
+        Adf same = a;
+        same.source.extension = "fast-sweeping:4";
+        const std::uint64_t digest = contentDigest(same);
+        if (firstDigest == 0) firstDigest = digest;
+        EXPECT_EQ(digestHex(digest), digestHex(firstDigest));
+        // Saved again, it is written in the current version and reads back the same.
+        const auto again = encodeAdf(a);
+        std::memcpy(&version, again.data() + 8, 4);
+        EXPECT_EQ(version, ADF_FORMAT_VERSION);
+        EXPECT_EQ(contentDigest(decodeAdf(again, "again.adf")), contentDigest(a));
+        if (g.version == ADF_FORMAT_VERSION) {
+            EXPECT_EQ(again, bytes) << "the writer changed";
+        }
+    }
+    EXPECT_EQ(digestHex(firstDigest), kGoldenDigest);
+}
+
+// The META of a version-1 file written before 268ca68 has no extension record, and its size is
+// what says so: every prefix and every flipped byte of such a file is still rejected.
+TEST(AdfFormat, OldMetaOfTheWrongSizeIsRejected) {
+    const auto bytes = readBytes(std::string(ADF_TEST_DATA_DIR) + "/sphere_v1_before_268ca68.adf");
+    ASSERT_GT(bytes.size(), 100u);
+    for (std::size_t n = 0; n < bytes.size(); ++n) {
+        const std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + std::ptrdiff_t(n));
+        ASSERT_FALSE(decodeError(cut).empty()) << "prefix of " << n << " bytes was accepted";
+    }
+    for (std::size_t i = 0; i < bytes.size(); ++i) {
+        auto bad = bytes;
+        bad[i] ^= 0x5A;
+        ASSERT_FALSE(decodeError(bad).empty()) << "flipped byte " << i << " was accepted";
     }
 }
 

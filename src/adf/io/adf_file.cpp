@@ -1,5 +1,14 @@
 // The native .adf file. Decoding happens into locals, every field is validated, and only then is
 // the result returned, so a bad file can never produce an Adf that crashes a query.
+//
+// Format versions (ADF_FORMAT_VERSION is the one written; every version below is read):
+//   1  the first layout. From commit 268ca68 on, files still marked 1 carry one more META string,
+//      the extension record, after the source voxel size. Both kinds are read: without the record
+//      exactly kMetaTailBytes follow the voxel size (transform, depth, counts), with it at least
+//      4 more (the string's length), so the META size tells them apart.
+//   2  the extension record is always present (the layout of 268ca68, under its own number).
+// tests/data holds a golden file of each, and tests/core/test_io.cpp a digest of the layout that
+// fails when the bytes change without a new version.
 
 #include <adf/io/adf_file.h>
 
@@ -27,6 +36,9 @@ constexpr std::size_t kHeaderBytes = 24; // magic, version, endian, count, table
 constexpr std::size_t kEntryBytes = 24;  // tag, crc, offset, size
 constexpr std::array<const char*, 3> kSections = {"META", "HASH", "TEXR"};
 constexpr std::uint32_t kMaxString = 1u << 20;
+constexpr std::uint32_t kOldestVersion = 1;                // the oldest format version still read
+constexpr std::size_t kMetaTailBytes = 16 * 8 + 4 + 8 + 8; // META after the extension record:
+                                                           // transform, depth, cells, voxels
 
 class Writer {
 public:
@@ -73,6 +85,7 @@ public:
         mPos += std::size_t(count) * sizeof(T);
         return v;
     }
+    [[nodiscard]] std::size_t remaining() const { return mSize - mPos; }
     void expectEnd() const {
         if (mPos != mSize) fail(std::to_string(mSize - mPos) + " unexpected trailing bytes");
     }
@@ -110,7 +123,7 @@ void encodeMeta(Writer& w, const Adf& a) {
     w.put(std::int32_t(a.depth)), w.put(a.cellCount), w.put(a.uniqueVoxels);
 }
 
-void decodeMeta(Reader& r, Adf& a) {
+void decodeMeta(Reader& r, Adf& a, std::uint32_t version) {
     a.frame.origin.x = r.get<double>(), a.frame.origin.y = r.get<double>();
     a.frame.origin.z = r.get<double>(), a.frame.size = r.get<double>();
     const auto mode = r.get<std::uint8_t>();
@@ -128,7 +141,8 @@ void decodeMeta(Reader& r, Adf& a) {
     t.pack = r.get<double>(), t.hash = r.get<double>();
     a.source.description = r.getString(), a.source.file = r.getString();
     a.source.gridName = r.getString(), a.source.voxelSize = r.get<double>();
-    a.source.extension = r.getString();
+    // Version 1 files written before 268ca68 have no extension record (see the top of the file).
+    if (version >= 2 || r.remaining() != kMetaTailBytes) a.source.extension = r.getString();
     for (double& v : a.source.indexToWorld) v = r.get<double>();
     a.depth = r.get<std::int32_t>(), a.cellCount = r.get<std::uint64_t>();
     a.uniqueVoxels = r.get<std::uint64_t>();
@@ -279,11 +293,11 @@ Adf decodeAdf(const std::vector<std::uint8_t>& bytes, const std::string& name) {
         if (endian == 0x04030201u) header.fail("written on a big-endian machine (unsupported)");
         header.fail("bad endianness tag");
     }
-    if (version != ADF_FORMAT_VERSION)
+    if (version < kOldestVersion || version > ADF_FORMAT_VERSION)
         header.fail("format version " + std::to_string(version) +
-                    " is not supported (this build "
-                    "reads version " +
-                    std::to_string(ADF_FORMAT_VERSION) + ")");
+                    " is not supported (this build reads versions " +
+                    std::to_string(kOldestVersion) + " to " + std::to_string(ADF_FORMAT_VERSION) +
+                    (version > ADF_FORMAT_VERSION ? "; a newer adf wrote it)" : ")"));
     const auto count = header.get<std::uint32_t>();
     const auto tableCrc = header.get<std::uint32_t>();
     if (count != kSections.size())
@@ -312,7 +326,7 @@ Adf decodeAdf(const std::vector<std::uint8_t>& bytes, const std::string& name) {
         if (crc32(bytes.data() + offset, std::size_t(size)) != crc)
             header.fail("section " + tagName + " checksum mismatch (corrupt file)");
         Reader r(bytes.data() + offset, std::size_t(size), name + ": section " + tagName);
-        if (i == 0) decodeMeta(r, adf);
+        if (i == 0) decodeMeta(r, adf, version);
         if (i == 1) decodeHash(r, adf);
         if (i == 2) decodeTexture(r, adf);
         expectedOffset = offset + size;

@@ -10,7 +10,8 @@ namespace adf {
 
 /// @brief Encode @p adf as the bytes of a .adf file.
 ///
-/// Layout (little-endian): 8-byte magic "ADFFIELD", u32 format version (ADF_FORMAT_VERSION),
+/// Layout (little-endian): 8-byte magic "ADFFIELD", u32 format version (ADF_FORMAT_VERSION;
+/// decodeAdf reads every version from 1 on, see the history in adf_file.cpp),
 /// u32 endianness tag 0x01020304, u32 section count, u32 CRC-32 of the section table, then the
 /// section table (per section: 4-byte tag, u32 CRC-32 of the payload, u64 offset, u64 size) and
 /// the payloads. Sections: META (frame, build options, bound, timings, source), HASH (seeds, cell
@@ -18,8 +19,8 @@ namespace adf {
 [[nodiscard]] std::vector<std::uint8_t> encodeAdf(const Adf& adf);
 
 /// @brief Decode and fully validate .adf bytes; @p name is used in error messages.
-/// @throw FormatError naming what is wrong (truncated, bad magic, future version, checksum,
-///        inconsistent section)
+/// @throw FormatError naming what is wrong (truncated, bad magic, a version this build does not
+///        read, checksum, inconsistent section)
 [[nodiscard]] Adf decodeAdf(const std::vector<std::uint8_t>& bytes, const std::string& name);
 
 /// @brief Write @p adf to @p path atomically (temporary file in the same folder, then rename).

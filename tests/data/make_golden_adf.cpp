@@ -1,0 +1,37 @@
+// Writes the golden sphere of tests/data (see README.md there): a complete ADF of the analytic
+// unit sphere at max depth 3, with zeroed timings so the bytes depend on nothing but the code.
+// It compiles against the core of every format version (the extension record only exists from
+// commit 268ca68 on, hence ADF_GOLDEN_EXTENSION).
+//
+// Usage: make_golden_adf OUT.adf
+
+#include <adf/adf.h>
+
+#include <cstdio>
+#include <exception>
+
+int main(int argc, char** argv) {
+    if (argc != 2) {
+        std::fprintf(stderr, "usage: make_golden_adf OUT.adf\n");
+        return 1;
+    }
+    try {
+        const auto field = adf::makeShape("sphere");
+        adf::BuildOptions options;
+        options.mode = adf::Mode::Complete;
+        options.maxError = 0.01;
+        options.maxDepth = 3;
+        adf::Adf a = adf::buildAdf(*field, options);
+        a.timings = adf::BuildTimings{};
+        a.source.gridName = "golden";
+        a.source.voxelSize = 0.125;
+#ifdef ADF_GOLDEN_EXTENSION
+        a.source.extension = "fast-sweeping:4";
+#endif
+        adf::saveAdf(a, argv[1]);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "make_golden_adf: error: %s\n", e.what());
+        return 3;
+    }
+    return 0;
+}
