@@ -1,4 +1,7 @@
-// The .adf file: bit-exact round trip, and every kind of damage rejected with a clear message.
+// The .adf file: bit-exact round trip, every kind of damage rejected with a clear message, the
+// golden files of every format version read, and a digest that holds the layout to its version.
+
+#include "core_test_util.h"
 
 #include <adf/adf.h>
 
@@ -6,8 +9,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 
 using namespace adf;
 using ::testing::HasSubstr;
@@ -105,7 +111,11 @@ TEST(AdfFile, MagicVersionAndTrailingBytesHaveTheirOwnMessages) {
     EXPECT_THAT(decodeError(bad), HasSubstr("bad magic"));
     bad = bytes;
     bad[8] = 99; // version
-    EXPECT_THAT(decodeError(bad), HasSubstr("format version 99 is not supported"));
+    EXPECT_THAT(decodeError(bad),
+                HasSubstr("format version 99 is not supported (this build reads versions 1 to " +
+                          std::to_string(ADF_FORMAT_VERSION) + "; a newer adf wrote it)"));
+    bad[8] = 0;
+    EXPECT_THAT(decodeError(bad), HasSubstr("format version 0 is not supported"));
     bad = bytes;
     bad.push_back(0);
     EXPECT_THAT(decodeError(bad), HasSubstr("trailing bytes"));
@@ -166,6 +176,246 @@ TEST(AdfFile, AtomicFileRemovesTemporaryWhenNotCommitted) {
     EXPECT_FALSE(std::filesystem::exists(temp));
     EXPECT_FALSE(std::filesystem::exists(path));
     std::filesystem::remove_all(dir);
+}
+
+// --- A hand-made ADF ----------------------------------------------------------------------
+
+/// An ADF made by hand, not by the builder, so that its bytes change only when the file layout
+/// does: every field holds a distinct value, and it is the smallest valid ADF (the root alone).
+/// The content digest's tests change it field by field; the layout digest hashes its bytes.
+Adf layoutProbe() {
+    Adf a;
+    a.frame.origin = Vec3(-0.5, -0.25, 0.125);
+    a.frame.size = 1.5;
+    a.options.mode = Mode::Complete;
+    a.options.maxError = 0.01;
+    a.options.relative = 0.25;
+    a.options.maxDepth = 2;
+    a.options.isovalue = 0.5;
+    a.options.samplesPerAxis = 7;
+    a.options.sampleSafety = 0.75;
+    a.bound.absolute = 0.02;
+    a.bound.relative = 0.125;
+    a.bound.exact = true;
+    a.bound.cappedLeaves = 3;
+    a.bound.how = "how";
+    a.timings = {1.0, 2.0, 3.0, 4.0, 5.0};
+    a.source.description = "description";
+    a.source.file = "file.vdb";
+    a.source.gridName = "grid";
+    a.source.voxelSize = 0.0625;
+    a.source.extension = "fast-sweeping:4";
+    for (std::size_t i = 0; i < 16; ++i) a.source.indexToWorld[i] = 1.0 + double(i) / 8;
+    a.depth = 0;
+    a.cellCount = 1;
+    a.uniqueVoxels = 8;
+    a.seed0 = 0x01234567u;
+    a.seed1 = 0x89ABCDEFu;
+    const std::uint64_t root = cellKey(1, 1, 1); // one slot, one offset: it is where the hash says
+    a.cells = {gpu::AdfCell{std::uint32_t(root), std::uint32_t(root >> 32), 0, ADF_CELL_LEAF}};
+    a.offsets = {0};
+    a.blockDim = {1, 1, 1};
+    a.blockCount = 1;
+    for (int i = 0; i < 27; ++i) {
+        a.voxels.push_back(0.25f * float(i) - 3.0f);
+        a.normals.push_back(0x01020304u * std::uint32_t(i + 1));
+    }
+    return a;
+}
+
+// --- Content digest ------------------------------------------------------------------------
+
+TEST(ContentDigest, Fnv1a64KnownValues) {
+    // Reference values of the FNV-1a 64 definition (http://www.isthe.com/chongo/tech/comp/fnv/).
+    EXPECT_EQ(fnv1a64("", 0), 0xCBF29CE484222325ull);
+    EXPECT_EQ(fnv1a64("a", 1), 0xAF63DC4C8601EC8Cull);
+    EXPECT_EQ(fnv1a64("foobar", 6), 0x85944171F73967E8ull);
+    EXPECT_EQ(fnv1a64("bar", 3, fnv1a64("foo", 3)), 0x85944171F73967E8ull);
+    EXPECT_EQ(digestHex(0xAF63DC4C8601EC8Cull), "af63dc4c8601ec8c");
+    EXPECT_EQ(digestHex(1), "0000000000000001");
+}
+
+TEST(ContentDigest, EveryFactCountsButTimingsAndPaths) {
+    const Adf base = layoutProbe();
+    const std::uint64_t d0 = contentDigest(base);
+    // Not part of what the ADF is: when it was built and where its files were.
+    Adf same = base;
+    same.timings = {9.0, 9.0, 9.0, 9.0, 9.0};
+    same.source.file = "/elsewhere/other.vdb";
+    same.source.description = "level set 'grid' from /elsewhere/other.vdb";
+    EXPECT_EQ(contentDigest(same), d0);
+    // Everything else is.
+    using Change = void (*)(Adf&);
+    const std::pair<const char*, Change> changes[] = {
+        {"frame origin", [](Adf& a) { a.frame.origin.y += 1e-9; }},
+        {"frame size", [](Adf& a) { a.frame.size *= 2; }},
+        {"mode", [](Adf& a) { a.options.mode = Mode::Superficial; }},
+        {"max error", [](Adf& a) { a.options.maxError *= 2; }},
+        {"relative", [](Adf& a) { a.options.relative = 0.5; }},
+        {"max depth", [](Adf& a) { a.options.maxDepth = 3; }},
+        {"isovalue", [](Adf& a) { a.options.isovalue = 0; }},
+        {"samples per axis", [](Adf& a) { a.options.samplesPerAxis = 9; }},
+        {"sample safety", [](Adf& a) { a.options.sampleSafety = 0.9; }},
+        {"bound", [](Adf& a) { a.bound.absolute = 0.03; }},
+        {"bound relative", [](Adf& a) { a.bound.relative = 0.25; }},
+        {"bound exact", [](Adf& a) { a.bound.exact = false; }},
+        {"capped leaves", [](Adf& a) { a.bound.cappedLeaves = 0; }},
+        {"bound statement", [](Adf& a) { a.bound.how = "who"; }},
+        {"grid name", [](Adf& a) { a.source.gridName = "other"; }},
+        {"voxel size", [](Adf& a) { a.source.voxelSize = 1; }},
+        {"extension", [](Adf& a) { a.source.extension = "exact"; }},
+        {"transform", [](Adf& a) { a.source.indexToWorld[7] = 0; }},
+        {"depth", [](Adf& a) { a.depth = 1; }},
+        {"cell count", [](Adf& a) { a.cellCount = 2; }},
+        {"unique voxels", [](Adf& a) { a.uniqueVoxels = 9; }},
+        {"seed0", [](Adf& a) { a.seed0 ^= 1; }},
+        {"seed1", [](Adf& a) { a.seed1 ^= 1; }},
+        {"cells", [](Adf& a) { a.cells[0].flags ^= ADF_CELL_SURFACE; }},
+        {"offsets", [](Adf& a) { a.offsets.push_back(0); }},
+        {"block dims",
+         [](Adf& a) {
+             a.blockDim = {1, 1, 2};
+         }},
+        {"block count", [](Adf& a) { a.blockCount = 2; }},
+        {"voxels", [](Adf& a) { a.voxels[26] = std::nextafter(a.voxels[26], 0.f); }},
+        {"normals", [](Adf& a) { a.normals[13] ^= 1u; }},
+        {"string boundary",
+         [](Adf& a) { a.source.gridName = "gri", a.source.extension = "d" + a.source.extension; }},
+    };
+    for (const auto& [name, change] : changes) {
+        Adf a = base;
+        change(a);
+        EXPECT_NE(contentDigest(a), d0) << name << " does not change the digest";
+    }
+}
+
+// --- Format versions -----------------------------------------------------------------------
+
+// The layout digest: FNV-1a 64 of the probe's bytes, and the format version they belong to. When
+// this test fails, the bytes of an .adf file changed (a field added, removed, reordered or
+// widened in src/adf/io/adf_file.cpp, or a packed struct in layout.h).
+constexpr std::uint32_t kLayoutVersion = 2;
+constexpr std::uint64_t kLayoutDigest = 0x887d4b632cf7e6e8ull;
+
+TEST(AdfFormat, LayoutDigestBelongsToTheFormatVersion) {
+    const Adf probe = layoutProbe();
+    const auto bytes = encodeAdf(probe);
+    EXPECT_EQ(encodeAdf(decodeAdf(bytes, "probe.adf")), bytes) << "the probe must round-trip";
+    const std::uint64_t digest = fnv1a64(bytes.data(), bytes.size());
+    std::ostringstream what;
+    what << "layout digest 0x" << digestHex(digest) << " (" << bytes.size()
+         << " bytes), ADF_FORMAT_VERSION " << ADF_FORMAT_VERSION << "; this test knows 0x"
+         << digestHex(kLayoutDigest) << " for version " << kLayoutVersion << ".\n";
+    if (ADF_FORMAT_VERSION == kLayoutVersion)
+        what << "The .adf byte layout changed without a version bump. Bump ADF_FORMAT_VERSION "
+                "(shaders/include/adf/gpu/layout.h), make decodeAdf read the old version or "
+                "refuse it by number (src/adf/io/adf_file.cpp, its version list at the top), "
+                "commit a golden file of the new version in tests/data (README.md there), then "
+                "set kLayoutVersion and kLayoutDigest here to the new values.";
+    else
+        what << "ADF_FORMAT_VERSION was bumped: if the layout really changed, add a golden file "
+                "of the new version in tests/data (README.md there), then set kLayoutVersion to "
+             << ADF_FORMAT_VERSION << " and kLayoutDigest to 0x" << digestHex(digest) << ".";
+    EXPECT_TRUE(ADF_FORMAT_VERSION == kLayoutVersion && digest == kLayoutDigest) << what.str();
+}
+
+// The golden files (tests/data/README.md says how each was made): the same complete ADF of the
+// analytic unit sphere, at max depth 3, written by the writer of each format version.
+struct Golden {
+    const char* file;
+    std::uint32_t version;
+    const char* extension; // what the file records; "" where the format could not
+};
+// What the golden sphere holds (printed by `adf info --json` on any of them).
+// Depth 3 holds every cell (1 + 8 + 64 + 512); 304 leaves there miss 0.01 and raise the bound.
+constexpr std::uint64_t kGoldenCells = 585;
+constexpr std::uint32_t kGoldenBlocks = 74;
+constexpr double kGoldenBound = 0.042635174981964168;
+constexpr float kGoldenCentre = -0.5f; // the reconstructed distance at the centre: exact there
+constexpr const char* kGoldenDigest = "e86067e75582c528";
+const Golden kGoldens[] = {
+    {"sphere_v1_before_268ca68.adf", 1, ""},
+    {"sphere_v1.adf", 1, "fast-sweeping:4"},
+    {"sphere_v2.adf", 2, "fast-sweeping:4"},
+};
+
+std::vector<std::uint8_t> readBytes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(AdfFormat, GoldenFilesOfEveryVersionLoad) {
+    const auto sphere = makeShape("sphere");
+    const auto exact = sphere->sampler();
+    std::uint64_t firstDigest = 0;
+    for (const Golden& g : kGoldens) {
+        SCOPED_TRACE(g.file);
+        const std::string path = std::string(ADF_TEST_DATA_DIR) + "/" + g.file;
+        const auto bytes = readBytes(path);
+        ASSERT_GE(bytes.size(), 12u) << "missing or empty: " << path;
+        std::uint32_t version = 0;
+        std::memcpy(&version, bytes.data() + 8, 4);
+        EXPECT_EQ(version, g.version);
+        Adf a;
+        try {
+            a = loadAdf(path);
+        } catch (const std::exception& e) {
+            ADD_FAILURE() << "version " << g.version << " is no longer read: " << e.what();
+            continue;
+        }
+        EXPECT_EQ(a.options.mode, Mode::Complete);
+        EXPECT_EQ(a.options.maxDepth, 3);
+        EXPECT_DOUBLE_EQ(a.options.maxError, 0.01);
+        EXPECT_EQ(a.depth, 3);
+        EXPECT_EQ(a.cellCount, kGoldenCells);
+        EXPECT_EQ(a.blockCount, kGoldenBlocks);
+        EXPECT_DOUBLE_EQ(a.bound.absolute, kGoldenBound);
+        EXPECT_EQ(a.bound.cappedLeaves, 304u);
+        EXPECT_FALSE(a.bound.exact);
+        EXPECT_EQ(a.source.gridName, "golden");
+        EXPECT_DOUBLE_EQ(a.source.voxelSize, 0.125);
+        EXPECT_EQ(a.source.extension, g.extension);
+        EXPECT_EQ(a.timings.total(), 0.0);
+        // The reconstruction is the sphere's to within the bound the file claims.
+        Query q(a);
+        for (const Vec3& p : test::uniformPoints(a.frame.box(), 2000, /*seed=*/11)) {
+            ASSERT_NEAR(q.distance(p), exact->distance(p), a.bound.absolute)
+                << "seed 11, world (" << p.x << ", " << p.y << ", " << p.z << ")";
+        }
+        EXPECT_FLOAT_EQ(float(q.distance(Vec3(0.0))), kGoldenCentre);
+        // Every version holds the same content: only the extension record differs, where the
+        // oldest layout could not store it.
+        Adf same = a;
+        same.source.extension = "fast-sweeping:4";
+        const std::uint64_t digest = contentDigest(same);
+        if (firstDigest == 0) firstDigest = digest;
+        EXPECT_EQ(digestHex(digest), digestHex(firstDigest));
+        // Saved again, it is written in the current version and reads back the same.
+        const auto again = encodeAdf(a);
+        std::memcpy(&version, again.data() + 8, 4);
+        EXPECT_EQ(version, ADF_FORMAT_VERSION);
+        EXPECT_EQ(contentDigest(decodeAdf(again, "again.adf")), contentDigest(a));
+        if (g.version == ADF_FORMAT_VERSION) {
+            EXPECT_EQ(again, bytes) << "the writer changed";
+        }
+    }
+    EXPECT_EQ(digestHex(firstDigest), kGoldenDigest);
+}
+
+// The META of a version-1 file written before 268ca68 has no extension record, and its size is
+// what says so: every prefix and every flipped byte of such a file is still rejected.
+TEST(AdfFormat, OldMetaOfTheWrongSizeIsRejected) {
+    const auto bytes = readBytes(std::string(ADF_TEST_DATA_DIR) + "/sphere_v1_before_268ca68.adf");
+    ASSERT_GT(bytes.size(), 100u);
+    for (std::size_t n = 0; n < bytes.size(); ++n) {
+        const std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + std::ptrdiff_t(n));
+        ASSERT_FALSE(decodeError(cut).empty()) << "prefix of " << n << " bytes was accepted";
+    }
+    for (std::size_t i = 0; i < bytes.size(); ++i) {
+        auto bad = bytes;
+        bad[i] ^= 0x5A;
+        ASSERT_FALSE(decodeError(bad).empty()) << "flipped byte " << i << " was accepted";
+    }
 }
 
 } // namespace
