@@ -7,11 +7,9 @@ if(NOT TARGET adf::openvdb)
     return()
 endif()
 
-# PLATFORM.md: TBB and OpenEXR by CONFIG first, then OpenVDB's find module. NanoVDB is header-only.
-find_package(TBB CONFIG REQUIRED)
-find_package(OpenEXR CONFIG QUIET)
-list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
-find_package(OpenVDB 10 REQUIRED)
+# OpenVDB as the plugin finds it (cmake/AdfFindOpenVDB.cmake). NanoVDB is header-only.
+include(${PROJECT_SOURCE_DIR}/cmake/AdfFindOpenVDB.cmake)
+adf_find_openvdb(REQUIRED)
 find_path(ADF_NANOVDB_INCLUDE nanovdb/NanoVDB.h REQUIRED)
 
 foreach(name adf_bench_vdb adf_sweep_vdb)

@@ -6,12 +6,8 @@ if(NOT ADF_PLUGIN_OPENVDB)
     return()
 endif()
 
-# PLATFORM.md: TBB and OpenEXR by CONFIG first, then OpenVDB's find module (its folder also holds
-# older FindTBB / FindOpenEXR modules that must not win).
-find_package(TBB CONFIG REQUIRED)
-find_package(OpenEXR CONFIG QUIET)
-list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
-find_package(OpenVDB 10 REQUIRED)
+include(${PROJECT_SOURCE_DIR}/cmake/AdfFindOpenVDB.cmake)
+adf_find_openvdb(REQUIRED)
 
 add_library(adf_openvdb STATIC
     src/check.cpp
