@@ -54,3 +54,6 @@ endif()
 if(ADF_BUILD_BENCHMARKS AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
     add_subdirectory(bench)
 endif()
+
+# The installed CMake package (adfConfig.cmake, adf:: targets): after every part is added.
+include(cmake/AdfInstall.cmake)

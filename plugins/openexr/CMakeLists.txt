@@ -11,5 +11,6 @@ target_include_directories(adf_openexr PUBLIC
     $<INSTALL_INTERFACE:include>)
 target_link_libraries(adf_openexr PUBLIC adf_trace PRIVATE OpenEXR::OpenEXR
     $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)
+set_target_properties(adf_openexr PROPERTIES EXPORT_NAME openexr)
 install(TARGETS adf_openexr EXPORT adfTargets ARCHIVE DESTINATION lib LIBRARY DESTINATION lib)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION include)

@@ -23,5 +23,6 @@ target_include_directories(adf_openvdb PUBLIC
 target_link_libraries(adf_openvdb PUBLIC adf::core OpenVDB::openvdb
     PRIVATE $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)
 
+set_target_properties(adf_openvdb PROPERTIES EXPORT_NAME openvdb)
 install(TARGETS adf_openvdb EXPORT adfTargets ARCHIVE DESTINATION lib LIBRARY DESTINATION lib)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION include)

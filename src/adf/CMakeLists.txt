@@ -19,9 +19,10 @@ target_include_directories(adf_core PUBLIC
 target_link_libraries(adf_core PUBLIC glm::glm TBB::tbb Threads::Threads
     PRIVATE $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)
 if(ADF_SANITIZE)
-    target_link_libraries(adf_core PUBLIC adf_sanitize)
+    target_link_libraries(adf_core PUBLIC $<BUILD_INTERFACE:adf_sanitize>)
 endif()
 
+set_target_properties(adf_core PROPERTIES EXPORT_NAME core)
 install(TARGETS adf_core EXPORT adfTargets ARCHIVE DESTINATION lib LIBRARY DESTINATION lib)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION include/adf
     FILES_MATCHING PATTERN "*.h" PATTERN detail EXCLUDE)

@@ -13,9 +13,17 @@ add_library(adf_trace
     scene.cpp
     trace_setup.cpp)
 add_library(adf::trace ALIAS adf_trace)
-target_include_directories(adf_trace PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
-target_link_libraries(adf_trace PUBLIC adf::core PRIVATE PkgConfig::STB nlohmann_json::nlohmann_json
+# Installed as include/adf/render/*.h, included as <render/...> there as here.
+target_include_directories(adf_trace PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+    $<INSTALL_INTERFACE:include/adf>)
+# stb and nlohmann-json are header-only: build-time only, not dependencies of the installed package.
+target_link_libraries(adf_trace PUBLIC adf::core PRIVATE $<BUILD_INTERFACE:PkgConfig::STB>
+    $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
     $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)
+set_target_properties(adf_trace PROPERTIES EXPORT_NAME trace)
+install(TARGETS adf_trace EXPORT adfTargets ARCHIVE DESTINATION lib LIBRARY DESTINATION lib)
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION include/adf/render
+    FILES_MATCHING PATTERN "*.h")
 
 if(NOT ADF_BUILD_RENDER)
     return()
@@ -92,3 +100,5 @@ add_dependencies(adf_render adf_shader_check)
 target_include_directories(adf_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(adf_render PUBLIC adf::trace PkgConfig::EPOXY
     PRIVATE $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)
+set_target_properties(adf_render PROPERTIES EXPORT_NAME render)
+install(TARGETS adf_render EXPORT adfTargets ARCHIVE DESTINATION lib LIBRARY DESTINATION lib)
