@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Set up adf (scripts/setup.sh) and run every test: the whole CTest suite of the Release build
 # (C++ tests, GL tests on Mesa's llvmpipe, CLI and Python tests, a smoke run of the benchmarks),
-# then the core and file tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+# the installed CMake and pip packages (scripts/test_install.sh), then the core and file tests again
+# under AddressSanitizer + UndefinedBehaviorSanitizer.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # The benchmarks are built too, for the smoke run of scripts/bench.sh (the bench_smoke test).
@@ -9,6 +10,10 @@ ADF_CMAKE_ARGS="${ADF_CMAKE_ARGS:-} -DADF_BUILD_BENCHMARKS=ON" "$root/scripts/se
 
 export LP_NUM_THREADS=${LP_NUM_THREADS:-2}
 ctest --test-dir "$root/build" --output-on-failure -j "$(nproc)" --timeout 900
+
+# The installed packages as others use them: examples/cpp through find_package(adf) against a
+# `cmake --install` prefix, and python/tests against a pip install in a fresh venv (both from build/).
+"$root/scripts/test_install.sh"
 
 # Hostile input must not crash: the core's file, hash and packing tests (every truncation and
 # flipped byte of an .adf file included) again, built with ASan and UBSan. Only the core: the rest

@@ -1,11 +1,19 @@
-"""Shared fixtures of the adf Python tests (run by CTest with PYTHONPATH=<build>/python)."""
+"""Shared fixtures of the adf Python tests (run by CTest with PYTHONPATH=<build>/python, and by
+scripts/test_install.sh against the pip-installed package)."""
 
 from __future__ import annotations
+
+import os
 
 import numpy as np
 import pytest
 
 import adf
+
+# scripts/test_install.sh: the tests must exercise the installed package, not a build tree's.
+_EXPECTED = os.environ.get("ADF_EXPECT_INSTALLED")
+if _EXPECTED and os.path.dirname(os.path.abspath(adf.__file__)) != _EXPECTED:
+    raise pytest.UsageError(f"adf imported from {adf.__file__}, expected the one in {_EXPECTED}")
 
 #: Fixed seeds: every random test says its seed in its failure message.
 SEED = 20081
