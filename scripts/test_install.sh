@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Use adf the way people outside the project do, from the built tree build/ (scripts/setup.sh):
 #   1. `cmake --install` into a scratch prefix, then build and run examples/cpp against it through
-#      find_package(adf) (a separate CMake project that cannot see the source or build tree);
+#      find_package(adf) (a separate CMake project that cannot see the source or build tree,
+#      linking adf::core, adf::openvdb and adf::trace);
 #   2. `pip install` the package into a fresh venv (Debian's /usr/bin/python3 with system site
 #      packages, for numpy and pyopenvdb), reusing build/ (ADF_BUILD_DIR), and run python/tests
 #      with that venv's python from a folder outside the source tree, checking that they import
@@ -21,9 +22,10 @@ test -f "$scratch/prefix/lib/cmake/adf/adfConfig.cmake"
 cmake -S "$root/examples/cpp" -B "$scratch/example" -G Ninja -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_PREFIX_PATH="$scratch/prefix" >/dev/null
 cmake --build "$scratch/example" -j "$(nproc)"
-"$scratch/example/adf_example" | tee "$scratch/example.out"
+"$scratch/example/adf_example" "$scratch/torus.png" | tee "$scratch/example.out"
 grep -q "^adf $version\$" "$scratch/example.out"
 grep -q "^sphere: 64 points on the surface" "$scratch/example.out" # adf::openvdb was used
+test -s "$scratch/torus.png"                                        # and adf::trace
 
 echo "== test_install: pip install into a fresh venv, python/tests against the installed adf"
 /usr/bin/python3 -m venv --system-site-packages "$scratch/venv"

@@ -1,12 +1,19 @@
 // examples/cpp: build an ADF of an analytic torus with adf::core and, with adf::openvdb, one of an
 // OpenVDB level-set sphere; query both and check the error against the bound the builder
-// reports. Exits 1 if a query misses its bound, 2 on an error. See CMakeLists.txt to build it.
+// reports; with adf::trace, ray-cast the torus on the CPU into the PNG named by argv[1], if any.
+// Exits 1 if a query misses its bound, 2 on an error. See CMakeLists.txt to build it.
 #include <adf/adf.h>
 
 #ifdef ADF_EXAMPLE_HAVE_OPENVDB
 #include <adf/openvdb/vdb.h>
 
 #include <openvdb/tools/LevelSetSphere.h>
+#endif
+
+#ifdef ADF_EXAMPLE_HAVE_TRACE
+#include <render/camera.h>
+#include <render/cpu_tracer.h>
+#include <render/image.h>
 #endif
 
 #include <algorithm>
@@ -17,13 +24,14 @@
 namespace {
 
 /// Build @p field into a packed ADF, print its size and bound, and check it at a few points
-/// against the field itself. Returns false if a point misses the bound.
-bool buildAndCheck(const char* name, const adf::DistanceField& field, adf::Mode mode) {
+/// against the field itself into @p adf. Returns false if a point misses the bound.
+bool buildAndCheck(const char* name, const adf::DistanceField& field, adf::Mode mode,
+                   adf::Adf& adf) {
     adf::BuildOptions options;
     options.mode = mode;
     options.maxError = 5e-3; // world units
     options.maxDepth = 7;
-    const adf::Adf adf = adf::buildAdf(field, options);
+    adf = adf::buildAdf(field, options);
 
     std::printf("%s: %s ADF, %llu cells, depth %d, %.1f KiB; max error %.0e, bound %.2e (%s)\n",
                 name, adf::modeName(adf.options.mode),
@@ -59,12 +67,13 @@ bool buildAndCheck(const char* name, const adf::DistanceField& field, adf::Mode 
 
 } // namespace
 
-int main() {
+int main(int argc, char** argv) {
     try {
         std::printf("adf %s\n", ADF_EXAMPLE_VERSION);
         bool ok = true;
+        adf::Adf torusAdf;
         const auto torus = adf::makeTorus(adf::Vec3(0.0), 0.35, 0.1, 0.05);
-        ok &= buildAndCheck("torus", *torus, adf::Mode::Complete);
+        ok &= buildAndCheck("torus", *torus, adf::Mode::Complete, torusAdf);
 
 #ifdef ADF_EXAMPLE_HAVE_OPENVDB
         adf::vdb::initializeOpenVdb();
@@ -76,9 +85,29 @@ int main() {
         std::printf("sphere: %llu band voxels extended to %llu in %.2f s\n",
                     static_cast<unsigned long long>(sphere.bandVoxels),
                     static_cast<unsigned long long>(sphere.extendedVoxels), sphere.extendSeconds);
-        ok &= buildAndCheck("sphere", *sphere.field, adf::Mode::Superficial);
+        adf::Adf sphereAdf;
+        ok &= buildAndCheck("sphere", *sphere.field, adf::Mode::Superficial, sphereAdf);
 #else
         std::printf("sphere: skipped (this adf was installed without adf::openvdb)\n");
+#endif
+
+#ifdef ADF_EXAMPLE_HAVE_TRACE
+        if (argc > 1) {
+            const int side = 128;
+            const adf::render::Camera camera =
+                adf::render::cameraFor(adf::render::surfaceBox(torusAdf), adf::render::View::Iso);
+            const adf::render::Image image =
+                adf::render::CpuTracer(torusAdf).render(camera, {}, side, side);
+            std::size_t hits = 0;
+            for (std::size_t i = 0; i < image.pixelCount(); ++i) hits += image.isHit(i) ? 1 : 0;
+            adf::render::writePng(image, argv[1]);
+            std::printf("torus: %dx%d CPU render, %zu pixels on the surface, written to %s\n", side,
+                        side, hits, argv[1]);
+            ok &= hits > 0;
+        }
+#else
+        (void)argc;
+        (void)argv;
 #endif
         return ok ? 0 : 1;
     } catch (const std::exception& e) {

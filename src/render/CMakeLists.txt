@@ -16,8 +16,9 @@ add_library(adf::trace ALIAS adf_trace)
 # Installed as include/adf/render/*.h, included as <render/...> there as here.
 target_include_directories(adf_trace PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
     $<INSTALL_INTERFACE:include/adf>)
-# stb and nlohmann-json are header-only: build-time only, not dependencies of the installed package.
-target_link_libraries(adf_trace PUBLIC adf::core PRIVATE $<BUILD_INTERFACE:PkgConfig::STB>
+# nlohmann-json is header-only: a build-time dependency, not one of the installed package. Debian's
+# stb is a library (-lstb): adfConfig.cmake finds it for adf::trace.
+target_link_libraries(adf_trace PUBLIC adf::core PRIVATE PkgConfig::STB
     $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
     $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)
 set_target_properties(adf_trace PROPERTIES EXPORT_NAME trace)
