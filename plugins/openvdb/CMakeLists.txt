@@ -6,12 +6,8 @@ if(NOT ADF_PLUGIN_OPENVDB)
     return()
 endif()
 
-# PLATFORM.md: TBB and OpenEXR by CONFIG first, then OpenVDB's find module (its folder also holds
-# older FindTBB / FindOpenEXR modules that must not win).
-find_package(TBB CONFIG REQUIRED)
-find_package(OpenEXR CONFIG QUIET)
-list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
-find_package(OpenVDB 10 REQUIRED)
+include(${PROJECT_SOURCE_DIR}/cmake/AdfFindOpenVDB.cmake)
+adf_find_openvdb(REQUIRED)
 
 add_library(adf_openvdb STATIC
     src/check.cpp
@@ -31,5 +27,6 @@ target_include_directories(adf_openvdb PUBLIC
 target_link_libraries(adf_openvdb PUBLIC adf::core OpenVDB::openvdb
     PRIVATE $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)
 
+set_target_properties(adf_openvdb PROPERTIES EXPORT_NAME openvdb)
 install(TARGETS adf_openvdb EXPORT adfTargets ARCHIVE DESTINATION lib LIBRARY DESTINATION lib)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION include)
