@@ -303,3 +303,43 @@ TEST(Extend, FarSpacingIsAutomaticAndValidated) {
                     HasSubstr("far-field spacing must be a power of two in [1, 64]"));
     }
 }
+
+// The extension at production sizes: spheres whose domain cubes are 512^3 and 1024^3 voxels
+// (far spacing 4; far spacing 8 with the mid lattice), against the analytic distance at 10^6
+// random voxel centres of the cube (every voxel would be 10^9 at 1024).
+TEST(Extend, AccuracyAt512And1024) {
+    for (const float r : {240.f, 500.f}) {
+        auto src = sphere(r, 1.f, "s");
+        const auto t0 = std::chrono::steady_clock::now();
+        const vdb::ImportedField f = vdb::levelSetField(src, {}, "test");
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const Frame cube = f.frame();
+        const auto sampler = f.field->sampler();
+        std::mt19937_64 rng(3);
+        std::uniform_int_distribution<int> pick(0, int(std::lround(cube.size)));
+        double maxErr = 0.0, sumErr = 0.0, maxRel = 0.0;
+        const int n = 1000000;
+        for (int i = 0; i < n; ++i) {
+            const openvdb::Coord c(int(cube.origin.x) + pick(rng), int(cube.origin.y) + pick(rng),
+                                   int(cube.origin.z) + pick(rng));
+            const double want = src->indexToWorld(c).length() - r;
+            const double err = std::abs(sampler->node(c.x(), c.y(), c.z()) - want);
+            maxErr = std::max(maxErr, err);
+            sumErr += err;
+            if (std::abs(want) > 4.0) maxRel = std::max(maxRel, err / std::abs(want));
+        }
+        std::cout << "[ figures  ] extension of a sphere r=" << r << " voxels, cube " << cube.size
+                  << "^3, far spacing " << f.farSpacing << ", " << f.midNodes << " mid nodes, "
+                  << f.farNodes << " far nodes, " << f.fieldBytes << " bytes (band "
+                  << src->memUsage() << "): max error " << maxErr << " voxels, mean " << sumErr / n
+                  << ", max relative (|d| > 4) " << maxRel << ", " << seconds << " s\n";
+        // Measured: r=240 (cube 512, s=4): max 1.02, mean 0.034, relative 2.0%; r=500 (cube
+        // 1024, s=8, mid lattice): max 1.87, mean 0.057, relative 2.2%. The max is the medial
+        // kink at the centre (about s/4). As accurate as at 128^3 (plugins/openvdb/README.md).
+        EXPECT_LT(maxErr, 0.3 * f.farSpacing) << "r = " << r;
+        EXPECT_LT(sumErr / n, 0.3) << "r = " << r;
+        EXPECT_LT(maxRel, 0.05) << "r = " << r;
+        EXPECT_LT(double(f.fieldBytes), 4.0 * double(src->memUsage())) << "r = " << r;
+    }
+}

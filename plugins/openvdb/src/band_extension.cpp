@@ -11,9 +11,11 @@
 #include <adf/core/error.h>
 
 #include <openvdb/tools/FastSweeping.h>
+#include <openvdb/tools/Morphology.h>
 #include <openvdb/tree/LeafManager.h>
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
@@ -22,6 +24,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <vector>
@@ -41,31 +44,170 @@ int midHalfWidth(int s) {
     return int(std::ceil(double(s) * std::sqrt(3.0) / kMidSpacing)) + 1;
 }
 
-/// The mid lattice (source_field.h, rule 2): exact distances to the surface (the mesh the band
-/// was made from, else the band's zero iso-surface) every kMidSpacing voxels from @p origin,
-/// within midHalfWidth(s) nodes of it; each value takes the band's sign at its voxel, so that the
-/// three levels agree on inside and outside.
-MidLattice midLattice(const openvdb::FloatGrid& band, const TriangleMesh* mesh,
+/// The surface points the band knows, in voxel index space: each band voxel within a voxel and a
+/// half of the surface gives p - d * grad d / |grad d| (central differences; a neighbour beyond a
+/// thin band reads the +-background it was clamped to, which still points the right way).
+std::vector<openvdb::Vec3f> surfaceSeeds(const openvdb::FloatGrid& band) {
+    using openvdb::Coord;
+    const float vs = float(band.voxelSize()[0]);
+    openvdb::tree::LeafManager<const openvdb::FloatTree> leaves(band.tree());
+    tbb::enumerable_thread_specific<std::vector<openvdb::Vec3f>> local;
+    tbb::parallel_for(leaves.leafRange(), [&](const auto& range) {
+        auto acc = band.getConstAccessor();
+        auto& out = local.local();
+        for (auto leaf = range.begin(); leaf; ++leaf)
+            for (auto it = leaf->cbeginValueOn(); it; ++it) {
+                const float d = *it / vs; // in voxels
+                if (std::abs(d) > 1.5f) continue;
+                const Coord ijk = it.getCoord();
+                openvdb::Vec3f g(0.f);
+                for (int a = 0; a < 3; ++a) {
+                    Coord lo = ijk, hi = ijk;
+                    lo[a] -= 1, hi[a] += 1;
+                    g[a] = (acc.getValue(hi) - acc.getValue(lo)) / (2.f * vs);
+                }
+                if (g.lengthSqr() < 1e-12f) continue;
+                out.push_back(ijk.asVec3s() - d * g.unitSafe());
+            }
+    });
+    std::vector<openvdb::Vec3f> seeds;
+    for (const auto& v : local) seeds.insert(seeds.end(), v.begin(), v.end());
+    // Active tiles of a band hold no surface; the order (by thread) does not matter: every use
+    // takes a minimum.
+    return seeds;
+}
+
+/// Calls @p offer(seed, cell) for every seed, cell = the lattice cell (spacing @p s from
+/// @p origin) holding it, in parallel: seeds are grouped in slabs of 8 cells along z and the even
+/// and the odd slabs run in two rounds, so that two threads never touch nodes less than 8 cells
+/// apart (an offer may write the nodes of cells -1..+2 around its own).
+template <typename Offer>
+void scatterSeeds(const std::vector<openvdb::Vec3f>& seeds, const openvdb::Coord& origin, int s,
+                  const Offer& offer) {
+    constexpr int kSlab = 8;
+    auto cellOf = [&](const openvdb::Vec3f& p) {
+        return openvdb::Coord(int(std::floor((p.x() - float(origin.x())) / float(s))),
+                              int(std::floor((p.y() - float(origin.y())) / float(s))),
+                              int(std::floor((p.z() - float(origin.z())) / float(s))));
+    };
+    std::map<int, std::vector<std::size_t>> slabs;
+    for (std::size_t i = 0; i < seeds.size(); ++i)
+        slabs[int(detail::floorDiv(cellOf(seeds[i]).z(), kSlab))].push_back(i);
+    for (int parity = 0; parity < 2; ++parity) {
+        std::vector<const std::vector<std::size_t>*> round;
+        for (const auto& [slab, members] : slabs)
+            if ((slab & 1) == parity) round.push_back(&members);
+        tbb::parallel_for(std::size_t(0), round.size(), [&](std::size_t r) {
+            for (const std::size_t i : *round[r]) offer(seeds[i], cellOf(seeds[i]));
+        });
+    }
+}
+
+/// The mid lattice (source_field.h, rule 2): distances to the band's surface points every
+/// kMidSpacing voxels from @p origin, within midHalfWidth(s) nodes of the surface, signed by the
+/// band. Like the far lattice: each surface point is offered to the 4^3 nodes around it (a node
+/// within two spacings of the surface so holds its closest point), then carried outwards by
+/// jump flooding (steps 4, 2, 1, 1: each node takes the closest of the points its 26 neighbours
+/// at that step hold), all on the sparse lattice.
+MidLattice midLattice(const openvdb::FloatGrid& band, const std::vector<openvdb::Vec3f>& seeds,
                       const openvdb::Coord& origin, int s) {
+    using openvdb::Coord;
+    constexpr int m = kMidSpacing;
     MidLattice mid;
     mid.origin = origin;
-    mid.spacing = kMidSpacing;
-    auto xform = openvdb::math::Transform::createLinearTransform(band.voxelSize()[0] * kMidSpacing);
-    xform->postTranslate(band.indexToWorld(origin));
-    mid.grid = detail::surfaceDistanceBand(band, mesh, *xform, float(midHalfWidth(s)));
+    mid.spacing = m;
+    // Topology: the cells holding surface points, their 4^3 neighbourhood, grown to the width.
+    openvdb::MaskGrid mask;
+    {
+        auto acc = mask.getAccessor();
+        for (const auto& p : seeds)
+            acc.setValueOn(Coord(int(std::floor((p.x() - float(origin.x())) / float(m))),
+                                 int(std::floor((p.y() - float(origin.y())) / float(m))),
+                                 int(std::floor((p.z() - float(origin.z())) / float(m)))));
+    }
+    openvdb::tools::dilateActiveValues(mask.tree(), midHalfWidth(s) + 1,
+                                       openvdb::tools::NN_FACE_EDGE_VERTEX,
+                                       openvdb::tools::IGNORE_TILES);
+    const float unknown = std::numeric_limits<float>::max();
+    openvdb::FloatTree d2(mask.tree(), unknown, openvdb::TopologyCopy());
+    openvdb::Vec3STree cp(mask.tree(), openvdb::Vec3f(0.f), openvdb::TopologyCopy());
+    auto nodePos = [&](const Coord& c) {
+        return openvdb::Vec3f(float(origin.x() + c.x() * m), float(origin.y() + c.y() * m),
+                              float(origin.z() + c.z() * m));
+    };
+    // The writes of one thread stay in its slab, and the topology is fixed: setValueOnly never
+    // allocates, so threads on distinct nodes do not race.
+    tbb::enumerable_thread_specific<std::pair<openvdb::tree::ValueAccessor<openvdb::FloatTree>,
+                                              openvdb::tree::ValueAccessor<openvdb::Vec3STree>>>
+        accessors([&] {
+            return std::make_pair(openvdb::tree::ValueAccessor<openvdb::FloatTree>(d2),
+                                  openvdb::tree::ValueAccessor<openvdb::Vec3STree>(cp));
+        });
+    scatterSeeds(seeds, origin, m, [&](const openvdb::Vec3f& p, const Coord& cell) {
+        auto& [dAcc, cAcc] = accessors.local();
+        for (int dz = -1; dz <= 2; ++dz)
+            for (int dy = -1; dy <= 2; ++dy)
+                for (int dx = -1; dx <= 2; ++dx) {
+                    const Coord c = cell.offsetBy(dx, dy, dz);
+                    float cur = 0.f;
+                    if (!dAcc.probeValue(c, cur)) continue;
+                    const float e = (nodePos(c) - p).lengthSqr();
+                    if (e < cur) dAcc.setValueOnly(c, e), cAcc.setValueOnly(c, p);
+                }
+    });
+    // Jump flooding, double-buffered: every pass reads the last one's trees.
+    for (const int step : {4, 2, 1, 1}) {
+        const openvdb::FloatTree d2Old(d2);
+        const openvdb::Vec3STree cpOld(cp);
+        openvdb::tree::LeafManager<openvdb::FloatTree> leaves(d2);
+        tbb::parallel_for(leaves.leafRange(), [&](const auto& range) {
+            openvdb::tree::ValueAccessor<const openvdb::FloatTree> dOld(d2Old);
+            openvdb::tree::ValueAccessor<const openvdb::Vec3STree> cOld(cpOld);
+            openvdb::tree::ValueAccessor<openvdb::Vec3STree> cNew(cp);
+            for (auto leaf = range.begin(); leaf; ++leaf)
+                for (auto it = leaf->beginValueOn(); it; ++it) {
+                    const Coord c = it.getCoord();
+                    const openvdb::Vec3f q = nodePos(c);
+                    float best = *it;
+                    openvdb::Vec3f bestCp = cOld.getValue(c);
+                    for (int n = 0; n < 27; ++n) {
+                        if (n == 13) continue;
+                        const Coord o = c.offsetBy((n % 3 - 1) * step, (n / 3 % 3 - 1) * step,
+                                                   (n / 9 - 1) * step);
+                        float other = 0.f;
+                        if (!dOld.probeValue(o, other) || other == unknown) continue;
+                        const openvdb::Vec3f p = cOld.getValue(o);
+                        const float e = (q - p).lengthSqr();
+                        if (e < best) best = e, bestCp = p;
+                    }
+                    it.setValue(best);
+                    cNew.setValueOnly(c, bestCp);
+                }
+        });
+    }
+    // Values: the band's sign times the distance, world units; nodes no point reached are dropped.
+    const float vs = float(band.voxelSize()[0]);
+    mid.grid = openvdb::FloatGrid::create(std::make_shared<openvdb::FloatTree>(d2));
     openvdb::tree::LeafManager<openvdb::FloatTree> leaves(mid.grid->tree());
     tbb::parallel_for(leaves.leafRange(), [&](const auto& range) {
         auto acc = band.getConstAccessor();
         for (auto leaf = range.begin(); leaf; ++leaf)
             for (auto it = leaf->beginValueOn(); it; ++it) {
-                const openvdb::Coord c = it.getCoord();
-                const openvdb::Coord v(origin.x() + c.x() * kMidSpacing,
-                                       origin.y() + c.y() * kMidSpacing,
-                                       origin.z() + c.z() * kMidSpacing);
-                const float d = std::abs(*it); // world units, like the band's
-                it.setValue(acc.getValue(v) < 0.f ? -d : d);
+                if (*it == unknown) {
+                    it.setValueOff();
+                    continue;
+                }
+                const Coord c = it.getCoord();
+                const float d = vs * std::sqrt(*it);
+                it.setValue(acc.getValue(Coord(origin.x() + c.x() * m, origin.y() + c.y() * m,
+                                               origin.z() + c.z() * m)) < 0.f
+                                ? -d
+                                : d);
             }
     });
+    auto xform = openvdb::math::Transform::createLinearTransform(double(vs) * m);
+    xform->postTranslate(band.indexToWorld(origin));
+    mid.grid->setTransform(xform);
     return mid;
 }
 
@@ -86,8 +228,10 @@ openvdb::FloatGrid::Ptr extendFastSweeping(const openvdb::FloatGrid& band,
 /// closest of them is carried to every node by sweeping the lattice in its 8 diagonal directions
 /// (Danielsson's vector distance transform), and the sign is the band's (signed flood fill).
 /// Unlike an eikonal solver on a coarse lattice, its error does not grow with the spacing.
-FarLattice closestPointField(const openvdb::FloatGrid& band, const openvdb::CoordBBox& farBox,
-                             const openvdb::Coord& origin, int s) {
+FarLattice closestPointField(const openvdb::FloatGrid& band,
+                             const std::vector<openvdb::Vec3f>& seeds,
+                             const openvdb::CoordBBox& farBox, const openvdb::Coord& origin,
+                             int s) {
     using openvdb::Coord;
     using P = openvdb::Vec3f;
     const Coord dim = farBox.dim();
@@ -116,39 +260,23 @@ FarLattice closestPointField(const openvdb::FloatGrid& band, const openvdb::Coor
         if (d2 < dist2[i]) dist2[i] = d2, closest[i] = cp;
     };
 
-    // Seeds: surface points from the band, offered to the far node nearest each band voxel.
+    // Each surface point is offered to the 4^3 nodes around it, not only the nearest: a node
+    // within two spacings of the surface then holds its closest point, which the sweeps below
+    // (that carry each node's own closest point, not its neighbours') would miss by up to
+    // (s/2)^2 / (2 d) voxels at distance d.
     const float vs = float(band.voxelSize()[0]);
     auto acc = band.getConstAccessor();
-    for (auto it = band.tree().cbeginValueOn(); it; ++it) {
-        const float d = *it / vs; // in voxels
-        if (std::abs(d) > 1.5f) continue;
-        const Coord ijk = it.getCoord();
-        // Central differences; a neighbour beyond a thin band reads the +-background it was
-        // clamped to, which still points the right way.
-        P g(0.f);
-        for (int a = 0; a < 3; ++a) {
-            Coord lo = ijk, hi = ijk;
-            lo[a] -= 1, hi[a] += 1;
-            g[a] = (acc.getValue(hi) - acc.getValue(lo)) / (2.f * vs);
-        }
-        if (g.lengthSqr() < 1e-12f) continue;
-        const P cp = ijk.asVec3s() - d * g.unitSafe();
-        // Offered to the 4^3 nodes around the voxel, not only the nearest: a node within two
-        // spacings of the surface then holds its closest seed, which the sweeps below (that
-        // carry each node's own closest point, not its neighbours') would miss by up to
-        // (s/2)^2 / (2 d) voxels at distance d.
-        Coord c;
-        for (int a = 0; a < 3; ++a)
-            c[a] = int(detail::floorDiv(ijk[a] - origin[a], s)) - farBox.min()[a] - 1;
-        for (int dz = 0; dz < 4; ++dz)
-            for (int dy = 0; dy < 4; ++dy)
-                for (int dx = 0; dx < 4; ++dx)
+    scatterSeeds(seeds, origin, s, [&](const P& cp, const Coord& cell) {
+        const Coord c = cell - farBox.min();
+        for (int dz = -1; dz <= 2; ++dz)
+            for (int dy = -1; dy <= 2; ++dy)
+                for (int dx = -1; dx <= 2; ++dx)
                     if (const auto i = indexIfInside(c.x() + dx, c.y() + dy, c.z() + dz))
                         offer(*i,
                               nodePos(std::size_t(c.x() + dx), std::size_t(c.y() + dy),
                                       std::size_t(c.z() + dz)),
                               cp);
-    }
+    });
 
     // Eight diagonal sweeps, twice: each node takes the closest point of its 7 upwind neighbours.
     for (int pass = 0; pass < 2; ++pass)
@@ -290,20 +418,20 @@ double extensionPeakBytes(const openvdb::FloatGrid& band, ExtendMethod method, i
     if (method == ExtendMethod::None) return 0.0;
     if (method == ExtendMethod::FastSweeping && s > 1) {
         // The band is shared, not copied. The surface's area in voxels is about the band's
-        // active voxels over its thickness; the mid lattice spans 2 * midHalfWidth nodes across
-        // it, every kMidSpacing voxels; the iso-surface mesh of a VDB band holds about 2
-        // triangles (36 bytes with its points) per voxel of area.
+        // active voxels over its thickness, and it has about as many surface points (12 bytes
+        // each, and 8 in the slab lists); the mid lattice spans 2 * midHalfWidth + 2 nodes
+        // across it, every kMidSpacing voxels, each a distance and a point, twice.
         const double halfWidth = std::max(1.0, double(band.background()) / band.voxelSize()[0]);
         const double area = double(band.activeVoxelCount()) / (2.0 * halfWidth);
         const double midNodes = s > kMidSpacing ? area / double(kMidSpacing * kMidSpacing) * 2.0 *
-                                                      double(midHalfWidth(s))
+                                                      double(midHalfWidth(s) + 1)
                                                 : 0.0;
-        const double mesh = s > kMidSpacing ? area * 72.0 : 0.0;
+        const double seeds = area * 1.5 * 20.0;
         const openvdb::Coord d = box.dim();
         const double farNodes =
             double(d.x() / s + 2) * double(d.y() / s + 2) * double(d.z() / s + 2);
         // closestPointField: a closest point, a squared distance and its copy per far node.
-        return midNodes * kTreeBytesPerVoxel * kWorkingCopies + mesh + farNodes * 24.0;
+        return midNodes * 4.0 * kTreeBytesPerVoxel * kWorkingCopies + seeds + farNodes * 24.0;
     }
     return double(box.volume()) * kTreeBytesPerVoxel * kWorkingCopies;
 }
@@ -324,8 +452,9 @@ Extension extendBand(const openvdb::FloatGrid::Ptr& bandPtr, const ExtendOptions
                 openvdb::Coord(int(-floorDiv(origin.x() - box.max().x(), s)),
                                int(-floorDiv(origin.y() - box.max().y(), s)),
                                int(-floorDiv(origin.z() - box.max().z(), s))));
-            out.far = closestPointField(band, farBox, origin, s);
-            if (s > kMidSpacing) out.mid = midLattice(band, mesh, origin, s);
+            const std::vector<openvdb::Vec3f> seeds = surfaceSeeds(band);
+            out.far = closestPointField(band, seeds, farBox, origin, s);
+            if (s > kMidSpacing) out.mid = midLattice(band, seeds, origin, s);
         } else {
             out.nearGrid = extendFastSweeping(band, box, options.sweeps);
         }

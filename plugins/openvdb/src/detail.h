@@ -83,13 +83,6 @@ struct Extension {
                                                   const TriangleMesh* mesh,
                                                   const openvdb::CoordBBox& box);
 
-/// Exact distances (OpenVDB's meshToVolume) to @p mesh (or, if null, to the zero iso-surface of
-/// @p band) at the voxels of @p xform within @p halfWidth of its voxels from the surface.
-[[nodiscard]] openvdb::FloatGrid::Ptr surfaceDistanceBand(const openvdb::FloatGrid& band,
-                                                          const TriangleMesh* mesh,
-                                                          const openvdb::math::Transform& xform,
-                                                          float halfWidth);
-
 // import.cpp
 
 /// Build the ImportedField of a validated float level set; @p mesh (may be null) is the mesh it

@@ -140,13 +140,6 @@ openvdb::FloatGrid::Ptr extendExact(const openvdb::FloatGrid& band, const Triang
     return out;
 }
 
-openvdb::FloatGrid::Ptr surfaceDistanceBand(const openvdb::FloatGrid& band,
-                                            const TriangleMesh* mesh,
-                                            const openvdb::math::Transform& xform,
-                                            float halfWidth) {
-    return distancesTo(surfaceIn(band, mesh, xform), xform, halfWidth, halfWidth);
-}
-
 } // namespace detail
 
 ImportedField importMesh(const std::string& path, const MeshOptions& options,
