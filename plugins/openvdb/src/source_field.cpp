@@ -59,6 +59,19 @@ public:
                 return farAt(u.x, u.y, u.z);
         }
         double c[8];
+        if (!mMid.empty()) {
+            // In a mid cell whose 8 corners are present and that holds no near voxel the field is
+            // M itself: 8 mid nodes instead of 8 voxel centres, each a cascade of look-ups.
+            const double ms = double(mMid.spacing);
+            const Vec3 w((u.x - mMid.origin.x()) / ms, (u.y - mMid.origin.y()) / ms,
+                         (u.z - mMid.origin.z()) / ms);
+            const Vec3 cell = glm::floor(w);
+            const Coord a(int(cell.x), int(cell.y), int(cell.z));
+            if (!mMidNearAcc->isValueOn(a) && midCorners(a, c)) {
+                const Vec3 f = w - cell;
+                return lerp3(c, f.x, f.y, f.z);
+            }
+        }
         for (int n = 0; n < 8; ++n) c[n] = node(i + (n & 1), j + ((n >> 1) & 1), k + (n >> 2));
         const Vec3 f = u - base;
         return lerp3(c, f.x, f.y, f.z);
@@ -167,6 +180,16 @@ private:
         if (mMidNearAcc->isValueOn(cell)) return false;
         for (int c = 0; c < 8; ++c)
             if (!mMidAcc->isValueOn(cell.offsetBy(c & 1, (c >> 1) & 1, c >> 2))) return false;
+        return true;
+    }
+
+    /// The values at the 8 corners of mid cell @p cell, if all are present.
+    bool midCorners(const Coord& cell, double c[8]) {
+        for (int n = 0; n < 8; ++n) {
+            float v = 0.f;
+            if (!mMidAcc->probeValue(cell.offsetBy(n & 1, (n >> 1) & 1, n >> 2), v)) return false;
+            c[n] = double(v);
+        }
         return true;
     }
 
