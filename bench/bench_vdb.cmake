@@ -12,6 +12,11 @@ include(${PROJECT_SOURCE_DIR}/cmake/AdfFindOpenVDB.cmake)
 adf_find_openvdb(REQUIRED)
 find_path(ADF_NANOVDB_INCLUDE nanovdb/NanoVDB.h REQUIRED)
 
+# What a conversion costs from 128 to 2048 voxels against OpenVDB's own level-set time
+# (bench/growth.py).
+add_executable(adf_growth growth.cpp)
+target_link_libraries(adf_growth PRIVATE adf::openvdb OpenVDB::openvdb adf_warnings)
+
 foreach(name adf_bench_vdb adf_sweep_vdb)
     if(name STREQUAL adf_bench_vdb)
         add_executable(${name} bench_vdb.cpp)

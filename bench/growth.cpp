@@ -1,0 +1,104 @@
+// adf_growth: what one conversion costs at one resolution, against what OpenVDB's meshToLevelSet
+// takes to make the level set it starts from (issue 12: conversion cost must follow the surface).
+// One resolution per process, so that the peak resident memory is that conversion's. Prints one
+// CSV row (the header with --header); bench/growth.py runs it from 128 to 2048 voxels and writes
+// docs/BENCHMARKS.md section 6.
+//
+//   adf_growth --mesh armadillo.off --res 1024 [--mode superficial|complete] [--error 0.5]
+
+#include <adf/adf.h>
+#include <adf/openvdb/vdb.h>
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+using namespace adf;
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+constexpr const char* kHeader =
+    "mesh,res,mode,error_voxels,band_active,vdb_mem_bytes,openvdb_s,extend_s,subdivide_s,"
+    "normals_s,pack_s,adf_s,peak_rss_bytes,field_bytes,mid_nodes,far_nodes,far_spacing,cells,"
+    "adf_bytes,bound";
+
+} // namespace
+
+int main(int argc, char** argv) {
+    std::string meshPath;
+    int res = 128;
+    Mode mode = Mode::Superficial;
+    double errorVoxels = 0.5;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= argc) throw InputError("adf_growth: " + a + " needs a value");
+            return argv[++i];
+        };
+        if (a == "--header") {
+            std::cout << kHeader << '\n';
+            return 0;
+        } else if (a == "--mesh") {
+            meshPath = value();
+        } else if (a == "--res") {
+            res = std::stoi(value());
+        } else if (a == "--mode") {
+            mode = value() == "complete" ? Mode::Complete : Mode::Superficial;
+        } else if (a == "--error") {
+            errorVoxels = std::stod(value());
+        } else {
+            std::cerr << "usage: adf_growth --mesh M.off --res N [--mode M] [--error E]\n";
+            return 1;
+        }
+    }
+    try {
+        vdb::initializeOpenVdb();
+        const vdb::TriangleMesh mesh = vdb::readMesh(meshPath);
+        const double voxel = vdb::longestSide(mesh) / double(res);
+        auto t0 = std::chrono::steady_clock::now();
+        openvdb::FloatGrid::Ptr band = vdb::meshToLevelSet(mesh, voxel, 3.0);
+        const double openvdbSeconds = since(t0);
+        band->setName(std::filesystem::path(meshPath).stem().string());
+        const std::uint64_t active = band->activeVoxelCount();
+        const std::uint64_t vdbMem = band->memUsage();
+
+        t0 = std::chrono::steady_clock::now();
+        const vdb::ImportedField imported = vdb::levelSetField(band, {}, band->getName());
+        const double extendSeconds = since(t0);
+        band.reset(); // the field shares the band
+
+        BuildOptions options;
+        options.mode = mode;
+        options.maxError = errorVoxels * voxel;
+        options.maxDepth = 0;
+        const Adf adf = buildAdf(*imported.field, options);
+
+        rusage usage{};
+        getrusage(RUSAGE_SELF, &usage);
+        const double peak = double(usage.ru_maxrss) * 1024.0;
+        const BuildTimings& t = adf.timings;
+        std::printf(
+            "%s,%d,%s,%g,%llu,%llu,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.0f,%llu,%llu,%llu,%d,%llu,"
+            "%llu,%g\n",
+            imported.source.gridName.c_str(), res, modeName(mode), errorVoxels,
+            (unsigned long long)active, (unsigned long long)vdbMem, openvdbSeconds, extendSeconds,
+            t.subdivide, t.normals, t.pack + t.hash,
+            extendSeconds + t.subdivide + t.normals + t.pack + t.hash, peak,
+            (unsigned long long)imported.fieldBytes, (unsigned long long)imported.midNodes,
+            (unsigned long long)imported.farNodes, imported.farSpacing,
+            (unsigned long long)adf.cellCount, (unsigned long long)adf.totalBytes(),
+            adf.bound.absolute / voxel);
+        return 0;
+    } catch (const std::exception& e) {
+        std::cerr << "adf_growth: error: " << e.what() << '\n';
+        return 2;
+    }
+}
