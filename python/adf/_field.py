@@ -499,7 +499,7 @@ def convert(
         isovalue: the iso-surface a superficial ADF refines, world units.
         grid: ``.vdb`` files: the grid to read (None = the only level set in the file).
         resolution: meshes: voxels along the longest side of the bounding box
-            (None = 116, so the domain cube is 128 voxels a side).
+            (None = 244, so the domain cube is 256 voxels a side).
         voxel_size: meshes: voxel size, world units (overrides ``resolution``).
         extend: band extension: ``"fast-sweeping"``, ``"exact"`` or ``"none"``.
         far_spacing: fast sweeping: voxels between the far field's nodes, a power of two in
@@ -523,7 +523,7 @@ def convert(
     progress = _check_progress(progress, where)
     if grid is not None and not isinstance(grid, str):
         raise TypeError(f"{where}: grid must be a grid name (str) or None")
-    res = 116 if resolution is None else integer(resolution, "resolution", where, 1, 1 << 16)
+    res = 244 if resolution is None else integer(resolution, "resolution", where, 1, 1 << 16)
     vsize = positive(voxel_size, "voxel_size", where)
     spacing = integer(far_spacing, "far_spacing", where, 0, 64)
     if spacing & (spacing - 1):

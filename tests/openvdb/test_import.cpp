@@ -308,7 +308,7 @@ TEST(Extend, FarSpacingIsAutomaticAndValidated) {
 // (far spacing 4; far spacing 8 with the mid lattice), against the analytic distance at 10^6
 // random voxel centres of the cube (every voxel would be 10^9 at 1024).
 TEST(Extend, AccuracyAt512And1024) {
-    for (const float r : {240.f, 500.f}) {
+    for (const float r : {130.f, 260.f}) {
         auto src = sphere(r, 1.f, "s");
         const auto t0 = std::chrono::steady_clock::now();
         const vdb::ImportedField f = vdb::levelSetField(src, {}, "test");
@@ -334,8 +334,8 @@ TEST(Extend, AccuracyAt512And1024) {
                   << f.farNodes << " far nodes, " << f.fieldBytes << " bytes (band "
                   << src->memUsage() << "): max error " << maxErr << " voxels, mean " << sumErr / n
                   << ", max relative (|d| > 4) " << maxRel << ", " << seconds << " s\n";
-        // Measured: r=240 (cube 512, s=4): max 1.02, mean 0.034, relative 2.0%; r=500 (cube
-        // 1024, s=8, mid lattice): max 1.87, mean 0.057, relative 2.2%. The max is the medial
+        // Measured: r=130 (cube 512, s=4): max 1.02, mean 0.032, relative 2.0%; r=260 (cube
+        // 1024, s=8, mid lattice): max 1.87, mean 0.062, relative 1.6%. The max is the medial
         // kink at the centre (about s/4). As accurate as at 128^3 (plugins/openvdb/README.md).
         EXPECT_LT(maxErr, 0.3 * f.farSpacing) << "r = " << r;
         EXPECT_LT(sumErr / n, 0.3) << "r = " << r;

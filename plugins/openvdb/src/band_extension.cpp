@@ -80,7 +80,7 @@ std::vector<openvdb::Vec3f> surfaceSeeds(const openvdb::FloatGrid& band) {
 /// Calls @p offer(seed, cell) for every seed, cell = the lattice cell (spacing @p s from
 /// @p origin) holding it, in parallel: seeds are grouped in slabs of 8 cells along z and the even
 /// and the odd slabs run in two rounds, so that two threads never touch nodes less than 8 cells
-/// apart (an offer may write the nodes of cells -1..+2 around its own).
+/// apart (an offer may write the nodes of cells -2..+3 around its own).
 template <typename Offer>
 void scatterSeeds(const std::vector<openvdb::Vec3f>& seeds, const openvdb::Coord& origin, int s,
                   const Offer& offer) {
@@ -105,10 +105,14 @@ void scatterSeeds(const std::vector<openvdb::Vec3f>& seeds, const openvdb::Coord
 
 /// The mid lattice (source_field.h, rule 2): distances to the band's surface points every
 /// kMidSpacing voxels from @p origin, within midHalfWidth(s) nodes of the surface, signed by the
-/// band. Like the far lattice: each surface point is offered to the 4^3 nodes around it (a node
-/// within two spacings of the surface so holds its closest point), then carried outwards by
-/// jump flooding (steps 4, 2, 1, 1: each node takes the closest of the points its 26 neighbours
-/// at that step hold), all on the sparse lattice.
+/// band. Each surface point is offered to the 6^3 nodes around it, so a node within three
+/// spacings (12 voxels) of the surface holds its closest point; then the points are carried
+/// outwards by jump flooding (steps 4, 2, 1, 1: each node takes the closest of the points its 26
+/// neighbours at that step hold), all on the sparse lattice. Carried points miss the closest one
+/// by up to m^2 / (2 d) voxels at distance d (a node holds its own closest point, not its
+/// neighbours'): 4 % of d at 12 voxels, where 4^3 offers (8 voxels) left 12 %, more than the 10 %
+/// rule allows, and superficial ADFs refined there to the voxel (1.48 million cells against 0.89
+/// million for the armadillo at 1024).
 MidLattice midLattice(const openvdb::FloatGrid& band, const std::vector<openvdb::Vec3f>& seeds,
                       const openvdb::Coord& origin, int s) {
     using openvdb::Coord;
@@ -145,9 +149,9 @@ MidLattice midLattice(const openvdb::FloatGrid& band, const std::vector<openvdb:
         });
     scatterSeeds(seeds, origin, m, [&](const openvdb::Vec3f& p, const Coord& cell) {
         auto& [dAcc, cAcc] = accessors.local();
-        for (int dz = -1; dz <= 2; ++dz)
-            for (int dy = -1; dy <= 2; ++dy)
-                for (int dx = -1; dx <= 2; ++dx) {
+        for (int dz = -2; dz <= 3; ++dz)
+            for (int dy = -2; dy <= 3; ++dy)
+                for (int dx = -2; dx <= 3; ++dx) {
                     const Coord c = cell.offsetBy(dx, dy, dz);
                     float cur = 0.f;
                     if (!dAcc.probeValue(c, cur)) continue;

@@ -11,6 +11,12 @@
 // function reaches its extremes at the cube's corners, so checking every node in the cell bounds
 // the error at every point of it. The same argument bounds min |d - iso| from below by its value
 // at the nodes when d - iso keeps its sign, which makes the relative rule exact too.
+//
+// The argument needs only boxes on which the source is trilinear, not single lattice cubes: a
+// field that is trilinear on a whole coarse box (a far field on a coarse lattice) is checked at
+// that box's 8 corners. FieldSampler::forEachDefiningNode hands the builder such a set of nodes
+// for a cell (every node, by default), so a check costs what defines the field in the cell, not
+// the cell's volume in lattice cubes.
 
 #include <adf/build/builder.h>
 

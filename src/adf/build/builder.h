@@ -36,12 +36,15 @@ namespace adf {
 ///   relative * min |d - iso| over its check points (the paper's 10% rule, taken over all the
 ///   cell's check points, a superset of its children's corners).
 ///
-/// The error is checked, for fields with a lattice, at every lattice node in the cell: both the
-/// source and the reconstruction are trilinear between nodes, so the bound then holds at every
-/// point, exactly. For other fields it is checked at samplesPerAxis^3 points per cell and a cell is
-/// accepted below sampleSafety * bound, which the returned ErrorBound reports as an estimate.
-/// Cells at maxDepth that still miss the policy are kept; their measured error raises
-/// ErrorBound::absolute so that the bound reported is the one that holds.
+/// The error is checked, for fields with a lattice, at the lattice nodes that define the field in
+/// the cell (FieldSampler::forEachDefiningNode: every node, or the corners of larger boxes on
+/// which the field is trilinear): both the source and the reconstruction are trilinear between
+/// them, so the bound then holds at every point, exactly. Cells that will be split are usually
+/// rejected after 125 of those samples. A field with a domain() gets that cube as the root. For
+/// other fields it is checked at samplesPerAxis^3 points per cell and a cell is accepted below
+/// sampleSafety * bound, which the returned ErrorBound reports as an estimate. Cells at maxDepth
+/// that still miss the policy are kept; their measured error raises ErrorBound::absolute so that
+/// the bound reported is the one that holds.
 ///
 /// Runs in parallel (TBB). @p progress is called after each level.
 /// @throw InputError on out-of-range options (the message names the option) or a bad field

@@ -49,7 +49,7 @@ int runConvert(const std::vector<std::string>& args) {
         ->capture_default_str();
     app.add_option("--resolution", options.mesh.resolution,
                    "meshes: voxels along the longest side of the bounding box (the domain "
-                   "is a power of two of voxels: 116 fits a 128^3 cube, 128 needs 256^3)")
+                   "is a power of two of voxels: 244 fits a 256^3 cube, 256 needs 512^3; up to 4096)")
         ->capture_default_str();
     app.add_option("--voxel-size", options.mesh.voxelSize,
                    "meshes: voxel size in world units (overrides --resolution)");

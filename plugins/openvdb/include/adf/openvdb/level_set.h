@@ -117,8 +117,8 @@ struct ImportedField {
 
 /// @brief Voxel size of a mesh conversion.
 struct MeshOptions {
-    int resolution = 116;         ///< voxels along the longest side of the mesh's bounding box;
-                                  ///< 116 keeps the domain cube (band + margin) at 128^3
+    int resolution = 244;         ///< voxels along the longest side of the mesh's bounding box;
+                                  ///< 244 keeps the domain cube (band + margin) at 256^3
     double voxelSize = 0.0;       ///< world units; > 0 overrides resolution
     double halfWidthVoxels = 3.0; ///< narrow band of the intermediate level set
 };
