@@ -12,6 +12,7 @@ option(ADF_PLUGIN_OPENVDB "Build the OpenVDB plugin" ON)
 option(ADF_PLUGIN_OPENEXR "Build the OpenEXR plugin" ON)
 option(ADF_WERROR "Treat warnings as errors" OFF)
 option(ADF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ADF_BUILD_FUZZERS "Build the libFuzzer harnesses of tests/fuzz (needs clang)" OFF)
 
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -30,7 +31,12 @@ target_compile_options(adf_warnings INTERFACE
     "$<$<BOOL:${ADF_WERROR}>:$<IF:$<CXX_COMPILER_ID:MSVC>,/WX,-Werror>>")
 
 add_library(adf_sanitize INTERFACE)
-if(ADF_SANITIZE)
+if(ADF_BUILD_FUZZERS)
+    # Our own code gets libFuzzer's coverage and the sanitizers; the harnesses add the fuzzer's main.
+    target_compile_options(adf_sanitize INTERFACE
+        -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+    target_link_options(adf_sanitize INTERFACE -fsanitize=address,undefined)
+elseif(ADF_SANITIZE)
     target_compile_options(adf_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
     target_link_options(adf_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
@@ -49,6 +55,11 @@ if(ADF_BUILD_TESTS)
     find_package(GTest CONFIG REQUIRED)
     include(GoogleTest)
     add_subdirectory(tests)
+endif()
+
+if(ADF_BUILD_FUZZERS)
+    enable_testing()
+    add_subdirectory(tests/fuzz)
 endif()
 
 if(ADF_BUILD_BENCHMARKS AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)

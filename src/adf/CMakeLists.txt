@@ -20,7 +20,7 @@ target_include_directories(adf_core PUBLIC
     $<INSTALL_INTERFACE:include>)
 target_link_libraries(adf_core PUBLIC glm::glm TBB::tbb Threads::Threads
     PRIVATE $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)
-if(ADF_SANITIZE)
+if(ADF_SANITIZE OR ADF_BUILD_FUZZERS)
     target_link_libraries(adf_core PUBLIC $<BUILD_INTERFACE:adf_sanitize>)
 endif()
 

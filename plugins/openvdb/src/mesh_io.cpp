@@ -414,12 +414,18 @@ bool isMeshPath(const std::string& path) {
 }
 
 TriangleMesh readMesh(const std::string& path) {
-    const std::string ext = extensionOf(path);
     if (!isMeshPath(path))
-        throw InputError("readMesh: unknown mesh extension '" + ext + "' of " + nameOf(path) +
+        throw InputError("readMesh: unknown mesh extension '" + extensionOf(path) + "' of " +
+                         nameOf(path) + "; expected .off, .obj, .stl or .ply");
+    return decodeMesh(readAll(path), nameOf(path));
+}
+
+TriangleMesh decodeMesh(const std::vector<char>& bytes, const std::string& name) {
+    const std::string ext = extensionOf(name);
+    if (!isMeshPath(name))
+        throw InputError("readMesh: unknown mesh extension '" + ext + "' of " + name +
                          "; expected .off, .obj, .stl or .ply");
-    const std::vector<char> bytes = readAll(path);
-    const std::string file = nameOf(path);
+    const std::string& file = name;
     TriangleMesh mesh;
     if (ext == ".off")
         mesh = readOff(bytes, file);

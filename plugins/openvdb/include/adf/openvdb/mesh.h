@@ -34,6 +34,11 @@ struct MeshTopology {
 ///        mesh has no triangles
 [[nodiscard]] TriangleMesh readMesh(const std::string& path);
 
+/// @brief Decode the bytes of a mesh file held in memory, as readMesh() does a file.
+/// @param name  a file name: its extension picks the format; it names the mesh in messages
+/// @throw FormatError and InputError as readMesh()
+[[nodiscard]] TriangleMesh decodeMesh(const std::vector<char>& bytes, const std::string& name);
+
 /// @brief True if @p path has a mesh extension that readMesh() knows.
 [[nodiscard]] bool isMeshPath(const std::string& path);
 
