@@ -9,7 +9,9 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -42,6 +44,11 @@ double number(const json& v, const std::string& scene, const std::string& key) {
 
 int integer(const json& v, const std::string& scene, const std::string& key) {
     if (!v.is_number_integer()) fail(scene, "'" + key + "' must be an integer");
+    // get<int>() would wrap 4294967297 to 1: out-of-range integers are refused, not truncated.
+    const bool fits = v.is_number_unsigned()
+                          ? v.get<std::uint64_t>() <= std::uint64_t(INT_MAX)
+                          : v.get<std::int64_t>() >= INT_MIN && v.get<std::int64_t>() <= INT_MAX;
+    if (!fits) fail(scene, "'" + key + "' is " + v.dump() + "; out of the range of an int");
     return v.get<int>();
 }
 
@@ -67,7 +74,8 @@ Scene parseScene(const std::string& source, const std::string& name, const std::
     json doc;
     try {
         doc = json::parse(source);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+        // parse_error, and out_of_range for a number beyond double's range (1e999)
         fail(name, std::string("is not valid JSON: ") + e.what());
     }
     Scene s;
