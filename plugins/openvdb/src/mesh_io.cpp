@@ -315,7 +315,7 @@ TriangleMesh readPly(const std::vector<char>& bytes, const std::string& file) {
         const std::size_t end = nl ? std::size_t(nl - bytes.data()) : bytes.size();
         s.assign(bytes.data() + pos, end - pos);
         if (!s.empty() && s.back() == '\r') s.pop_back();
-        pos = end + 1;
+        pos = nl ? end + 1 : end; // a header without a final newline ends at the last byte
     };
     std::string s;
     headerLine(s);
@@ -370,6 +370,8 @@ TriangleMesh readPly(const std::vector<char>& bytes, const std::string& file) {
         }
         if (isVertex && (ix < 0 || iy < 0 || iz < 0))
             bad(file, "header", "vertex element lacks x, y or z");
+        // A row of no properties reads nothing: a count of 2^64 of them must not loop.
+        if (e.props.empty()) continue;
         for (std::uint64_t r = 0; r < e.count; ++r) {
             const std::string where = e.name + " " + std::to_string(r);
             values.assign(3, 0.0);
@@ -395,9 +397,18 @@ TriangleMesh readPly(const std::vector<char>& bytes, const std::string& file) {
                 } else {
                     const double n = scalar(p.countType);
                     if (!(n >= 0 && n <= 1000000)) bad(file, where, "bad list size");
+                    const bool indices = isFace && i == iface;
                     poly.resize(std::size_t(n));
-                    for (auto& v : poly) v = std::int64_t(scalar(p.type));
-                    if (isFace && i == iface) addPolygon(mesh, poly, file, where);
+                    for (auto& v : poly) {
+                        const double x = scalar(p.type);
+                        if (!indices) continue; // another list (texture coordinates, ...)
+                        // Casting a double beyond int64's range is undefined: check it first.
+                        if (!(x >= -9.2e18 && x <= 9.2e18) || x != std::floor(x))
+                            bad(file, where,
+                                "vertex index " + std::to_string(x) + " is not an integer");
+                        v = std::int64_t(x);
+                    }
+                    if (indices) addPolygon(mesh, poly, file, where);
                 }
             }
             if (isVertex) addPoint(mesh, values[0], values[1], values[2], file, where);
