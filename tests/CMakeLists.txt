@@ -18,3 +18,11 @@ foreach(pair "openvdb:adf_openvdb" "render:adf_render" "openexr:adf_openexr" "ap
         add_subdirectory(${part})
     endif()
 endforeach()
+
+# Inputs the fuzzers (tests/fuzz, ADF_BUILD_FUZZERS) once crashed on, decoded by the normal build.
+if(TARGET adf::openvdb AND TARGET adf::trace)
+    adf_add_test(test_fuzz_regressions LABEL cpu SOURCES fuzz/test_regressions.cpp
+        LIBS adf::openvdb adf::trace)
+    target_compile_definitions(test_fuzz_regressions PRIVATE
+        ADF_FUZZ_REGRESSION_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions")
+endif()

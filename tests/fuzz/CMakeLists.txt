@@ -13,7 +13,7 @@ set(ADF_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzzer runs in `ctest -L fuzz
 
 set(fuzz_artifacts ${CMAKE_CURRENT_BINARY_DIR}/fuzz-artifacts)
 function(adf_add_fuzzer name)
-    cmake_parse_arguments(F "" "CORPUS" "SOURCES;LIBS;DEFINES" ${ARGN})
+    cmake_parse_arguments(F "" "CORPUS;LABEL" "SOURCES;LIBS;DEFINES" ${ARGN})
     add_executable(${name} ${F_SOURCES})
     target_link_libraries(${name} PRIVATE ${F_LIBS} adf_warnings)
     target_compile_definitions(${name} PRIVATE ${F_DEFINES})
@@ -27,7 +27,10 @@ function(adf_add_fuzzer name)
         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh $<TARGET_FILE:${name}>
                 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${F_CORPUS} ${fuzz_artifacts}
                 ${ADF_FUZZ_SECONDS})
-    set_tests_properties(${name} PROPERTIES LABELS fuzz TIMEOUT 300)
+    if(NOT F_LABEL)
+        set(F_LABEL fuzz)
+    endif()
+    set_tests_properties(${name} PROPERTIES LABELS ${F_LABEL} TIMEOUT 300)
 endfunction()
 
 adf_add_fuzzer(fuzz_adf SOURCES fuzz_adf.cpp LIBS adf::core)
@@ -41,8 +44,21 @@ if(TARGET adf::openvdb)
         adf_add_fuzzer(fuzz_mesh_${format} SOURCES fuzz_mesh.cpp LIBS adf::openvdb
             DEFINES ADF_FUZZ_MESH_NAME="fuzz.${format}")
     endforeach()
-    adf_add_fuzzer(fuzz_vdb SOURCES fuzz_vdb.cpp LIBS adf::openvdb)
-    target_include_directories(fuzz_vdb PRIVATE ${PROJECT_SOURCE_DIR}/plugins/openvdb/src)
+    # The preflight alone (our code) is fuzzed in `ctest -L fuzz`. Through OpenVDB's reader
+    # (fuzz_vdb), mutated files still find allocations from unchecked sizes in OpenVDB itself
+    # (bloscFromStream, readTopology: issue 15 item 2, see openvdb_findings/README.md), so CI only
+    # runs its seeds once (fuzz_vdb_seeds); `ctest -L fuzz_openvdb` fuzzes it.
+    adf_add_fuzzer(fuzz_vdb_preflight SOURCES fuzz_vdb.cpp LIBS adf::openvdb CORPUS fuzz_vdb
+        DEFINES ADF_FUZZ_VDB_IMPORT=0)
+    adf_add_fuzzer(fuzz_vdb SOURCES fuzz_vdb.cpp LIBS adf::openvdb DEFINES ADF_FUZZ_VDB_IMPORT=1
+        LABEL fuzz_openvdb)
+    add_test(NAME fuzz_vdb_seeds
+        COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh $<TARGET_FILE:fuzz_vdb>
+                ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_vdb ${fuzz_artifacts} 0)
+    set_tests_properties(fuzz_vdb_seeds PROPERTIES LABELS fuzz TIMEOUT 300)
+    foreach(harness fuzz_vdb_preflight fuzz_vdb)
+        target_include_directories(${harness} PRIVATE ${PROJECT_SOURCE_DIR}/plugins/openvdb/src)
+    endforeach()
 endif()
 
 # The generator of the corpora's valid seeds (run by hand; its output is committed).

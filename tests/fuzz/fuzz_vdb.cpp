@@ -1,6 +1,7 @@
 // libFuzzer harness of the VDB reader: the bytes go to a temporary .vdb file (OpenVDB reads
-// files), which the preflight checks; what passes it is imported as importLevelSet does. Any bytes
-// must import or throw FormatError / InputError.
+// files), which the preflight checks; with ADF_FUZZ_VDB_IMPORT=1, what passes it is then imported
+// as importLevelSet does (through OpenVDB's own reader). Any bytes must import or throw
+// FormatError / InputError.
 
 #include "detail.h"
 
@@ -38,7 +39,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!f || std::fwrite(data, 1, size, f) != size || std::fclose(f) != 0) std::abort();
     try {
         adf::vdb::detail::preflightVdb(path, "fuzz.vdb");
+#if ADF_FUZZ_VDB_IMPORT
         (void)adf::vdb::importLevelSet(path);
+#endif
     } catch (const adf::FormatError&) {
     } catch (const adf::InputError&) {
     }

@@ -12,6 +12,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 
 int main(int argc, char** argv) {
@@ -21,6 +22,9 @@ int main(int argc, char** argv) {
     }
     const std::string dir = argv[1];
     try {
+        for (const char* h : {"fuzz_adf", "fuzz_mesh_off", "fuzz_mesh_obj", "fuzz_mesh_stl",
+                              "fuzz_mesh_ply", "fuzz_vdb"})
+            std::filesystem::create_directories(dir + "/" + h);
         // Depth 2 keeps the file at a few kilobytes: the fuzzer mutates it thousands of times.
         const auto field = adf::makeShape("sphere");
         adf::BuildOptions options;
@@ -33,7 +37,9 @@ int main(int argc, char** argv) {
         adf::saveAdf(a, dir + "/fuzz_adf/sphere_depth2.adf");
         options.mode = adf::Mode::Superficial;
         options.maxDepth = 1;
-        adf::saveAdf(adf::buildAdf(*field, options), dir + "/fuzz_adf/sphere_depth1.adf");
+        adf::Adf b = adf::buildAdf(*field, options);
+        b.timings = adf::BuildTimings{};
+        adf::saveAdf(b, dir + "/fuzz_adf/sphere_depth1.adf");
 
         adf::vdb::TriangleMesh octa;
         octa.points = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
@@ -47,8 +53,10 @@ int main(int argc, char** argv) {
         adf::vdb::writeMesh(octa, dir + "/fuzz_mesh_ply/octahedron_binary.ply", true);
 
         openvdb::initialize();
+        // Centred at voxel (8, 8, 8), the band lies under one node of each internal level: a
+        // sphere at the origin would write eight of them (80 KB instead of 10).
         auto sphere = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
-            /*radius=*/1.f, openvdb::Vec3f(0.f), /*voxelSize=*/0.25f, /*halfWidth=*/3.f);
+            /*radius=*/1.f, openvdb::Vec3f(2.f), /*voxelSize=*/0.25f, /*halfWidth=*/3.f);
         sphere->setName("sphere");
         openvdb::io::File(dir + "/fuzz_vdb/sphere.vdb").write({sphere});
     } catch (const std::exception& e) {
