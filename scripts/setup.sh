@@ -15,6 +15,7 @@ packages=(
     python3-pip python3-build python3-venv python3-setuptools python3-wheel
     libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth
     libimgui-dev libcli11-dev nlohmann-json3-dev glslang-tools libcgal-demo
+    clang-14 libclang-rt-14-dev
 )
 
 missing=()
