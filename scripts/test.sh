@@ -30,12 +30,14 @@ UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
 
 # Fuzzing: every reader of untrusted bytes (.adf, OFF/OBJ/STL/PLY, scenes, the VDB preflight) under
 # libFuzzer + ASan + UBSan for ADF_FUZZ_SECONDS (15) each on a copy of its seed corpus, built with
-# clang-14 in build-fuzz/ (tests/fuzz/CMakeLists.txt). Any crash, leak or sanitizer report fails;
-# the input is kept in build-fuzz/tests/fuzz/fuzz-artifacts/.
+# clang-14 in build-fuzz/ (tests/fuzz/CMakeLists.txt; without the OpenVDB plugin, whose heavy files
+# take minutes under ASan: 75 s to build, 70 s to run on 2 cores). Any crash, leak or sanitizer
+# report fails; the input is kept in build-fuzz/tests/fuzz/fuzz-artifacts/.
 fuzz=$root/build-fuzz
 cmake -S "$root" -B "$fuzz" -G Ninja -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only" \
     -DADF_BUILD_FUZZERS=ON -DADF_BUILD_TESTS=OFF -DADF_BUILD_APPS=OFF -DADF_BUILD_RENDER=OFF \
-    -DADF_BUILD_VIEWER=OFF -DADF_BUILD_PYTHON=OFF -DADF_PLUGIN_OPENEXR=OFF >/dev/null
+    -DADF_BUILD_VIEWER=OFF -DADF_BUILD_PYTHON=OFF -DADF_PLUGIN_OPENEXR=OFF \
+    -DADF_PLUGIN_OPENVDB=OFF >/dev/null
 cmake --build "$fuzz" -j "$(nproc)"
 ctest --test-dir "$fuzz" --output-on-failure -j "$(nproc)" -L '^fuzz$'
