@@ -107,12 +107,12 @@ void scatterSeeds(const std::vector<openvdb::Vec3f>& seeds, const openvdb::Coord
 /// kMidSpacing voxels from @p origin, within midHalfWidth(s) nodes of the surface, signed by the
 /// band. Each surface point is offered to the 6^3 nodes around it, so a node within three
 /// spacings (12 voxels) of the surface holds its closest point; then the points are carried
-/// outwards by jump flooding (steps 4, 2, 1, 1: each node takes the closest of the points its 26
-/// neighbours at that step hold), all on the sparse lattice. Carried points miss the closest one
-/// by up to m^2 / (2 d) voxels at distance d (a node holds its own closest point, not its
-/// neighbours'): 4 % of d at 12 voxels, where 4^3 offers (8 voxels) left 12 %, more than the 10 %
-/// rule allows, and superficial ADFs refined there to the voxel (1.48 million cells against 0.89
-/// million for the armadillo at 1024).
+/// outwards by jump flooding (steps from the half width down to 1, and 1 again: each node takes
+/// the closest of the points its 26 neighbours at that step hold), all on the sparse lattice.
+/// Carried points miss the closest one by up to m^2 / (2 d) voxels at distance d (a node holds its
+/// own closest point, not its neighbours'): 4 % of d at 12 voxels, where 4^3 offers (8 voxels) left
+/// 12 %, more than the 10 % rule allows, and superficial ADFs refined there to the voxel (1.48
+/// million cells against 0.89 million for the armadillo at 1024).
 MidLattice midLattice(const openvdb::FloatGrid& band, const std::vector<openvdb::Vec3f>& seeds,
                       const openvdb::Coord& origin, int s) {
     using openvdb::Coord;
@@ -159,8 +159,12 @@ MidLattice midLattice(const openvdb::FloatGrid& band, const std::vector<openvdb:
                     if (e < cur) dAcc.setValueOnly(c, e), cAcc.setValueOnly(c, p);
                 }
     });
-    // Jump flooding, double-buffered: every pass reads the last one's trees.
-    for (const int step : {4, 2, 1, 1}) {
+    // Jump flooding, double-buffered: every pass reads the last one's trees. The steps halve from
+    // the largest power of two within the half width, so that points reach every node of it.
+    std::vector<int> steps;
+    for (int step = 1; step <= midHalfWidth(s); step *= 2) steps.insert(steps.begin(), step);
+    steps.push_back(1);
+    for (const int step : steps) {
         const openvdb::FloatTree d2Old(d2);
         const openvdb::Vec3STree cpOld(cp);
         openvdb::tree::LeafManager<openvdb::FloatTree> leaves(d2);
