@@ -7,15 +7,18 @@
 //   adf_growth --mesh armadillo.off --res 1024 [--mode superficial|complete] [--error 0.5]
 
 #include <adf/adf.h>
+#include <adf/openvdb/check.h>
 #include <adf/openvdb/vdb.h>
 
 #include <sys/resource.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
 using namespace adf;
 
@@ -28,7 +31,7 @@ double since(std::chrono::steady_clock::time_point t0) {
 constexpr const char* kHeader =
     "mesh,res,mode,error_voxels,band_active,vdb_mem_bytes,openvdb_s,extend_s,subdivide_s,"
     "normals_s,pack_s,adf_s,peak_rss_bytes,field_bytes,mid_nodes,far_nodes,far_spacing,cells,"
-    "adf_bytes,bound";
+    "adf_bytes,bound,checked_voxels,violations";
 
 } // namespace
 
@@ -81,13 +84,38 @@ int main(int argc, char** argv) {
         options.maxDepth = 0;
         const Adf adf = buildAdf(*imported.field, options);
 
+        // The round trip on every active voxel of the band: the ADF against the source there,
+        // within the bound it claims (plus float rounding), as the 1024 test does in CI.
+        const openvdb::FloatGrid& src = vdb::sourceField(*imported.field)->nearGrid();
+        std::uint64_t checked = 0, violations = 0;
+        std::vector<double> pts, want, got;
+        auto flush = [&] {
+            got.resize(want.size());
+            queryBatch(adf, QueryKind::Distance, pts.data(), want.size(), got.data());
+            for (std::size_t i = 0; i < want.size(); ++i) {
+                const double allow =
+                    vdb::claimedBound(adf, want[i]) + 1e-5 * voxel + 1e-6 * std::abs(want[i]);
+                violations += std::abs(got[i] - want[i]) > allow ? 1u : 0u;
+            }
+            checked += want.size();
+            pts.clear(), want.clear();
+        };
+        for (auto it = src.tree().cbeginValueOn(); it; ++it) {
+            if (!it.isVoxelValue()) continue;
+            const openvdb::Vec3d w = src.indexToWorld(it.getCoord());
+            pts.insert(pts.end(), {w[0], w[1], w[2]});
+            want.push_back(double(*it));
+            if (want.size() == (1u << 20)) flush();
+        }
+        flush();
+
         rusage usage{};
         getrusage(RUSAGE_SELF, &usage);
         const double peak = double(usage.ru_maxrss) * 1024.0;
         const BuildTimings& t = adf.timings;
         std::printf(
             "%s,%d,%s,%g,%llu,%llu,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.0f,%llu,%llu,%llu,%d,%llu,"
-            "%llu,%g\n",
+            "%llu,%g,%llu,%llu\n",
             imported.source.gridName.c_str(), res, modeName(mode), errorVoxels,
             (unsigned long long)active, (unsigned long long)vdbMem, openvdbSeconds, extendSeconds,
             t.subdivide, t.normals, t.pack + t.hash,
@@ -95,7 +123,8 @@ int main(int argc, char** argv) {
             (unsigned long long)imported.fieldBytes, (unsigned long long)imported.midNodes,
             (unsigned long long)imported.farNodes, imported.farSpacing,
             (unsigned long long)adf.cellCount, (unsigned long long)adf.totalBytes(),
-            adf.bound.absolute / voxel);
+            adf.bound.absolute / voxel, (unsigned long long)checked,
+            (unsigned long long)violations);
         return 0;
     } catch (const std::exception& e) {
         std::cerr << "adf_growth: error: " << e.what() << '\n';

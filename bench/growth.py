@@ -37,7 +37,7 @@ def mib(b):
 def table(rows):
     head = ["mesh", "res", "mode", "band voxels", "OpenVDB s", "VDB MiB", "extend s", "build s",
             "adf total s", "total / OpenVDB", "peak RSS MiB", "RSS / VDB", "field MiB", "cells",
-            "ADF MiB"]
+            "ADF MiB", "band voxels over the bound"]
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         build = float(r["subdivide_s"]) + float(r["normals_s"]) + float(r["pack_s"])
@@ -46,7 +46,8 @@ def table(rows):
             mib(r["vdb_mem_bytes"]), r["extend_s"], f"{build:.2f}", r["adf_s"],
             f"{float(r['adf_s']) / float(r['openvdb_s']):.2f}×", mib(r["peak_rss_bytes"]),
             f"{float(r['peak_rss_bytes']) / float(r['vdb_mem_bytes']):.1f}×",
-            mib(r["field_bytes"]), f"{int(r['cells']):,}", mib(r["adf_bytes"])]) + " |")
+            mib(r["field_bytes"]), f"{int(r['cells']):,}", mib(r["adf_bytes"]),
+            f"{int(r['violations'])} of {int(r['checked_voxels']):,}"]) + " |")
     return "\n".join(out)
 
 
@@ -106,7 +107,9 @@ def section(rows, commit, cpu, seconds):
         "field: the band itself, a mid lattice every 4 voxels near the surface, a far lattice of "
         "at most 129³ nodes) plus the build (subdivision, normals, packing, hash). *Peak RSS* is "
         "the whole process's (`getrusage`), the level set included; *field* is what the "
-        "extension holds beside the band's own memory.\n",
+        "extension holds beside the band's own memory. The last column is the round trip: the "
+        "ADF queried at every active voxel of the band against the band's value, over the bound "
+        "the ADF claims (plus float rounding).\n",
         table(rows) + "\n",
         f"Per doubling of the resolution (median over meshes): adf total time ×"
         f"{growth_per_doubling(rows, 'adf_s'):.2f}, OpenVDB's level-set time ×"

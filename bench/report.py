@@ -636,6 +636,11 @@ def main():
                   "source; error is estimated from samples):\n")
         md.append(open(ana).read().strip() + "\n")
 
+    # ---- 6. Conversion cost against resolution (bench/growth.py writes it; kept across runs)
+    growth = os.path.join(os.path.dirname(a.out), "bench", "growth.md")
+    if os.path.exists(growth):
+        md.append(open(growth).read().strip() + "\n")
+
     # ---- Findings
     md.append("## Where adf wins and where it loses\n")
     md.append(findings(sweep, memory, query_rows, ray_rows, frame_rows) + "\n")
