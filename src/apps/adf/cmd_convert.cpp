@@ -47,9 +47,10 @@ int runConvert(const std::vector<std::string>& args) {
     app.add_option("--isovalue", options.build.isovalue,
                    "iso-surface refined by a superficial ADF, world units")
         ->capture_default_str();
-    app.add_option("--resolution", options.mesh.resolution,
-                   "meshes: voxels along the longest side of the bounding box (the domain "
-                   "is a power of two of voxels: 244 fits a 256^3 cube, 256 needs 512^3; up to 4096)")
+    app.add_option(
+           "--resolution", options.mesh.resolution,
+           "meshes: voxels along the longest side of the bounding box (the domain "
+           "is a power of two of voxels: 244 fits a 256^3 cube, 256 needs 512^3; up to 4096)")
         ->capture_default_str();
     app.add_option("--voxel-size", options.mesh.voxelSize,
                    "meshes: voxel size in world units (overrides --resolution)");
