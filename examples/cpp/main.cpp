@@ -78,13 +78,14 @@ int main(int argc, char** argv) {
 #ifdef ADF_EXAMPLE_HAVE_OPENVDB
         adf::vdb::initializeOpenVdb();
         // A sphere of radius 1 in voxels of 0.05: a narrow-band level set, extended over the
-        // ADF's domain by the plugin; the ADF is exact with respect to the extended grid.
+        // ADF's domain by the plugin (sparsely: the band, a far lattice); the ADF is exact with
+        // respect to that field.
         const auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
             1.0f, openvdb::Vec3f(0.0f), 0.05f, 3.0f);
         const adf::vdb::ImportedField sphere = adf::vdb::levelSetField(grid, {}, "example");
-        std::printf("sphere: %llu band voxels extended to %llu in %.2f s\n",
+        std::printf("sphere: %llu band voxels extended by %llu far nodes in %.2f s\n",
                     static_cast<unsigned long long>(sphere.bandVoxels),
-                    static_cast<unsigned long long>(sphere.extendedVoxels), sphere.extendSeconds);
+                    static_cast<unsigned long long>(sphere.farNodes), sphere.extendSeconds);
         adf::Adf sphereAdf;
         ok &= buildAndCheck("sphere", *sphere.field, adf::Mode::Superficial, sphereAdf);
 #else
