@@ -335,10 +335,6 @@ std::unique_ptr<FieldSampler> SourceField::sampler() const {
     return std::make_unique<SourceSampler>(*this);
 }
 
-double SourceField::nodeValue(const openvdb::Coord& ijk) const {
-    return SourceSampler(*this).node(ijk.x(), ijk.y(), ijk.z());
-}
-
 std::uint64_t SourceField::memUsage() const {
     return std::uint64_t(mNear->memUsage()) + (mMid.grid ? mMid.grid->memUsage() : 0u) +
            mFar.values.size() * sizeof(float) + mNearCells.size() +

@@ -27,6 +27,9 @@
 // With ADF_MAX_LEVEL = 20 a component needs 21 bits; the cell identifier is the whole 63-bit key
 // (x | y << 21 | z << 42) split into two words, so identifiers stay unique at every depth (32-bit
 // identifiers, as in the paper, are not enough past level 9).
+// The file is GLSL too, where clang-format would split #defines with backslash continuations
+// and reflow the one-line functions the shaders read as a table.
+// clang-format off
 #ifndef ADF_GPU_LAYOUT_H
 #define ADF_GPU_LAYOUT_H
 
@@ -111,3 +114,4 @@ static_assert(sizeof(adf::gpu::uint) == 4, "uint must be 32 bits");
 #endif
 
 #endif // ADF_GPU_LAYOUT_H
+// clang-format on

@@ -93,9 +93,6 @@ public:
     /// mask (conservative, from the near leaves' active bounding boxes). Null without a mid
     /// lattice.
     [[nodiscard]] const openvdb::MaskGrid* midNearMask() const { return mMidNear.get(); }
-    /// E at voxel centre @p ijk (see the file comment). Makes an accessor per call: for tests and
-    /// tools; the builder reads the field through sampler().
-    [[nodiscard]] double nodeValue(const openvdb::Coord& ijk) const;
     /// Bytes held: the near grid's and the mid lattice's memUsage(), the far lattice, the masks.
     [[nodiscard]] std::uint64_t memUsage() const;
 
