@@ -334,8 +334,8 @@ TEST(Extend, AccuracyAt512And1024) {
                   << f.farNodes << " far nodes, " << f.fieldBytes << " bytes (band "
                   << src->memUsage() << "): max error " << maxErr << " voxels, mean " << sumErr / n
                   << ", max relative (|d| > 4) " << maxRel << ", " << seconds << " s\n";
-        // Measured: r=130 (cube 512, s=4): max 1.02, mean 0.032, relative 2.0%; r=260 (cube
-        // 1024, s=8, mid lattice): max 1.87, mean 0.062, relative 1.6%. The max is the medial
+        // Measured: r=130 (cube 512, s=4): max 1.02, mean 0.033, relative 2.2%; r=260 (cube
+        // 1024, s=8, mid lattice): max 1.87, mean 0.059, relative 1.3%. The max is the medial
         // kink at the centre (about s/4). As accurate as at 128^3 (plugins/openvdb/README.md).
         EXPECT_LT(maxErr, 0.3 * f.farSpacing) << "r = " << r;
         EXPECT_LT(sumErr / n, 0.3) << "r = " << r;

@@ -44,8 +44,15 @@ int midHalfWidth(int s) {
     return int(std::ceil(double(s) * std::sqrt(3.0) / kMidSpacing)) + 1;
 }
 
-/// The surface points the band knows, in voxel index space: each band voxel within a voxel and a
-/// half of the surface gives p - d * grad d / |grad d| (central differences; a neighbour beyond a
+// Band voxels within this many voxels of the surface give the surface points: every surface
+// point x has a voxel centre v within half a voxel diagonal (sqrt(3)/2), so |d(v)| <= sqrt(3)/2
+// and v's surface point lies within sqrt(3) of x. The surface is sampled without gaps wider than
+// that; a voxel and a half (the previous threshold) offered 1.7x the points for the same accuracy
+// (Extend.AccuracyAt512And1024: mean error 0.0585 against 0.0577 voxels at 1024).
+constexpr float kSeedVoxels = 0.8660254f;
+
+/// The surface points the band knows, in voxel index space: each band voxel within kSeedVoxels of
+/// the surface gives p - d * grad d / |grad d| (central differences; a neighbour beyond a
 /// thin band reads the +-background it was clamped to, which still points the right way).
 std::vector<openvdb::Vec3f> surfaceSeeds(const openvdb::FloatGrid& band) {
     using openvdb::Coord;
@@ -58,7 +65,7 @@ std::vector<openvdb::Vec3f> surfaceSeeds(const openvdb::FloatGrid& band) {
         for (auto leaf = range.begin(); leaf; ++leaf)
             for (auto it = leaf->cbeginValueOn(); it; ++it) {
                 const float d = *it / vs; // in voxels
-                if (std::abs(d) > 1.5f) continue;
+                if (std::abs(d) > kSeedVoxels) continue;
                 const Coord ijk = it.getCoord();
                 openvdb::Vec3f g(0.f);
                 for (int a = 0; a < 3; ++a) {
@@ -112,9 +119,10 @@ void scatterSeeds(const std::vector<openvdb::Vec3f>& seeds, const openvdb::Coord
 /// Carried points miss the closest one by up to m^2 / (2 d) voxels at distance d (a node holds its
 /// own closest point, not its neighbours'): 4 % of d at 12 voxels, where 4^3 offers (8 voxels) left
 /// 12 %, more than the 10 % rule allows, and superficial ADFs refined there to the voxel (1.48
-/// million cells against 0.89 million for the armadillo at 1024).
+/// million cells against 0.89 million for the armadillo at 1024). @p closest receives each
+/// node's closest point (active where the lattice is), from which the far lattice starts.
 MidLattice midLattice(const openvdb::FloatGrid& band, const std::vector<openvdb::Vec3f>& seeds,
-                      const openvdb::Coord& origin, int s) {
+                      const openvdb::Coord& origin, int s, openvdb::Vec3STree::Ptr& closest) {
     using openvdb::Coord;
     constexpr int m = kMidSpacing;
     MidLattice mid;
@@ -134,7 +142,9 @@ MidLattice midLattice(const openvdb::FloatGrid& band, const std::vector<openvdb:
                                        openvdb::tools::IGNORE_TILES);
     const float unknown = std::numeric_limits<float>::max();
     openvdb::FloatTree d2(mask.tree(), unknown, openvdb::TopologyCopy());
-    openvdb::Vec3STree cp(mask.tree(), openvdb::Vec3f(0.f), openvdb::TopologyCopy());
+    closest = std::make_shared<openvdb::Vec3STree>(mask.tree(), openvdb::Vec3f(0.f),
+                                                   openvdb::TopologyCopy());
+    openvdb::Vec3STree& cp = *closest;
     auto nodePos = [&](const Coord& c) {
         return openvdb::Vec3f(float(origin.x() + c.x() * m), float(origin.y() + c.y() * m),
                               float(origin.z() + c.z() * m));
@@ -147,16 +157,30 @@ MidLattice midLattice(const openvdb::FloatGrid& band, const std::vector<openvdb:
             return std::make_pair(openvdb::tree::ValueAccessor<openvdb::FloatTree>(d2),
                                   openvdb::tree::ValueAccessor<openvdb::Vec3STree>(cp));
         });
+    // The 6^3 nodes of an offer lie in at most 2^3 leaves: each leaf is looked up once and its
+    // nodes are read by offset (a per-node accessor lookup cost 3x more).
+    using DLeaf = openvdb::FloatTree::LeafNodeType;
+    constexpr int kLeaf = int(DLeaf::DIM);
     scatterSeeds(seeds, origin, m, [&](const openvdb::Vec3f& p, const Coord& cell) {
         auto& [dAcc, cAcc] = accessors.local();
-        for (int dz = -2; dz <= 3; ++dz)
-            for (int dy = -2; dy <= 3; ++dy)
-                for (int dx = -2; dx <= 3; ++dx) {
-                    const Coord c = cell.offsetBy(dx, dy, dz);
-                    float cur = 0.f;
-                    if (!dAcc.probeValue(c, cur)) continue;
-                    const float e = (nodePos(c) - p).lengthSqr();
-                    if (e < cur) dAcc.setValueOnly(c, e), cAcc.setValueOnly(c, p);
+        const Coord lo = cell.offsetBy(-2), hi = cell.offsetBy(3);
+        for (int lz = lo.z() & ~(kLeaf - 1); lz <= hi.z(); lz += kLeaf)
+            for (int ly = lo.y() & ~(kLeaf - 1); ly <= hi.y(); ly += kLeaf)
+                for (int lx = lo.x() & ~(kLeaf - 1); lx <= hi.x(); lx += kLeaf) {
+                    DLeaf* dLeaf = dAcc.probeLeaf(Coord(lx, ly, lz));
+                    if (!dLeaf) continue;
+                    auto* cLeaf = cAcc.probeLeaf(Coord(lx, ly, lz));
+                    for (int z = std::max(lz, lo.z()); z <= std::min(lz + kLeaf - 1, hi.z()); ++z)
+                        for (int y = std::max(ly, lo.y()); y <= std::min(ly + kLeaf - 1, hi.y());
+                             ++y)
+                            for (int x = std::max(lx, lo.x());
+                                 x <= std::min(lx + kLeaf - 1, hi.x()); ++x) {
+                                const openvdb::Index i = DLeaf::coordToOffset(Coord(x, y, z));
+                                if (!dLeaf->isValueOn(i)) continue;
+                                const float e = (nodePos(Coord(x, y, z)) - p).lengthSqr();
+                                if (e < dLeaf->getValue(i))
+                                    dLeaf->setValueOnly(i, e), cLeaf->setValueOnly(i, p);
+                            }
                 }
     });
     // Jump flooding, double-buffered: every pass reads the last one's trees. The steps halve from
@@ -231,21 +255,32 @@ openvdb::FloatGrid::Ptr extendFastSweeping(const openvdb::FloatGrid& band,
 }
 
 /// Far field of the two-level extension: signed distances at the nodes origin + s * c (c in
-/// @p farBox) to the surface points the band knows. Each band voxel within a voxel and a half of
-/// the surface gives the surface point p - d * grad d / |grad d| (central differences); the
-/// closest of them is carried to every node by sweeping the lattice in its 8 diagonal directions
-/// (Danielsson's vector distance transform), and the sign is the band's (signed flood fill).
-/// Unlike an eikonal solver on a coarse lattice, its error does not grow with the spacing.
+/// @p farBox) to the surface points the band knows (surfaceSeeds); the closest of them is carried
+/// to every node by sweeping the lattice in its 8 diagonal directions (Danielsson's vector distance
+/// transform), and the sign is the band's (signed flood fill). Unlike an eikonal solver on a coarse
+/// lattice, its error does not grow with the spacing. With a mid lattice (@p mid, its closest
+/// points @p midClosest), the far nodes it holds start from its closest points instead (every far
+/// node is a mid node: s is a multiple of its spacing and both count from @p origin), which saves
+/// offering every surface point again.
 FarLattice closestPointField(const openvdb::FloatGrid& band,
                              const std::vector<openvdb::Vec3f>& seeds,
-                             const openvdb::CoordBBox& farBox, const openvdb::Coord& origin,
-                             int s) {
+                             const openvdb::CoordBBox& farBox, const openvdb::Coord& origin, int s,
+                             const MidLattice& mid, const openvdb::Vec3STree* midClosest) {
     using openvdb::Coord;
     using P = openvdb::Vec3f;
     const Coord dim = farBox.dim();
     const std::size_t nx = std::size_t(dim.x()), ny = std::size_t(dim.y()),
                       nz = std::size_t(dim.z());
-    auto index = [&](std::size_t x, std::size_t y, std::size_t z) { return (z * ny + y) * nx + x; };
+    // The nodes are stored with kPad nodes of padding on every side, so that the sweeps and the
+    // polish below read neighbours without bounds checks: a padding node holds a point so far
+    // away that it never wins (kNowhere; its squared distance stays above kUnknown2).
+    constexpr std::size_t kPad = 2;
+    const P kNowhere(1e18f);
+    constexpr float kUnknown2 = 1e30f;
+    const std::size_t px = nx + 2 * kPad, py = ny + 2 * kPad, pz = nz + 2 * kPad;
+    auto index = [&](std::size_t x, std::size_t y, std::size_t z) {
+        return ((z + kPad) * py + y + kPad) * px + x + kPad;
+    };
     // Index of node (x, y, z) if it lies in the far box, else none.
     auto indexIfInside = [&](std::ptrdiff_t x, std::ptrdiff_t y,
                              std::ptrdiff_t z) -> std::optional<std::size_t> {
@@ -260,50 +295,71 @@ FarLattice closestPointField(const openvdb::FloatGrid& band,
                  float(origin.y() + (farBox.min().y() + int(y)) * s),
                  float(origin.z() + (farBox.min().z() + int(z)) * s));
     };
-    const float unknown = std::numeric_limits<float>::max();
-    std::vector<P> closest(nx * ny * nz, P(0.f));
-    std::vector<float> dist2(nx * ny * nz, unknown);
+    std::vector<P> closest(px * py * pz, kNowhere);
+    std::vector<float> dist2(px * py * pz, std::numeric_limits<float>::max());
     auto offer = [&](std::size_t i, const P& node, const P& cp) {
         const float d2 = (node - cp).lengthSqr();
         if (d2 < dist2[i]) dist2[i] = d2, closest[i] = cp;
     };
 
-    // Each surface point is offered to the 4^3 nodes around it, not only the nearest: a node
-    // within two spacings of the surface then holds its closest point, which the sweeps below
-    // (that carry each node's own closest point, not its neighbours') would miss by up to
-    // (s/2)^2 / (2 d) voxels at distance d.
     const float vs = float(band.voxelSize()[0]);
     auto acc = band.getConstAccessor();
-    scatterSeeds(seeds, origin, s, [&](const P& cp, const Coord& cell) {
-        const Coord c = cell - farBox.min();
-        for (int dz = -1; dz <= 2; ++dz)
-            for (int dy = -1; dy <= 2; ++dy)
-                for (int dx = -1; dx <= 2; ++dx)
-                    if (const auto i = indexIfInside(c.x() + dx, c.y() + dy, c.z() + dz))
-                        offer(*i,
-                              nodePos(std::size_t(c.x() + dx), std::size_t(c.y() + dy),
-                                      std::size_t(c.z() + dz)),
-                              cp);
-    });
+    if (midClosest) {
+        // Mid nodes within three mid spacings of the surface hold their closest point, those
+        // beyond one carried by jump flooding (midLattice); the far nodes among them take it.
+        const int m = mid.spacing;
+        openvdb::tree::ValueAccessor<const openvdb::Vec3STree> cpAcc(*midClosest);
+        for (auto it = mid.grid->cbeginValueOn(); it; ++it) {
+            const Coord c = it.getCoord();
+            if ((c.x() * m) % s || (c.y() * m) % s || (c.z() * m) % s) continue;
+            const Coord f = Coord(c.x() * m / s, c.y() * m / s, c.z() * m / s) - farBox.min();
+            if (const auto i = indexIfInside(f.x(), f.y(), f.z()))
+                offer(*i, nodePos(std::size_t(f.x()), std::size_t(f.y()), std::size_t(f.z())),
+                      cpAcc.getValue(c));
+        }
+    } else {
+        // Each surface point is offered to the 4^3 nodes around it, not only the nearest: a node
+        // within two spacings of the surface then holds its closest point, which the sweeps below
+        // (that carry each node's own closest point, not its neighbours') would miss by up to
+        // (s/2)^2 / (2 d) voxels at distance d.
+        scatterSeeds(seeds, origin, s, [&](const P& cp, const Coord& cell) {
+            const Coord c = cell - farBox.min();
+            for (int dz = -1; dz <= 2; ++dz)
+                for (int dy = -1; dy <= 2; ++dy)
+                    for (int dx = -1; dx <= 2; ++dx)
+                        if (const auto i = indexIfInside(c.x() + dx, c.y() + dy, c.z() + dz))
+                            offer(*i,
+                                  nodePos(std::size_t(c.x() + dx), std::size_t(c.y() + dy),
+                                          std::size_t(c.z() + dz)),
+                                  cp);
+        });
+    }
 
     // Eight diagonal sweeps, twice: each node takes the closest point of its 7 upwind neighbours.
+    const std::ptrdiff_t rowStep = std::ptrdiff_t(px), planeStep = std::ptrdiff_t(px * py);
     for (int pass = 0; pass < 2; ++pass)
         for (int dir = 0; dir < 8; ++dir) {
             const int sx = dir & 1 ? -1 : 1, sy = dir & 2 ? -1 : 1, sz = dir & 4 ? -1 : 1;
+            std::ptrdiff_t upwind[7];
+            for (int n = 1; n < 8; ++n)
+                upwind[n - 1] =
+                    (n & 1 ? sx : 0) + (n & 2 ? sy * rowStep : 0) + (n & 4 ? sz * planeStep : 0);
             for (std::size_t kz = 0; kz < nz; ++kz) {
                 const std::size_t z = sz > 0 ? kz : nz - 1 - kz;
                 for (std::size_t ky = 0; ky < ny; ++ky) {
                     const std::size_t y = sy > 0 ? ky : ny - 1 - ky;
-                    for (std::size_t kx = 0; kx < nx; ++kx) {
-                        const std::size_t x = sx > 0 ? kx : nx - 1 - kx;
-                        const std::size_t i = index(x, y, z);
-                        const P node = nodePos(x, y, z);
-                        for (int n = 1; n < 8; ++n) {
-                            const auto j = indexIfInside(std::ptrdiff_t(x) - (n & 1 ? sx : 0),
-                                                         std::ptrdiff_t(y) - (n & 2 ? sy : 0),
-                                                         std::ptrdiff_t(z) - (n & 4 ? sz : 0));
-                            if (j && dist2[*j] != unknown) offer(i, node, closest[*j]);
+                    const std::size_t x0 = sx > 0 ? 0 : nx - 1;
+                    P node = nodePos(x0, y, z);
+                    std::ptrdiff_t i = std::ptrdiff_t(index(x0, y, z));
+                    for (std::size_t kx = 0; kx < nx; ++kx, i += sx, node.x() += float(sx * s)) {
+                        float best = dist2[std::size_t(i)];
+                        P bestCp = closest[std::size_t(i)];
+                        for (const std::ptrdiff_t u : upwind) {
+                            const P& cp = closest[std::size_t(i - u)];
+                            const float d2 = (node - cp).lengthSqr();
+                            if (d2 < best) best = d2, bestCp = cp;
                         }
+                        dist2[std::size_t(i)] = best, closest[std::size_t(i)] = bestCp;
                     }
                 }
             }
@@ -311,25 +367,25 @@ FarLattice closestPointField(const openvdb::FloatGrid& band,
 
     // Polish: the closest of the points held within two nodes (Danielsson's 7-neighbour sweeps
     // leave errors of up to ~0.3 node spacings; a wider look-up removes most of them).
-    std::vector<float> best(dist2);
+    std::vector<std::ptrdiff_t> around;
+    for (std::ptrdiff_t dz = -2; dz <= 2; ++dz)
+        for (std::ptrdiff_t dy = -2; dy <= 2; ++dy)
+            for (std::ptrdiff_t dx = -2; dx <= 2; ++dx)
+                around.push_back(dx + dy * rowStep + dz * planeStep);
+    std::vector<float> best(nx * ny * nz);
     tbb::parallel_for(std::size_t(0), nz, [&](std::size_t z) {
-        for (std::size_t y = 0; y < ny; ++y)
-            for (std::size_t x = 0; x < nx; ++x) {
-                const P node = nodePos(x, y, z);
-                float b = dist2[index(x, y, z)];
-                for (std::ptrdiff_t dz = -2; dz <= 2; ++dz)
-                    for (std::ptrdiff_t dy = -2; dy <= 2; ++dy)
-                        for (std::ptrdiff_t dx = -2; dx <= 2; ++dx) {
-                            const auto j =
-                                indexIfInside(std::ptrdiff_t(x) + dx, std::ptrdiff_t(y) + dy,
-                                              std::ptrdiff_t(z) + dz);
-                            if (j && dist2[*j] != unknown)
-                                b = std::min(b, (node - closest[*j]).lengthSqr());
-                        }
-                best[index(x, y, z)] = b;
+        for (std::size_t y = 0; y < ny; ++y) {
+            P node = nodePos(0, y, z);
+            for (std::size_t x = 0; x < nx; ++x, node.x() += float(s)) {
+                const std::size_t i = index(x, y, z);
+                float b = dist2[i];
+                for (const std::ptrdiff_t a : around)
+                    b = std::min(b,
+                                 (node - closest[std::size_t(std::ptrdiff_t(i) + a)]).lengthSqr());
+                best[(z * ny + y) * nx + x] = b;
             }
+        }
     });
-    dist2.swap(best);
 
     FarLattice far;
     far.origin =
@@ -340,14 +396,14 @@ FarLattice closestPointField(const openvdb::FloatGrid& band,
     for (std::size_t z = 0; z < nz; ++z)
         for (std::size_t y = 0; y < ny; ++y)
             for (std::size_t x = 0; x < nx; ++x) {
-                const std::size_t i = index(x, y, z);
-                if (dist2[i] == unknown)
+                const std::size_t i = (z * ny + y) * nx + x;
+                if (best[i] >= kUnknown2)
                     throw InputError("importLevelSet: the band has no surface point to extend "
                                      "from (is it empty or thinner than 3 voxels?)");
                 const P node = nodePos(x, y, z);
                 const Coord f(int(node.x()), int(node.y()), int(node.z()));
                 const float sign = acc.getValue(f) < 0.f ? -1.f : 1.f;
-                far.values[i] = sign * vs * std::sqrt(dist2[i]);
+                far.values[i] = sign * vs * std::sqrt(best[i]);
             }
     return far;
 }
@@ -434,7 +490,7 @@ double extensionPeakBytes(const openvdb::FloatGrid& band, ExtendMethod method, i
         const double midNodes = s > kMidSpacing ? area / double(kMidSpacing * kMidSpacing) * 2.0 *
                                                       double(midHalfWidth(s) + 1)
                                                 : 0.0;
-        const double seeds = area * 1.5 * 20.0;
+        const double seeds = area * 2.0 * double(kSeedVoxels) * 20.0;
         const openvdb::Coord d = box.dim();
         const double farNodes =
             double(d.x() / s + 2) * double(d.y() / s + 2) * double(d.z() / s + 2);
@@ -461,8 +517,9 @@ Extension extendBand(const openvdb::FloatGrid::Ptr& bandPtr, const ExtendOptions
                                int(-floorDiv(origin.y() - box.max().y(), s)),
                                int(-floorDiv(origin.z() - box.max().z(), s))));
             const std::vector<openvdb::Vec3f> seeds = surfaceSeeds(band);
-            out.far = closestPointField(band, seeds, farBox, origin, s);
-            if (s > kMidSpacing) out.mid = midLattice(band, seeds, origin, s);
+            openvdb::Vec3STree::Ptr midClosest;
+            if (s > kMidSpacing) out.mid = midLattice(band, seeds, origin, s, midClosest);
+            out.far = closestPointField(band, seeds, farBox, origin, s, out.mid, midClosest.get());
         } else {
             out.nearGrid = extendFastSweeping(band, box, options.sweeps);
         }
