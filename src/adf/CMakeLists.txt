@@ -5,6 +5,7 @@ add_library(adf_core
     field/analytic.cpp
     io/adf_file.cpp
     io/atomic_file.cpp
+    io/frame_sequence.cpp
     pack/normals.cpp
     pack/pack.cpp
     pack/adf_info.cpp

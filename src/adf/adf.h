@@ -13,6 +13,7 @@
 #include <adf/field/distance_field.h>
 #include <adf/io/adf_file.h>
 #include <adf/io/atomic_file.h>
+#include <adf/io/frame_sequence.h>
 #include <adf/pack/adf_info.h>
 #include <adf/pack/content_digest.h>
 #include <adf/pack/pack.h>

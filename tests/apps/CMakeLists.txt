@@ -15,10 +15,17 @@ set_tests_properties(cli.inputs PROPERTIES FIXTURES_SETUP cli_dir LABELS cpu)
 set_tests_properties(cli.inputs_vdb PROPERTIES FIXTURES_SETUP cli_inputs FIXTURES_REQUIRED cli_dir
     LABELS cpu)
 
-foreach(case help usage convert_mesh convert_vdb open_mesh bad_input same_file check_fails
-        export_errors digest)
+set(_cases help usage convert_mesh convert_vdb open_mesh bad_input same_file check_fails
+        export_errors digest frames_patterns frames_skip frames_errors)
+if(TARGET adf_render) # `adf render` of a sequence, on the CPU and through OpenGL
+    list(APPEND _cases frames_render)
+endif()
+foreach(case ${_cases})
     add_test(NAME cli.${case}
         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${case} $<TARGET_FILE:adf>
                 ${ADF_TEST_MESH_DIR} ${_work}/inputs ${_work}/${case})
     set_tests_properties(cli.${case} PROPERTIES FIXTURES_REQUIRED cli_inputs LABELS cpu TIMEOUT 120)
 endforeach()
+if(TEST cli.frames_render)
+    set_tests_properties(cli.frames_render PROPERTIES LABELS gl)
+endif()

@@ -153,6 +153,99 @@ digest)
     run 0 info here.adf; expect_out "digest       $moved"
     expect_only sub moved.adf here.adf
     ;;
+frames_patterns)
+    # Every frame-token style, in and out; --frames ranges, steps and lists; folders made.
+    SEQ=$INPUTS/seq
+    run 0 convert "$SEQ/fluid.####.vdb" a/f.####.adf
+    expect_out "4 frames: 4 written, 0 up to date, 0 failed"
+    for f in 1 2 3 4; do [ -s a/f.000$f.adf ] || fail "a/f.000$f.adf not written"; done
+    run 0 convert "$SEQ/fluid.%04d.vdb" 'b/f.%d.adf' --frames 2-3
+    expect_out "2 frames: 2 written"
+    run 0 convert "$SEQ/"'fluid.$F4.vdb' 'c.$F.adf' --frames 1-4x2; expect_out "frame 3: wrote c.3.adf"
+    run 0 convert "$SEQ/"'fluid.${F4}.vdb' 'd.#.adf' --frames 4,1 --jobs 2; expect_out "2 at once"
+    ls b >b.txt; [ "$(tr '\n' ' ' <b.txt)" = "f.2.adf f.3.adf " ] || fail "b/ holds $(cat b.txt)"
+    rm b.txt
+    # A frame of the sequence is the ADF of its file converted alone.
+    digest_of() { sed -n 's/.*"content_digest": "\([0-9a-f]\{16\}\)".*/\1/p' out.txt; }
+    run 0 convert "$SEQ/fluid.0003.vdb" alone.adf
+    run 0 info alone.adf --json; want=$(digest_of)
+    for got in a/f.0003.adf b/f.3.adf c.3.adf; do
+        run 0 info "$got" --json; [ "$(digest_of)" = "$want" ] || fail "$got differs from alone.adf"
+    done
+    # Export a sequence back to VDB, and convert that sequence again.
+    run 0 export a/f.####.adf 'e/f.$F4.vdb' --frames 1-2; expect_out "2 frames: 2 written"
+    run 0 convert 'e/f.$F4.vdb' 'e/g.####.adf'; expect_out "2 frames: 2 written"
+    expect_only a b c.1.adf c.3.adf d.1.adf d.4.adf alone.adf e
+    ;;
+frames_skip)
+    # Frames whose output is not older than the input are skipped; --force redoes them.
+    cp -r "$INPUTS/seq" seq
+    run 0 convert 'seq/fluid.####.vdb' 'o.####.adf'; expect_out "4 written"
+    sums=$(md5sum o.*.adf)
+    run 0 convert 'seq/fluid.####.vdb' 'o.####.adf'
+    expect_out "4 frames: 0 written, 4 up to date"; expect_out "frame 2: skipped"
+    [ "$(md5sum o.*.adf)" = "$sums" ] || fail "skipped frames were rewritten"
+    touch -d '1 hour ago' o.0003.adf # now older than its input
+    run 0 convert 'seq/fluid.####.vdb' 'o.####.adf'
+    expect_out "4 frames: 1 written, 3 up to date"; expect_out "frame 3: wrote o.0003.adf"
+    run 0 convert 'seq/fluid.####.vdb' 'o.####.adf' --force; expect_out "4 frames: 4 written"
+    # The progress line counts frames on a terminal (script(1) gives adf one).
+    if command -v script >/dev/null; then
+        script -qec "'$ADF' convert 'seq/fluid.####.vdb' 'o.####.adf' --force" /dev/null >tty.txt
+        grep -q "frames 4/4 100%" tty.txt || { fail "no frame progress on a terminal"; cat tty.txt >&2; }
+        rm tty.txt
+    fi
+    expect_only seq o.0001.adf o.0002.adf o.0003.adf o.0004.adf
+    ;;
+frames_errors)
+    # A corrupt frame in the middle: one line naming it, the others converted, exit 2.
+    cp -r "$INPUTS/seq" seq
+    echo "not a vdb" >seq/fluid.0002.vdb
+    run 2 convert 'seq/fluid.####.vdb' 'o/f.####.adf'
+    expect_err "frame 2: importLevelSet: fluid.0002.vdb is not a VDB file"
+    [ "$(grep -c 'error:' err.txt)" = 1 ] || fail "not one error line"
+    expect_out "4 frames: 3 written, 0 up to date, 1 failed (2)"
+    ls o >o.txt; [ "$(tr '\n' ' ' <o.txt)" = "f.0001.adf f.0003.adf f.0004.adf " ] ||
+        fail "o/ holds $(cat o.txt)"
+    rm o.txt
+    # A frame asked for but missing fails alone too.
+    run 2 convert 'seq/fluid.####.vdb' 'o/f.####.adf' --frames 3-5
+    expect_err "frame 5: cannot open 'seq/fluid.0005.vdb': no such file"
+    expect_out "3 frames: 0 written, 2 up to date, 1 failed (5)"
+    # Patterns that cannot be a sequence, and inputs never overwritten.
+    before=$(md5sum seq/*)
+    run 2 convert 'seq/fluid.####.vdb' one.adf; expect_err "holds no frame token, but the input"
+    run 2 convert 'seq/fluid.####.vdb' 'seq/fluid.%04d.vdb'; expect_err "refusing to overwrite"
+    run 2 convert 'seq/fluid.vdb' 'o.####.adf'; expect_err "holds no frame token"
+    run 2 convert 'seq/none.####.vdb' 'o.####.adf'; expect_err "no file matches the frame pattern"
+    run 2 convert 'seq/fluid.####.$F.vdb' 'o.####.adf'; expect_err "holds 2 frame tokens"
+    run 2 convert 'seq_####/fluid.vdb' 'o.####.adf'; expect_err "is in a folder name"
+    run 2 convert 'seq/fluid.%4d.vdb' 'o.####.adf'; expect_err "pads with spaces"
+    run 2 convert 'seq/fluid.####.vdb' 'o.####.adf' --frames 5-1; expect_err "frame range '5-1'"
+    run 1 convert 'seq/fluid.####.vdb' 'o.####.adf' --jobs -1; expect_err "--jobs"
+    [ "$(md5sum seq/*)" = "$before" ] || fail "an input was modified"
+    expect_only seq o
+    ;;
+frames_render)
+    # A sequence of ADFs rendered with one camera; morphs still take a frame count.
+    run 0 convert "$INPUTS/seq/fluid.####.vdb" 'f.####.adf' --frames 1-3
+    run 0 render 'f.####.adf' -o 'img.####.png' --backend cpu --width 48 --height 32
+    expect_out "3 frames: 3 written"; expect_out "frame 2: wrote img.0002.png"
+    run 0 render 'f.$F4.adf' -o 'gl.%d.png' --frames 2-3 --width 48 --height 32
+    expect_out "2 frames: 2 written"
+    for f in img.0001.png img.0002.png img.0003.png gl.2.png gl.3.png; do
+        [ "$(head -c 4 "$f" | tail -c 3)" = "PNG" ] || fail "$f is not a PNG"
+    done
+    run 0 render 'f.####.adf' -o 'img.####.png' --backend cpu; expect_out "3 up to date"
+    run 0 render f.0001.adf --morph f.0003.adf --frames 2 -o 'm.##.png' --backend cpu --width 32 \
+        --height 32; expect_out "2 frames"
+    run 1 render f.0001.adf --morph f.0003.adf --frames 1-2 -o 'm.##.png'; expect_err "frame count"
+    run 1 render f.0001.adf -o 'one.####.png'; expect_err "one image"
+    run 1 render 'f.####.adf' --morph f.0001.adf -o 'x.####.png'; expect_err "cannot be morphed"
+    run 2 render 'f.####.adf' -o 'single.png'; expect_err "holds no frame token"
+    expect_only f.0001.adf f.0002.adf f.0003.adf img.0001.png img.0002.png img.0003.png gl.2.png \
+        gl.3.png m.00.png m.01.png
+    ;;
 *)
     fail "unknown case"
     ;;

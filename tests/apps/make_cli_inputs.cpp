@@ -1,11 +1,13 @@
 // Writes the .vdb inputs of the CLI tests into the folder given as argv[1]: sphere.vdb (level set
 // 'sphere', r 10, voxel 0.5), sphere9.vdb (the same name, r 9: a wrong source for `adf check`),
-// two.vdb (level sets 'a' and 'b'), fog.vdb (a fog volume 'density').
+// two.vdb (level sets 'a' and 'b'), fog.vdb (a fog volume 'density'), and a sequence of four
+// frames seq/fluid.0001.vdb .. seq/fluid.0004.vdb (level set 'fluid', radius 6 + frame).
 
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
+#include <filesystem>
 #include <iostream>
 #include <string>
 
@@ -39,5 +41,9 @@ int main(int argc, char** argv) {
     auto fog = sphere(6.f, "density");
     fog->setGridClass(openvdb::GRID_FOG_VOLUME);
     write(dir + "/fog.vdb", {fog});
+    std::filesystem::create_directories(dir + "/seq");
+    for (int frame = 1; frame <= 4; ++frame)
+        write(dir + "/seq/fluid.000" + std::to_string(frame) + ".vdb",
+              {sphere(6.f + float(frame), "fluid")});
     return 0;
 }

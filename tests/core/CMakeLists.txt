@@ -1,6 +1,7 @@
 adf_add_test(test_core_build LABEL cpu SOURCES test_build.cpp LIBS adf::core)
 adf_add_test(test_core_pack LABEL cpu SOURCES test_pack.cpp LIBS adf::core)
 adf_add_test(test_core_io LABEL cpu SOURCES test_io.cpp LIBS adf::core)
+adf_add_test(test_core_frames LABEL cpu SOURCES test_frame_sequence.cpp LIBS adf::core)
 target_compile_definitions(test_core_io PRIVATE ADF_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 
 # The program that wrote the golden .adf files (tests/data/README.md); built so it keeps compiling.

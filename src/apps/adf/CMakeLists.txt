@@ -5,6 +5,7 @@ add_executable(adf
     main.cpp
     cli.cpp
     commands.cpp
+    frames.cpp
     cmd_build.cpp
     cmd_info.cpp)
 target_include_directories(adf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CLI11_INCLUDE_DIR})

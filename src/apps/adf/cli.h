@@ -4,6 +4,7 @@
 
 #include <adf/core/progress.h>
 
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,15 @@ struct Command {
 
 /// Every subcommand, in the order `adf --help` lists them. Each lives in cmd_<name>.cpp.
 const std::vector<Command>& commands();
+
+/// What an exception means for the user: the exit code (1 UsageError, 2 InputError / FormatError
+/// / IoError, 3 anything else) and the message to print after "adf <command>: error: ".
+struct Failure {
+    int code;
+    std::string message;
+};
+/// @brief Classify @p error (the one main() and the frame runner catch); never throws.
+[[nodiscard]] Failure describeException(const std::exception_ptr& error);
 
 /// A progress line on stderr when stderr is a terminal; silent otherwise.
 [[nodiscard]] ProgressFn terminalProgress(const std::string& command);

@@ -1,6 +1,7 @@
 // adf convert: a VDB level set or a closed mesh to an ADF (or a mesh to a VDB level set).
 
 #include "cli.h"
+#include "frames.h"
 
 #include <adf/adf.h>
 #include <adf/openvdb/level_set.h>
@@ -10,6 +11,8 @@
 
 #include <filesystem>
 #include <iostream>
+#include <optional>
+#include <sstream>
 
 namespace adf::cli {
 
@@ -21,13 +24,53 @@ bool endsWithVdb(const std::string& path) {
     return e == ".vdb";
 }
 
+/// One conversion: the ADF (none for a mesh made into a .vdb level set), what was written in a few
+/// words ("(1234 triangles, voxel 0.01)"), and the frame's outcome ("wrote OUT " + detail).
+struct Converted {
+    std::optional<vdb::ConvertResult> result;
+    std::string detail;
+    FrameOutcome outcome;
+};
+
+Converted convertOne(const std::string& in, const std::string& out,
+                     const vdb::ConvertOptions& options, const ProgressFn& progress) {
+    if (!std::filesystem::exists(in)) throw IoError("cannot open '" + in + "': no such file");
+    if (sameFile(in, out))
+        throw InputError("the output " + out + " is the input; refusing to overwrite it");
+    Converted c;
+    std::ostringstream detail;
+    if (vdb::isMeshPath(in) && endsWithVdb(out)) {
+        const vdb::MeshReport r = vdb::meshToLevelSet(in, out, options.mesh);
+        if (!r.isClosed()) {
+            std::ostringstream w;
+            w << in << " is not closed (" << r.boundaryEdges << " boundary edges, "
+              << r.nonManifoldEdges << " non-manifold edges): inside/outside signs may be wrong";
+            c.outcome.warnings.push_back(w.str());
+        }
+        detail << "(" << r.triangles << " triangles, voxel " << r.voxelSize << ")";
+    } else {
+        c.result = vdb::convertFile(in, options, progress);
+        c.outcome.warnings = c.result->warnings;
+        const Adf& adf = c.result->adf;
+        saveAdf(adf, out);
+        detail << "(" << modeName(adf.options.mode) << ", " << adf.cellCount
+               << " cells, error bound " << adf.bound.absolute << ", "
+               << adf.timings.total() + c.result->loadSeconds << " s)";
+    }
+    c.detail = detail.str();
+    c.outcome.summary = "wrote " + out + " " + c.detail;
+    return c;
+}
+
 } // namespace
 
 int runConvert(const std::vector<std::string>& args) {
     CLI::App app{"Convert a VDB level set (.vdb) or a closed mesh (.off .obj .stl .ply) into an "
                  "ADF. Narrow bands are extended over the whole domain first (--extend), so the "
                  "ADF is never built from clamped values. With a mesh and an OUT ending in .vdb, "
-                 "write the mesh's narrow-band level set instead.",
+                 "write the mesh's narrow-band level set instead. IN and OUT may be frame "
+                 "patterns (fluid.####.vdb, fluid.%04d.vdb, fluid.$F4.vdb; quote them): every "
+                 "frame is converted, several at once (see --frames, --force, --jobs).",
                  "adf convert"};
     std::string in, out, grid, mode = "superficial", extend = "fast-sweeping";
     vdb::ConvertOptions options;
@@ -64,7 +107,9 @@ int runConvert(const std::vector<std::string>& args) {
                    "fast-sweeping: voxels between far-field nodes, a power of two (1 sweeps "
                    "every voxel; 0 = automatic: at least 2, at most 128 nodes along the cube)")
         ->capture_default_str();
-    app.add_flag("--json", json, "print the statistics as JSON");
+    app.add_flag("--json", json, "print the statistics as JSON (single files)");
+    FrameFlags frameFlags;
+    addFrameFlags(app, frameFlags);
     if (const int code = parse(app, args); code >= 0) return code;
     if (mode != "complete" && mode != "superficial")
         throw UsageError("--mode must be complete or superficial, got '" + mode + "'");
@@ -75,31 +120,26 @@ int runConvert(const std::vector<std::string>& args) {
     } catch (const InputError& e) {
         throw UsageError(std::string("--extend: ") + e.what());
     }
-    if (!std::filesystem::exists(in)) throw IoError("cannot open '" + in + "': no such file");
-    if (sameFile(in, out))
-        throw InputError("the output " + out + " is the input; refusing to overwrite it");
+    if (isFrameSequence(in, out))
+        return runFrameSequence({"convert"}, in, out, frameFlags,
+                                [&](const std::string& frameIn, const std::string& frameOut) {
+                                    return convertOne(frameIn, frameOut, options, {}).outcome;
+                                });
 
-    if (vdb::isMeshPath(in) && endsWithVdb(out)) {
-        const vdb::MeshReport r = vdb::meshToLevelSet(in, out, options.mesh);
-        if (!r.isClosed())
-            std::cerr << "adf convert: warning: " << in << " is not closed (" << r.boundaryEdges
-                      << " boundary edges, " << r.nonManifoldEdges
-                      << " non-manifold edges): inside/outside signs may be wrong\n";
-        std::cout << "wrote        " << out << " (" << r.triangles << " triangles, voxel "
-                  << r.voxelSize << ")\n";
+    const Converted c = convertOne(in, out, options, terminalProgress("convert"));
+    endProgress();
+    for (const auto& w : c.outcome.warnings) std::cerr << "adf convert: warning: " << w << '\n';
+    if (!c.result) {
+        std::cout << "wrote        " << out << " " << c.detail << '\n';
         return kOk;
     }
-
-    vdb::ConvertResult result = vdb::convertFile(in, options, terminalProgress("convert"));
-    endProgress();
-    for (const auto& w : result.warnings) std::cerr << "adf convert: warning: " << w << '\n';
-    saveAdf(result.adf, out);
     if (json) {
-        std::cout << infoJson(result.adf);
+        std::cout << infoJson(c.result->adf);
     } else {
-        std::cout << infoText(result.adf);
-        std::cout << "extension    " << vdb::extendMethodName(result.method) << " in "
-                  << result.adf.timings.extend << " s (load " << result.loadSeconds << " s)\n";
+        std::cout << infoText(c.result->adf);
+        std::cout << "extension    " << vdb::extendMethodName(c.result->method) << " in "
+                  << c.result->adf.timings.extend << " s (load " << c.result->loadSeconds
+                  << " s)\n";
         std::cout << "wrote        " << out << "\n";
     }
     return kOk;

@@ -2,6 +2,7 @@
 // through an EGL offscreen context or on the CPU with the reference tracer.
 
 #include "cli.h"
+#include "frames.h"
 
 #include <adf/adf.h>
 #include <render/camera.h>
@@ -23,6 +24,7 @@
 #include <cctype>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <optional>
 
@@ -30,27 +32,74 @@ namespace adf::cli {
 
 namespace {
 
-/// Is @p pattern a printf pattern with exactly one integer conversion (%d, %03d) and no other?
-bool isFramePattern(const std::string& pattern) {
-    int conversions = 0;
-    for (std::size_t i = 0; i < pattern.size(); ++i) {
-        if (pattern[i] != '%') continue;
-        if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
-            ++i;
-            continue;
-        }
-        std::size_t j = i + 1;
-        while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j]))) ++j;
-        if (j >= pattern.size() || pattern[j] != 'd' || j - i > 4) return false;
-        ++conversions;
-        i = j;
-    }
-    return conversions == 1;
-}
-
 bool endsWith(const std::string& s, const std::string& suffix) {
     return s.size() >= suffix.size() &&
            s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+void writeImage(const render::Image& image, const std::string& path, bool exr) {
+#ifdef ADF_HAVE_OPENEXR
+    if (exr) return openexr::writeExr(image, path);
+#endif
+    if (!exr) render::writePng(image, path);
+}
+
+/// What renders one image of an ADF: the backend, camera, settings and size chosen once.
+struct ImageJob {
+    std::string backend;
+    bool compute = false, exr = false;
+    render::RenderSettings settings;
+    int width = 0, height = 0;
+};
+
+/// `adf render fluid.####.adf -o fluid.####.png`: every frame with one camera, @p camera if given,
+/// else @p fitCamera of the first frame that loads (so the view does not jump between frames).
+/// OpenGL renders one frame at a time on this thread (its context is current here only).
+int renderSequence(const std::string& pattern, const std::string& output, const FrameFlags& flags,
+                   const ImageJob& job, std::optional<render::Camera> camera,
+                   const std::function<render::Camera(const Adf&)>& fitCamera) {
+    std::optional<std::vector<std::int64_t>> range;
+    if (!flags.frames.empty()) range = parseFrameRange(flags.frames);
+    if (!camera)
+        for (const PlannedFrame& p : planFrames(pattern, output, range)) {
+            try {
+                camera = fitCamera(loadAdf(p.input));
+                break;
+            } catch (const std::exception&) { // that frame fails on its own line below
+            }
+        }
+    if (!camera) throw InputError("no frame of '" + pattern + "' loads, so none can be rendered");
+#ifdef ADF_HAVE_GL
+    std::optional<render::OffscreenContext> context;
+    if (job.backend == "gl") context.emplace();
+#else
+    if (job.backend == "gl")
+        throw UsageError("this build has no OpenGL renderer; use --backend cpu");
+#endif
+    const auto renderFrame = [&](const std::string& in, const std::string& out) {
+        const Adf adf = loadAdf(in);
+        render::Image image;
+#ifdef ADF_HAVE_GL
+        if (job.backend == "gl") {
+            render::GlRenderer renderer(adf);
+            image = job.compute
+                        ? renderer.renderCompute(*camera, job.settings, job.width, job.height)
+                        : renderer.render(*camera, job.settings, job.width, job.height);
+        }
+#endif
+        if (job.backend == "cpu")
+            image = render::CpuTracer(adf).render(*camera, job.settings, job.width, job.height);
+        writeImage(image, out, job.exr);
+        std::size_t hits = 0;
+        for (std::size_t i = 0; i < image.pixelCount(); ++i) hits += image.isHit(i) ? 1 : 0;
+        char line[64];
+        std::snprintf(line, sizeof line, " (%.1f%% of pixels hit)",
+                      100.0 * double(hits) / double(std::max<std::size_t>(image.pixelCount(), 1)));
+        return FrameOutcome{"wrote " + out + line, {}};
+    };
+    // Rendering holds the ADF and the image: a few bytes per byte of the .adf file.
+    return runFrameSequence({"render", 4.0, job.backend == "gl" ? 1 : 0}, pattern, output, flags,
+                            renderFrame);
 }
 
 } // namespace
@@ -99,15 +148,19 @@ int runRender(const std::vector<std::string>& args) {
     std::string morphFile;
     double morphT = 0.5;
     int frames = 0;
+    std::string framesText;
+    FrameFlags frameFlags;
     bool fitMorph = false;
     app.add_option(
         "--morph", morphFile,
         "second .adf: draw (1 - t) dA + t dB (paper section 5; complete ADFs are exact)");
     app.add_option("--t", morphT, "morph weight of the second ADF, in [0, 1]")
         ->capture_default_str();
-    app.add_option("--frames", frames,
-                   "render a morph sequence of N frames, t = 0..1; -o then holds a printf "
-                   "pattern such as morph_%03d.png");
+    app.add_option("--frames", framesText,
+                   "a morph: render N frames, t = 0..1, into -o morph_###.png (a frame pattern); "
+                   "a sequence of ADFs (file a frame pattern such as fluid.####.adf): the frames "
+                   "to render, 1-240, 1-240x2 or 1,5,10-20 (default: every file found)");
+    addFrameFlags(app, frameFlags, /*withFrames=*/false);
     app.add_flag(
         "--fit-morph", fitMorph,
         "move and scale the second ADF's surface box onto the first's (unrelated sources)");
@@ -142,6 +195,19 @@ int runRender(const std::vector<std::string>& args) {
     } else if (file.empty()) {
         throw UsageError("give an .adf file or --scene");
     }
+    const bool sequence = isFramePattern(file);
+    if (sequence) {
+        frameFlags.frames = framesText;
+    } else if (!framesText.empty()) {
+        try {
+            std::size_t used = 0;
+            frames = std::stoi(framesText, &used);
+            if (used != framesText.size()) throw std::invalid_argument(framesText);
+        } catch (const std::exception&) {
+            throw UsageError("--frames of a morph is a frame count, not '" + framesText +
+                             "' (a range needs a frame pattern as the input file)");
+        }
+    }
 
     const bool exr = endsWith(output, ".exr");
     if (compute && (exr || backend != "gl"))
@@ -151,13 +217,26 @@ int runRender(const std::vector<std::string>& args) {
 #ifndef ADF_HAVE_OPENEXR
     if (exr) throw UsageError("this build has no EXR support (ADF_PLUGIN_OPENEXR=OFF)");
 #endif
-    if (sameFile(file, output)) throw InputError("output " + output + " is the input file");
+    if (!sequence && sameFile(file, output))
+        throw InputError("output " + output + " is the input file");
     if (isoOpt->count()) settings.isovalue = isovalue;
     settings.normals = normals == "cell" ? render::NormalMode::Cell : render::NormalMode::Smooth;
     settings.color = color == "level"        ? render::ColorMode::Level
                      : color == "iterations" ? render::ColorMode::Iterations
                                              : render::ColorMode::Shade;
     if (width <= 0 || height <= 0) throw InputError("image size must be positive");
+    if (sequence) {
+        if (!morphFile.empty()) throw UsageError("a sequence of ADFs cannot be morphed");
+        if (scene) throw UsageError("a scene's volume cannot be a frame pattern");
+        std::optional<render::Camera> given;
+        if (camOpt->count()) given = render::parseCamera(cameraText);
+        const auto fit = [&](const Adf& first) {
+            return render::cameraFor(render::surfaceBox(first), render::parseView(view),
+                                     double(width) / double(height), fov);
+        };
+        return renderSequence(file, output, frameFlags,
+                              {backend, compute, exr, settings, width, height}, given, fit);
+    }
 
     const Adf adf = loadAdf(file);
     std::optional<Adf> adfB;
@@ -171,8 +250,11 @@ int runRender(const std::vector<std::string>& args) {
                          "less exact where the two fields disagree in sign\n");
     }
     if (frames < 0 || (frames > 0 && !adfB)) throw UsageError("--frames needs --morph and N >= 1");
-    if (frames > 0 && !isFramePattern(output))
-        throw UsageError("with --frames, -o must be a printf pattern such as morph_%03d.png");
+    const std::optional<FramePattern> outputs = FramePattern::parse(output);
+    if (frames > 0 && !outputs)
+        throw UsageError("with --frames, -o must be a frame pattern such as morph_###.png");
+    if (frames == 0 && outputs)
+        throw UsageError("-o '" + output + "' is a frame pattern, but there is one image to write");
     if (adfB) settings.morphT = morphT;
     const render::Camera camera =
         scene             ? render::sceneCamera(*scene, render::surfaceBox(adf))
@@ -180,16 +262,7 @@ int runRender(const std::vector<std::string>& args) {
                           : render::cameraFor(render::surfaceBox(adf), render::parseView(view),
                                               double(width) / double(height), fov);
     const int count = frames > 0 ? frames : 1;
-    std::vector<std::string> outputs;
-    for (int f = 0; f < count; ++f) {
-        if (frames > 0) {
-            char name[4096];
-            std::snprintf(name, sizeof name, output.c_str(), f);
-            outputs.emplace_back(name);
-        } else {
-            outputs.push_back(output);
-        }
-    }
+    const auto outputOf = [&](int f) { return outputs ? outputs->path(f) : output; };
     const ProgressFn progress = terminalProgress("render");
     std::string device = "cpu";
     const auto start = std::chrono::steady_clock::now();
@@ -199,10 +272,7 @@ int runRender(const std::vector<std::string>& args) {
         for (int f = 0; f < count; ++f) {
             if (frames > 1) settings.morphT = double(f) / double(frames - 1);
             const render::Image image = renderOne();
-#ifdef ADF_HAVE_OPENEXR
-            if (exr) openexr::writeExr(image, outputs[std::size_t(f)]);
-#endif
-            if (!exr) render::writePng(image, outputs[std::size_t(f)]);
+            writeImage(image, outputOf(f), exr);
             for (std::size_t i = 0; i < image.pixelCount(); ++i) hits += image.isHit(i) ? 1 : 0;
             pixels += image.pixelCount();
             if (progress && frames > 0) progress("frames", double(f + 1) / double(count));
@@ -247,8 +317,7 @@ int runRender(const std::vector<std::string>& args) {
                       gpuMs);
         timing = text;
     }
-    const std::string what =
-        frames > 0 ? std::to_string(frames) + " frames " + output : outputs.front();
+    const std::string what = frames > 0 ? std::to_string(frames) + " frames " + output : output;
     std::printf("adf render: wrote %s (%dx%d, %s, %.1f ms in all%s, %.1f%% of pixels hit)\n",
                 what.c_str(), width, height, device.c_str(), ms, timing.c_str(),
                 100.0 * double(hits) / double(std::max<std::size_t>(pixels, 1)));

@@ -35,6 +35,26 @@ void endProgress() {
     gProgressDrawn = false;
 }
 
+Failure describeException(const std::exception_ptr& error) {
+    try {
+        std::rethrow_exception(error);
+    } catch (const UsageError& e) {
+        return {kUsage, e.what()};
+    } catch (const std::invalid_argument& e) { // adf::InputError
+        return {kBadInput, e.what()};
+    } catch (const adf::FormatError& e) {
+        return {kBadInput, e.what()};
+    } catch (const adf::IoError& e) {
+        return {kBadInput, e.what()};
+    } catch (const std::bad_alloc&) {
+        return {kInternal, "out of memory"};
+    } catch (const std::exception& e) {
+        return {kInternal, std::string("internal error: ") + e.what()};
+    } catch (...) {
+        return {kInternal, "internal error: an unknown exception"};
+    }
+}
+
 } // namespace adf::cli
 
 namespace {
@@ -70,29 +90,11 @@ int main(int argc, char** argv) {
     const std::string prefix = "adf " + name + ": error: ";
     try {
         return command->run(args);
-    } catch (const UsageError& e) {
+    } catch (...) {
         endProgress();
-        std::cerr << prefix << e.what() << "\n(see 'adf " << name << " --help')\n";
-        return kUsage;
-    } catch (const std::invalid_argument& e) { // adf::InputError
-        endProgress();
-        std::cerr << prefix << e.what() << '\n';
-        return kBadInput;
-    } catch (const adf::FormatError& e) {
-        endProgress();
-        std::cerr << prefix << e.what() << '\n';
-        return kBadInput;
-    } catch (const adf::IoError& e) {
-        endProgress();
-        std::cerr << prefix << e.what() << '\n';
-        return kBadInput;
-    } catch (const std::bad_alloc&) {
-        endProgress();
-        std::cerr << prefix << "out of memory\n";
-        return kInternal;
-    } catch (const std::exception& e) {
-        endProgress();
-        std::cerr << prefix << "internal error: " << e.what() << '\n';
-        return kInternal;
+        const Failure f = describeException(std::current_exception());
+        std::cerr << prefix << f.message << '\n';
+        if (f.code == kUsage) std::cerr << "(see 'adf " << name << " --help')\n";
+        return f.code;
     }
 }
