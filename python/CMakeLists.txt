@@ -26,7 +26,7 @@ set(ADF_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_M
 set(ADF_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/adf)
 
 # NO_EXTRAS: no LTO (minutes of serial link time over the static libraries for no measured gain).
-pybind11_add_module(_adf NO_EXTRAS src/module.cpp)
+pybind11_add_module(_adf NO_EXTRAS src/module.cpp src/frame_bindings.cpp)
 target_link_libraries(_adf PRIVATE adf::core adf_warnings adf_sanitize)
 target_compile_definitions(_adf PRIVATE ADF_PY_VERSION="${PROJECT_VERSION}")
 if(TARGET adf::openvdb)
@@ -55,6 +55,8 @@ set_target_properties(_adf PROPERTIES
 set(ADF_PYTHON_FILES
     adf/__init__.py
     adf/_field.py
+    adf/_frames.py
+    adf/distributed.py
     adf/_arrays.py
     adf/_render.py
     adf/plots.py

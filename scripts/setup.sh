@@ -12,7 +12,7 @@ packages=(
     libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libglx-mesa0
     tetgen libtet1.5-dev libpng-dev libstb-dev
     python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib python3-imath
-    python3-pip python3-build python3-venv python3-setuptools python3-wheel
+    python3-pip python3-build python3-venv python3-setuptools python3-wheel python3-distributed
     libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth
     libimgui-dev libcli11-dev nlohmann-json3-dev glslang-tools libcgal-demo
     clang-14 libclang-rt-14-dev

@@ -13,6 +13,10 @@ Errors: ``ValueError`` for bad arguments, :class:`FormatError` (a ``ValueError``
 unsupported files, ``OSError`` (``FileNotFoundError`` for a missing file) for files that cannot
 be read or written, :class:`GpuError` (a ``RuntimeError``) for OpenGL failures.
 
+Frame sequences: :func:`frame_sequence` expands ``fluid.####.vdb`` / ``%04d`` / ``$F4`` patterns
+and frame ranges as ``adf convert`` does; ``adf.distributed.convert_frames`` (imported on first
+use; needs dask.distributed) converts a sequence on a local or remote Dask cluster.
+
 ``adf.plots`` (imported on first use; needs matplotlib) draws slices and accuracy-cost figures.
 ``adf.features`` says which optional parts this build has (OpenVDB, CPU and GL rendering).
 """
@@ -40,6 +44,7 @@ from ._field import (
     shape,
     shape_distance,
 )
+from ._frames import Frame, frame_path, frame_range, frame_sequence, is_up_to_date
 
 #: Corrupt, truncated or unsupported bytes (a bad .adf, .vdb or mesh file). A ``ValueError``.
 FormatError = _adf.FormatError
@@ -63,10 +68,15 @@ features: Dict[str, Any] = dict(_adf.features())
 __all__ = [
     "Field",
     "FormatError",
+    "Frame",
     "GpuError",
     "ProgressCallback",
     "features",
+    "frame_path",
+    "frame_range",
+    "frame_sequence",
     "from_bytes",
+    "is_up_to_date",
     "load",
     "shape",
     "shape_distance",
@@ -84,7 +94,8 @@ if features["render_cpu"]:
 
 
 def __getattr__(name: str) -> Any:
-    """Import ``adf.plots`` on first use, so ``import adf`` does not load matplotlib."""
-    if name == "plots":
-        return importlib.import_module(".plots", __name__)
+    """Import ``adf.plots`` and ``adf.distributed`` on first use, so ``import adf`` loads neither
+    matplotlib nor dask."""
+    if name in ("plots", "distributed"):
+        return importlib.import_module("." + name, __name__)
     raise AttributeError(f"module 'adf' has no attribute '{name}'")

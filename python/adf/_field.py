@@ -479,6 +479,7 @@ def convert(
     voxel_size: Optional[float] = None,
     extend: str = "fast-sweeping",
     far_spacing: int = 0,
+    threads: Optional[int] = None,
     progress: Optional[ProgressCallback] = None,
 ) -> Field:
     """Convert a VDB level set or a closed mesh into an ADF (what ``adf convert`` does).
@@ -505,6 +506,9 @@ def convert(
         far_spacing: fast sweeping: voxels between the far field's nodes, a power of two in
             [1, 64] (1 sweeps every voxel of the cube; 0 = automatic: at least 2, at most 128
             nodes along the cube's edge). See plugins/openvdb/README.md.
+        threads: at most this many threads for the conversion (None = every core this process
+            may use); :func:`adf.distributed.convert_frames` shares a machine's cores this way.
+            The result does not depend on it (see :attr:`Field.content_digest`).
         progress: ``progress(stage, fraction)`` callback, or None.
 
     Raises:
@@ -528,10 +532,12 @@ def convert(
     spacing = integer(far_spacing, "far_spacing", where, 0, 64)
     if spacing & (spacing - 1):
         raise ValueError(f"{where}: far_spacing must be 0 or a power of two up to 64, not {spacing}")
+    nthreads = 0 if threads is None else integer(threads, "threads", where, 1, 1 << 16)
 
     def run(path: str, grid_name: str) -> Field:
         impl, warnings, _mesh, _method = _adf.convert_file(
-            path, mode, error, rel, depth, iso, grid_name, res, vsize, extend, spacing, progress
+            path, mode, error, rel, depth, iso, grid_name, res, vsize, extend, spacing, nthreads,
+            progress,
         )
         for line in warnings:
             import warnings as _warnings  # noqa: PLC0415

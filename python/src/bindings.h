@@ -69,6 +69,8 @@ template <class Work> auto withProgress(py::object callback, Work&& work) {
 /// Parse "complete" / "superficial". @throw InputError naming @p where and the value
 [[nodiscard]] Mode parseMode(const std::string& name, const char* where);
 
+/// Frame patterns, ranges and plans (adf/io/frame_sequence.h).
+void bindFrames(py::module_& m);
 /// The VDB import/export part (plugins/openvdb); defined only when the plugin is built.
 void bindVdb(py::module_& m);
 /// The render part (src/render); defined only when the renderer is built.

@@ -330,6 +330,7 @@ PYBIND11_MODULE(_adf, m) {
     m.def("shape_distance", &shapeDistance, py::arg("name"), py::arg("center"), py::arg("size"),
           py::arg("a"), py::arg("b"), py::arg("margin"), py::arg("points").noconvert());
     m.def("features", &features);
+    bindFrames(m);
 
 #ifdef ADF_PY_HAVE_OPENVDB
     bindVdb(m);

@@ -9,6 +9,7 @@
 #include "bindings.h"
 
 #include <adf/core/error.h>
+#include <adf/core/threads.h>
 #include <adf/openvdb/level_set.h>
 
 #include <pybind11/stl.h>
@@ -35,7 +36,7 @@ py::dict meshReport(const vdb::MeshReport& r) {
 py::tuple convertFilePy(const std::string& path, const std::string& mode, double maxError,
                         double relative, int maxDepth, double isovalue, const std::string& grid,
                         int resolution, double voxelSize, const std::string& extend, int farSpacing,
-                        const py::object& progress) {
+                        int threads, const py::object& progress) {
     vdb::ConvertOptions options;
     options.build.mode = parseMode(mode, "adf.convert");
     options.build.maxError = maxError;
@@ -52,8 +53,9 @@ py::tuple convertFilePy(const std::string& path, const std::string& mode, double
     }
     options.extend.farSpacing = farSpacing;
     auto adf = std::make_shared<Adf>();
-    vdb::ConvertResult result = withProgress(
-        progress, [&](const ProgressFn& fn) { return vdb::convertFile(path, options, fn); });
+    vdb::ConvertResult result = withProgress(progress, [&](const ProgressFn& fn) {
+        return withThreadLimit(threads, [&] { return vdb::convertFile(path, options, fn); });
+    });
     *adf = std::move(result.adf);
     py::list warnings;
     for (const auto& w : result.warnings) warnings.append(w);
@@ -101,7 +103,7 @@ void bindVdb(py::module_& m) {
     m.def("convert_file", &convertFilePy, py::arg("path"), py::arg("mode"), py::arg("max_error"),
           py::arg("relative"), py::arg("max_depth"), py::arg("isovalue"), py::arg("grid"),
           py::arg("resolution"), py::arg("voxel_size"), py::arg("extend"), py::arg("far_spacing"),
-          py::arg("progress"));
+          py::arg("threads"), py::arg("progress"));
     m.def("export_vdb", &exportVdbPy, py::arg("adf"), py::arg("path"), py::arg("half_width"),
           py::arg("voxel_size"), py::arg("grid_name"));
     m.def("mesh_to_vdb", &meshToVdbPy, py::arg("mesh_path"), py::arg("vdb_path"),
