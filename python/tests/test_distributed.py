@@ -10,7 +10,11 @@ import pytest
 
 import adf
 
-pytestmark = pytest.mark.skipif(not adf.features["openvdb"], reason="built without OpenVDB")
+pytestmark = [
+    pytest.mark.skipif(not adf.features["openvdb"], reason="built without OpenVDB"),
+    # tornado, inside distributed 2022.12, on Python 3.11: not ours to fix
+    pytest.mark.filterwarnings("ignore:make_current is deprecated:DeprecationWarning"),
+]
 
 import distributed  # Debian's python3-distributed (scripts/setup.sh): required, never skipped
 import pyopenvdb
@@ -119,6 +123,9 @@ def test_convert_frames_reports_failures_per_frame_and_skips_up_to_date(
 
     # A client of one's own, left open: up-to-date frames are skipped unless forced.
     with distributed.Client(cluster) as client:
+        # The workers convert with the adf this test imports (the installed one, in
+        # scripts/test_install.sh), not another found on their path.
+        assert set(client.run(lambda: adf.__file__).values()) == {adf.__file__}
         before = os.stat(tmp_path / "o.0001.adf").st_mtime_ns
         again = adf_distributed.convert_frames(pattern, out, [1, 3], client=client, **OPTIONS)
         assert [r.status for r in again] == ["skipped", "skipped"]
