@@ -223,6 +223,7 @@ frames_errors)
     run 2 convert 'seq/fluid.%4d.vdb' 'o.####.adf'; expect_err "pads with spaces"
     run 2 convert 'seq/fluid.####.vdb' 'o.####.adf' --frames 5-1; expect_err "frame range '5-1'"
     run 1 convert 'seq/fluid.####.vdb' 'o.####.adf' --jobs -1; expect_err "--jobs"
+    run 1 convert 'seq/fluid.####.vdb' 'o.####.adf' --json; expect_err "--json"
     [ "$(md5sum seq/*)" = "$before" ] || fail "an input was modified"
     expect_only seq o
     ;;

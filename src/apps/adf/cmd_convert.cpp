@@ -120,11 +120,13 @@ int runConvert(const std::vector<std::string>& args) {
     } catch (const InputError& e) {
         throw UsageError(std::string("--extend: ") + e.what());
     }
-    if (isFrameSequence(in, out))
+    if (isFrameSequence(in, out)) {
+        if (json) throw UsageError("--json prints one file's statistics, not a sequence's");
         return runFrameSequence({"convert"}, in, out, frameFlags,
                                 [&](const std::string& frameIn, const std::string& frameOut) {
                                     return convertOne(frameIn, frameOut, options, {}).outcome;
                                 });
+    }
 
     const Converted c = convertOne(in, out, options, terminalProgress("convert"));
     endProgress();

@@ -21,7 +21,6 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <functional>
@@ -97,7 +96,8 @@ int renderSequence(const std::string& pattern, const std::string& output, const 
                       100.0 * double(hits) / double(std::max<std::size_t>(image.pixelCount(), 1)));
         return FrameOutcome{"wrote " + out + line, {}};
     };
-    // Rendering holds the ADF and the image: a few bytes per byte of the .adf file.
+    // A frame holds its ADF (about its file's size) and the image: 4 bytes per input byte is a
+    // rough allowance, not a measurement.
     return runFrameSequence({"render", 4.0, job.backend == "gl" ? 1 : 0}, pattern, output, flags,
                             renderFrame);
 }
