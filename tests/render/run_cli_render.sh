@@ -46,7 +46,7 @@ absent cam.png
 expect 2 "view 'behind' is unknown" "$adf" render torus.adf -o v.png --view behind
 expect 2 "" "$adf" render missing.adf -o missing.png
 absent missing.png
-expect 1 "printf pattern" "$adf" render sphere.adf --morph box.adf --frames 3 -o 'm_%s.png'
+expect 1 "must be a frame pattern" "$adf" render sphere.adf --morph box.adf --frames 3 -o 'm_%s.png'
 expect 2 "outside [0, 1]" "$adf" render sphere.adf --morph box.adf --t 2 -o t.png
 absent t.png
 echo '{"volumes": ["torus.adf"], "effects": {"lod": 3}}' > scene.json

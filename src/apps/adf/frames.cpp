@@ -76,6 +76,7 @@ int runFrameSequence(const FrameRun& run, const std::string& inputPattern,
                               : chooseFrameJobs(cores, todo.size(), largest, run.bytesPerInputByte,
                                                 double(availableMemoryBytes()));
     if (run.maxJobs > 0) jobs = std::min(jobs, run.maxJobs);
+    jobs = std::max(1, std::min(jobs, int(std::min<std::size_t>(todo.size(), 4096))));
     const int threadsPerFrame = std::max(1, cores / jobs);
 
     const std::string prefix = "adf " + run.command + ": ";
