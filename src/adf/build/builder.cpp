@@ -129,17 +129,23 @@ Verdict testCell(const Context& ctx, FieldSampler& sampler, const CellCoord& coo
             return check(n.value, Vec3(double(n.i - i0) * inv, double(n.j - j0) * inv,
                                        double(n.k - k0) * inv));
         };
-        // A few nodes first (every quarter of the cell) so that a cell that will be split costs
-        // 125 samples, not a full pass. They are a subset of the nodes checked below, so this
-        // shortcut only stops early; it never accepts anything.
+        // A few nodes first (every half, then every quarter of the cell) so that a cell that will
+        // be split costs at most 125 samples, most often fewer than 27, not a full pass. They are
+        // a subset of the nodes checked below, so this shortcut only stops early; it never
+        // accepts anything (and a node that fails with the running relative allowance fails with
+        // any later one, which only shrinks).
         if (s >= 8) {
-            const std::int64_t st = s / 4;
-            for (std::int64_t k = 0; k <= s; k += st)
-                for (std::int64_t j = 0; j <= s; j += st)
-                    for (std::int64_t i = 0; i <= s; i += st)
-                        if (!checkNode(NodeValue{i0 + i, j0 + j, k0 + k,
-                                                 sampler.node(i0 + i, j0 + j, k0 + k)}))
-                            goto done;
+            for (const std::int64_t st : {s / 2, s / 4})
+                for (std::int64_t k = 0; k <= s; k += st)
+                    for (std::int64_t j = 0; j <= s; j += st)
+                        for (std::int64_t i = 0; i <= s; i += st) {
+                            if (st == s / 4 && i % (s / 2) == 0 && j % (s / 2) == 0 &&
+                                k % (s / 2) == 0)
+                                continue; // checked in the first round
+                            if (!checkNode(NodeValue{i0 + i, j0 + j, k0 + k,
+                                                     sampler.node(i0 + i, j0 + j, k0 + k)}))
+                                goto done;
+                        }
         }
         // Then the nodes that define the field in the cell (FieldSampler::forEachDefiningNode):
         // the cell is a union of boxes with visited corners on which the field is trilinear, and
