@@ -19,6 +19,7 @@ add_library(adf_openvdb STATIC
     src/mesh_io.cpp
     src/source_field.cpp
     src/validate.cpp
+    src/vdb_file.cpp
     src/vdb_preflight.cpp)
 add_library(adf::openvdb ALIAS adf_openvdb)
 target_include_directories(adf_openvdb PUBLIC

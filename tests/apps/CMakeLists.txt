@@ -15,10 +15,18 @@ set_tests_properties(cli.inputs PROPERTIES FIXTURES_SETUP cli_dir LABELS cpu)
 set_tests_properties(cli.inputs_vdb PROPERTIES FIXTURES_SETUP cli_inputs FIXTURES_REQUIRED cli_dir
     LABELS cpu)
 
-foreach(case help usage convert_mesh convert_vdb open_mesh bad_input same_file check_fails
-        export_errors digest)
+foreach(case help usage convert_mesh convert_vdb open_mesh bad_input corrupt_vdb same_file
+        check_fails export_errors digest)
     add_test(NAME cli.${case}
         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${case} $<TARGET_FILE:adf>
                 ${ADF_TEST_MESH_DIR} ${_work}/inputs ${_work}/${case})
     set_tests_properties(cli.${case} PROPERTIES FIXTURES_REQUIRED cli_inputs LABELS cpu TIMEOUT 120)
 endforeach()
+
+# `adf convert` and `adf export` killed (SIGKILL) at seeded random moments while writing onto an
+# existing output: the old file or a complete new one, never a broken one; stale temporaries
+# removed by the next run.
+add_test(NAME interrupted_write
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupted_write.sh $<TARGET_FILE:adf>
+            ${ADF_TEST_MESH_DIR} ${CMAKE_CURRENT_BINARY_DIR}/interrupted_write 15)
+set_tests_properties(interrupted_write PROPERTIES LABELS cpu TIMEOUT 300)

@@ -95,6 +95,23 @@ bad_input)
     run 2 convert "$INPUTS/sphere.vdb" x.adf --extend none; expect_err "refusing to build from clamped values"
     expect_only junk.vdb cut.vdb
     ;;
+corrupt_vdb)
+    # Files that crash OpenVDB's own reader (tests/fuzz/openvdb_findings) and the fuzz_vdb
+    # regressions: refused as corrupt with exit 2, one line naming the file, no output.
+    fuzz=$(cd "$(dirname "$0")/../fuzz" && pwd)
+    n=0
+    for f in "$fuzz"/openvdb_findings/*.vdb "$fuzz"/regressions/fuzz_vdb/*.vdb; do
+        [ -f "$f" ] || continue
+        n=$((n + 1))
+        name=$(basename "$f")
+        run 2 convert "$f" x.adf
+        grep -qE "^adf convert: error: importLevelSet: $name (is corrupt|is not a VDB file or is truncated) \\(" err.txt ||
+            { fail "$name: not refused as corrupt"; sed 's/^/  stderr: /' err.txt >&2; }
+        expect_one_line_err
+    done
+    [ "$n" -ge 3 ] || fail "only $n corrupt files found in $fuzz"
+    expect_only
+    ;;
 same_file)
     cp "$INPUTS/sphere.vdb" s.vdb
     before=$(md5sum <s.vdb)

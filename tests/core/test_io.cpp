@@ -14,6 +14,8 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
 
 using namespace adf;
 using ::testing::HasSubstr;
@@ -175,6 +177,29 @@ TEST(AdfFile, AtomicFileRemovesTemporaryWhenNotCommitted) {
     }
     EXPECT_FALSE(std::filesystem::exists(temp));
     EXPECT_FALSE(std::filesystem::exists(path));
+    std::filesystem::remove_all(dir);
+}
+
+// A writer killed before it commits leaves "<path>.tmp-<pid>-<n>" behind: the next AtomicFile of
+// that path removes the temporaries of dead pids, and keeps those of live writers and other files.
+TEST(AdfFile, AtomicFileRemovesTemporariesOfDeadWriters) {
+    const auto dir = tempDir();
+    const std::string path = (dir / "x.adf").string();
+    const pid_t dead = fork();
+    if (dead == 0) _exit(0);
+    ASSERT_GT(dead, 0);
+    ASSERT_EQ(waitpid(dead, nullptr, 0), dead); // reaped: its pid names no process now
+    const std::string stale = path + ".tmp-" + std::to_string(dead) + "-0";
+    const std::string live = path + ".tmp-" + std::to_string(getppid()) + "-0";
+    const std::string other = (dir / "y.adf.tmp-1-0").string();
+    const std::string notOurs = path + ".tmp-notes";
+    for (const auto& f : {stale, live, other, notOurs}) std::ofstream(f) << "partial";
+    saveAdf(smallAdf(), path);
+    EXPECT_FALSE(std::filesystem::exists(stale));
+    EXPECT_TRUE(std::filesystem::exists(live));
+    EXPECT_TRUE(std::filesystem::exists(other));
+    EXPECT_TRUE(std::filesystem::exists(notOurs));
+    EXPECT_NO_THROW((void)loadAdf(path));
     std::filesystem::remove_all(dir);
 }
 

@@ -1,5 +1,5 @@
 # libFuzzer harnesses of every reader of untrusted bytes: the .adf decoder, the mesh readers
-# (OFF, OBJ, STL, PLY), the scene parser and the VDB preflight + import. Built only with
+# (OFF, OBJ, STL, PLY), the scene parser and the VDB file reader. Built only with
 # ADF_BUILD_FUZZERS=ON and clang (scripts/test.sh uses clang++-14 in build-fuzz/): our libraries
 # get -fsanitize=fuzzer-no-link,address,undefined through adf_sanitize; OpenVDB and TBB are
 # Debian's, linked as they are. Each harness is a CTest test labelled `fuzz` that runs it for
@@ -39,16 +39,18 @@ if(TARGET adf::trace)
     adf_add_fuzzer(fuzz_scene SOURCES fuzz_scene.cpp LIBS adf::trace)
 endif()
 
-# The mesh readers and the VDB preflight live in the OpenVDB plugin. With ADF_PLUGIN_OPENVDB=OFF
-# (as scripts/test.sh builds this tree: under ASan the plugin's OpenVDB-heavy files take minutes,
-# band_extension.cpp alone 5), their two source files are compiled here, and nothing else of it.
+# The mesh readers and the VDB file reader (preflight, then OpenVDB's reader) live in the OpenVDB
+# plugin. With ADF_PLUGIN_OPENVDB=OFF (as scripts/test.sh builds this tree: under ASan the
+# plugin's OpenVDB-heavy files take minutes, band_extension.cpp alone 5), their source files are
+# compiled here, and nothing else of it.
 set(plugin ${PROJECT_SOURCE_DIR}/plugins/openvdb)
 if(TARGET adf::openvdb)
     set(readers adf::openvdb)
 else()
     include(${PROJECT_SOURCE_DIR}/cmake/AdfFindOpenVDB.cmake)
     adf_find_openvdb(REQUIRED)
-    add_library(adf_fuzz_readers STATIC ${plugin}/src/mesh_io.cpp ${plugin}/src/vdb_preflight.cpp)
+    add_library(adf_fuzz_readers STATIC ${plugin}/src/mesh_io.cpp ${plugin}/src/vdb_preflight.cpp
+        ${plugin}/src/vdb_file.cpp ${plugin}/src/validate.cpp)
     target_include_directories(adf_fuzz_readers PUBLIC ${plugin}/include)
     target_link_libraries(adf_fuzz_readers PUBLIC adf::core OpenVDB::openvdb
         PRIVATE adf_warnings adf_sanitize)
@@ -59,24 +61,11 @@ foreach(format off obj stl ply)
     adf_add_fuzzer(fuzz_mesh_${format} SOURCES fuzz_mesh.cpp LIBS ${readers}
         DEFINES ADF_FUZZ_MESH_NAME="fuzz.${format}")
 endforeach()
-# The preflight alone (our code) is fuzzed in `ctest -L fuzz`.
-adf_add_fuzzer(fuzz_vdb_preflight SOURCES fuzz_vdb.cpp LIBS ${readers} CORPUS fuzz_vdb
-    DEFINES ADF_FUZZ_VDB_IMPORT=0)
-target_include_directories(fuzz_vdb_preflight PRIVATE ${plugin}/src)
-
-# Through OpenVDB's reader (fuzz_vdb, with the plugin), mutated files still find allocations from
-# unchecked sizes in OpenVDB itself (bloscFromStream, readTopology: issue 15 item 2, see
-# openvdb_findings/README.md), so `ctest -L fuzz` only runs its seeds once (fuzz_vdb_seeds);
-# `ctest -L fuzz_openvdb` fuzzes it.
-if(TARGET adf::openvdb)
-    adf_add_fuzzer(fuzz_vdb SOURCES fuzz_vdb.cpp LIBS adf::openvdb DEFINES ADF_FUZZ_VDB_IMPORT=1
-        LABEL fuzz_openvdb)
-    target_include_directories(fuzz_vdb PRIVATE ${plugin}/src)
-    add_test(NAME fuzz_vdb_seeds
-        COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh $<TARGET_FILE:fuzz_vdb>
-                ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_vdb ${fuzz_artifacts} 0)
-    set_tests_properties(fuzz_vdb_seeds PROPERTIES LABELS fuzz TIMEOUT 300)
-endif()
+# A .vdb file read as importLevelSet reads it (readGridFile) and validated as a level set: the
+# preflight (our code), then OpenVDB's own reader on what the preflight passed (issue 15 item 2,
+# openvdb_findings/README.md).
+adf_add_fuzzer(fuzz_vdb SOURCES fuzz_vdb.cpp LIBS ${readers})
+target_include_directories(fuzz_vdb PRIVATE ${plugin}/src)
 
 # The generator of the corpora's valid seeds (with the plugin; run by hand, its output is committed).
 if(TARGET adf::openvdb)

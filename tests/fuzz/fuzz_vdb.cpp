@@ -1,12 +1,10 @@
 // libFuzzer harness of the VDB reader: the bytes go to a temporary .vdb file (OpenVDB reads
-// files), which the preflight checks; with ADF_FUZZ_VDB_IMPORT=1, what passes it is then imported
-// as importLevelSet does (through OpenVDB's own reader). Any bytes must import or throw
-// FormatError / InputError.
+// files), read as importLevelSet reads it (readGridFile: preflight, then OpenVDB's own reader) and
+// validated as a level set. Any bytes must read or throw FormatError / InputError.
 
 #include "detail.h"
 
 #include <adf/core/error.h>
-#include <adf/openvdb/level_set.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -33,15 +31,18 @@ const std::string& scratchPath() {
 
 } // namespace
 
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+    openvdb::initialize();
+    return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const std::string& path = scratchPath();
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (!f || std::fwrite(data, 1, size, f) != size || std::fclose(f) != 0) std::abort();
     try {
-        adf::vdb::detail::preflightVdb(path, "fuzz.vdb");
-#if ADF_FUZZ_VDB_IMPORT
-        (void)adf::vdb::importLevelSet(path);
-#endif
+        (void)adf::vdb::detail::asFloatLevelSet(
+            adf::vdb::detail::readGridFile(path, "", "fuzz.vdb"), "fuzz.vdb");
     } catch (const adf::FormatError&) {
     } catch (const adf::InputError&) {
     }

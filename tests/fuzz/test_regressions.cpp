@@ -3,12 +3,14 @@
 // the clean error named, or decode to what it holds. README.md there says what each one was.
 
 #include <adf/core/error.h>
+#include <adf/openvdb/level_set.h>
 #include <adf/openvdb/mesh.h>
 #include <render/scene.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -96,4 +98,26 @@ TEST(FuzzRegression, SceneNumberBeyondDouble) {
 TEST(FuzzRegression, SceneIntegerBeyondInt) {
     EXPECT_THAT(sceneInputError("fuzz_scene/width_beyond_int.json"),
                 HasSubstr("'image.width' is 4294967297; out of the range of an int"));
+}
+
+// Files that crash OpenVDB 10's own reader (tests/fuzz/openvdb_findings: a heap overflow and an
+// absurd allocation in io::bloscFromStream, a leak in readTopology): the preflight refuses each
+// as corrupt before OpenVDB reads it.
+TEST(FuzzRegression, VdbFilesThatCrashOpenVdbAreCorrupt) {
+    const std::filesystem::path dir =
+        std::filesystem::path(ADF_FUZZ_REGRESSION_DIR).parent_path() / "openvdb_findings";
+    int files = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+        if (entry.path().extension() != ".vdb") continue;
+        ++files;
+        const std::string name = entry.path().filename().string();
+        try {
+            (void)adf::vdb::importLevelSet(entry.path().string());
+            ADD_FAILURE() << name << " was imported";
+        } catch (const adf::FormatError& e) {
+            EXPECT_THAT(e.what(), HasSubstr("importLevelSet: " + name + " is corrupt (grid "))
+                << name;
+        }
+    }
+    EXPECT_GE(files, 3);
 }

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace adf::vdb::detail {
 
@@ -30,6 +31,8 @@ namespace adf::vdb::detail {
 /// Voxel size of a transform that is linear, uniform, unrotated and unmirrored, with a voxel size
 /// in [1e-5, 1e5]. @throw InputError naming @p label otherwise
 double checkTransform(const openvdb::math::Transform& xform, const std::string& label);
+/// @throw InputError naming the grid unless it is a float or double grid
+void requireFloatOrDouble(const openvdb::GridBase& grid, const std::string& where);
 /// A grid of any type as a validated float level set (double grids are converted).
 /// @throw InputError naming the grid, its class, type, transform or the first bad value
 [[nodiscard]] openvdb::FloatGrid::Ptr asFloatLevelSet(const openvdb::GridBase::ConstPtr& base,
@@ -37,9 +40,31 @@ double checkTransform(const openvdb::math::Transform& xform, const std::string& 
 
 // vdb_preflight.cpp
 
-/// Walks the header, metadata and grid descriptors of the VDB file at @p path, checking every
-/// size against the bytes present, before OpenVDB reads it. @throw FormatError naming @p where
-void preflightVdb(const std::string& path, const std::string& where);
+/// A grid of a VDB file as the preflight found it.
+struct PreflightGrid {
+    std::string name;       ///< as stored (OpenVDB's unique name)
+    std::string type;       ///< tree type, e.g. "Tree_float_5_4_3"
+    std::string instanceOf; ///< the grid whose tree this one shares, or empty
+    std::uint64_t gridPos = 0, blockPos = 0, endPos = 0;
+    /// Bytes OpenVDB allocates for its tree's nodes (float and double trees; 0 for others).
+    std::uint64_t nodeBytes = 0;
+};
+
+/// Walks every byte of the VDB file at @p path that OpenVDB's reader trusts (header, metadata,
+/// descriptors, transforms; topology and compressed buffers of float and double trees), checking
+/// every size against the bytes present and what the layout implies, before OpenVDB reads it.
+/// @throw FormatError naming @p where
+std::vector<PreflightGrid> preflightVdb(const std::string& path, const std::string& where);
+
+// vdb_file.cpp
+
+/// The grid @p gridName (or the file's only level set when empty) of the VDB file at @p path,
+/// preflighted, refused from its metadata unless it is a float or double grid, and read by
+/// OpenVDB; @p where names the file in messages. Running out of memory while reading it is the
+/// file's fault: an InputError naming it.
+/// @throw IoError, FormatError, InputError
+[[nodiscard]] openvdb::GridBase::Ptr
+readGridFile(const std::string& path, const std::string& gridName, const std::string& where);
 
 // band_extension.cpp: the band extended over the domain cube.
 

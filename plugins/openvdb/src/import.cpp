@@ -12,7 +12,6 @@
 
 #include <adf/gpu/layout.h>
 
-#include <openvdb/io/File.h>
 #include <openvdb/tools/Count.h>
 #include <openvdb/tools/SignedFloodFill.h>
 
@@ -194,62 +193,12 @@ ImportedField importLevelSet(const std::string& path, const std::string& gridNam
     initializeOpenVdb();
     const auto t0 = Clock::now();
     const std::string where = detail::baseName(path);
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-        throw IoError("importLevelSet: cannot open '" + path + "': " +
-                      (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
-    detail::preflightVdb(path, where);
-    openvdb::GridBase::Ptr base;
-    std::string chosen = gridName;
-    try {
-        openvdb::io::File file(path);
-        file.open(/*delayLoad=*/false);
-        const openvdb::GridPtrVecPtr metas = file.readAllGridMetadata();
-        std::vector<std::string> levelSets, all;
-        for (const auto& g : *metas) {
-            const bool isLs = g->getGridClass() == openvdb::GRID_LEVEL_SET &&
-                              (g->isType<openvdb::FloatGrid>() || g->isType<openvdb::DoubleGrid>());
-            if (isLs) levelSets.push_back(detail::inQuotes(g->getName()));
-            all.push_back(detail::inQuotes(g->getName()) + " (" + g->valueType() + ", " +
-                          openvdb::GridBase::gridClassToString(g->getGridClass()) + ")");
-        }
-        auto join = [](const std::vector<std::string>& v) {
-            std::string s;
-            for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-            return s.empty() ? std::string("none") : s;
-        };
-        if (metas->empty())
-            throw FormatError("importLevelSet: " + where +
-                              " holds no grids (an empty or truncated VDB file)");
-        if (chosen.empty()) {
-            if (levelSets.empty())
-                throw InputError("importLevelSet: " + where +
-                                 " holds no level set (grids: " + join(all) + ")");
-            if (levelSets.size() > 1)
-                throw InputError("importLevelSet: " + where + " holds " +
-                                 std::to_string(levelSets.size()) + " level sets (" +
-                                 join(levelSets) + "); name the one to read (--grid)");
-            chosen = levelSets.front().substr(1, levelSets.front().size() - 2);
-        } else if (!file.hasGrid(chosen)) {
-            throw InputError("importLevelSet: " + where + " has no grid " +
-                             detail::inQuotes(chosen) + " (level sets present: " + join(levelSets) +
-                             ")");
-        }
-        base = file.readGrid(chosen);
-        file.close();
-    } catch (const openvdb::Exception& e) {
-        throw FormatError("importLevelSet: " + where + " is not a VDB file or is truncated (" +
-                          e.what() + ")");
-    } catch (const std::ios_base::failure& e) {
-        throw FormatError("importLevelSet: " + where + " is truncated or unreadable (" + e.what() +
-                          ")");
-    }
-    if (!base)
-        throw FormatError("importLevelSet: " + where + ": grid '" + chosen + "' is unreadable");
+    const openvdb::GridBase::Ptr base = detail::readGridFile(path, gridName, where);
     openvdb::FloatGrid::Ptr grid = detail::asFloatLevelSet(base, where);
     const double load = secondsSince(t0);
     ImportedField out = detail::makeField(grid, extend, where, nullptr);
     out.loadSeconds = load;
+    std::error_code ec;
     out.source.file = std::filesystem::absolute(path, ec).string();
     return out;
 }

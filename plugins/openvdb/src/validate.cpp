@@ -86,6 +86,12 @@ double checkTransform(const openvdb::math::Transform& xform, const std::string& 
     return vs;
 }
 
+void requireFloatOrDouble(const openvdb::GridBase& grid, const std::string& where) {
+    if (!grid.isType<openvdb::FloatGrid>() && !grid.isType<openvdb::DoubleGrid>())
+        throw InputError("importLevelSet: " + gridLabel(grid.getName(), where) + " holds " +
+                         grid.valueType() + " values; expected a float or double level set");
+}
+
 /// Converts a grid of any type to a validated float level set, or says why it cannot.
 openvdb::FloatGrid::Ptr asFloatLevelSet(const openvdb::GridBase::ConstPtr& base,
                                         const std::string& where) {
@@ -106,8 +112,7 @@ openvdb::FloatGrid::Ptr asFloatLevelSet(const openvdb::GridBase::ConstPtr& base,
         grid->setName(d->getName());
         grid->setGridClass(d->getGridClass());
     } else {
-        throw InputError("importLevelSet: " + label + " holds " + base->valueType() +
-                         " values; expected a float or double level set");
+        requireFloatOrDouble(*base, where);
     }
     validateLevelSet(*grid, label);
     return grid;

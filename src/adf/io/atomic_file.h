@@ -5,7 +5,10 @@
 namespace adf {
 
 /// @brief An output file that appears complete or not at all: write to tempPath(), then commit()
-/// renames it onto the final path. Destroyed uncommitted, it removes the temporary file.
+/// renames it onto the final path. Destroyed uncommitted, it removes the temporary file. The
+/// temporary is "<path>.tmp-<pid>-<n>" in the same folder; a writer killed before it could remove
+/// its own leaves it behind, and the next AtomicFile of the same path removes those whose pid
+/// names no process.
 /// @throw InputError (constructor) if @p path names an existing folder
 class AtomicFile {
 public:

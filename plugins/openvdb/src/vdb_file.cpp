@@ -1,0 +1,110 @@
+// Reading one grid of an untrusted VDB file: preflighted (vdb_preflight.cpp), chosen from the
+// file's grid metadata, refused from its metadata unless OpenVDB reads it as a float or double
+// tree, checked against the memory available, and only then read by OpenVDB.
+//
+// Why no child process: the preflight walks every length, count and mask that OpenVDB's reader
+// trusts, so OpenVDB only reads files whose sizes are true, and blosc decompresses chunks whose
+// headers agree with their sizes (the contract c-blosc is fuzzed under). The library is also used
+// in-process from Python and from TBB-threaded programs, where fork() is unsafe. The fuzz_vdb
+// harness (tests/fuzz) reads mutated files through this path under ASan in CI.
+
+#include "detail.h"
+
+#include <adf/core/error.h>
+#include <adf/core/memory.h>
+
+#include <openvdb/io/File.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <new>
+
+namespace adf::vdb::detail {
+
+namespace {
+
+std::string join(const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+    return s.empty() ? std::string("none") : s;
+}
+
+/// Bytes OpenVDB will allocate for the tree of grid @p name (the largest, if names repeat; an
+/// instance's parent's).
+std::uint64_t treeBytes(const std::vector<PreflightGrid>& grids, const std::string& name) {
+    auto stripped = [](const std::string& s) { return s.substr(0, s.find('\x1e')); };
+    std::uint64_t bytes = 0;
+    for (const PreflightGrid& g : grids) {
+        if (stripped(g.name) != name) continue;
+        bytes = std::max(bytes, g.nodeBytes);
+        if (!g.instanceOf.empty())
+            bytes = std::max(bytes, treeBytes(grids, stripped(g.instanceOf)));
+    }
+    return bytes;
+}
+
+} // namespace
+
+openvdb::GridBase::Ptr readGridFile(const std::string& path, const std::string& gridName,
+                                    const std::string& where) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw IoError("importLevelSet: cannot open '" + path + "': " +
+                      (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+    const std::vector<PreflightGrid> grids = preflightVdb(path, where);
+    std::string chosen = gridName;
+    try {
+        openvdb::io::File file(path);
+        file.open(/*delayLoad=*/false);
+        const openvdb::GridPtrVecPtr metas = file.readAllGridMetadata();
+        std::vector<std::string> levelSets, all;
+        for (const auto& g : *metas) {
+            const bool isLs = g->getGridClass() == openvdb::GRID_LEVEL_SET &&
+                              (g->isType<openvdb::FloatGrid>() || g->isType<openvdb::DoubleGrid>());
+            if (isLs) levelSets.push_back(inQuotes(g->getName()));
+            all.push_back(inQuotes(g->getName()) + " (" + g->valueType() + ", " +
+                          openvdb::GridBase::gridClassToString(g->getGridClass()) + ")");
+        }
+        if (metas->empty())
+            throw FormatError("importLevelSet: " + where +
+                              " holds no grids (an empty or truncated VDB file)");
+        if (chosen.empty()) {
+            if (levelSets.empty())
+                throw InputError("importLevelSet: " + where +
+                                 " holds no level set (grids: " + join(all) + ")");
+            if (levelSets.size() > 1)
+                throw InputError("importLevelSet: " + where + " holds " +
+                                 std::to_string(levelSets.size()) + " level sets (" +
+                                 join(levelSets) + "); name the one to read (--grid)");
+            chosen = levelSets.front().substr(1, levelSets.front().size() - 2);
+        } else if (!file.hasGrid(chosen)) {
+            throw InputError("importLevelSet: " + where + " has no grid " + inQuotes(chosen) +
+                             " (level sets present: " + join(levelSets) + ")");
+        }
+        // Only float and double trees are preflighted: any other is refused before it is read.
+        requireFloatOrDouble(*file.readGridMetadata(chosen), where);
+        const double need = double(treeBytes(grids, chosen));
+        const double available = double(availableMemoryBytes());
+        if (available > 0.0 && need > available)
+            throw InputError("importLevelSet: reading " + gridLabel(chosen, where) +
+                             " needs about " + formatBytes(need) + ", but " +
+                             formatBytes(available) + " of memory is available");
+        openvdb::GridBase::Ptr base = file.readGrid(chosen);
+        file.close();
+        if (!base)
+            throw FormatError("importLevelSet: " + where + ": grid '" + chosen + "' is unreadable");
+        return base;
+    } catch (const openvdb::Exception& e) {
+        throw FormatError("importLevelSet: " + where + " is not a VDB file or is truncated (" +
+                          e.what() + ")");
+    } catch (const std::ios_base::failure& e) {
+        throw FormatError("importLevelSet: " + where + " is truncated or unreadable (" + e.what() +
+                          ")");
+    } catch (const std::bad_alloc&) {
+        throw InputError("importLevelSet: reading " + where +
+                         " ran out of memory (a corrupt file, or a grid too large for this "
+                         "machine)");
+    }
+}
+
+} // namespace adf::vdb::detail
