@@ -85,3 +85,8 @@ if(ADF_BUILD_TESTS)
             for p in error_vs_bytes depth scaling queries; do test -s '${smoke}/bench/'$p.png; done")
     set_tests_properties(bench_smoke PROPERTIES LABELS slow TIMEOUT 120)
 endif()
+
+# What the VDB preflight costs against OpenVDB's own read (plugins/openvdb/README.md).
+add_executable(adf_vdb_read vdb_read.cpp)
+target_include_directories(adf_vdb_read PRIVATE ${PROJECT_SOURCE_DIR}/plugins/openvdb/src)
+target_link_libraries(adf_vdb_read PRIVATE adf::openvdb OpenVDB::openvdb adf_warnings)

@@ -22,8 +22,8 @@
 #include <array>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <set>
+#include <string_view>
 #include <vector>
 
 namespace adf::vdb::detail {
@@ -57,24 +57,24 @@ public:
         throw FormatError("importLevelSet: " + where_ + " is corrupt (grid '" + grid +
                           "': " + what + at + ")");
     }
-    void need(std::uint64_t n, const std::string& what) const {
+    void need(std::uint64_t n, std::string_view what) const {
         if (n > left())
-            fail(what + " needs " + std::to_string(n) + " bytes, " + std::to_string(left()) +
-                 " left");
+            fail(std::string(what) + " needs " + std::to_string(n) + " bytes, " +
+                 std::to_string(left()) + " left");
     }
-    const char* take(std::uint64_t n, const std::string& what) {
+    const char* take(std::uint64_t n, std::string_view what) {
         need(n, what);
         const char* p = b_.data() + pos;
         pos += n;
         return p;
     }
-    template <typename T> T read(const std::string& what) {
+    template <typename T> T read(std::string_view what) {
         T v;
         std::memcpy(&v, take(sizeof(T), what), sizeof(T));
         return v;
     }
-    std::string string(const std::string& what) {
-        const auto n = read<std::uint32_t>(what + " length");
+    std::string string(std::string_view what) {
+        const auto n = read<std::uint32_t>(what);
         return std::string(take(n, what), n);
     }
 
@@ -106,18 +106,19 @@ struct MetaFacts {
 /// size is what blosc reads) and expand to @p expect bytes (or, with @p padded, to the 128 bytes
 /// OpenVDB pads smaller arrays of its point and delayed-load data to).
 void checkBlosc(const Cursor& c, const char* p, std::uint64_t n, std::uint64_t expect,
-                const std::string& what, bool padded = false) {
-    if (n < kBloscHeader) c.fail(what + ": a blosc chunk of " + std::to_string(n) + " bytes");
+                std::string_view what, bool padded = false) {
+    if (n < kBloscHeader)
+        c.fail(std::string(what) + ": a blosc chunk of " + std::to_string(n) + " bytes");
     std::uint32_t nbytes, cbytes;
     std::memcpy(&nbytes, p + 4, 4);
     std::memcpy(&cbytes, p + 12, 4);
     if (cbytes != n)
-        c.fail(what + ": blosc header says " + std::to_string(cbytes) + " compressed bytes, the " +
-               "chunk holds " + std::to_string(n));
+        c.fail(std::string(what) + ": blosc header says " + std::to_string(cbytes) +
+               " compressed bytes, the " + "chunk holds " + std::to_string(n));
     constexpr std::uint64_t kPadBytes = 128;
     if (nbytes != expect && !(padded && nbytes == kPadBytes && expect <= kPadBytes))
-        c.fail(what + ": blosc chunk expands to " + std::to_string(nbytes) + " bytes, expected " +
-               std::to_string(expect));
+        c.fail(std::string(what) + ": blosc chunk expands to " + std::to_string(nbytes) +
+               " bytes, expected " + std::to_string(expect));
 }
 
 /// DelayedLoadMetadata's value (OpenVDB parses and allocates it even when not delay-loading):
@@ -361,9 +362,11 @@ void walkGrid(Cursor& c, PreflightGrid& g) {
 /// Walks the header, file metadata and grid descriptors of a VDB file (Archive::readHeader,
 /// MetaMap::readMeta, GridDescriptor::read), then each grid (walkGrid).
 std::vector<PreflightGrid> preflightVdb(const std::string& path, const std::string& where) {
-    std::ifstream in(path, std::ios::binary);
-    const std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
-                                  std::istreambuf_iterator<char>());
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    std::vector<char> bytes(in ? std::size_t(in.tellg()) : 0);
+    in.seekg(0);
+    if (!in.read(bytes.data(), std::streamsize(bytes.size())))
+        throw IoError("importLevelSet: cannot read '" + path + "'");
     Cursor c(bytes, where);
     if (c.read<std::int64_t>("magic") != kMagic) c.fail("no VDB magic number");
     const auto version = c.read<std::uint32_t>("file version");
