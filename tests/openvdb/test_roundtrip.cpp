@@ -19,8 +19,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <random>
 
 using namespace adf;
@@ -380,4 +382,128 @@ TEST(SparseField, BoundHoldsAtEveryVoxelOfTheCube) {
                       << " far nodes, worst error / bound " << worst << "\n";
         }
     }
+}
+
+// --- Hard cases (label hardcase, tests/CMakeLists.txt) -------------------------------------
+
+// A level set 10^5 world units from the origin: every active voxel within the claimed bound.
+TEST(HardCase, LevelSet1e5FromTheOrigin) {
+    vdb::initializeOpenVdb();
+    auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+        5.f, openvdb::Vec3f(1e5f, -5e4f, 2.5e4f), 0.25f, 3.f);
+    g->setName("far1e5");
+    roundTrip(g, Mode::Superficial, "far1e5");
+}
+
+// Voxel sizes at the ends of what importLevelSet accepts ([1e-5, 1e5] world units): the same
+// sphere of 10 voxels, within the claimed bound on every active voxel at 2e-5 and at 1e5.
+// OpenVDB itself cannot make a 1e-5 grid (its scale maps refuse scales below about 1.4e-5), so
+// 2e-5 is the smallest a VDB level set can have.
+TEST(HardCase, VoxelSizes2eMinus5And1e5) {
+    vdb::initializeOpenVdb();
+    EXPECT_THROW((void)openvdb::math::Transform::createLinearTransform(1e-5), openvdb::Exception);
+    for (const float vs : {2e-5f, 1e5f}) {
+        auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+            10.f * vs, openvdb::Vec3f(3.f * vs, -2.f * vs, vs), vs, 3.f);
+        g->setName("voxel" + std::to_string(vs));
+        roundTrip(g, Mode::Superficial, g->getName());
+    }
+}
+
+// Fandisk's sharp edges: the ADF's normal (its gradient) on the mesh surface, against the faces'
+// normals. Away from sharp edges (> 2 voxels) it is the face's normal; within a voxel of one, the
+// true distance field's gradient is discontinuous or turns between the two faces, so the ADF's
+// normal must lie between the two faces' normals (on the arc joining them).
+TEST(HardCase, FandiskNormalsNearSharpEdges) {
+    const int resolution = 64;
+    auto src = meshLevelSet("fandisk.off", resolution);
+    const double voxel = src->voxelSize()[0];
+    const vdb::ImportedField imported = vdb::levelSetField(src, {}, "fandisk");
+    BuildOptions options;
+    options.maxError = 0.5 * voxel;
+    options.maxDepth = 0;
+    const Adf adf = buildAdf(*imported.field, options);
+    Query q(adf);
+
+    const vdb::TriangleMesh mesh = vdb::readMesh(kMeshes + "/fandisk.off");
+    auto point = [&](std::uint32_t i) {
+        const auto& p = mesh.points[i];
+        return Vec3(p[0], p[1], p[2]);
+    };
+    std::vector<Vec3> normals;
+    for (const auto& t : mesh.triangles)
+        normals.push_back(
+            glm::normalize(glm::cross(point(t[1]) - point(t[0]), point(t[2]) - point(t[0]))));
+    // Sharp edges: shared by two triangles whose normals differ by more than 30 degrees.
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::size_t>> edges;
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+        for (int k = 0; k < 3; ++k) {
+            std::uint32_t a = mesh.triangles[f][std::size_t(k)];
+            std::uint32_t b = mesh.triangles[f][std::size_t((k + 1) % 3)];
+            edges[{std::min(a, b), std::max(a, b)}].push_back(f);
+        }
+    struct Sharp {
+        Vec3 a, b, n1, n2;
+    };
+    std::vector<Sharp> sharp;
+    for (const auto& [e, faces] : edges)
+        if (faces.size() == 2 && glm::dot(normals[faces[0]], normals[faces[1]]) < std::cos(0.5236))
+            sharp.push_back(
+                {point(e.first), point(e.second), normals[faces[0]], normals[faces[1]]});
+    ASSERT_GT(sharp.size(), 50u);
+    auto angle = [](const Vec3& u, const Vec3& v) {
+        return std::acos(std::clamp(glm::dot(u, v), -1.0, 1.0)) * 180.0 / M_PI;
+    };
+    auto nearest = [&](const Vec3& p, double& dist) {
+        std::size_t best = 0;
+        dist = 1e300;
+        for (std::size_t i = 0; i < sharp.size(); ++i) {
+            const Vec3 ab = sharp[i].b - sharp[i].a;
+            const double t = std::clamp(glm::dot(p - sharp[i].a, ab) / glm::dot(ab, ab), 0.0, 1.0);
+            const double d = glm::length(p - (sharp[i].a + t * ab));
+            if (d < dist) dist = d, best = i;
+        }
+        return best;
+    };
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<double> faceErr, arcErr;
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
+        const auto& t = mesh.triangles[f];
+        for (int s = 0; s < 4; ++s) {
+            double a = u(rng), b = u(rng);
+            if (a + b > 1.0) a = 1.0 - a, b = 1.0 - b;
+            const Vec3 p =
+                point(t[0]) + a * (point(t[1]) - point(t[0])) + b * (point(t[2]) - point(t[0]));
+            const Vec3 g = q.gradient(p);
+            if (!(glm::length(g) > 0.0)) continue;
+            const Vec3 n = glm::normalize(g);
+            double dist = 0.0;
+            const Sharp& e = sharp[nearest(p, dist)];
+            if (dist > 2.0 * voxel) {
+                faceErr.push_back(angle(n, normals[f]));
+            } else if (dist < voxel) {
+                // Off the arc from n1 to n2 by how much the detour through n exceeds it.
+                arcErr.push_back(angle(n, e.n1) + angle(n, e.n2) - angle(e.n1, e.n2));
+            }
+        }
+    }
+    auto percentile = [](std::vector<double> v, double p) {
+        std::sort(v.begin(), v.end());
+        return v[std::size_t(p * double(v.size() - 1))];
+    };
+    ASSERT_GT(faceErr.size(), 5000u);
+    ASSERT_GT(arcErr.size(), 500u);
+    const double face50 = percentile(faceErr, 0.5), face95 = percentile(faceErr, 0.95);
+    const double arc50 = percentile(arcErr, 0.5), arc95 = percentile(arcErr, 0.95);
+    std::cout << "[ figures  ] fandisk@" << resolution << " normals: " << faceErr.size()
+              << " face points > 2 voxels from a sharp edge: median " << face50 << " deg, 95% "
+              << face95 << " deg; " << arcErr.size()
+              << " points within a voxel of one: off the arc between its faces' normals by median "
+              << arc50 << " deg, 95% " << arc95 << " deg\n";
+    // Measured at 64 voxels: 0.44 and 7.3 degrees on faces, 0.14 and 6.5 off the arc.
+    EXPECT_LT(face50, 1.0);
+    EXPECT_LT(face95, 10.0);
+    EXPECT_LT(arc50, 1.0);
+    EXPECT_LT(arc95, 10.0);
 }
