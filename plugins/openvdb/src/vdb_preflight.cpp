@@ -336,6 +336,11 @@ void walkGrid(Cursor& c, PreflightGrid& g) {
     const auto compression = c.read<std::uint32_t>("compression flags");
     const MetaFacts facts = walkMetadata(c);
     walkTransform(c);
+    // One delayed-load entry per leaf, and a leaf takes at least its 64-byte mask: OpenVDB
+    // allocates the arrays from the count before it decompresses them.
+    if (facts.delayedLoadCount > (g.endPos - g.gridPos) / 64)
+        c.fail("delayed-load metadata for " + std::to_string(facts.delayedLoadCount) +
+               " leaves in " + std::to_string(g.endPos - g.gridPos) + " bytes");
     const std::uint64_t valueBytes = treeValueBytes(g.type);
     if (!g.instanceOf.empty() || valueBytes == 0) {
         if (c.pos > g.endPos) c.fail("grid data past its end");
