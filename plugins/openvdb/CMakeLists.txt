@@ -28,6 +28,18 @@ target_include_directories(adf_openvdb PUBLIC
 target_link_libraries(adf_openvdb PUBLIC adf::core OpenVDB::openvdb
     PRIVATE $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)
 
+# Under ADF_SANITIZE, the four OpenVDB-heavy algorithm files (band extension, the source field's
+# sampler, mesh to level set, export) take minutes each to compile instrumented on 2 cores; with
+# ADF_SANITIZE_OPENVDB_ALGORITHMS=OFF (scripts/test.sh, for CI's time) they are compiled plain, and
+# everything else of the plugin (the readers of untrusted bytes included) stays instrumented.
+option(ADF_SANITIZE_OPENVDB_ALGORITHMS
+    "With ADF_SANITIZE, instrument the OpenVDB plugin's heavy algorithm files too" ON)
+if(ADF_SANITIZE AND NOT ADF_SANITIZE_OPENVDB_ALGORITHMS)
+    set_source_files_properties(src/band_extension.cpp src/source_field.cpp
+        src/mesh_to_volume.cpp src/export.cpp
+        PROPERTIES COMPILE_OPTIONS "-fno-sanitize=address,undefined")
+endif()
+
 set_target_properties(adf_openvdb PROPERTIES EXPORT_NAME openvdb)
 install(TARGETS adf_openvdb EXPORT adfTargets ARCHIVE DESTINATION lib LIBRARY DESTINATION lib)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION include)
