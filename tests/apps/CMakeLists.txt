@@ -15,8 +15,8 @@ set_tests_properties(cli.inputs PROPERTIES FIXTURES_SETUP cli_dir LABELS cpu)
 set_tests_properties(cli.inputs_vdb PROPERTIES FIXTURES_SETUP cli_inputs FIXTURES_REQUIRED cli_dir
     LABELS cpu)
 
-set(_cases help usage convert_mesh convert_vdb open_mesh bad_input same_file check_fails
-        export_errors digest frames_patterns frames_skip frames_errors)
+set(_cases help usage convert_mesh convert_vdb open_mesh bad_input corrupt_vdb same_file
+        check_fails export_errors digest frames_patterns frames_skip frames_errors)
 if(TARGET adf_render) # `adf render` of a sequence, on the CPU and through OpenGL
     list(APPEND _cases frames_render)
 endif()
@@ -29,3 +29,11 @@ endforeach()
 if(TEST cli.frames_render)
     set_tests_properties(cli.frames_render PROPERTIES LABELS gl)
 endif()
+
+# `adf convert` and `adf export` killed (SIGKILL) at seeded random moments while writing onto an
+# existing output: the old file or a complete new one, never a broken one; stale temporaries
+# removed by the next run.
+add_test(NAME interrupted_write
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupted_write.sh $<TARGET_FILE:adf>
+            ${ADF_TEST_MESH_DIR} ${CMAKE_CURRENT_BINARY_DIR}/interrupted_write 15)
+set_tests_properties(interrupted_write PROPERTIES LABELS cpu TIMEOUT 300)
