@@ -1,6 +1,6 @@
 # The CMake package: `cmake --install <build> --prefix P` puts lib/cmake/adf/adfConfig.cmake,
 # adfConfigVersion.cmake and adfTargets.cmake (the adf::core, adf::openvdb, adf::trace, adf::render,
-# adf::openexr that were built) under P, so another project can
+# adf::openexr, adf::tetgen that were built) under P, so another project can
 #     find_package(adf 0.1 CONFIG REQUIRED [COMPONENTS openvdb render ...])
 #     target_link_libraries(app PRIVATE adf::core adf::openvdb)
 # with CMAKE_PREFIX_PATH=P. examples/cpp is such a project; scripts/test_install.sh builds it.
@@ -11,7 +11,7 @@ set(ADF_INSTALL_CMAKEDIR lib/cmake/adf CACHE STRING
 
 # The parts the config offers as components, in dependency order; each is target adf_<part>.
 set(ADF_EXPORTED_PARTS)
-foreach(part core openvdb trace render openexr)
+foreach(part core openvdb trace render openexr tetgen)
     if(TARGET adf_${part})
         list(APPEND ADF_EXPORTED_PARTS ${part})
     endif()

@@ -34,6 +34,11 @@ if(TARGET adf::openvdb)
     target_link_libraries(_adf PRIVATE adf::openvdb)
     target_compile_definitions(_adf PRIVATE ADF_PY_HAVE_OPENVDB)
 endif()
+if(TARGET adf::tetgen)
+    target_sources(_adf PRIVATE src/tetgen_bindings.cpp)
+    target_link_libraries(_adf PRIVATE adf::tetgen)
+    target_compile_definitions(_adf PRIVATE ADF_PY_HAVE_TETGEN)
+endif()
 if(TARGET adf_trace)
     target_sources(_adf PRIVATE src/render_bindings.cpp)
     target_link_libraries(_adf PRIVATE adf::trace)
@@ -57,6 +62,7 @@ set(ADF_PYTHON_FILES
     adf/_field.py
     adf/_arrays.py
     adf/_render.py
+    adf/_tetmesh.py
     adf/plots.py
     adf/_adf.pyi
     adf/py.typed)

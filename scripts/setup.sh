@@ -14,7 +14,7 @@ packages=(
     python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib python3-imath
     python3-pip python3-build python3-venv python3-setuptools python3-wheel
     libgtest-dev libgmock-dev libbenchmark-dev xvfb xauth
-    libimgui-dev libcli11-dev nlohmann-json3-dev glslang-tools libcgal-demo
+    libimgui-dev libcli11-dev nlohmann-json3-dev glslang-tools libcgal-demo python3-meshio
     clang-14 libclang-rt-14-dev
 )
 

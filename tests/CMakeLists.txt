@@ -10,7 +10,8 @@ endfunction()
 
 add_subdirectory(core)
 # The other stages' tests, when their folder and the target they test are both there.
-foreach(pair "openvdb:adf_openvdb" "render:adf_render" "openexr:adf_openexr" "apps:adf")
+foreach(pair "openvdb:adf_openvdb" "render:adf_render" "openexr:adf_openexr" "tetgen:adf_tetgen"
+        "apps:adf")
     string(REPLACE ":" ";" pair "${pair}")
     list(GET pair 0 part)
     list(GET pair 1 target)

@@ -57,7 +57,7 @@ __version__: str = _adf.__version__
 
 #: Which optional parts this build has: ``openvdb`` (convert, to_vdb), ``render_cpu``
 #: (render, render_aovs with backend="cpu", morphs included), ``render_gl`` (backend="gl"), and
-#: the ``max_level`` and ``format_version`` of packed ADFs.
+#: ``tetgen`` (tetmesh), the ``max_level`` and ``format_version`` of packed ADFs.
 features: Dict[str, Any] = dict(_adf.features())
 
 __all__ = [
@@ -76,6 +76,11 @@ if features["openvdb"]:
     __all__ += ["convert"]
 else:  # a function that is not built is not there
     del convert
+
+if features.get("tetgen"):
+    from ._tetmesh import TetMesh, tetmesh
+
+    __all__ += ["TetMesh", "tetmesh"]
 
 if features["render_cpu"]:
     from ._render import Camera, render, render_aovs, write_png

@@ -126,3 +126,21 @@ def render(
     morph_fit: bool,
 ) -> Dict[str, np.ndarray]: ...
 def write_png(rgba: npt.NDArray[np.uint8], path: str) -> None: ...
+
+# Present when the TetGen plugin (plugins/tetgen) is built.
+def tetmesh(
+    adf: Adf,
+    isovalue: float,
+    edge_length: float,
+    size: str,
+    radius_edge: float,
+    min_dihedral: float,
+    max_dihedral: float,
+    max_volume: float,
+    remesh_iterations: int,
+    time_limit: float,
+    progress: _Progress,
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], str]: ...
+def write_tetmesh(
+    points: npt.NDArray[np.float64], tets: npt.NDArray[np.int64], path: str
+) -> None: ...

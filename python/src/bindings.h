@@ -73,5 +73,7 @@ template <class Work> auto withProgress(py::object callback, Work&& work) {
 void bindVdb(py::module_& m);
 /// The render part (src/render); defined only when the renderer is built.
 void bindRender(py::module_& m);
+/// The tet mesh part (plugins/tetgen); defined only when the plugin is built.
+void bindTetgen(py::module_& m);
 
 } // namespace adf::python

@@ -239,6 +239,11 @@ py::dict features() {
 #else
     d["render_gl"] = false;
 #endif
+#ifdef ADF_PY_HAVE_TETGEN
+    d["tetgen"] = true;
+#else
+    d["tetgen"] = false;
+#endif
     d["max_level"] = int(ADF_MAX_LEVEL);
     d["format_version"] = int(ADF_FORMAT_VERSION);
     return d;
@@ -336,5 +341,8 @@ PYBIND11_MODULE(_adf, m) {
 #endif
 #ifdef ADF_PY_HAVE_TRACE
     bindRender(m);
+#endif
+#ifdef ADF_PY_HAVE_TETGEN
+    bindTetgen(m);
 #endif
 }

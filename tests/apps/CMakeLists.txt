@@ -15,8 +15,12 @@ set_tests_properties(cli.inputs PROPERTIES FIXTURES_SETUP cli_dir LABELS cpu)
 set_tests_properties(cli.inputs_vdb PROPERTIES FIXTURES_SETUP cli_inputs FIXTURES_REQUIRED cli_dir
     LABELS cpu)
 
-foreach(case help usage convert_mesh convert_vdb open_mesh bad_input same_file check_fails
-        export_errors digest)
+set(_cases help usage convert_mesh convert_vdb open_mesh bad_input same_file check_fails
+    export_errors digest)
+if(TARGET adf::tetgen)
+    list(APPEND _cases tetmesh tetmesh_errors)
+endif()
+foreach(case ${_cases})
     add_test(NAME cli.${case}
         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${case} $<TARGET_FILE:adf>
                 ${ADF_TEST_MESH_DIR} ${_work}/inputs ${_work}/${case})

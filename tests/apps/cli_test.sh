@@ -153,6 +153,49 @@ digest)
     run 0 info here.adf; expect_out "digest       $moved"
     expect_only sub moved.adf here.adf
     ;;
+tetmesh)
+    run 0 build sphere -o s.adf --max-depth 5
+    run 0 tetmesh s.adf s.vtu; expect_out "tets"; expect_out "dihedral"; expect_out "wrote"
+    run 0 tetmesh s.adf s.msh --size auto; expect_out "radius-edge"
+    run 0 tetmesh s.adf s.mesh --edge-length 0.1 --min-dihedral 10 --radius-edge 1.4
+    run 0 tetmesh s.adf s.node --json; expect_out '"min_dihedral"'; expect_out '"timings"'
+    grep -q "<VTKFile" s.vtu || fail "s.vtu is not VTK XML"
+    grep -q '^\$MeshFormat' s.msh || fail "s.msh is not Gmsh"
+    [ "$(head -1 s.ele | cut -d' ' -f2)" = 4 ] || fail "s.ele is not a TetGen .ele"
+    expect_only s.adf s.vtu s.msh s.mesh s.node s.ele
+    ;;
+tetmesh_errors)
+    run 0 build sphere -o s.adf --max-depth 4
+    run 2 tetmesh missing.adf out.vtu; expect_err "no such file"
+    run 2 tetmesh s.adf out.xyz; expect_err "unknown output format"; expect_one_line_err
+    run 1 tetmesh s.adf out.vtu --size magic; expect_err "--size must be edge or auto"
+    run 2 tetmesh s.adf out.vtu --radius-edge 0.5; expect_err "--radius-edge"
+    run 2 tetmesh s.adf out.vtu --isovalue 50; expect_err "not closed inside the domain"
+    expect_one_line_err
+    run 2 tetmesh s.adf out.vtu --isovalue -50; expect_err "no iso-surface"
+    head -c 100 s.adf >cut.adf
+    run 2 tetmesh cut.adf out.vtu; expect_err "cut.adf"
+    cp s.adf same.vtu
+    run 2 tetmesh same.vtu same.vtu; expect_err "is the input"
+    # Two overlapping unit cubes: each closed, together self-intersecting. TetGen's child fails.
+    {
+        echo "OFF"; echo "16 24 0"
+        for o in "" .5; do # the second cube is the first moved by (0.5, 0.5, 0.5)
+            for c in 0 1 2 3 4 5 6 7; do
+                echo "$((c & 1))$o $(((c >> 1) & 1))$o $(((c >> 2) & 1))$o"
+            done
+        done
+        for b in 0 8; do
+            for q in "0 2 3 1" "4 5 7 6" "0 1 5 4" "2 6 7 3" "0 4 6 2" "1 3 7 5"; do
+                set -- $q
+                echo "3 $(($1 + b)) $(($2 + b)) $(($3 + b))"; echo "3 $(($1 + b)) $(($3 + b)) $(($4 + b))"
+            done
+        done
+    } >cubes.off
+    run 2 tetmesh cubes.off out.vtu; expect_err "intersects itself"; expect_one_line_err
+    run 2 tetmesh "$MESHES/elephant-with-holes.off" out.vtu; expect_err "not a closed 2-manifold"
+    expect_only s.adf cut.adf same.vtu cubes.off
+    ;;
 *)
     fail "unknown case"
     ;;

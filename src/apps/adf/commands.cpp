@@ -15,6 +15,9 @@ int runConvert(const std::vector<std::string>& args);
 int runExport(const std::vector<std::string>& args);
 int runCheck(const std::vector<std::string>& args);
 #endif
+#ifdef ADF_HAVE_TETGEN
+int runTetmesh(const std::vector<std::string>& args);
+#endif
 
 const std::vector<Command>& commands() {
     static const std::vector<Command> table = {
@@ -28,6 +31,10 @@ const std::vector<Command>& commands() {
         {"convert", "convert a VDB level set or a closed mesh into an ADF", runConvert},
         {"export", "sample an ADF back into an OpenVDB narrow-band level set", runExport},
         {"check", "re-measure an ADF against its source; exit 4 if the bound breaks", runCheck},
+#endif
+#ifdef ADF_HAVE_TETGEN // cmd_tetmesh.cpp (plugins/tetgen)
+        {"tetmesh", "mesh an ADF's interior with tetrahedra (TetGen): .vtu .msh .mesh .node",
+         runTetmesh},
 #endif
     };
     return table;

@@ -1,0 +1,165 @@
+#pragma once
+
+/// @file tetmesh.h
+/// @brief Tetrahedral meshes of an ADF's interior (the last stage of the pipeline): the ADF's
+/// iso-surface is extracted as a closed 2-manifold (marching tetrahedra), remeshed isotropically
+/// with every vertex projected back onto the iso-surface, and tetrahedralized by TetGen in a
+/// child process. Free of TetGen types: only src/tetgen_child.cpp includes tetgen.h.
+
+#include <adf/core/progress.h>
+#include <adf/core/types.h>
+#include <adf/pack/packed_adf.h>
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace adf::tet {
+
+/// @brief An indexed triangle mesh, outward-facing (counter-clockwise seen from outside).
+struct SurfaceMesh {
+    std::vector<Vec3> points;
+    std::vector<std::array<std::uint32_t, 3>> triangles;
+};
+
+/// @brief A tetrahedral mesh: each tet (a, b, c, d) is positively oriented,
+/// det[b - a, c - a, d - a] > 0.
+struct TetMesh {
+    std::vector<Vec3> points;
+    std::vector<std::array<std::uint32_t, 4>> tets;
+};
+
+/// @brief How the surface and the tets are sized and how hard TetGen works on quality.
+struct TetMeshOptions {
+    double isovalue = std::numeric_limits<double>::quiet_NaN(); ///< iso-surface meshed, world
+                                                                ///< units; NaN = the build's
+    double edgeLength = 0.0;    ///< target edge length, world units; 0 = the finest cell's side
+    bool autoSize = false;      ///< edge lengths from the octree: the side of the leaf at each
+                                ///< surface point (between 1 and 8 finest cells); tets inside grade
+    double radiusEdge = 1.5;    ///< TetGen -q: largest circumradius / shortest edge of a tet
+    double minDihedral = 12.0;  ///< TetGen -q: smallest dihedral angle asked for, degrees
+    double maxDihedral = 140.0; ///< TetGen -o/: largest dihedral angle the optimisation (-O)
+                                ///< works towards, degrees
+    double maxVolume = 0.0;     ///< TetGen -a: largest tet volume; 0 = that of a regular tet of
+                                ///< edgeLength (none with autoSize), < 0 = no limit
+    int remeshIterations = 10;  ///< isotropic remeshing passes
+    double timeLimitSeconds = 600.0; ///< TetGen's child process is killed after this long
+};
+
+/// @brief Edge statistics of a triangle mesh: closed 2-manifold iff every edge has two faces of
+/// opposite orientation and every vertex's faces form one fan.
+struct SurfaceTopology {
+    std::uint64_t boundaryEdges = 0;       ///< edges of one triangle
+    std::uint64_t nonManifoldEdges = 0;    ///< edges of three triangles or more
+    std::uint64_t misorientedEdges = 0;    ///< edges of two triangles that run it the same way
+    std::uint64_t nonManifoldVertices = 0; ///< vertices whose triangles form several fans
+    std::uint64_t degenerateTriangles = 0; ///< triangles with a repeated vertex
+    std::uint64_t unusedPoints = 0;        ///< points of no triangle
+    [[nodiscard]] bool isClosedManifold() const {
+        return boundaryEdges == 0 && nonManifoldEdges == 0 && misorientedEdges == 0 &&
+               nonManifoldVertices == 0 && degenerateTriangles == 0;
+    }
+    /// One phrase naming what is wrong ("" when closed and manifold).
+    [[nodiscard]] std::string problem() const;
+};
+
+[[nodiscard]] SurfaceTopology surfaceTopology(const SurfaceMesh& mesh);
+
+/// @brief Quality of a tet mesh, what a simulation code checks.
+struct TetQuality {
+    std::uint64_t tets = 0, points = 0, boundaryTriangles = 0;
+    double volume = 0.0;        ///< sum of the tets' volumes
+    double minVolume = 0.0;     ///< smallest tet volume (> 0: none inverted or flat)
+    double minDihedral = 0.0;   ///< degrees
+    double maxDihedral = 0.0;   ///< degrees
+    double maxRadiusEdge = 0.0; ///< worst circumradius / shortest edge (regular: 0.612)
+    std::array<std::uint64_t, 18> dihedralHistogram{}; ///< dihedral angles per 10-degree bin
+};
+
+[[nodiscard]] TetQuality measureQuality(const TetMesh& mesh);
+
+/// @brief The triangles that bound @p mesh (faces of one tet), outward-facing, on the tet mesh's
+/// points.
+[[nodiscard]] SurfaceMesh boundarySurface(const TetMesh& mesh);
+
+/// @brief Volume enclosed by a closed outward-facing surface (divergence theorem).
+[[nodiscard]] double enclosedVolume(const SurfaceMesh& mesh);
+
+/// @brief What tetmesh() did, stage by stage.
+struct TetMeshReport {
+    double isovalue = 0.0;
+    double edgeLength = 0.0;          ///< target edge length used (auto: the smallest)
+    double sampleSpacing = 0.0;       ///< spacing of the marching-tetrahedra grid, world units
+    double projectionTolerance = 0.0; ///< the |d(p) - iso| the projection aims at
+    double maxSurfaceDeviation = 0.0; ///< largest |d(p) - iso| over the surface vertices (the
+                                      ///< ADF): above the tolerance where a move would fold
+    double surfaceBound = 0.0; ///< ADF bound + max(tolerance, deviation): surface vertices lie
+                               ///< within this of the true iso-surface (where |grad| ~ 1)
+    std::uint64_t extractedTriangles = 0, surfaceTriangles = 0, surfacePoints = 0;
+    double surfaceMinAngle = 0.0; ///< smallest triangle angle of the remeshed surface, degrees
+    std::string switches;         ///< TetGen's switches
+    TetQuality quality;
+    double extractSeconds = 0.0, remeshSeconds = 0.0, tetgenSeconds = 0.0, totalSeconds = 0.0;
+};
+
+/// @brief Stage 1: the iso-surface of @p adf by marching tetrahedra on a grid of about
+/// @p spacing over the domain (see iso_surface.cpp for why the result is a closed 2-manifold).
+/// @throw InputError if the inside (d < iso) reaches the domain's boundary, so the iso-surface
+/// is not closed inside the domain, or if there is no iso-surface
+[[nodiscard]] SurfaceMesh extractIsoSurface(const Adf& adf, double isovalue, double spacing,
+                                            const ProgressFn& progress = {});
+
+/// @brief How close the remesher brings each vertex to {d = iso}: 1/1000 of the finest cell.
+[[nodiscard]] double projectionTolerance(const Adf& adf);
+
+/// @brief Stage 2: isotropic remeshing (split, collapse, flip, tangential smoothing) towards
+/// edges of @p edgeLength (autoSize: the local leaf's side, at least @p edgeLength), every
+/// vertex projected onto the iso-surface by Newton steps on the ADF's distance and gradient.
+/// @return the largest |d(p) - iso| left over the vertices
+double remeshSurface(SurfaceMesh& mesh, const Adf& adf, double isovalue, double edgeLength,
+                     bool autoSize, int iterations, const ProgressFn& progress = {});
+
+/// @brief Stage 3: TetGen on a closed surface, in a child process (fork) with a time limit.
+/// The boundary is kept (-Y): the tet mesh's boundary is @p surface.
+/// @throw InputError naming what TetGen rejected (a self-intersection, a tiny feature);
+///        std::runtime_error if TetGen crashed, ran out of time or memory
+[[nodiscard]] TetMesh tetrahedralize(const SurfaceMesh& surface, const std::string& switches,
+                                     double timeLimitSeconds);
+
+/// @brief TetGen's switches for @p options ("pq1.5/12O7/7o/140YzQa0.1" and the like).
+[[nodiscard]] std::string tetgenSwitches(const TetMeshOptions& options, double edgeLength);
+
+/// @brief Stages 1 and 2 with the options checked and the closed-manifold check after
+/// remeshing; fills the surface part of @p report. @throw as tetmesh()
+[[nodiscard]] SurfaceMesh tetSurface(const Adf& adf, const TetMeshOptions& options,
+                                     TetMeshReport& report, const ProgressFn& progress = {});
+
+/// @brief Stage 3 and the quality measures of a closed 2-manifold @p surface (tetSurface's, or a
+/// mesh made elsewhere, meshed as it is); fills the rest of @p report (edgeLength, if set, sizes
+/// the tets). @throw InputError if @p surface is not a closed 2-manifold; as tetrahedralize()
+[[nodiscard]] TetMesh tetmeshSurface(const SurfaceMesh& surface, const TetMeshOptions& options,
+                                     TetMeshReport& report, const ProgressFn& progress = {});
+
+/// @brief The whole pipeline: tetSurface() then tetmeshSurface(). @throw InputError (bad options,
+/// no closed surface, TetGen rejects it), std::runtime_error (TetGen failed)
+[[nodiscard]] TetMesh tetmesh(const Adf& adf, const TetMeshOptions& options,
+                              TetMeshReport* report = nullptr, const ProgressFn& progress = {});
+
+/// @brief Write @p mesh by the extension of @p path: .vtu (VTK XML, ascii), .msh (Gmsh 4.1
+/// ascii), .mesh (Medit), .node (TetGen: also writes the .ele next to it). Each file is written
+/// atomically. @throw InputError on an unknown extension; IoError if a file cannot be written
+void writeTetMesh(const TetMesh& mesh, const std::string& path);
+
+/// @brief True if @p path has an extension writeTetMesh() knows.
+[[nodiscard]] bool isTetMeshPath(const std::string& path);
+
+/// @brief The report as one JSON object (keys: tets, points, boundary_triangles, volume,
+/// min_volume, min_dihedral, max_dihedral, max_radius_edge, dihedral_histogram, isovalue,
+/// edge_length, sample_spacing, surface {...}, switches, timings {...}).
+[[nodiscard]] std::string reportJson(const TetMeshReport& report);
+/// @brief The same for people.
+[[nodiscard]] std::string reportText(const TetMeshReport& report);
+
+} // namespace adf::tet

@@ -1,0 +1,164 @@
+// The pipeline of tetmesh(): options checked once, then surface (iso_surface.cpp), remeshing
+// (remesh.cpp), the closed-manifold check, TetGen (tetgen_child.cpp) and the quality measures
+// (quality.cpp); and the report, as text and as JSON.
+
+#include <adf/tetgen/tetmesh.h>
+
+#include <adf/core/error.h>
+
+#include <glm/geometric.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace adf::tet {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+void checkOptions(const TetMeshOptions& o) {
+    const auto bad = [](const std::string& m) { throw InputError(m); };
+    if (!(o.edgeLength >= 0.0) || !std::isfinite(o.edgeLength))
+        bad("--edge-length must be positive, got " + std::to_string(o.edgeLength));
+    if (!(o.radiusEdge >= 1.0) || !std::isfinite(o.radiusEdge))
+        bad("--radius-edge must be at least 1 (TetGen does not terminate below), got " +
+            std::to_string(o.radiusEdge));
+    if (!(o.minDihedral >= 0.0 && o.minDihedral <= 30.0))
+        bad("--min-dihedral must be in [0, 30] degrees, got " + std::to_string(o.minDihedral));
+    if (!(o.maxDihedral >= 90.0 && o.maxDihedral <= 179.0))
+        bad("--max-dihedral must be in [90, 179] degrees, got " + std::to_string(o.maxDihedral));
+    if (std::isnan(o.maxVolume) || std::isinf(o.maxVolume)) bad("--max-volume must be finite");
+    if (o.remeshIterations < 0 || o.remeshIterations > 100)
+        bad("the remeshing iterations must be in [0, 100]");
+    if (!(o.timeLimitSeconds > 0.0)) bad("the time limit must be positive");
+    if (!std::isnan(o.isovalue) && !std::isfinite(o.isovalue)) bad("--isovalue must be finite");
+}
+
+double smallestAngle(const SurfaceMesh& s) {
+    double worst = 180.0;
+    for (const auto& t : s.triangles)
+        for (int k = 0; k < 3; ++k) {
+            const Vec3 u = s.points[t[(k + 1) % 3]] - s.points[t[k]];
+            const Vec3 w = s.points[t[(k + 2) % 3]] - s.points[t[k]];
+            const double c = glm::dot(u, w) / (glm::length(u) * glm::length(w));
+            worst = std::min(worst, std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI);
+        }
+    return worst;
+}
+
+} // namespace
+
+SurfaceMesh tetSurface(const Adf& adf, const TetMeshOptions& options, TetMeshReport& r,
+                       const ProgressFn& progress) {
+    checkOptions(options);
+    r = {};
+    r.isovalue = std::isnan(options.isovalue) ? adf.options.isovalue : options.isovalue;
+    const double finest = adf.frame.cellSize(adf.depth);
+    r.edgeLength = options.edgeLength > 0.0 ? options.edgeLength : finest;
+    // Sampling finer than the finest cell finds no more of the surface; coarser than the edge
+    // length would lose features the edges can hold.
+    r.sampleSpacing = std::min(finest, r.edgeLength);
+
+    auto t = std::chrono::steady_clock::now();
+    SurfaceMesh surface = extractIsoSurface(adf, r.isovalue, r.sampleSpacing, progress);
+    r.extractedTriangles = surface.triangles.size();
+    r.extractSeconds = secondsSince(t);
+
+    t = std::chrono::steady_clock::now();
+    r.maxSurfaceDeviation = remeshSurface(surface, adf, r.isovalue, r.edgeLength, options.autoSize,
+                                          options.remeshIterations, progress);
+    r.remeshSeconds = secondsSince(t);
+    r.projectionTolerance = projectionTolerance(adf);
+    r.surfaceBound = adf.bound.absolute + std::max(r.projectionTolerance, r.maxSurfaceDeviation);
+    if (const SurfaceTopology topo = surfaceTopology(surface); !topo.isClosedManifold())
+        throw std::logic_error("the remeshed surface is not a closed 2-manifold: " +
+                               topo.problem());
+    return surface;
+}
+
+TetMesh tetmeshSurface(const SurfaceMesh& surface, const TetMeshOptions& options, TetMeshReport& r,
+                       const ProgressFn& progress) {
+    checkOptions(options);
+    if (const SurfaceTopology topo = surfaceTopology(surface); !topo.isClosedManifold())
+        throw InputError("the surface is not a closed 2-manifold: " + topo.problem());
+    r.surfaceTriangles = surface.triangles.size();
+    r.surfacePoints = surface.points.size();
+    r.surfaceMinAngle = smallestAngle(surface);
+    const auto t = std::chrono::steady_clock::now();
+    r.switches = tetgenSwitches(options, r.edgeLength);
+    if (progress) progress("tetgen", 0.0);
+    TetMesh mesh = tetrahedralize(surface, r.switches, options.timeLimitSeconds);
+    if (progress) progress("tetgen", 1.0);
+    r.tetgenSeconds = secondsSince(t);
+    if (mesh.tets.empty()) throw InputError("TetGen made no tetrahedra of the surface");
+    r.quality = measureQuality(mesh);
+    r.totalSeconds = r.extractSeconds + r.remeshSeconds + r.tetgenSeconds;
+    return mesh;
+}
+
+TetMesh tetmesh(const Adf& adf, const TetMeshOptions& options, TetMeshReport* report,
+                const ProgressFn& progress) {
+    TetMeshReport r;
+    const SurfaceMesh surface = tetSurface(adf, options, r, progress);
+    TetMesh mesh = tetmeshSurface(surface, options, r, progress);
+    if (report) *report = r;
+    return mesh;
+}
+
+std::string reportJson(const TetMeshReport& r) {
+    std::ostringstream o;
+    o.precision(10);
+    const TetQuality& q = r.quality;
+    o << "{\"tets\": " << q.tets << ", \"points\": " << q.points
+      << ", \"boundary_triangles\": " << q.boundaryTriangles << ", \"volume\": " << q.volume
+      << ", \"min_volume\": " << q.minVolume << ", \"min_dihedral\": " << q.minDihedral
+      << ", \"max_dihedral\": " << q.maxDihedral << ", \"max_radius_edge\": " << q.maxRadiusEdge
+      << ", \"dihedral_histogram\": [";
+    for (std::size_t i = 0; i < q.dihedralHistogram.size(); ++i)
+        o << (i ? ", " : "") << q.dihedralHistogram[i];
+    o << "], \"isovalue\": " << r.isovalue << ", \"edge_length\": " << r.edgeLength
+      << ", \"sample_spacing\": " << r.sampleSpacing
+      << ", \"surface\": {\"extracted_triangles\": " << r.extractedTriangles
+      << ", \"triangles\": " << r.surfaceTriangles << ", \"points\": " << r.surfacePoints
+      << ", \"min_angle\": " << r.surfaceMinAngle
+      << ", \"max_deviation\": " << r.maxSurfaceDeviation
+      << ", \"projection_tolerance\": " << r.projectionTolerance
+      << ", \"bound\": " << r.surfaceBound << "}, \"switches\": \"" << r.switches
+      << "\", \"timings\": {\"extract\": " << r.extractSeconds
+      << ", \"remesh\": " << r.remeshSeconds << ", \"tetgen\": " << r.tetgenSeconds
+      << ", \"total\": " << r.totalSeconds << "}}\n";
+    return o.str();
+}
+
+std::string reportText(const TetMeshReport& r) {
+    std::ostringstream o;
+    o.precision(6);
+    const TetQuality& q = r.quality;
+    o << "tets         " << q.tets << " on " << q.points << " points, " << q.boundaryTriangles
+      << " boundary triangles\n"
+      << "volume       " << q.volume << " (smallest tet " << q.minVolume << ")\n"
+      << "dihedral     " << q.minDihedral << " to " << q.maxDihedral << " degrees\n"
+      << "radius-edge  " << q.maxRadiusEdge << " at worst\n"
+      << "histogram    dihedral angles per 10 degrees:";
+    for (std::uint64_t n : q.dihedralHistogram) o << ' ' << n;
+    o << '\n';
+    if (r.extractedTriangles > 0) // an ADF's surface (not a mesh file meshed as it is)
+        o << "surface      isovalue " << r.isovalue << ", edge length " << r.edgeLength << ", "
+          << r.extractedTriangles << " triangles extracted at spacing " << r.sampleSpacing
+          << ", remeshed to " << r.surfaceTriangles << " (smallest angle " << r.surfaceMinAngle
+          << " degrees)\n"
+          << "deviation    |d - iso| <= " << r.maxSurfaceDeviation << " at every surface vertex "
+          << "(tolerance " << r.projectionTolerance << "; within " << r.surfaceBound
+          << " of the true surface)\n";
+    o << "tetgen       -" << r.switches << "\n"
+      << "time         extract " << r.extractSeconds << " s, remesh " << r.remeshSeconds
+      << " s, tetgen " << r.tetgenSeconds << " s, total " << r.totalSeconds << " s\n";
+    return o.str();
+}
+
+} // namespace adf::tet

@@ -1,0 +1,122 @@
+// adf tetmesh: a tetrahedral mesh of an ADF's interior (plugins/tetgen).
+
+#include "cli.h"
+
+#include <adf/adf.h>
+#include <adf/tetgen/tetmesh.h>
+#ifdef ADF_HAVE_OPENVDB
+#include <adf/openvdb/mesh.h>
+#endif
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iostream>
+
+namespace adf::cli {
+
+namespace {
+
+#ifdef ADF_HAVE_OPENVDB
+tet::SurfaceMesh readSurface(const std::string& path) {
+    const vdb::TriangleMesh file = vdb::readMesh(path);
+    tet::SurfaceMesh surface;
+    for (const auto& p : file.points) surface.points.emplace_back(p[0], p[1], p[2]);
+    surface.triangles = file.triangles;
+    return surface;
+}
+
+void writeSurface(const tet::SurfaceMesh& surface, const std::string& path) {
+    vdb::TriangleMesh file;
+    for (const auto& p : surface.points)
+        file.points.push_back({float(p.x), float(p.y), float(p.z)});
+    file.triangles = surface.triangles;
+    vdb::writeMesh(file, path, true);
+}
+#endif
+
+} // namespace
+
+int runTetmesh(const std::vector<std::string>& args) {
+    CLI::App app{"Mesh the interior of an ADF's iso-surface with tetrahedra: the surface is "
+                 "extracted (marching tetrahedra), remeshed isotropically onto the iso-surface and "
+                 "tetrahedralized by TetGen (in a child process) with quality bounds. The format "
+                 "comes from OUT's extension: .vtu (VTK), .msh (Gmsh 4.1), .mesh (Medit), .node "
+                 "(TetGen, with the .ele next to it); written atomically. Prints the mesh's "
+                 "quality. IN may also be a closed triangle mesh (.off .obj .stl .ply), meshed by "
+                 "TetGen as it is.",
+                 "adf tetmesh"};
+    std::string in, out, size = "edge", surfaceOut;
+    tet::TetMeshOptions options;
+    bool json = false;
+    app.add_option("IN", in, "input .adf file (or a closed triangle mesh)")->required();
+    app.add_option("OUT", out, "output .vtu, .msh, .mesh or .node")->required();
+    app.add_option("--isovalue", options.isovalue,
+                   "iso-surface to mesh, world units (default: the ADF's build isovalue)");
+    app.add_option("--edge-length", options.edgeLength,
+                   "target edge length, world units (default: the finest cell's side)");
+    app.add_option("--size", size,
+                   "edge: every edge near --edge-length, tets of that size inside; auto: edges "
+                   "as long as the octree's leaves on the surface (1 to 8 times --edge-length), "
+                   "tets growing inside")
+        ->capture_default_str();
+    app.add_option("--radius-edge", options.radiusEdge,
+                   "TetGen -q: largest circumradius / shortest edge")
+        ->capture_default_str();
+    app.add_option("--min-dihedral", options.minDihedral,
+                   "TetGen -q: smallest dihedral angle asked for, degrees")
+        ->capture_default_str();
+    app.add_option("--max-dihedral", options.maxDihedral,
+                   "TetGen -o/: largest dihedral angle the optimisation works towards, degrees")
+        ->capture_default_str();
+    app.add_option("--max-volume", options.maxVolume,
+                   "TetGen -a: largest tet volume (default: a regular tet of --edge-length; "
+                   "negative: none)");
+    app.add_option("--remesh-iterations", options.remeshIterations, "isotropic remeshing passes")
+        ->capture_default_str();
+    app.add_option("--time-limit", options.timeLimitSeconds, "TetGen's time limit, seconds")
+        ->capture_default_str();
+#ifdef ADF_HAVE_OPENVDB
+    app.add_option("--surface", surfaceOut,
+                   "also write the remeshed surface TetGen was given (.off .obj .stl .ply)");
+#endif
+    app.add_flag("--json", json, "print the report as one JSON object");
+    if (const int code = parse(app, args); code >= 0) return code;
+    if (size != "edge" && size != "auto")
+        throw UsageError("--size must be edge or auto, got '" + size + "'");
+    options.autoSize = size == "auto";
+    if (!std::filesystem::exists(in)) throw IoError("cannot open '" + in + "': no such file");
+    if (!tet::isTetMeshPath(out))
+        throw InputError("unknown output format of '" + out + "' (use .vtu, .msh, .mesh or .node)");
+    if (sameFile(in, out))
+        throw InputError("the output " + out + " is the input; refusing to overwrite it");
+    if (!surfaceOut.empty() && sameFile(in, surfaceOut))
+        throw InputError("the surface output " + surfaceOut +
+                         " is the input; refusing to "
+                         "overwrite it");
+
+    tet::TetMeshReport report;
+    tet::SurfaceMesh surface;
+    const ProgressFn progress = terminalProgress("tetmesh");
+#ifdef ADF_HAVE_OPENVDB
+    if (vdb::isMeshPath(in)) {
+        surface = readSurface(in);
+        report.edgeLength = options.edgeLength;
+        if (const tet::SurfaceTopology t = tet::surfaceTopology(surface); !t.isClosedManifold())
+            throw InputError(in + " is not a closed 2-manifold: " + t.problem());
+    } else
+#endif
+        surface = tet::tetSurface(loadAdf(in), options, report, progress);
+#ifdef ADF_HAVE_OPENVDB
+    // Before TetGen runs, so that a surface TetGen rejects can be looked at.
+    if (!surfaceOut.empty()) writeSurface(surface, surfaceOut);
+#endif
+    const tet::TetMesh mesh = tet::tetmeshSurface(surface, options, report, progress);
+    endProgress();
+    tet::writeTetMesh(mesh, out);
+    std::cout << (json ? tet::reportJson(report) : tet::reportText(report));
+    if (!json) std::cout << "wrote        " << out << "\n";
+    return kOk;
+}
+
+} // namespace adf::cli
