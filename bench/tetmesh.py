@@ -181,6 +181,7 @@ def main() -> None:
     ap.add_argument("--ours", nargs="*", default=[], help="extra adf tetmesh options")
     ap.add_argument("--peer", default="pq1.5/12O7/7Q", help="tetgen switches, without '-'")
     args = ap.parse_args()
+    args.adf, args.meshes = os.path.abspath(args.adf), os.path.abspath(args.meshes)
     with tempfile.TemporaryDirectory() as work:
         ours = [bench_ours(args, work, m, r) for m in args.names for r in args.resolutions]
         peers = [bench_peer(args, work, m) for m in args.names]

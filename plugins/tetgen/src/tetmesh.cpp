@@ -153,8 +153,8 @@ std::string reportText(const TetMeshReport& r) {
           << ", remeshed to " << r.surfaceTriangles << " (smallest angle " << r.surfaceMinAngle
           << " degrees)\n"
           << "deviation    |d - iso| <= " << r.maxSurfaceDeviation << " at every surface vertex "
-          << "(tolerance " << r.projectionTolerance << "; within " << r.surfaceBound
-          << " of the true surface)\n";
+          << "(aimed at " << r.projectionTolerance << "), so within " << r.surfaceBound
+          << " of the true surface\n";
     o << "tetgen       -" << r.switches << "\n"
       << "time         extract " << r.extractSeconds << " s, remesh " << r.remeshSeconds
       << " s, tetgen " << r.tetgenSeconds << " s, total " << r.totalSeconds << " s\n";
