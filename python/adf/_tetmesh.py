@@ -84,7 +84,7 @@ def tetmesh(
     Args:
         field: the ADF; its iso-surface must be closed inside its domain.
         isovalue: the iso-surface, world units (None: the field's build isovalue).
-        edge_length: target edge length, world units (None: the finest cell's side).
+        edge_length: target edge length, world units (None: 2.5 finest cells).
         size: ``"edge"``: every edge near ``edge_length``, tets of that size inside;
             ``"auto"``: surface edges as long as the octree's leaves (1 to 8 times
             ``edge_length``), tets growing inside.

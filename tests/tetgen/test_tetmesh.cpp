@@ -109,7 +109,7 @@ TEST(TetMesh, SphereVolumeAndSurfaceWithinTheBound) {
     const auto field = makeSphere(Vec3(0.0), radius, 0.1);
     const Adf adf = buildShape(*field, 6);
     TetMeshOptions o;
-    o.edgeLength = 2.5 * adf.frame.cellSize(adf.depth);
+    // the default edge length: kDefaultEdgeCells finest cells
     const Checked c = meshAndCheck(adf, o);
     const double eps = adf.bound.absolute, tau = c.report.projectionTolerance;
     EXPECT_LE(exactDeviation(c, *field), eps + tau);

@@ -59,7 +59,7 @@ SurfaceMesh tetSurface(const Adf& adf, const TetMeshOptions& options, TetMeshRep
     r = {};
     r.isovalue = std::isnan(options.isovalue) ? adf.options.isovalue : options.isovalue;
     const double finest = adf.frame.cellSize(adf.depth);
-    r.edgeLength = options.edgeLength > 0.0 ? options.edgeLength : finest;
+    r.edgeLength = options.edgeLength > 0.0 ? options.edgeLength : kDefaultEdgeCells * finest;
     // Sampling finer than the finest cell finds no more of the surface; coarser than the edge
     // length would lose features the edges can hold.
     r.sampleSpacing = std::min(finest, r.edgeLength);

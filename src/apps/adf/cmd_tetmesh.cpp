@@ -54,7 +54,7 @@ int runTetmesh(const std::vector<std::string>& args) {
     app.add_option("--isovalue", options.isovalue,
                    "iso-surface to mesh, world units (default: the ADF's build isovalue)");
     app.add_option("--edge-length", options.edgeLength,
-                   "target edge length, world units (default: the finest cell's side)");
+                   "target edge length, world units (default: 2.5 finest cells)");
     app.add_option("--size", size,
                    "edge: every edge near --edge-length, tets of that size inside; auto: edges "
                    "as long as the octree's leaves on the surface (1 to 8 times --edge-length), "

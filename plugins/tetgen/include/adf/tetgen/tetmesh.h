@@ -31,11 +31,16 @@ struct TetMesh {
     std::vector<std::array<std::uint32_t, 4>> tets;
 };
 
+/// @brief The default edge length in finest cells. The ADF resolves its surface to about a cell:
+/// edges of one cell reproduce its cell-scale wiggles and left 3.7 degrees (fandisk, 64 voxels)
+/// and 0.0 (knot1) where 2.5 cells gave 11.6 and 14.7 (docs/BENCHMARKS.md section 7).
+constexpr double kDefaultEdgeCells = 2.5;
+
 /// @brief How the surface and the tets are sized and how hard TetGen works on quality.
 struct TetMeshOptions {
     double isovalue = std::numeric_limits<double>::quiet_NaN(); ///< iso-surface meshed, world
                                                                 ///< units; NaN = the build's
-    double edgeLength = 0.0;    ///< target edge length, world units; 0 = the finest cell's side
+    double edgeLength = 0.0;    ///< target edge length, world units; 0 = kDefaultEdgeCells cells
     bool autoSize = false;      ///< edge lengths from the octree: the side of the leaf at each
                                 ///< surface point (between 1 and 8 finest cells); tets inside grade
     double radiusEdge = 1.5;    ///< TetGen -q: largest circumradius / shortest edge of a tet
