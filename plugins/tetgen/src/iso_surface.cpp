@@ -166,7 +166,8 @@ SurfaceMesh extractIsoSurface(const Adf& adf, double isovalue, double spacing,
         const auto [it, inserted] = edgeVertex.try_emplace(key, std::uint32_t(mesh.points.size()));
         if (inserted) {
             const double fa = g.value[a], fb = g.value[b];
-            // Strictly inside the edge, so that no triangle collapses (the remesher then moves it).
+            // 15% away from the nodes, so that no triangle is a sliver of a tiny edge (the
+            // remesher projects the vertex onto the iso-surface anyway).
             const double t = std::clamp((isovalue - fa) / (fb - fa), 0.15, 0.85);
             mesh.points.push_back(g.position(a) + t * (g.position(b) - g.position(a)));
         }

@@ -5,14 +5,19 @@
 //   2. collapse every edge shorter than 4/5 t into its midpoint, unless that breaks the link
 //      condition (the two ends share exactly the two opposite vertices: the surface stays a
 //      2-manifold), leaves a vertex of valence 3 or less, makes an edge longer than 4/3 t or
-//      turns a triangle over,
-//   3. flip edges that bring the four vertices' valences closer to 6, unless a triangle turns over,
+//      leaves a triangle facing inwards,
+//   3. flip edges that bring the four vertices' valences closer to 6, unless a triangle then faces
+//      inwards,
 //   4. move every vertex towards the centroid of its neighbours within the tangent plane (the
 //      plane normal to the ADF's gradient),
 // and after each move the vertex is projected back onto {d = iso} by Newton steps
 // p -= (d(p) - iso) grad d / |grad d|^2, with bisection along the gradient where Newton does not
-// settle (the trilinear gradient jumps between cells). 4/3 and 4/5 are Botsch & Kobbelt's: a split
-// edge's halves (2/3 t) are not collapsed again, and a collapse does not create an edge to split.
+// settle (the trilinear gradient jumps between cells), unless that would leave a triangle facing
+// inwards (then the vertex waits for a later sweep; the caller reports the largest |d - iso| left).
+// A triangle faces outwards when its normal is within 78 degrees of the ADF's gradient at its
+// centroid: an absolute test, so a fold cannot build up over many small turns. 4/3 and 4/5 are
+// Botsch & Kobbelt's: a split edge's halves (2/3 t) are not collapsed again, and a collapse does
+// not create an edge to split.
 //
 // Each sweep works on adjacency built at its start; an operation locks what it changed (the faces
 // of a split; the vertices of a collapse or flip and their neighbours), and a later operation of
