@@ -20,6 +20,9 @@ set(_cases help usage convert_mesh convert_vdb open_mesh bad_input corrupt_vdb s
 if(TARGET adf_render) # `adf render` of a sequence, on the CPU and through OpenGL
     list(APPEND _cases frames_render)
 endif()
+if(TARGET adf::tetgen)
+    list(APPEND _cases tetmesh tetmesh_errors)
+endif()
 foreach(case ${_cases})
     add_test(NAME cli.${case}
         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${case} $<TARGET_FILE:adf>
