@@ -1,6 +1,6 @@
 // shaders/common_query.glsl: the cell search and reconstruction over a packed ADF (Bastos & Celes
-// 2008, section 3.4 and the appendix), the GLSL twin of adf::Query (src/adf/query/query.cpp).
-// Needs layout.h before it. Up to ADF_VOLUMES ADFs can be bound at once (2 when morphing); `v`
+// 2008, section 3.4 and the appendix), the GLSL side of adf::Query (src/adf/query/query.cpp): the
+// search itself is layout.h's adf_search, over the accessors defined here. Needs layout.h before it. Up to ADF_VOLUMES ADFs can be bound at once (2 when morphing); `v`
 // selects one and is always a literal, so every array index is constant.
 //
 // Bindings: cell table of volume v in SSBO 2v, its offset table in SSBO 2v + 1, its voxel texture
@@ -56,7 +56,8 @@ struct AdfLocated {
 bool adfBoundsError = false; // set by any out-of-range read; the pixel then draws magenta
 #endif
 
-AdfCell adf_cell(int v, uint slot) {
+// The accessors of the shared search (layout.h): volume v's buffers and uniforms.
+AdfCell adf_cellAt(int v, uint slot) {
 #if defined(ADF_BOUNDS_CHECK)
     if (slot >= uAdf[v].cellCount) {
         adfBoundsError = true;
@@ -69,7 +70,7 @@ AdfCell adf_cell(int v, uint slot) {
     return adfCells0[slot];
 }
 
-uint adf_offset(int v, uint i) {
+uint adf_offsetAt(int v, uint i) {
 #if defined(ADF_BOUNDS_CHECK)
     if (i >= uAdf[v].offsetCount) {
         adfBoundsError = true;
@@ -82,54 +83,30 @@ uint adf_offset(int v, uint i) {
     return adfOffsets0[i];
 }
 
+uint adf_cellCount(int v) { return uAdf[v].cellCount; }
+uint adf_offsetCount(int v) { return uAdf[v].offsetCount; }
+uint adf_seed0(int v) { return uAdf[v].seed0; }
+uint adf_seed1(int v) { return uAdf[v].seed1; }
+
 /// Unit-cube point to ADF_MAX_LEVEL-bit fixed point, clamped into the cube (detail::toFixed).
 uvec3 adf_toFixed(vec3 u) {
     const float scale = float(1u << ADF_MAX_LEVEL);
     return uvec3(clamp(floor(u * scale), vec3(0.0), vec3(scale - 1.0)));
 }
 
-/// Does the level-@p level cell containing fixed point @p f exist? Its slot goes to @p slot.
-/// One probe of the perfect hash (paper section 3.3), then the identifier check.
-bool adf_probe(int v, int level, uvec3 f, out uint slot) {
-    uvec3 k = (uvec3(1u) << uint(level)) + (f >> uint(int(ADF_MAX_LEVEL) - level));
-    uint lo = adf_keyLo(k.x, k.y);
-    uint hi = adf_keyHi(k.y, k.z);
-    uint h0 = adf_hash0(lo, hi, uAdf[v].seed0, uAdf[v].cellCount);
-    uint off = adf_offset(v, adf_hash1(lo, hi, uAdf[v].seed1, uAdf[v].offsetCount));
-    slot = adf_slot(h0, off, uAdf[v].cellCount);
-    AdfCell c = adf_cell(v, slot);
-    return c.keyLo == lo && c.keyHi == hi;
-}
-
-/// The smallest cell containing unit point @p u, or the cell at the LOD cap: the linear search
-/// with coherence of the paper's appendix. @p level is where the search starts and, on return,
-/// the level of the cell found (the next query of the ray resumes from it).
+/// The smallest cell containing unit point @p u, or the cell at the LOD cap (adf_search in
+/// layout.h). @p level is where the search starts and, on return, the level of the cell found
+/// (the next query of the ray resumes from it).
 AdfLocated adf_locate(int v, inout int level, vec3 u) {
     uvec3 f = adf_toFixed(u);
-    int cap = ADF_LEVEL_CAP;
-    level = clamp(level, 0, cap);
     uint slot;
-    if (adf_probe(v, level, f, slot)) {
-        // descend while the cell has children and the cap allows
-        while (level < cap && (adf_cell(v, slot).flags & ADF_CELL_LEAF) == 0u) {
-            uint child;
-            if (!adf_probe(v, level + 1, f, child)) break;
-            slot = child;
-            ++level;
-        }
-    } else {
-        // ascend until a cell exists: the first one found upwards is the smallest
-        while (level > 0) {
-            --level;
-            if (adf_probe(v, level, f, slot)) break;
-        }
-    }
+    adf_search(v, f.x, f.y, f.z, ADF_LEVEL_CAP, level, slot);
     AdfLocated r;
     r.slot = slot;
     r.level = level;
     uvec3 coord = f >> uint(int(ADF_MAX_LEVEL) - level);
     r.local = clamp(u * float(1u << uint(level)) - vec3(coord), vec3(0.0), vec3(1.0));
-    uint block = adf_cell(v, slot).block;
+    uint block = adf_cellAt(v, slot).block;
 #if defined(ADF_BOUNDS_CHECK)
     if (block >= uAdf[v].blockDim.x * uAdf[v].blockDim.y * uAdf[v].blockDim.z) {
         adfBoundsError = true;
@@ -139,15 +116,11 @@ AdfLocated adf_locate(int v, inout int level, vec3 u) {
     uvec3 origin = uvec3(adf_blockX(block, uAdf[v].blockDim.x),
                          adf_blockY(block, uAdf[v].blockDim.x, uAdf[v].blockDim.y),
                          adf_blockZ(block, uAdf[v].blockDim.x, uAdf[v].blockDim.y));
-    if (level == 0) {
-        r.corner = origin;
-        r.stride = 2u;
-        r.texel = vec3(origin) + 2.0 * r.local + 0.5;
-    } else {
-        r.corner = origin + (coord & 1u);
-        r.stride = 1u;
-        r.texel = vec3(r.corner) + r.local + 0.5;
-    }
+    uint l = uint(level);
+    r.corner = origin + uvec3(adf_cornerOffset(l, coord.x), adf_cornerOffset(l, coord.y),
+                              adf_cornerOffset(l, coord.z));
+    r.stride = adf_cornerStride(l);
+    r.texel = vec3(r.corner) + float(r.stride) * r.local + 0.5;
     return r;
 }
 

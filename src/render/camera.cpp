@@ -71,36 +71,23 @@ void validateCamera(const Camera& camera) {
 
 Box surfaceBox(const Adf& adf, std::optional<double> isovalue) {
     const double iso = isovalue.value_or(adf.options.isovalue);
-    const auto dim = adf.texDim();
     Box box;
     bool any = false;
-    for (const auto& cell : adf.cells) {
-        if ((cell.keyLo | cell.keyHi) == 0u || !(cell.flags & ADF_CELL_LEAF)) continue;
-        const int level = int(gpu::adf_cellLevel(cell.flags));
-        const std::uint32_t mask = (1u << ADF_KEY_BITS) - 1u;
-        const std::uint32_t k[3] = {cell.keyLo & mask,
-                                    (cell.keyLo >> 21u) | ((cell.keyHi & 1023u) << 11u),
-                                    cell.keyHi >> 10u};
-        // The 8 corners of the cell in its block (as adf::Query addresses them): a trilinear
-        // cell holds the iso-surface exactly when its corners straddle the isovalue.
-        const std::uint32_t o[3] = {gpu::adf_blockX(cell.block, adf.blockDim[0]),
-                                    gpu::adf_blockY(cell.block, adf.blockDim[0], adf.blockDim[1]),
-                                    gpu::adf_blockZ(cell.block, adf.blockDim[0], adf.blockDim[1])};
-        const std::uint32_t stride = level == 0 ? 2u : 1u;
+    for (const PackedCell& cell : adf.decodeCells()) {
+        if (!cell.isLeaf()) continue;
+        // The 8 corners of the cell (as adf::Query addresses them): a trilinear cell holds the
+        // iso-surface exactly when its corners straddle the isovalue.
         double lo = std::numeric_limits<double>::infinity(), hi = -lo;
         for (int c = 0; c < 8; ++c) {
-            std::size_t t[3];
-            for (int a = 0; a < 3; ++a)
-                t[a] =
-                    o[a] + (level == 0 ? 0u : (k[a] & 1u)) + stride * std::uint32_t((c >> a) & 1);
-            const std::size_t index = (t[2] * dim[1] + t[1]) * dim[0] + t[0];
+            const std::size_t index = adf.cornerTexel(cell, c);
             if (index >= adf.voxels.size()) continue;
             lo = std::min(lo, double(adf.voxels[index]));
             hi = std::max(hi, double(adf.voxels[index]));
         }
         if (!(lo <= iso && iso <= hi)) continue;
-        const double n = double(std::uint64_t(1) << level);
-        const Vec3 cmin = Vec3(double(k[0]), double(k[1]), double(k[2])) / n - 1.0; // k = 2^l + c
+        const double n = double(std::uint64_t(1) << cell.level);
+        const Vec3 cmin =
+            Vec3(double(cell.coord[0]), double(cell.coord[1]), double(cell.coord[2])) / n;
         const Vec3 cmax = cmin + 1.0 / n;
         if (!any) {
             box = {cmin, cmax};

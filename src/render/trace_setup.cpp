@@ -17,24 +17,18 @@
 namespace adf::render {
 
 ValueRange voxelRange(const Adf& adf) {
-    const auto dim = adf.texDim();
     double lo = std::numeric_limits<double>::infinity();
     double hi = -lo;
-    for (std::uint32_t b = 0; b < adf.blockCount; ++b) {
-        const std::uint32_t ox = gpu::adf_blockX(b, adf.blockDim[0]);
-        const std::uint32_t oy = gpu::adf_blockY(b, adf.blockDim[0], adf.blockDim[1]);
-        const std::uint32_t oz = gpu::adf_blockZ(b, adf.blockDim[0], adf.blockDim[1]);
-        for (std::uint32_t k = 0; k < 3; ++k)
-            for (std::uint32_t j = 0; j < 3; ++j)
-                for (std::uint32_t i = 0; i < 3; ++i) {
-                    const std::size_t t =
-                        (std::size_t(oz + k) * dim[1] + (oy + j)) * dim[0] + (ox + i);
+    for (std::uint32_t b = 0; b < adf.blockCount; ++b)
+        for (int k = 0; k < 3; ++k)
+            for (int j = 0; j < 3; ++j)
+                for (int i = 0; i < 3; ++i) {
+                    const std::size_t t = adf.blockTexel(b, i, j, k);
                     if (t >= adf.voxels.size()) continue;
                     const double v = adf.voxels[t];
                     lo = std::min(lo, v);
                     hi = std::max(hi, v);
                 }
-    }
     if (!(lo <= hi)) return {};
     return {lo, hi};
 }

@@ -71,25 +71,18 @@ CheckReport checkAdf(const Adf& adf, const DistanceField& field, const CheckOpti
         pts.push_back(draw());
         src.push_back(sampler->distance(pts.back()));
     }
-    // Near points: uniform inside random leaves that meet the iso-surface (ADF_CELL_SURFACE);
-    // their corners are read back from the cell keys (paper eq. 1: k = 2^l + floor(2^l p)).
-    std::vector<std::uint32_t> surface;
-    for (std::uint32_t i = 0; i < adf.cells.size(); ++i) {
-        const gpu::AdfCell& c = adf.cells[i];
-        if ((c.keyLo | c.keyHi) != 0 && (c.flags & ADF_CELL_LEAF) && (c.flags & ADF_CELL_SURFACE))
-            surface.push_back(i);
-    }
+    // Near points: uniform inside random leaves that meet the iso-surface (ADF_CELL_SURFACE).
+    std::vector<PackedCell> surface;
+    for (const PackedCell& c : adf.decodeCells())
+        if (c.isLeaf() && (c.flags & ADF_CELL_SURFACE)) surface.push_back(c);
     for (std::uint64_t i = 0; i < nNear; ++i) {
         Vec3 p = draw();
         if (!surface.empty()) {
-            const gpu::AdfCell& c = adf.cells[surface[std::size_t(rng() % surface.size())]];
-            const unsigned level = gpu::adf_cellLevel(c.flags);
-            const double n = double(std::uint64_t(1) << level);
-            const std::uint32_t kx = c.keyLo & 0x1FFFFFu;
-            const std::uint32_t ky = (c.keyLo >> 21u) | ((c.keyHi & 0x3FFu) << 11u);
-            const std::uint32_t kz = c.keyHi >> 10u;
-            const Vec3 unit((double(kx) - n + u01(rng)) / n, (double(ky) - n + u01(rng)) / n,
-                            (double(kz) - n + u01(rng)) / n);
+            const PackedCell& c = surface[std::size_t(rng() % surface.size())];
+            const double n = double(std::uint64_t(1) << c.level);
+            const Vec3 unit((double(c.coord[0]) + u01(rng)) / n,
+                            (double(c.coord[1]) + u01(rng)) / n,
+                            (double(c.coord[2]) + u01(rng)) / n);
             p = adf.frame.toWorld(glm::clamp(unit, Vec3(0.0), Vec3(1.0)));
         }
         pts.push_back(p);

@@ -222,12 +222,10 @@ void validateCells(const Adf& a, const std::string& name) {
         const std::uint32_t level = gpu::adf_cellLevel(c.flags);
         if (int(level) > a.depth) fail("a cell is deeper than the ADF");
         if (c.block >= a.blockCount) fail("a cell points at a voxel block that does not exist");
-        const std::uint64_t key = std::uint64_t(c.keyLo) | (std::uint64_t(c.keyHi) << 32);
         const std::uint32_t lo = 1u << level, hi = 2u << level;
-        for (int axis = 0; axis < 3; ++axis) {
-            const auto comp = std::uint32_t((key >> (21 * axis)) & 0x1FFFFFu);
+        for (std::uint32_t comp :
+             {gpu::adf_keyX(c.keyLo), gpu::adf_keyY(c.keyLo, c.keyHi), gpu::adf_keyZ(c.keyHi)})
             if (comp < lo || comp >= hi) fail("a cell key does not match its level");
-        }
         const std::uint32_t h0 = gpu::adf_hash0(c.keyLo, c.keyHi, a.seed0, m);
         const std::uint32_t h1 = gpu::adf_hash1(c.keyLo, c.keyHi, a.seed1, r);
         if (gpu::adf_slot(h0, a.offsets[h1], m) != s) fail("a cell is not where the hash puts it");

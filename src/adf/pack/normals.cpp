@@ -10,6 +10,7 @@
 // no C1 seams there.
 
 #include <adf/pack/normals.h>
+#include <adf/pack/perfect_hash.h>
 
 #include <adf/detail/trilinear.h>
 
@@ -28,10 +29,6 @@ namespace adf {
 namespace {
 
 constexpr int kBits = detail::kFixedBits; // vertex positions on the 2^-20 grid of the unit cube
-
-std::uint64_t posKey(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-    return std::uint64_t(x) | (std::uint64_t(y) << 21) | (std::uint64_t(z) << 42);
-}
 
 Vec3 safeNormalize(const Vec3& g) {
     const double len = glm::length(g);
@@ -79,7 +76,7 @@ BlockNormals computeNormals(const Octree& tree, const DistanceField& field,
                         y = (2 * c.y + std::uint32_t(j)) << shift;
                         z = (2 * c.z + std::uint32_t(k)) << shift;
                     }
-                    texelPos[b * 27 + std::size_t(blockIndex(i, j, k))] = posKey(x, y, z);
+                    texelPos[b * 27 + std::size_t(blockIndex(i, j, k))] = cellKey(x, y, z);
                 }
     });
     std::vector<std::uint64_t> vertices(texelPos);
@@ -91,9 +88,8 @@ BlockNormals computeNormals(const Octree& tree, const DistanceField& field,
     };
     auto unitOf = [](std::uint64_t key) {
         const double s = 1.0 / double(1u << kBits);
-        return Vec3(double(key & 0x1FFFFF), double((key >> 21) & 0x1FFFFF),
-                    double((key >> 42) & 0x1FFFFF)) *
-               s;
+        const auto k = cellKeyComponents(key);
+        return Vec3(double(k[0]), double(k[1]), double(k[2])) * s;
     };
     if (progress) progress("normals", 0.2);
 
@@ -147,10 +143,9 @@ BlockNormals computeNormals(const Octree& tree, const DistanceField& field,
                     if (best < 0) continue;
                     const CellCoord& c = tree.cells[std::size_t(best)].coord;
                     const std::uint64_t size = std::uint64_t(1) << (kBits - c.level);
-                    const std::uint64_t key = vertices[v];
-                    const bool corner = (key & 0x1FFFFF) % size == 0 &&
-                                        ((key >> 21) & 0x1FFFFF) % size == 0 &&
-                                        ((key >> 42) & 0x1FFFFF) % size == 0;
+                    const auto key = cellKeyComponents(vertices[v]);
+                    const bool corner =
+                        key[0] % size == 0 && key[1] % size == 0 && key[2] % size == 0;
                     if (!corner) mine[std::size_t(c.level)].push_back({std::uint32_t(v), best});
                 }
             });
@@ -164,13 +159,13 @@ BlockNormals computeNormals(const Octree& tree, const DistanceField& field,
             const std::uint32_t size = 1u << (kBits - c.level);
             Vec3 corners[8];
             for (int k = 0; k < 8; ++k)
-                corners[k] = normal[vertexId(posKey((c.x + std::uint32_t(k & 1)) * size,
-                                                    (c.y + std::uint32_t((k >> 1) & 1)) * size,
-                                                    (c.z + std::uint32_t((k >> 2) & 1)) * size))];
-            const std::uint64_t key = vertices[group[n].vertex];
-            const Vec3 f(double((key & 0x1FFFFF) - std::uint64_t(c.x) * size) / size,
-                         double(((key >> 21) & 0x1FFFFF) - std::uint64_t(c.y) * size) / size,
-                         double(((key >> 42) & 0x1FFFFF) - std::uint64_t(c.z) * size) / size);
+                corners[k] = normal[vertexId(cellKey((c.x + std::uint32_t(k & 1)) * size,
+                                                     (c.y + std::uint32_t((k >> 1) & 1)) * size,
+                                                     (c.z + std::uint32_t((k >> 2) & 1)) * size))];
+            const auto key = cellKeyComponents(vertices[group[n].vertex]);
+            const Vec3 f(double(std::uint64_t(key[0]) - std::uint64_t(c.x) * size) / size,
+                         double(std::uint64_t(key[1]) - std::uint64_t(c.y) * size) / size,
+                         double(std::uint64_t(key[2]) - std::uint64_t(c.z) * size) / size);
             Vec3 n3(0.0);
             for (int a = 0; a < 3; ++a) {
                 double cs[8];

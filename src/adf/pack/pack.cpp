@@ -63,16 +63,11 @@ Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn&
     adf.voxels.assign(texels, 0.f);
     adf.normals.assign(texels, packNormal(Vec3(0, 0, 1)));
     tbb::parallel_for(std::size_t(0), tree.blocks.size(), [&](std::size_t b) {
-        const auto bb = std::uint32_t(b);
-        const std::uint32_t x0 = gpu::adf_blockX(bb, adf.blockDim[0]);
-        const std::uint32_t y0 = gpu::adf_blockY(bb, adf.blockDim[0], adf.blockDim[1]);
-        const std::uint32_t z0 = gpu::adf_blockZ(bb, adf.blockDim[0], adf.blockDim[1]);
-        for (std::uint32_t k = 0; k < 3; ++k)
-            for (std::uint32_t j = 0; j < 3; ++j)
-                for (std::uint32_t i = 0; i < 3; ++i) {
-                    const std::size_t t =
-                        (std::size_t(z0 + k) * dim[1] + (y0 + j)) * dim[0] + x0 + i;
-                    const std::size_t s = std::size_t(blockIndex(int(i), int(j), int(k)));
+        for (int k = 0; k < 3; ++k)
+            for (int j = 0; j < 3; ++j)
+                for (int i = 0; i < 3; ++i) {
+                    const std::size_t t = adf.blockTexel(std::uint32_t(b), i, j, k);
+                    const std::size_t s = std::size_t(blockIndex(i, j, k));
                     adf.voxels[t] = tree.blocks[b][s];
                     adf.normals[t] = packNormal(normals.texels[b * 27 + s]);
                 }

@@ -6,6 +6,7 @@
 #include <adf/gpu/layout.h>
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -24,6 +25,16 @@ struct SourceInfo {
     /// all zero when the source had none.
     std::array<double, 16> indexToWorld{};
     [[nodiscard]] bool hasTransform() const { return indexToWorld[15] != 0.0; }
+};
+
+/// @brief One cell of a packed ADF's cell table, decoded.
+struct PackedCell {
+    int level = 0;
+    std::uint32_t coord[3] = {0, 0, 0}; ///< the cell's coordinates at its level, each < 2^level
+    std::uint32_t block = 0;            ///< voxel block holding its 8 corners
+    std::uint32_t flags = 0;            ///< ADF_CELL_LEAF, ADF_CELL_SURFACE, ADF_CELL_CAPPED
+    std::uint32_t slot = 0;             ///< where it is in the cell table
+    [[nodiscard]] bool isLeaf() const { return (flags & ADF_CELL_LEAF) != 0; }
 };
 
 /// @brief A packed ADF (paper section 3): the arrays the ray caster uploads, the hash that finds
@@ -66,6 +77,27 @@ struct Adf {
     [[nodiscard]] double replicationRatio() const {
         return uniqueVoxels ? double(blockCount) * 27.0 / double(uniqueVoxels) : 0.0;
     }
+    /// Index into voxels / normals of corner @p corner (dx | dy << 1 | dz << 2) of @p cell.
+    [[nodiscard]] std::size_t cornerTexel(const PackedCell& cell, int corner) const {
+        return gpu::adf_cornerTexel(cell.block, std::uint32_t(cell.level), cell.coord,
+                                    std::uint32_t(corner), blockDim.data());
+    }
+    /// Index into voxels / normals of texel (i, j, k) of block @p block, each in [0, 3).
+    [[nodiscard]] std::size_t blockTexel(std::uint32_t block, int i, int j, int k) const {
+        return gpu::adf_blockTexel(block, std::uint32_t(i), std::uint32_t(j), std::uint32_t(k),
+                                   blockDim.data());
+    }
+    /// The hash arrays as the shared search (layout.h, adf_search) reads them.
+    [[nodiscard]] gpu::AdfHashView hashView() const {
+        return {cells.data(),
+                offsets.data(),
+                std::uint32_t(cells.size()),
+                std::uint32_t(offsets.size()),
+                seed0,
+                seed1};
+    }
+    /// Every cell of the cell table, decoded, in slot order.
+    [[nodiscard]] std::vector<PackedCell> decodeCells() const;
     /// Cells and leaves per level, counted from the cell table.
     [[nodiscard]] std::vector<std::uint64_t> cellsPerLevel() const;
     [[nodiscard]] std::vector<std::uint64_t> leavesPerLevel() const;

@@ -28,6 +28,10 @@ std::uint64_t cellKey(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
     return std::uint64_t(gpu::adf_keyLo(x, y)) | (std::uint64_t(gpu::adf_keyHi(y, z)) << 32);
 }
 
+std::array<std::uint32_t, 3> cellKeyComponents(std::uint64_t key) {
+    return {gpu::adf_keyX(lo(key)), gpu::adf_keyY(lo(key), hi(key)), gpu::adf_keyZ(hi(key))};
+}
+
 std::uint32_t PerfectHash::slot(std::uint64_t key) const {
     const std::uint32_t h0 = gpu::adf_hash0(lo(key), hi(key), seed0, tableSize);
     const std::uint32_t h1 = gpu::adf_hash1(lo(key), hi(key), seed1, std::uint32_t(offsets.size()));

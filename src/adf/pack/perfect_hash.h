@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -7,6 +8,8 @@ namespace adf {
 
 /// @brief A 63-bit cell identifier, as in layout.h: x | y << 21 | z << 42.
 [[nodiscard]] std::uint64_t cellKey(std::uint32_t x, std::uint32_t y, std::uint32_t z);
+/// @brief The components x, y, z of an identifier made by cellKey.
+[[nodiscard]] std::array<std::uint32_t, 3> cellKeyComponents(std::uint64_t key);
 
 /// @brief A perfect spatial hash over a static set of keys (Lefebvre & Hoppe 2006, one dimension):
 /// slot(k) = (h0(k) + offsets[h1(k)]) mod m, collision-free by construction.

@@ -1,7 +1,7 @@
 // Reconstruction over the packed ADF (Bastos & Celes 2008, section 3.4 and the appendix): the
 // linear search with coherence for the smallest cell containing p, then trilinear interpolation
-// of the cell's 8 voxels. This is the CPU mirror of shaders' adf_query: the same keys, the same
-// hash (layout.h), the same texel addressing.
+// of the cell's 8 voxels. The search and the texel addressing are layout.h's (adf_search,
+// adf_cornerTexel), which the shaders run too (common_query.glsl).
 
 #include <adf/query/query.h>
 
@@ -21,50 +21,15 @@ Query::Query(const Adf& adf, int maxLevel)
     mLevel = std::min(1, mMaxLevel);
 }
 
-bool Query::probe(int level, std::uint32_t& slot) {
-    ++mProbes;
-    const int shift = detail::kFixedBits - level;
-    const std::uint32_t base = 1u << level;
-    const std::uint32_t x = base + (mFixed[0] >> shift);
-    const std::uint32_t y = base + (mFixed[1] >> shift);
-    const std::uint32_t z = base + (mFixed[2] >> shift);
-    const std::uint32_t lo = gpu::adf_keyLo(x, y), hi = gpu::adf_keyHi(y, z);
-    const auto m = std::uint32_t(mAdf->cells.size());
-    const auto r = std::uint32_t(mAdf->offsets.size());
-    const std::uint32_t h0 = gpu::adf_hash0(lo, hi, mAdf->seed0, m);
-    const std::uint32_t h1 = gpu::adf_hash1(lo, hi, mAdf->seed1, r);
-    slot = gpu::adf_slot(h0, mAdf->offsets[h1], m);
-    const gpu::AdfCell& cell = mAdf->cells[slot];
-    return cell.keyLo == lo && cell.keyHi == hi;
-}
-
 Query::Cell Query::locate(const Vec3& u) {
-    mFixed[0] = detail::toFixed(u.x);
-    mFixed[1] = detail::toFixed(u.y);
-    mFixed[2] = detail::toFixed(u.z);
+    const std::uint32_t f[3] = {detail::toFixed(u.x), detail::toFixed(u.y), detail::toFixed(u.z)};
     int level = mCoherent ? std::min(mLevel, mMaxLevel) : std::min(1, mMaxLevel);
-    std::uint32_t slot = 0;
-    if (probe(level, slot)) {
-        // Descend while the cell has children and the LOD cap allows.
-        std::uint32_t next = 0;
-        while (!(mAdf->cells[slot].flags & ADF_CELL_LEAF) && level < mMaxLevel &&
-               probe(level + 1, next)) {
-            ++level;
-            slot = next;
-        }
-    } else {
-        // Ascend: the first cell found upwards is the smallest containing u (the tree is full).
-        while (level > 0) {
-            --level;
-            if (probe(level, slot)) break;
-        }
-    }
-    mLevel = level;
     Cell cell;
-    cell.slot = slot;
+    mProbes += gpu::adf_search(mAdf->hashView(), f[0], f[1], f[2], mMaxLevel, level, cell.slot);
+    mLevel = level;
     cell.level = level;
     const int shift = detail::kFixedBits - level;
-    for (int a = 0; a < 3; ++a) cell.coord[a] = mFixed[a] >> shift;
+    for (int a = 0; a < 3; ++a) cell.coord[a] = f[a] >> shift;
     cell.local = Vec3(detail::cellFraction(u.x, level, cell.coord[0]),
                       detail::cellFraction(u.y, level, cell.coord[1]),
                       detail::cellFraction(u.z, level, cell.coord[2]));
@@ -79,25 +44,13 @@ struct Corners {
 };
 
 Corners cornerTexels(const Adf& adf, const Query::Cell& cell) {
-    const std::uint32_t block = adf.cells[cell.slot].block;
-    const auto dim = adf.texDim();
-    const std::uint32_t x0 = gpu::adf_blockX(block, adf.blockDim[0]);
-    const std::uint32_t y0 = gpu::adf_blockY(block, adf.blockDim[0], adf.blockDim[1]);
-    const std::uint32_t z0 = gpu::adf_blockZ(block, adf.blockDim[0], adf.blockDim[1]);
-    std::uint32_t o[3] = {0, 0, 0};
-    std::uint32_t scale = 2;
-    if (cell.level > 0) {
-        for (int a = 0; a < 3; ++a) o[a] = cell.coord[a] & 1u;
-        scale = 1;
-    }
-    Corners c;
-    for (int k = 0; k < 8; ++k) {
-        const std::size_t x = x0 + o[0] + scale * std::uint32_t(k & 1);
-        const std::size_t y = y0 + o[1] + scale * std::uint32_t((k >> 1) & 1);
-        const std::size_t z = z0 + o[2] + scale * std::uint32_t((k >> 2) & 1);
-        c.texel[k] = (z * dim[1] + y) * dim[0] + x;
-    }
-    return c;
+    PackedCell c;
+    c.level = cell.level;
+    for (int a = 0; a < 3; ++a) c.coord[a] = cell.coord[a];
+    c.block = adf.cells[cell.slot].block;
+    Corners out;
+    for (int k = 0; k < 8; ++k) out.texel[k] = adf.cornerTexel(c, k);
+    return out;
 }
 
 } // namespace
@@ -133,12 +86,14 @@ Vec3 Query::normal(const Vec3& p) {
 
 Vec3 Query::texelCoord(const Cell& cell) const {
     const std::uint32_t block = mAdf->cells[cell.slot].block;
-    const Vec3 origin(gpu::adf_blockX(block, mAdf->blockDim[0]),
-                      gpu::adf_blockY(block, mAdf->blockDim[0], mAdf->blockDim[1]),
-                      gpu::adf_blockZ(block, mAdf->blockDim[0], mAdf->blockDim[1]));
-    if (cell.level == 0) return origin + 2.0 * cell.local + 0.5;
-    const Vec3 octant(cell.coord[0] & 1u, cell.coord[1] & 1u, cell.coord[2] & 1u);
-    return origin + octant + cell.local + 0.5;
+    const auto level = std::uint32_t(cell.level);
+    const Vec3 corner(gpu::adf_blockX(block, mAdf->blockDim[0]) +
+                          gpu::adf_cornerOffset(level, cell.coord[0]),
+                      gpu::adf_blockY(block, mAdf->blockDim[0], mAdf->blockDim[1]) +
+                          gpu::adf_cornerOffset(level, cell.coord[1]),
+                      gpu::adf_blockZ(block, mAdf->blockDim[0], mAdf->blockDim[1]) +
+                          gpu::adf_cornerOffset(level, cell.coord[2]));
+    return corner + double(gpu::adf_cornerStride(level)) * cell.local + 0.5;
 }
 
 double Query::filterVoxels(const Vec3& t) const {

@@ -48,10 +48,7 @@ public:
     [[nodiscard]] double filterVoxels(const Vec3& t) const;
 
 private:
-    [[nodiscard]] bool probe(int level, std::uint32_t& slot);
-
     const Adf* mAdf;
-    std::uint32_t mFixed[3] = {0, 0, 0}; ///< fixed-point position of the current query
     int mMaxLevel;
     int mLevel = 1;
     bool mCoherent = true;

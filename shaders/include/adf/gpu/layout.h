@@ -34,6 +34,7 @@
 #define ADF_GPU_LAYOUT_H
 
 #ifdef __cplusplus
+#include <cstddef>
 #define ADF_FN inline
 namespace adf::gpu {
 using uint = unsigned int;
@@ -65,6 +66,10 @@ struct AdfCell {
 
 ADF_FN uint adf_keyLo(uint x, uint y) { return x | (y << 21u); }
 ADF_FN uint adf_keyHi(uint y, uint z) { return (y >> 11u) | (z << 10u); }
+/// The components of an identifier: the inverse of adf_keyLo / adf_keyHi.
+ADF_FN uint adf_keyX(uint keyLo) { return keyLo & 0x1FFFFFu; }
+ADF_FN uint adf_keyY(uint keyLo, uint keyHi) { return (keyLo >> 21u) | ((keyHi & 0x3FFu) << 11u); }
+ADF_FN uint adf_keyZ(uint keyHi) { return keyHi >> 10u; }
 
 /// murmur3's 32-bit finaliser: a cheap mixer with full avalanche.
 ADF_FN uint adf_mix(uint h) {
@@ -104,6 +109,115 @@ ADF_FN uint adf_blockZ(uint block, uint blockDimX, uint blockDimY) {
     return (block / (blockDimX * blockDimY)) * ADF_BLOCK_SIDE;
 }
 
+/// Where a cell's 8 corners lie in its block, along one axis: corner 0 is texel
+/// adf_cornerOffset(level, coord) of the block and corner 1 adf_cornerStride(level) texels further.
+/// A cell of level >= 1 uses the half of its parent's 3x3x3 block on the side of its octant
+/// (coordinate bit 0); the root's 2x2x2 corners are stretched over the whole block.
+ADF_FN uint adf_cornerOffset(uint level, uint coord) { return level == 0u ? 0u : (coord & 1u); }
+ADF_FN uint adf_cornerStride(uint level) { return level == 0u ? 2u : 1u; }
+
+#ifdef __cplusplus
+/// Index (x fastest) of texel (i, j, k) of voxel block @p block, each in [0, ADF_BLOCK_SIDE), in a
+/// texture of blockDim[0] * blockDim[1] * blockDim[2] blocks. GLSL addresses the same texel as
+/// ivec3(adf_blockX(...) + i, ...); C++ needs the linear index, which can pass 2^32.
+inline std::size_t adf_blockTexel(uint block, uint i, uint j, uint k, const uint* blockDim) {
+    const std::size_t x = adf_blockX(block, blockDim[0]) + i;
+    const std::size_t y = adf_blockY(block, blockDim[0], blockDim[1]) + j;
+    const std::size_t z = adf_blockZ(block, blockDim[0], blockDim[1]) + k;
+    return (z * (std::size_t(blockDim[1]) * ADF_BLOCK_SIDE) + y) *
+               (std::size_t(blockDim[0]) * ADF_BLOCK_SIDE) + x;
+}
+/// Index of corner @p corner (dx | dy << 1 | dz << 2) of the level-@p level cell of coordinates
+/// @p coord whose corners are in block @p block.
+inline std::size_t adf_cornerTexel(uint block, uint level, const uint* coord, uint corner,
+                                   const uint* blockDim) {
+    const uint s = adf_cornerStride(level);
+    return adf_blockTexel(block, adf_cornerOffset(level, coord[0]) + s * (corner & 1u),
+                          adf_cornerOffset(level, coord[1]) + s * ((corner >> 1u) & 1u),
+                          adf_cornerOffset(level, coord[2]) + s * ((corner >> 2u) & 1u), blockDim);
+}
+#endif
+
+// The linear search with coherence (paper appendix) over the perfect hash, written once for the
+// CPU query and the shaders. Each language provides the accessors (as PNanoVDB does with its buffer
+// macros): ADF_VOLUME is the type that names one packed ADF, and
+//   AdfCell adf_cellAt(ADF_VOLUME v, uint slot)   uint adf_offsetAt(ADF_VOLUME v, uint i)
+//   uint adf_cellCount(ADF_VOLUME v)              uint adf_offsetCount(ADF_VOLUME v)
+//   uint adf_seed0(ADF_VOLUME v)                  uint adf_seed1(ADF_VOLUME v)
+// C++ gets them from AdfHashView below; GLSL declares them here and common_query.glsl defines them
+// over its buffers and uniforms.
+#ifdef __cplusplus
+#define ADF_OUT(T) T&
+#define ADF_INOUT(T) T&
+/// The hash arrays of one packed ADF as the search reads them (adf::Adf holds them).
+struct AdfHashView {
+    const AdfCell* cells;
+    const uint* offsets;
+    uint cellCount, offsetCount, seed0, seed1;
+};
+#define ADF_VOLUME const AdfHashView&
+ADF_FN AdfCell adf_cellAt(ADF_VOLUME v, uint slot) { return v.cells[slot]; }
+ADF_FN uint adf_offsetAt(ADF_VOLUME v, uint i) { return v.offsets[i]; }
+ADF_FN uint adf_cellCount(ADF_VOLUME v) { return v.cellCount; }
+ADF_FN uint adf_offsetCount(ADF_VOLUME v) { return v.offsetCount; }
+ADF_FN uint adf_seed0(ADF_VOLUME v) { return v.seed0; }
+ADF_FN uint adf_seed1(ADF_VOLUME v) { return v.seed1; }
+#else
+#define ADF_OUT(T) out T
+#define ADF_INOUT(T) inout T
+#define ADF_VOLUME int
+AdfCell adf_cellAt(ADF_VOLUME v, uint slot);
+uint adf_offsetAt(ADF_VOLUME v, uint i);
+uint adf_cellCount(ADF_VOLUME v);
+uint adf_offsetCount(ADF_VOLUME v);
+uint adf_seed0(ADF_VOLUME v);
+uint adf_seed1(ADF_VOLUME v);
+#endif
+
+/// Does the level-@p level cell containing fixed point (fx, fy, fz) exist? Its slot goes to
+/// @p slot. One probe of the perfect hash (paper section 3.3), then the identifier check. The fixed
+/// point has ADF_MAX_LEVEL bits a component (the unit cube scaled by 2^ADF_MAX_LEVEL).
+ADF_FN bool adf_probe(ADF_VOLUME v, uint level, uint fx, uint fy, uint fz, ADF_OUT(uint) slot) {
+    uint shift = ADF_MAX_LEVEL - level;
+    uint base = 1u << level;
+    uint x = base + (fx >> shift), y = base + (fy >> shift), z = base + (fz >> shift);
+    uint lo = adf_keyLo(x, y), hi = adf_keyHi(y, z);
+    uint m = adf_cellCount(v);
+    uint h0 = adf_hash0(lo, hi, adf_seed0(v), m);
+    slot = adf_slot(h0, adf_offsetAt(v, adf_hash1(lo, hi, adf_seed1(v), adf_offsetCount(v))), m);
+    AdfCell c = adf_cellAt(v, slot);
+    return c.keyLo == lo && c.keyHi == hi;
+}
+
+/// The smallest cell containing fixed point (fx, fy, fz), or its ancestor at level @p cap: the
+/// linear search with coherence of the paper's appendix. @p level is where the search starts and,
+/// on return, the level of the cell found (the next query of a ray resumes from it); its slot goes
+/// to @p slot. Returns the number of hash probes made.
+ADF_FN uint adf_search(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INOUT(int) level,
+                       ADF_OUT(uint) slot) {
+    level = level < 0 ? 0 : (level > cap ? cap : level);
+    uint probes = 1u;
+    if (adf_probe(v, uint(level), fx, fy, fz, slot)) {
+        // Descend while the cell has children and the cap allows.
+        uint child = 0u;
+        while (level < cap && (adf_cellAt(v, slot).flags & ADF_CELL_LEAF) == 0u) {
+            ++probes;
+            if (!adf_probe(v, uint(level + 1), fx, fy, fz, child)) break;
+            slot = child;
+            ++level;
+        }
+    } else {
+        // Ascend: the first cell found upwards is the smallest containing the point (the tree is
+        // full: every cell that is not a leaf has all 8 children).
+        while (level > 0) {
+            --level;
+            ++probes;
+            if (adf_probe(v, uint(level), fx, fy, fz, slot)) break;
+        }
+    }
+    return probes;
+}
+
 /// Decode one RGB10_A2 normal component (0-1023) to [-1, 1].
 ADF_FN float adf_unpackNormal10(uint bits) { return float(bits & 1023u) * (2.0f / 1023.0f) - 1.0f; }
 
@@ -111,6 +225,9 @@ ADF_FN float adf_unpackNormal10(uint bits) { return float(bits & 1023u) * (2.0f 
 } // namespace adf::gpu
 static_assert(sizeof(adf::gpu::AdfCell) == 16, "AdfCell must match its std430 stride");
 static_assert(sizeof(adf::gpu::uint) == 4, "uint must be 32 bits");
+#undef ADF_OUT
+#undef ADF_INOUT
+#undef ADF_VOLUME
 #endif
 
 #endif // ADF_GPU_LAYOUT_H
