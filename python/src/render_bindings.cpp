@@ -55,21 +55,8 @@ py::dict renderPy(const Adf& adf, int width, int height,
     render::RenderSettings settings;
     settings.isovalue = isovalue;
     settings.maxLevel = lod;
-    if (normals == "smooth")
-        settings.normals = render::NormalMode::Smooth;
-    else if (normals == "cell")
-        settings.normals = render::NormalMode::Cell;
-    else
-        throw InputError("adf.render: normals must be 'smooth' or 'cell', got '" + normals + "'");
-    if (color == "shade")
-        settings.color = render::ColorMode::Shade;
-    else if (color == "level")
-        settings.color = render::ColorMode::Level;
-    else if (color == "iterations")
-        settings.color = render::ColorMode::Iterations;
-    else
-        throw InputError("adf.render: color must be 'shade', 'level' or 'iterations', got '" +
-                         color + "'");
+    settings.normals = render::parseNormalMode(normals, "adf.render: normals");
+    settings.color = render::parseColorMode(color, "adf.render: color");
     settings.maxIterations = maxIterations;
     settings.toleranceWorld = tolerance;
     if (morph) {

@@ -3,6 +3,8 @@
 
 #include "render_settings.h"
 
+#include <adf/core/error.h>
+
 namespace adf::render {
 
 namespace {
@@ -25,7 +27,51 @@ constexpr EffectInfo kEffects[] = {
     {kEffectBoundsCheck, "bounds-check", "ADF_BOUNDS_CHECK"},
 };
 
+/// "a, b or c"
+std::string alternatives(const std::vector<std::string>& names) {
+    std::string out;
+    for (std::size_t i = 0; i < names.size(); ++i)
+        out += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+    return out;
+}
+
+/// The mode whose name (names[i], i = the enum value) is @p name.
+template <class Mode>
+Mode parseMode(const std::vector<std::string>& names, const std::string& name,
+               const std::string& what) {
+    for (std::size_t i = 0; i < names.size(); ++i)
+        if (names[i] == name) return Mode(i);
+    throw InputError(what + " is '" + name + "'; expected " + alternatives(names));
+}
+
 } // namespace
+
+// Listed in the order of the enums' values.
+const std::vector<std::string>& normalModeNames() {
+    static const std::vector<std::string> names = {"smooth", "cell"};
+    return names;
+}
+
+const std::vector<std::string>& colorModeNames() {
+    static const std::vector<std::string> names = {"shade", "level", "iterations"};
+    return names;
+}
+
+const char* normalModeName(NormalMode mode) {
+    return normalModeNames().at(std::size_t(mode)).c_str();
+}
+
+const char* colorModeName(ColorMode mode) {
+    return colorModeNames().at(std::size_t(mode)).c_str();
+}
+
+NormalMode parseNormalMode(const std::string& name, const std::string& what) {
+    return parseMode<NormalMode>(normalModeNames(), name, what);
+}
+
+ColorMode parseColorMode(const std::string& name, const std::string& what) {
+    return parseMode<ColorMode>(colorModeNames(), name, what);
+}
 
 const char* effectName(Effect effect) {
     for (const auto& e : kEffects)

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace adf::render {
 
@@ -24,6 +25,17 @@ enum class ColorMode : std::uint8_t {
     Level,     ///< Phong shading tinted by the hit cell's octree level (paper Fig. 1b)
     Iterations ///< a heat map of the sphere-tracing iterations (misses included)
 };
+
+/// @brief The names of the normal modes ("smooth", "cell") and colour modes ("shade", "level",
+/// "iterations"), as scene files, the command lines and Python spell them.
+[[nodiscard]] const std::vector<std::string>& normalModeNames();
+[[nodiscard]] const std::vector<std::string>& colorModeNames();
+[[nodiscard]] const char* normalModeName(NormalMode mode);
+[[nodiscard]] const char* colorModeName(ColorMode mode);
+/// @brief The mode of name @p name.
+/// @throw InputError "<what> is '<name>'; expected smooth or cell" (or shade, level or iterations)
+[[nodiscard]] NormalMode parseNormalMode(const std::string& name, const std::string& what);
+[[nodiscard]] ColorMode parseColorMode(const std::string& name, const std::string& what);
 
 /// @brief The per-render choices of the user.
 struct RenderSettings {

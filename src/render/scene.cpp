@@ -149,22 +149,15 @@ Scene parseScene(const std::string& source, const std::string& name, const std::
             s.settings.maxLevel = integer(fx["lod"], name, "effects.lod");
             if (s.settings.maxLevel < 0) fail(name, "'effects.lod' must be >= 0");
         }
-        if (fx.contains("normals")) {
-            const std::string n = text(fx["normals"], name, "effects.normals");
-            if (n != "smooth" && n != "cell")
-                fail(name, "'effects.normals' is '" + n + "'; expected smooth or cell");
-            s.settings.normals = n == "cell" ? NormalMode::Cell : NormalMode::Smooth;
-        }
-        if (fx.contains("color")) {
-            const std::string c = text(fx["color"], name, "effects.color");
-            if (c == "shade")
-                s.settings.color = ColorMode::Shade;
-            else if (c == "level")
-                s.settings.color = ColorMode::Level;
-            else if (c == "iterations")
-                s.settings.color = ColorMode::Iterations;
-            else
-                fail(name, "'effects.color' is '" + c + "'; expected shade, level or iterations");
+        try {
+            if (fx.contains("normals"))
+                s.settings.normals = parseNormalMode(text(fx["normals"], name, "effects.normals"),
+                                                     "'effects.normals'");
+            if (fx.contains("color"))
+                s.settings.color =
+                    parseColorMode(text(fx["color"], name, "effects.color"), "'effects.color'");
+        } catch (const InputError& e) {
+            fail(name, e.what());
         }
         if (fx.contains("morph")) {
             const json& m = fx["morph"];
@@ -200,6 +193,41 @@ Scene loadScene(const std::string& path) {
     for (const std::string* v : {&s.volumeA, s.volumeB ? &*s.volumeB : nullptr})
         if (v && !std::filesystem::is_regular_file(*v))
             throw InputError("scene " + path + ": volume file " + *v + " does not exist");
+    return s;
+}
+
+Scene sceneFromFlags(const SceneFlags& f) {
+    if (f.volumes.empty() || f.volumes.size() > 2)
+        throw InputError("give one .adf file, or two to morph");
+    Scene s;
+    s.name = "<command line>";
+    s.volumeA = f.volumes[0];
+    if (f.volumes.size() == 2) s.volumeB = f.volumes[1];
+    if (f.width <= 0 || f.height <= 0 || f.width > 16384 || f.height > 16384)
+        throw InputError("image width and height must be in 1..16384");
+    s.width = f.width;
+    s.height = f.height;
+    if (!(f.fovYDegrees > 0.0 && f.fovYDegrees < 180.0))
+        throw InputError("--fov must be in (0, 180) degrees");
+    s.fovYDegrees = f.fovYDegrees;
+    if (!f.camera.empty())
+        s.camera = parseCamera(f.camera);
+    else
+        s.view = parseView(f.view);
+    s.settings.isovalue = f.isovalue;
+    s.settings.maxLevel = f.lod;
+    s.settings.normals = parseNormalMode(f.normals, "--normals");
+    s.settings.color = parseColorMode(f.color, "--color");
+    s.settings.maxIterations = f.maxIterations;
+    s.settings.toleranceWorld = f.toleranceWorld;
+    s.settings.boundsCheck = f.boundsCheck;
+    if (!(f.t >= 0.0 && f.t <= 1.0))
+        throw InputError("--t " + std::to_string(f.t) + " is outside [0, 1]");
+    if (s.volumeB) s.settings.morphT = f.t;
+    s.fitMorph = f.fitMorph;
+    if (f.morphFrames < 0 || (f.morphFrames > 0 && !s.volumeB))
+        throw InputError("--frames needs two volumes (a morph) and N >= 1");
+    s.morphFrames = f.morphFrames;
     return s;
 }
 

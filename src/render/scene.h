@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace adf::render {
 
@@ -54,6 +55,30 @@ struct Scene {
 /// @brief Read and parse a scene file; checks that every volume file exists.
 /// @throw IoError if the scene cannot be read; InputError as parseScene, or naming a missing file
 [[nodiscard]] Scene loadScene(const std::string& path);
+
+/// @brief What `adf render` and `adf-view` take on the command line instead of a scene file; the
+/// defaults are a scene file's.
+struct SceneFlags {
+    std::vector<std::string> volumes; ///< one .adf, or two to morph
+    int width = 512, height = 512;
+    std::string camera;       ///< "eye x,y,z, target x,y,z, up x,y,z, fov" (parseCamera), or
+    std::string view = "iso"; ///< a preset fitted to the surface (parseView)
+    double fovYDegrees = 40.0;
+    std::optional<double> isovalue;
+    int lod = -1;
+    std::string normals = "smooth", color = "shade";
+    int maxIterations = 128;
+    double toleranceWorld = 0.0;
+    double t = 0.5; ///< morph weight of the second volume
+    bool fitMorph = false;
+    int morphFrames = 0;
+    bool boundsCheck = false;
+};
+
+/// @brief The scene that command-line @p flags describe: two volumes make a morph at t.
+/// @throw InputError naming the flag that is wrong (no volume, three, a bad view, normal or colour
+///        name, t outside [0, 1], frames without a morph, a size that is not positive)
+[[nodiscard]] Scene sceneFromFlags(const SceneFlags& flags);
 
 /// @brief The camera of @p scene for an ADF whose surface box is @p surface.
 [[nodiscard]] Camera sceneCamera(const Scene& scene, const Box& surface);

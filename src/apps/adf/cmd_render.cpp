@@ -61,57 +61,52 @@ int runRender(const std::vector<std::string>& args) {
                  "iteration channels. A camera inside the solid sees it at depth 0; an isovalue "
                  "outside the distances the ADF holds is an error.",
                  "adf render"};
-    std::string file, output, cameraText, view = "iso", normals = "smooth", color = "shade";
-    std::string backend = "gl";
-    int width = 512, height = 512;
-    render::RenderSettings settings;
-    double isovalue = 0.0, fov = 40.0;
-    std::string sceneFile;
+    std::string file, output, backend = "gl", sceneFile;
+    render::SceneFlags flags;
+    double isovalue = 0.0;
     app.add_option("file", file, ".adf file (or give --scene)");
     app.add_option("-o,--output", output, "output image: .png or .exr")->required();
     app.add_option("--scene", sceneFile,
                    "scene JSON naming the volumes, camera, image and effects (see "
                    "examples/scenes); only -o and --backend may be given with it");
-    app.add_option("--width", width, "image width in pixels")->capture_default_str();
-    app.add_option("--height", height, "image height in pixels")->capture_default_str();
-    auto* camOpt = app.add_option("--camera", cameraText,
+    app.add_option("--width", flags.width, "image width in pixels")->capture_default_str();
+    app.add_option("--height", flags.height, "image height in pixels")->capture_default_str();
+    auto* camOpt = app.add_option("--camera", flags.camera,
                                   "eye x,y,z, target x,y,z, up x,y,z, fov degrees (world units)");
-    app.add_option("--view", view, "preset fitted to the surface: front, back, side, top, iso")
+    app.add_option("--view", flags.view,
+                   "preset fitted to the surface: front, back, side, top, iso")
         ->capture_default_str()
         ->excludes(camOpt);
-    app.add_option("--fov", fov, "vertical field of view of --view, degrees")
+    app.add_option("--fov", flags.fovYDegrees, "vertical field of view of --view, degrees")
         ->capture_default_str();
     auto* isoOpt = app.add_option("--isovalue", isovalue,
                                   "iso-surface to draw (world units; offset surfaces)");
-    app.add_option("--lod", settings.maxLevel, "LOD cap: deepest octree level used (-1 = none)")
+    app.add_option("--lod", flags.lod, "LOD cap: deepest octree level used (-1 = none)")
         ->capture_default_str();
-    app.add_option("--normals", normals, "smooth (normal texture) or cell (cell gradients)")
+    app.add_option("--normals", flags.normals, "smooth (normal texture) or cell (cell gradients)")
         ->capture_default_str()
-        ->check(CLI::IsMember({"smooth", "cell"}));
-    app.add_option("--color", color, "shade, level (colour by cell level) or iterations")
+        ->check(CLI::IsMember(render::normalModeNames()));
+    app.add_option("--color", flags.color, "shade, level (colour by cell level) or iterations")
         ->capture_default_str()
-        ->check(CLI::IsMember({"shade", "level", "iterations"}));
-    app.add_option("--max-iterations", settings.maxIterations, "sphere-tracing step cap")
+        ->check(CLI::IsMember(render::colorModeNames()));
+    app.add_option("--max-iterations", flags.maxIterations, "sphere-tracing step cap")
         ->capture_default_str();
-    app.add_option("--tolerance", settings.toleranceWorld,
+    app.add_option("--tolerance", flags.toleranceWorld,
                    "hit tolerance, world units, > the error bound (0 = automatic)")
         ->capture_default_str();
     std::string morphFile;
-    double morphT = 0.5;
-    int frames = 0;
-    bool fitMorph = false;
     app.add_option(
         "--morph", morphFile,
         "second .adf: draw (1 - t) dA + t dB (paper section 5; complete ADFs are exact)");
-    app.add_option("--t", morphT, "morph weight of the second ADF, in [0, 1]")
+    app.add_option("--t", flags.t, "morph weight of the second ADF, in [0, 1]")
         ->capture_default_str();
-    app.add_option("--frames", frames,
+    app.add_option("--frames", flags.morphFrames,
                    "render a morph sequence of N frames, t = 0..1; -o then holds a printf "
                    "pattern such as morph_%03d.png");
     app.add_flag(
-        "--fit-morph", fitMorph,
+        "--fit-morph", flags.fitMorph,
         "move and scale the second ADF's surface box onto the first's (unrelated sources)");
-    app.add_flag("--bounds-check", settings.boundsCheck,
+    app.add_flag("--bounds-check", flags.boundsCheck,
                  "range-check every GPU buffer read; bad reads draw magenta (debugging)");
     bool compute = false;
     app.add_flag("--compute", compute,
@@ -121,27 +116,25 @@ int runRender(const std::vector<std::string>& args) {
         ->capture_default_str()
         ->check(CLI::IsMember({"gl", "cpu"}));
     if (const int code = parse(app, args); code >= 0) return code;
-    std::optional<render::Scene> scene;
     if (!sceneFile.empty()) {
         for (const char* opt : {"file", "--width", "--height", "--camera", "--view", "--fov",
                                 "--isovalue", "--lod", "--normals", "--color", "--max-iterations",
                                 "--tolerance", "--morph", "--t", "--frames", "--fit-morph"})
             if (app.count(opt))
                 throw UsageError(std::string(opt) + " cannot be given with --scene");
-        scene = render::loadScene(sceneFile);
-        file = scene->volumeA;
-        if (scene->volumeB) morphFile = *scene->volumeB;
-        width = scene->width;
-        height = scene->height;
-        const bool boundsCheck = settings.boundsCheck;
-        settings = scene->settings;
-        settings.boundsCheck = boundsCheck;
-        if (settings.morphT) morphT = *settings.morphT;
-        fitMorph = scene->fitMorph;
-        frames = scene->morphFrames;
     } else if (file.empty()) {
         throw UsageError("give an .adf file or --scene");
     }
+    flags.volumes = {file};
+    if (!morphFile.empty()) flags.volumes.push_back(morphFile);
+    if (isoOpt->count()) flags.isovalue = isovalue;
+    const render::Scene scene =
+        sceneFile.empty() ? render::sceneFromFlags(flags) : render::loadScene(sceneFile);
+    file = scene.volumeA;
+    morphFile = scene.volumeB.value_or("");
+    const int width = scene.width, height = scene.height, frames = scene.morphFrames;
+    render::RenderSettings settings = scene.settings;
+    settings.boundsCheck = flags.boundsCheck;
 
     const bool exr = endsWith(output, ".exr");
     if (compute && (exr || backend != "gl"))
@@ -152,12 +145,6 @@ int runRender(const std::vector<std::string>& args) {
     if (exr) throw UsageError("this build has no EXR support (ADF_PLUGIN_OPENEXR=OFF)");
 #endif
     if (sameFile(file, output)) throw InputError("output " + output + " is the input file");
-    if (isoOpt->count()) settings.isovalue = isovalue;
-    settings.normals = normals == "cell" ? render::NormalMode::Cell : render::NormalMode::Smooth;
-    settings.color = color == "level"        ? render::ColorMode::Level
-                     : color == "iterations" ? render::ColorMode::Iterations
-                                             : render::ColorMode::Shade;
-    if (width <= 0 || height <= 0) throw InputError("image size must be positive");
 
     const Adf adf = loadAdf(file);
     std::optional<Adf> adfB;
@@ -170,15 +157,9 @@ int runRender(const std::vector<std::string>& args) {
                          "its distance; the morph steps by (1 - relative) x distance and may be "
                          "less exact where the two fields disagree in sign\n");
     }
-    if (frames < 0 || (frames > 0 && !adfB)) throw UsageError("--frames needs --morph and N >= 1");
     if (frames > 0 && !isFramePattern(output))
         throw UsageError("with --frames, -o must be a printf pattern such as morph_%03d.png");
-    if (adfB) settings.morphT = morphT;
-    const render::Camera camera =
-        scene             ? render::sceneCamera(*scene, render::surfaceBox(adf))
-        : camOpt->count() ? render::parseCamera(cameraText)
-                          : render::cameraFor(render::surfaceBox(adf), render::parseView(view),
-                                              double(width) / double(height), fov);
+    const render::Camera camera = render::sceneCamera(scene, render::surfaceBox(adf));
     const int count = frames > 0 ? frames : 1;
     std::vector<std::string> outputs;
     for (int f = 0; f < count; ++f) {
@@ -214,7 +195,7 @@ int runRender(const std::vector<std::string>& args) {
             render::OffscreenContext context;
             device = render::describeCurrentContext();
             render::GlRenderer renderer(adf);
-            if (adfB) renderer.setMorph(*adfB, fitMorph);
+            if (adfB) renderer.setMorph(*adfB, scene.fitMorph);
             renderAll([&] {
                 render::Image image = compute
                                           ? renderer.renderCompute(camera, settings, width, height)
@@ -234,7 +215,7 @@ int runRender(const std::vector<std::string>& args) {
 #endif
     } else {
         render::CpuTracer tracer(adf);
-        if (adfB) tracer.setMorph(*adfB, fitMorph);
+        if (adfB) tracer.setMorph(*adfB, scene.fitMorph);
         renderAll([&] { return tracer.render(camera, settings, width, height); });
     }
     endProgress();

@@ -35,20 +35,11 @@ using namespace adf;
 namespace {
 
 struct Options {
-    std::vector<std::string> files; ///< one ADF, or two to morph
-    std::string file;               ///< files[0]
+    render::SceneFlags flags; ///< the initial scene, unless --scene names one
     std::string scene;
-    double t = 0.5;
-    bool fitMorph = false;
-    int width = 1024, height = 768;
-    std::string view = "iso";
     std::string screenshot;
     int frames = 3;
     int bench = 0;
-    double isovalue = 0.0;
-    bool hasIsovalue = false;
-    int lod = -1;
-    std::string normals = "smooth", color = "shade";
     bool noUi = false;
     bool compute = false; ///< --bench: time the compute variant instead of the fragment program
 };
@@ -124,21 +115,11 @@ double percentile(std::vector<double> v, double q) {
 }
 
 int run(const Options& o) {
-    std::optional<render::Scene> scene;
-    Options opt = o;
-    if (!o.scene.empty()) {
-        scene = render::loadScene(o.scene);
-        opt.files = {scene->volumeA};
-        if (scene->volumeB) opt.files.push_back(*scene->volumeB);
-        opt.file = scene->volumeA;
-        if (scene->settings.morphT) opt.t = *scene->settings.morphT;
-        opt.fitMorph = scene->fitMorph;
-        opt.width = scene->width;
-        opt.height = scene->height;
-    }
-    const Adf adf = loadAdf(opt.file);
+    const render::Scene scene =
+        o.scene.empty() ? render::sceneFromFlags(o.flags) : render::loadScene(o.scene);
+    const Adf adf = loadAdf(scene.volumeA);
     std::optional<Adf> adfB;
-    if (opt.files.size() == 2) adfB = loadAdf(opt.files[1]);
+    if (scene.volumeB) adfB = loadAdf(*scene.volumeB);
     glfwSetErrorCallback([](int code, const char* text) {
         std::fprintf(stderr, "adf-view: GLFW error %d: %s\n", code, text);
     });
@@ -151,8 +132,9 @@ int run(const Options& o) {
     glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
     glfwWindowHint(GLFW_DOUBLEBUFFER, GLFW_TRUE);
     const std::string title =
-        "adf-view - " + opt.file + (adfB ? " -> " + opt.files[1] : std::string());
-    GLFWwindow* window = glfwCreateWindow(opt.width, opt.height, title.c_str(), nullptr, nullptr);
+        "adf-view - " + scene.volumeA + (adfB ? " -> " + *scene.volumeB : std::string());
+    GLFWwindow* window =
+        glfwCreateWindow(scene.width, scene.height, title.c_str(), nullptr, nullptr);
     if (!window) {
         glfwTerminate();
         throw GpuError("cannot open an OpenGL 4.5 core window");
@@ -162,13 +144,10 @@ int run(const Options& o) {
     int code = 0;
     {
         render::GlRenderer renderer(adf);
-        if (adfB) renderer.setMorph(*adfB, opt.fitMorph);
+        if (adfB) renderer.setMorph(*adfB, scene.fitMorph);
         int fbw = 0, fbh = 0;
         glfwGetFramebufferSize(window, &fbw, &fbh);
-        const render::Camera start =
-            scene ? render::sceneCamera(*scene, render::surfaceBox(adf))
-                  : render::cameraFor(render::surfaceBox(adf), render::parseView(o.view),
-                                      double(fbw) / double(std::max(fbh, 1)));
+        const render::Camera start = render::sceneCamera(scene, render::surfaceBox(adf));
         if (std::getenv("ADF_VIEW_DEBUG"))
             std::fprintf(stderr, "adf-view: framebuffer %dx%d, eye %g %g %g\n", fbw, fbh,
                          start.eye.x, start.eye.y, start.eye.z);
@@ -185,21 +164,13 @@ int run(const Options& o) {
         ImGui_ImplGlfw_InitForOpenGL(window, true);
         ImGui_ImplOpenGL3_Init("#version 450");
 
-        render::RenderSettings settings;
-        if (scene) settings = scene->settings;
+        render::RenderSettings settings = scene.settings;
         const render::ValueRange range = renderer.range();
-        float iso = float(scene && settings.isovalue ? *settings.isovalue
-                          : o.hasIsovalue            ? o.isovalue
-                                                     : adf.options.isovalue);
-        int lod = scene ? settings.maxLevel : o.lod;
-        int normalMode =
-            scene ? int(settings.normals == render::NormalMode::Cell) : int(o.normals == "cell");
-        int colorMode = o.color == "level" ? 1 : o.color == "iterations" ? 2 : 0;
-        if (scene)
-            colorMode = settings.color == render::ColorMode::Level        ? 1
-                        : settings.color == render::ColorMode::Iterations ? 2
-                                                                          : 0;
-        float morphT = float(opt.t);
+        float iso = float(settings.isovalue.value_or(adf.options.isovalue));
+        int lod = settings.maxLevel;
+        int normalMode = int(settings.normals); // the radio buttons' values are the enums'
+        int colorMode = int(settings.color);
+        float morphT = float(settings.morphT.value_or(0.5));
         bool playing = false;
         double lastTime = glfwGetTime();
         std::vector<double> times, wall; // GPU (timer query) and wall-clock ms per frame
@@ -229,10 +200,8 @@ int run(const Options& o) {
             if (adfB) settings.morphT = double(morphT);
             settings.isovalue = double(iso);
             settings.maxLevel = lod;
-            settings.normals = normalMode ? render::NormalMode::Cell : render::NormalMode::Smooth;
-            settings.color = colorMode == 1   ? render::ColorMode::Level
-                             : colorMode == 2 ? render::ColorMode::Iterations
-                                              : render::ColorMode::Shade;
+            settings.normals = render::NormalMode(normalMode);
+            settings.color = render::ColorMode(colorMode);
             glBindFramebuffer(GL_FRAMEBUFFER, 0);
             glViewport(0, 0, fbw, fbh);
             const bool plain = !o.screenshot.empty() || o.bench > 0;
@@ -267,7 +236,7 @@ int run(const Options& o) {
             if (!o.noUi) {
                 ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
                 ImGui::Begin("adf");
-                ImGui::Text("%s: %d levels, %llu cells", opt.file.c_str(), adf.depth,
+                ImGui::Text("%s: %d levels, %llu cells", scene.volumeA.c_str(), adf.depth,
                             static_cast<unsigned long long>(adf.cellCount));
                 ImGui::Text("frame %.1f ms, GL timer query %.2f ms, %dx%d",
                             wall.empty() ? 0.0 : wall.back(), times.empty() ? 0.0 : times.back(),
@@ -331,21 +300,25 @@ int main(int argc, char** argv) {
                  "view.",
                  "adf-view"};
     Options o;
-    app.add_option("files", o.files, "an .adf file, or two to morph (paper section 5)")
+    render::SceneFlags& f = o.flags;
+    f.width = 1024;
+    f.height = 768;
+    double isovalue = 0.0;
+    app.add_option("files", f.volumes, "an .adf file, or two to morph (paper section 5)")
         ->expected(1, 2);
     app.add_option("--scene", o.scene, "scene JSON (volumes, camera, image, effects)");
-    app.add_option("--t", o.t, "initial morph t, in [0, 1]")->capture_default_str();
-    app.add_flag("--fit-morph", o.fitMorph, "fit the second ADF's surface box onto the first's");
-    app.add_option("--width", o.width, "window width")->capture_default_str();
-    app.add_option("--height", o.height, "window height")->capture_default_str();
-    app.add_option("--view", o.view, "initial view: front, back, side, top, iso")
+    app.add_option("--t", f.t, "initial morph t, in [0, 1]")->capture_default_str();
+    app.add_flag("--fit-morph", f.fitMorph, "fit the second ADF's surface box onto the first's");
+    app.add_option("--width", f.width, "window width")->capture_default_str();
+    app.add_option("--height", f.height, "window height")->capture_default_str();
+    app.add_option("--view", f.view, "initial view: front, back, side, top, iso")
         ->capture_default_str();
-    auto* iso = app.add_option("--isovalue", o.isovalue, "initial isovalue (world units)");
-    app.add_option("--lod", o.lod, "initial LOD cap (-1 = none)")->capture_default_str();
-    app.add_option("--normals", o.normals, "smooth or cell")
-        ->check(CLI::IsMember({"smooth", "cell"}));
-    app.add_option("--color", o.color, "shade, level or iterations")
-        ->check(CLI::IsMember({"shade", "level", "iterations"}));
+    auto* iso = app.add_option("--isovalue", isovalue, "initial isovalue (world units)");
+    app.add_option("--lod", f.lod, "initial LOD cap (-1 = none)")->capture_default_str();
+    app.add_option("--normals", f.normals, "smooth or cell")
+        ->check(CLI::IsMember(render::normalModeNames()));
+    app.add_option("--color", f.color, "shade, level or iterations")
+        ->check(CLI::IsMember(render::colorModeNames()));
     app.add_option("--screenshot", o.screenshot,
                    "draw --frames frames, save the last one (without the controls) and exit");
     app.add_option("--frames", o.frames, "frames drawn before --screenshot")->capture_default_str();
@@ -358,22 +331,17 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     }
-    o.hasIsovalue = iso->count() > 0;
-    if (o.scene.empty() && o.files.empty()) {
+    if (iso->count()) f.isovalue = isovalue;
+    if (o.scene.empty() && f.volumes.empty()) {
         std::cerr << "adf-view: error: give one or two .adf files, or --scene\n";
         return 1;
     }
-    if (!o.scene.empty() && !o.files.empty()) {
+    if (!o.scene.empty() && !f.volumes.empty()) {
         std::cerr << "adf-view: error: give .adf files or --scene, not both\n";
         return 1;
     }
-    if (!(o.t >= 0.0 && o.t <= 1.0)) {
-        std::cerr << "adf-view: error: --t must be in [0, 1]\n";
-        return 1;
-    }
-    if (!o.files.empty()) o.file = o.files[0];
-    if (o.width <= 0 || o.height <= 0 || o.frames <= 0 || o.bench < 0) {
-        std::cerr << "adf-view: error: sizes, --frames and --bench must be positive\n";
+    if (o.frames <= 0 || o.bench < 0) {
+        std::cerr << "adf-view: error: --frames and --bench must be positive\n";
         return 1;
     }
     try {
