@@ -33,22 +33,40 @@ endif()
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 
 # Shaders: embedded into the binary at build time; checked with glslangValidator when installed.
+# The parts of each program, in order, are listed here only: the embedding writes them into the
+# binary for shader_sources.cpp, and the glslang checks assemble the same lists.
 set(ADF_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
-set(shader_files
-    ${ADF_SHADER_DIR}/include/adf/gpu/layout.h
-    ${ADF_SHADER_DIR}/include/adf/gpu/shading.h
-    ${ADF_SHADER_DIR}/common_query.glsl
-    ${ADF_SHADER_DIR}/common_ray.glsl
-    ${ADF_SHADER_DIR}/raycast_trace.glsl
-    ${ADF_SHADER_DIR}/raycast.vert
-    ${ADF_SHADER_DIR}/raycast.frag
-    ${ADF_SHADER_DIR}/raycast.comp)
-set(shader_names layout.h shading.h common_query.glsl common_ray.glsl raycast_trace.glsl
-    raycast.vert raycast.frag raycast.comp)
+set(raycast_parts layout.h shading.h common_query.glsl common_ray.glsl raycast_trace.glsl)
+set(programs raycast.vert raycast.frag raycast.comp)
+set(parts_raycast.vert raycast.vert)
+set(parts_raycast.frag ${raycast_parts} raycast.frag)
+set(parts_raycast.comp ${raycast_parts} raycast.comp)
+# adf_shader_paths(<out> <names...>): the files of shader parts (headers are under include/).
+function(adf_shader_paths out)
+    set(paths)
+    foreach(name ${ARGN})
+        if(name MATCHES "\\.h$")
+            list(APPEND paths ${ADF_SHADER_DIR}/include/adf/gpu/${name})
+        else()
+            list(APPEND paths ${ADF_SHADER_DIR}/${name})
+        endif()
+    endforeach()
+    set(${out} ${paths} PARENT_SCOPE)
+endfunction()
+set(shader_names)
+set(program_args)
+foreach(program ${programs})
+    list(APPEND shader_names ${parts_${program}})
+    string(REPLACE ";" "," parts "${parts_${program}}")
+    list(APPEND program_args "${program}=${parts}")
+endforeach()
+list(REMOVE_DUPLICATES shader_names)
+adf_shader_paths(shader_files ${shader_names})
 set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
 add_custom_command(OUTPUT ${embedded}
     COMMAND ${CMAKE_COMMAND} "-DOUTPUT=${embedded}" "-DFILES=${shader_files}"
-            "-DNAMES=${shader_names}" -P ${PROJECT_SOURCE_DIR}/cmake/AdfEmbedShaders.cmake
+            "-DNAMES=${shader_names}" "-DPROGRAMS=${program_args}"
+            -P ${PROJECT_SOURCE_DIR}/cmake/AdfEmbedShaders.cmake
     DEPENDS ${shader_files} ${PROJECT_SOURCE_DIR}/cmake/AdfEmbedShaders.cmake
     COMMENT "Embedding shaders" VERBATIM)
 
@@ -56,12 +74,7 @@ include(${PROJECT_SOURCE_DIR}/cmake/AdfShaderCheck.cmake)
 set(shader_checks)
 find_program(ADF_GLSLANG_VALIDATOR glslangValidator)
 if(ADF_GLSLANG_VALIDATOR)
-    set(frag_files ${ADF_SHADER_DIR}/include/adf/gpu/layout.h
-        ${ADF_SHADER_DIR}/include/adf/gpu/shading.h ${ADF_SHADER_DIR}/common_query.glsl
-        ${ADF_SHADER_DIR}/common_ray.glsl ${ADF_SHADER_DIR}/raycast_trace.glsl
-        ${ADF_SHADER_DIR}/raycast.frag)
-    set(frag_names layout.h shading.h common_query.glsl common_ray.glsl raycast_trace.glsl
-        raycast.frag)
+    adf_shader_paths(frag_files ${parts_raycast.frag})
     # Every effect off, every effect on, and the other normal mode: each #if branch is compiled.
     set(variants "none" "ADF_EFFECT_OFFSET,ADF_EFFECT_LOD,ADF_EFFECT_LEVEL_COLOR,ADF_EFFECT_SCALED_STEP,ADF_EFFECT_AOVS"
         "ADF_EFFECT_CELL_NORMALS,ADF_EFFECT_ITERATION_COLOR,ADF_EFFECT_AOVS"
@@ -74,18 +87,15 @@ if(ADF_GLSLANG_VALIDATOR)
             set(defines "")
         endif()
         adf_check_shader(shader_checks raycast_${i} STAGE frag DEFINES ${defines}
-            FILES ${frag_files} NAMES ${frag_names} LABEL "raycast.frag (${variant})")
+            FILES ${frag_files} NAMES ${parts_raycast.frag} LABEL "raycast.frag (${variant})")
         math(EXPR i "${i} + 1")
     endforeach()
-    adf_check_shader(shader_checks raycast_vert STAGE vert FILES ${ADF_SHADER_DIR}/raycast.vert
-        NAMES raycast.vert LABEL raycast.vert)
-    set(comp_files ${frag_files})
-    list(REMOVE_AT comp_files -1)
-    list(APPEND comp_files ${ADF_SHADER_DIR}/raycast.comp)
-    set(comp_names layout.h shading.h common_query.glsl common_ray.glsl raycast_trace.glsl
-        raycast.comp)
+    adf_shader_paths(vert_files ${parts_raycast.vert})
+    adf_check_shader(shader_checks raycast_vert STAGE vert FILES ${vert_files}
+        NAMES ${parts_raycast.vert} LABEL raycast.vert)
+    adf_shader_paths(comp_files ${parts_raycast.comp})
     adf_check_shader(shader_checks raycast_comp STAGE comp DEFINES ADF_EFFECT_LOD FILES ${comp_files}
-        NAMES ${comp_names} LABEL raycast.comp)
+        NAMES ${parts_raycast.comp} LABEL raycast.comp)
 endif()
 add_custom_target(adf_shader_check DEPENDS ${shader_checks})
 

@@ -44,23 +44,22 @@ ShaderSource assembleShader(const std::vector<std::string>& parts, Effects effec
     return assembleShaderParts(texts, effectDefines(effects) + extraDefines);
 }
 
+const std::vector<std::string>& shaderProgramParts(const std::string& program) {
+    for (const auto& p : detail::programParts())
+        if (program == p.program) return p.parts;
+    throw GpuError("shader program '" + program + "' is not embedded in this build");
+}
+
 const std::vector<std::string>& raycastVertexParts() {
-    static const std::vector<std::string> parts = {"raycast.vert"};
-    return parts;
+    return shaderProgramParts("raycast.vert");
 }
 
 const std::vector<std::string>& raycastFragmentParts() {
-    static const std::vector<std::string> parts = {"layout.h",           "shading.h",
-                                                   "common_query.glsl",  "common_ray.glsl",
-                                                   "raycast_trace.glsl", "raycast.frag"};
-    return parts;
+    return shaderProgramParts("raycast.frag");
 }
 
 const std::vector<std::string>& raycastComputeParts() {
-    static const std::vector<std::string> parts = {"layout.h",           "shading.h",
-                                                   "common_query.glsl",  "common_ray.glsl",
-                                                   "raycast_trace.glsl", "raycast.comp"};
-    return parts;
+    return shaderProgramParts("raycast.comp");
 }
 
 std::string mapShaderLog(const std::string& log, const std::vector<std::string>& files) {

@@ -15,6 +15,13 @@ struct EmbeddedShader {
 };
 /// Every embedded file (generated source).
 const std::vector<EmbeddedShader>& embeddedShaders();
+/// The parts of one program, in order, as src/render/CMakeLists.txt lists them.
+struct ProgramParts {
+    const char* program; ///< "raycast.vert", "raycast.frag", "raycast.comp"
+    std::vector<std::string> parts;
+};
+/// Every program (generated source).
+const std::vector<ProgramParts>& programParts();
 } // namespace detail
 
 /// @brief The text of an embedded shader file. @throw GpuError if no file has that name
@@ -45,6 +52,9 @@ struct ShaderPart {
 [[nodiscard]] ShaderSource assembleShaderParts(const std::vector<ShaderPart>& parts,
                                                const std::string& defines = {});
 
+/// @brief The files of a program's stage, in order (src/render/CMakeLists.txt lists them).
+/// @throw GpuError if this build has no program of that name
+[[nodiscard]] const std::vector<std::string>& shaderProgramParts(const std::string& program);
 /// @brief The files of the ray caster's stages, in order.
 [[nodiscard]] const std::vector<std::string>& raycastVertexParts();
 [[nodiscard]] const std::vector<std::string>& raycastFragmentParts();
