@@ -18,8 +18,11 @@ target_include_directories(adf_core PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/shaders/include>
     $<INSTALL_INTERFACE:include>)
+# nlohmann-json (adf info's JSON) is header-only: a build-time dependency, not one of the package's.
+find_package(nlohmann_json 3 CONFIG REQUIRED)
 target_link_libraries(adf_core PUBLIC glm::glm TBB::tbb Threads::Threads
-    PRIVATE $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)
+    PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+    $<BUILD_INTERFACE:adf_warnings> $<BUILD_INTERFACE:adf_sanitize>)
 if(ADF_SANITIZE OR ADF_BUILD_FUZZERS)
     target_link_libraries(adf_core PUBLIC $<BUILD_INTERFACE:adf_sanitize>)
 endif()

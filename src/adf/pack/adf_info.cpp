@@ -2,42 +2,14 @@
 
 #include <adf/pack/content_digest.h>
 
-#include <cstdio>
+#include <nlohmann/json.hpp>
+
 #include <iomanip>
 #include <sstream>
 
 namespace adf {
 
 namespace {
-
-std::string quote(const std::string& s) {
-    std::string out = "\"";
-    for (unsigned char c : s) {
-        if (c == '"' || c == '\\') {
-            out += '\\';
-            out += char(c);
-        } else if (c < 0x20) {
-            char buf[8];
-            std::snprintf(buf, sizeof buf, "\\u%04x", c);
-            out += buf;
-        } else {
-            out += char(c);
-        }
-    }
-    return out + "\"";
-}
-
-std::string num(double v) {
-    std::ostringstream os;
-    os << std::setprecision(9) << v;
-    return os.str();
-}
-
-template <typename T> std::string list(const std::vector<T>& v) {
-    std::string s = "[";
-    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
-    return s + "]";
-}
 
 std::string bytesText(std::uint64_t b) {
     std::ostringstream os;
@@ -65,59 +37,57 @@ std::string boundStatement(const Adf& a) {
 }
 
 std::string infoJson(const Adf& a) {
-    const auto dim = a.texDim();
-    const auto perLevel = a.cellsPerLevel();
+    using Json = nlohmann::ordered_json; // keys in the order written
     const auto leaves = a.leavesPerLevel();
     std::uint64_t leafCount = 0;
     for (auto l : leaves) leafCount += l;
-    std::ostringstream os;
-    os << "{\n";
-    os << "  \"mode\": " << quote(modeName(a.options.mode)) << ",\n";
-    os << "  \"error_bound\": " << num(a.bound.absolute) << ",\n";
-    os << "  \"relative\": " << num(a.bound.relative) << ",\n";
-    os << "  \"exact\": " << (a.bound.exact ? "true" : "false") << ",\n";
-    os << "  \"bound_holds\": " << quote(boundStatement(a)) << ",\n";
-    os << "  \"capped_leaves\": " << a.bound.cappedLeaves << ",\n";
-    os << "  \"max_depth\": " << a.options.maxDepth << ",\n";
-    os << "  \"depth\": " << a.depth << ",\n";
-    os << "  \"cells\": " << a.cellCount << ",\n";
-    os << "  \"leaves\": " << leafCount << ",\n";
-    os << "  \"cells_per_level\": " << list(perLevel) << ",\n";
-    os << "  \"leaves_per_level\": " << list(leaves) << ",\n";
-    os << "  \"bytes\": " << a.totalBytes() << ",\n";
-    os << "  \"bytes_per_part\": {\"voxels\": " << a.voxelBytes()
-       << ", \"normals\": " << a.normalBytes() << ", \"cells\": " << a.cellBytes()
-       << ", \"hash\": " << a.hashBytes() << "},\n";
-    os << "  \"texture_dims\": [" << dim[0] << ", " << dim[1] << ", " << dim[2] << "],\n";
-    os << "  \"block_dims\": [" << a.blockDim[0] << ", " << a.blockDim[1] << ", " << a.blockDim[2]
-       << "],\n";
-    os << "  \"blocks\": " << a.blockCount << ",\n";
-    os << "  \"unique_voxels\": " << a.uniqueVoxels << ",\n";
-    os << "  \"replication_ratio\": " << num(a.replicationRatio()) << ",\n";
-    os << "  \"naive_replication_ratio\": "
-       << num(a.uniqueVoxels ? 8.0 * double(leafCount) / double(a.uniqueVoxels) : 0.0) << ",\n";
-    os << "  \"hash\": {\"table_size\": " << a.cells.size() << ", \"offsets\": " << a.offsets.size()
-       << ", \"load\": "
-       << num(a.cells.empty() ? 0.0 : double(a.cellCount) / double(a.cells.size())) << "},\n";
-    os << "  \"domain\": {\"origin\": [" << num(a.frame.origin.x) << ", " << num(a.frame.origin.y)
-       << ", " << num(a.frame.origin.z) << "], \"size\": " << num(a.frame.size)
-       << ", \"finest_cell\": " << num(a.frame.cellSize(a.depth)) << "},\n";
-    os << "  \"build\": {\"max_error\": " << num(a.options.maxError)
-       << ", \"relative\": " << num(a.options.relative)
-       << ", \"isovalue\": " << num(a.options.isovalue)
-       << ", \"samples_per_axis\": " << a.options.samplesPerAxis
-       << ", \"sample_safety\": " << num(a.options.sampleSafety) << "},\n";
     const BuildTimings& t = a.timings;
-    os << "  \"timings\": {\"extend\": " << num(t.extend) << ", \"subdivide\": " << num(t.subdivide)
-       << ", \"normals\": " << num(t.normals) << ", \"pack\": " << num(t.pack)
-       << ", \"hash\": " << num(t.hash) << ", \"total\": " << num(t.total()) << "},\n";
-    os << "  \"source\": {\"description\": " << quote(a.source.description)
-       << ", \"file\": " << quote(a.source.file) << ", \"grid\": " << quote(a.source.gridName)
-       << ", \"voxel_size\": " << num(a.source.voxelSize)
-       << ", \"extension\": " << quote(a.source.extension) << "},\n";
-    os << "  \"content_digest\": " << quote(digestHex(contentDigest(a))) << "\n";
-    os << "}\n";
-    return os.str();
+    Json j;
+    j["mode"] = modeName(a.options.mode);
+    j["error_bound"] = a.bound.absolute;
+    j["relative"] = a.bound.relative;
+    j["exact"] = a.bound.exact;
+    j["bound_holds"] = boundStatement(a);
+    j["capped_leaves"] = a.bound.cappedLeaves;
+    j["max_depth"] = a.options.maxDepth;
+    j["depth"] = a.depth;
+    j["cells"] = a.cellCount;
+    j["leaves"] = leafCount;
+    j["cells_per_level"] = a.cellsPerLevel();
+    j["leaves_per_level"] = leaves;
+    j["bytes"] = a.totalBytes();
+    j["bytes_per_part"] = {{"voxels", a.voxelBytes()},
+                           {"normals", a.normalBytes()},
+                           {"cells", a.cellBytes()},
+                           {"hash", a.hashBytes()}};
+    j["texture_dims"] = a.texDim();
+    j["block_dims"] = a.blockDim;
+    j["blocks"] = a.blockCount;
+    j["unique_voxels"] = a.uniqueVoxels;
+    j["replication_ratio"] = a.replicationRatio();
+    j["naive_replication_ratio"] =
+        a.uniqueVoxels ? 8.0 * double(leafCount) / double(a.uniqueVoxels) : 0.0;
+    j["hash"] = {{"table_size", a.cells.size()},
+                 {"offsets", a.offsets.size()},
+                 {"load", a.cells.empty() ? 0.0 : double(a.cellCount) / double(a.cells.size())}};
+    j["domain"] = {{"origin", {a.frame.origin.x, a.frame.origin.y, a.frame.origin.z}},
+                   {"size", a.frame.size},
+                   {"finest_cell", a.frame.cellSize(a.depth)}};
+    j["build"] = {{"max_error", a.options.maxError},
+                  {"relative", a.options.relative},
+                  {"isovalue", a.options.isovalue},
+                  {"samples_per_axis", a.options.samplesPerAxis},
+                  {"sample_safety", a.options.sampleSafety}};
+    j["timings"] = {{"extend", t.extend}, {"subdivide", t.subdivide}, {"normals", t.normals},
+                    {"pack", t.pack},     {"hash", t.hash},           {"total", t.total()}};
+    j["source"] = {{"description", a.source.description},
+                   {"file", a.source.file},
+                   {"grid", a.source.gridName},
+                   {"voxel_size", a.source.voxelSize},
+                   {"extension", a.source.extension}};
+    j["content_digest"] = digestHex(contentDigest(a));
+    // Invalid UTF-8 in a source path becomes U+FFFD rather than an exception.
+    return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
 
 std::string infoText(const Adf& a) {
