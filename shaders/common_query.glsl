@@ -61,7 +61,7 @@ AdfCell adf_cellAt(int v, uint slot) {
 #if defined(ADF_BOUNDS_CHECK)
     if (slot >= uAdf[v].cellCount) {
         adfBoundsError = true;
-        return AdfCell(0u, 0u, 0u, ADF_CELL_LEAF);
+        return AdfCell(0u, 0u, 0u, 0xFFu); // every child a leaf: the search stops
     }
 #endif
 #if ADF_VOLUMES > 1
@@ -106,7 +106,7 @@ AdfLocated adf_locate(int v, inout int level, vec3 u) {
     r.level = level;
     uvec3 coord = f >> uint(int(ADF_MAX_LEVEL) - level);
     r.local = clamp(u * float(1u << uint(level)) - vec3(coord), vec3(0.0), vec3(1.0));
-    uint block = adf_cellAt(v, slot).block;
+    uint block = adf_locatedBlock(v, slot);
 #if defined(ADF_BOUNDS_CHECK)
     if (block >= uAdf[v].blockDim.x * uAdf[v].blockDim.y * uAdf[v].blockDim.z) {
         adfBoundsError = true;
@@ -133,12 +133,30 @@ float adf_distance(int v, AdfLocated c) {
 }
 
 #if !defined(ADF_EFFECT_CELL_NORMALS)
-/// Smooth normal from the normal texture (paper section 4.3), not normalised.
-vec3 adf_smoothNormal(int v, AdfLocated c) {
+/// The unit normal of corner (dx, dy, dz) of a located cell, decoded from its octahedral texel.
+vec3 adf_cornerNormal(int v, AdfLocated c, uint dx, uint dy, uint dz) {
+    ivec3 t = ivec3(c.corner + c.stride * uvec3(dx, dy, dz));
+    vec2 uv;
 #if ADF_VOLUMES > 1
-    if (v == 1) return texture(adfNormals1, c.texel * uAdf[1].invTexDim).rgb * 2.0 - 1.0;
+    if (v == 1)
+        uv = texelFetch(adfNormals1, t, 0).rg;
+    else
 #endif
-    return texture(adfNormals0, c.texel * uAdf[0].invTexDim).rgb * 2.0 - 1.0;
+        uv = texelFetch(adfNormals0, t, 0).rg;
+    vec3 n;
+    adf_octNormal(uv.x, uv.y, n.x, n.y, n.z);
+    return normalize(n);
+}
+
+/// Smooth normal (paper section 4.3): the cell's 8 corner normals interpolated trilinearly, not
+/// normalised (as adf::Query::normal before its normalisation).
+vec3 adf_smoothNormal(int v, AdfLocated c) {
+    vec3 f = c.local;
+    vec3 x00 = mix(adf_cornerNormal(v, c, 0u, 0u, 0u), adf_cornerNormal(v, c, 1u, 0u, 0u), f.x);
+    vec3 x10 = mix(adf_cornerNormal(v, c, 0u, 1u, 0u), adf_cornerNormal(v, c, 1u, 1u, 0u), f.x);
+    vec3 x01 = mix(adf_cornerNormal(v, c, 0u, 0u, 1u), adf_cornerNormal(v, c, 1u, 0u, 1u), f.x);
+    vec3 x11 = mix(adf_cornerNormal(v, c, 0u, 1u, 1u), adf_cornerNormal(v, c, 1u, 1u, 1u), f.x);
+    return mix(mix(x00, x10, f.y), mix(x01, x11, f.y), f.z);
 }
 #else
 float adf_corner(int v, AdfLocated c, uint dx, uint dy, uint dz) {

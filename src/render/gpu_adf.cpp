@@ -25,7 +25,7 @@ GLuint makeTexture3D(GLenum internalFormat, GLenum format, GLenum type, const vo
     glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
     glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_BASE_LEVEL, 0);
     glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAX_LEVEL, 0);
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1); // rows of 2-byte normals need not fill words
     glTexImage3D(GL_TEXTURE_3D, 0, GLint(internalFormat), GLsizei(dim[0]), GLsizei(dim[1]),
                  GLsizei(dim[2]), 0, format, type, data);
     glBindTexture(GL_TEXTURE_3D, 0);
@@ -72,8 +72,9 @@ GpuAdf::GpuAdf(const Adf& adf) {
                        " bytes; this GPU allows shader storage blocks of " +
                        std::to_string(maxBlock));
     mVoxels = makeTexture3D(GL_R32F, GL_RED, GL_FLOAT, adf.voxels.data(), dim);
-    mNormals = makeTexture3D(GL_RGB10_A2, GL_RGBA, GL_UNSIGNED_INT_2_10_10_10_REV,
-                             adf.normals.data(), dim);
+    // Octahedral normals (layout.h): two signed bytes a texel, read with texelFetch and decoded
+    // per corner, never filtered.
+    mNormals = makeTexture3D(GL_RG8_SNORM, GL_RG, GL_BYTE, adf.normals.data(), dim);
     mCells = makeBuffer(adf.cells.data(), adf.cellBytes());
     mOffsets = makeBuffer(adf.offsets.data(), adf.hashBytes());
     mSeed0 = adf.seed0;

@@ -4,10 +4,13 @@
 #include "core_test_util.h"
 
 #include <adf/adf.h>
+#include <adf/pack/normals.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -211,14 +214,14 @@ Adf layoutProbe() {
     a.uniqueVoxels = 8;
     a.seed0 = 0x01234567u;
     a.seed1 = 0x89ABCDEFu;
-    const std::uint64_t root = cellKey(1, 1, 1); // one slot, one offset: it is where the hash says
-    a.cells = {gpu::AdfCell{std::uint32_t(root), std::uint32_t(root >> 32), 0, ADF_CELL_LEAF}};
+    a.cells = {gpu::AdfCell{0, 0, 0, 0}}; // the root is a leaf: one empty slot, one offset
+    a.rootFlags = ADF_CELL_LEAF | ADF_CELL_SURFACE;
     a.offsets = {0};
     a.blockDim = {1, 1, 1};
     a.blockCount = 1;
     for (int i = 0; i < 27; ++i) {
         a.voxels.push_back(0.25f * float(i) - 3.0f);
-        a.normals.push_back(0x01020304u * std::uint32_t(i + 1));
+        a.normals.push_back(std::uint16_t(0x0102u * std::uint32_t(i + 1)));
     }
     return a;
 }
@@ -271,6 +274,7 @@ TEST(ContentDigest, EveryFactCountsButTimingsAndPaths) {
         {"seed0", [](Adf& a) { a.seed0 ^= 1; }},
         {"seed1", [](Adf& a) { a.seed1 ^= 1; }},
         {"cells", [](Adf& a) { a.cells[0].flags ^= ADF_CELL_SURFACE; }},
+        {"root flags", [](Adf& a) { a.rootFlags ^= ADF_CELL_SURFACE; }},
         {"offsets", [](Adf& a) { a.offsets.push_back(0); }},
         {"block dims",
          [](Adf& a) {
@@ -294,8 +298,8 @@ TEST(ContentDigest, EveryFactCountsButTimingsAndPaths) {
 // The layout digest: FNV-1a 64 of the probe's bytes, and the format version they belong to. When
 // this test fails, the bytes of an .adf file changed (a field added, removed, reordered or
 // widened in src/adf/io/adf_file.cpp, or a packed struct in layout.h).
-constexpr std::uint32_t kLayoutVersion = 2;
-constexpr std::uint64_t kLayoutDigest = 0x887d4b632cf7e6e8ull;
+constexpr std::uint32_t kLayoutVersion = 3;
+constexpr std::uint64_t kLayoutDigest = 0xe18cbfadf67818fdull;
 
 TEST(AdfFormat, LayoutDigestBelongsToTheFormatVersion) {
     const Adf probe = layoutProbe();
@@ -332,11 +336,18 @@ constexpr std::uint64_t kGoldenCells = 585;
 constexpr std::uint32_t kGoldenBlocks = 74;
 constexpr double kGoldenBound = 0.042635174981964168;
 constexpr float kGoldenCentre = -0.5f; // the reconstructed distance at the centre: exact there
-constexpr const char* kGoldenDigest = "e86067e75582c528";
+// The content digest of the version 3 file, and of every file with its normals left out: versions
+// 1 and 2 stored RGB10_A2 normals, which their conversion re-encodes to within the quantisation of
+// both encodings, not bit for bit as the writer encodes the exact normals.
+constexpr const char* kGoldenDigest = "ac854fb3616db82d";
+constexpr const char* kGoldenDigestWithoutNormals = "4ec424f59b382a87";
+// Two octahedral encoding errors (0.65 degree each, test_pack.cpp) and one of RGB10_A2 (0.1).
+constexpr double kConvertedNormalDegrees = 1.4;
 const Golden kGoldens[] = {
     {"sphere_v1_before_268ca68.adf", 1, ""},
     {"sphere_v1.adf", 1, "fast-sweeping:4"},
     {"sphere_v2.adf", 2, "fast-sweeping:4"},
+    {"sphere_v3.adf", 3, "fast-sweeping:4"},
 };
 
 std::vector<std::uint8_t> readBytes(const std::string& path) {
@@ -348,6 +359,7 @@ TEST(AdfFormat, GoldenFilesOfEveryVersionLoad) {
     const auto sphere = makeShape("sphere");
     const auto exact = sphere->sampler();
     std::uint64_t firstDigest = 0;
+    const Adf current = loadAdf(std::string(ADF_TEST_DATA_DIR) + "/sphere_v3.adf");
     for (const Golden& g : kGoldens) {
         SCOPED_TRACE(g.file);
         const std::string path = std::string(ADF_TEST_DATA_DIR) + "/" + g.file;
@@ -384,9 +396,21 @@ TEST(AdfFormat, GoldenFilesOfEveryVersionLoad) {
         }
         EXPECT_FLOAT_EQ(float(q.distance(Vec3(0.0))), kGoldenCentre);
         // Every version holds the same content: only the extension record differs, where the
-        // oldest layout could not store it.
+        // oldest layout could not store it, and the normals, within their quantisation.
         Adf same = a;
         same.source.extension = "fast-sweeping:4";
+        ASSERT_EQ(same.normals.size(), current.normals.size());
+        double worst = 0.0;
+        for (std::size_t i = 0; i < same.normals.size(); ++i) {
+            const double c =
+                glm::dot(unpackNormal(same.normals[i]), unpackNormal(current.normals[i]));
+            worst = std::max(worst, std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI);
+        }
+        EXPECT_LE(worst, kConvertedNormalDegrees) << "degrees between normals of the versions";
+        if (g.version == ADF_FORMAT_VERSION) {
+            EXPECT_EQ(digestHex(contentDigest(same)), kGoldenDigest);
+        }
+        same.normals.clear();
         const std::uint64_t digest = contentDigest(same);
         if (firstDigest == 0) firstDigest = digest;
         EXPECT_EQ(digestHex(digest), digestHex(firstDigest));
@@ -399,7 +423,7 @@ TEST(AdfFormat, GoldenFilesOfEveryVersionLoad) {
             EXPECT_EQ(again, bytes) << "the writer changed";
         }
     }
-    EXPECT_EQ(digestHex(firstDigest), kGoldenDigest);
+    EXPECT_EQ(digestHex(firstDigest), kGoldenDigestWithoutNormals);
 }
 
 // The META of a version-1 file written before 268ca68 has no extension record, and its size is

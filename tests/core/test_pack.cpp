@@ -38,33 +38,48 @@ Built build(const char* shape, Mode mode, double maxError, int depth = 9) {
     return b;
 }
 
+/// The largest angle between a unit normal and its 16-bit octahedral code (packNormal).
+constexpr double kOctMaxErrorRadians = 0.65 * M_PI / 180.0;
+
 std::uint64_t keyOf(const CellCoord& c) {
     const std::uint32_t base = 1u << c.level;
     return cellKey(base + c.x, base + c.y, base + c.z);
 }
 
-TEST(PerfectHash, EveryCellFoundNoCollisionsForeignKeysRejected) {
+TEST(PerfectHash, EveryCellWithChildrenFoundNoCollisionsOtherKeysRejected) {
     const Built b = build("torus", Mode::Complete, 1e-3);
     const Adf& adf = b.adf;
     std::set<std::uint32_t> slots;
-    std::unordered_set<std::uint64_t> keys;
+    std::unordered_set<std::uint64_t> keys; // of the cells that have children
+    const auto m = std::uint32_t(adf.cells.size()), r = std::uint32_t(adf.offsets.size());
+    const auto slotOf = [&](std::uint64_t k) {
+        const std::uint32_t lo = std::uint32_t(k), hi = std::uint32_t(k >> 32);
+        return gpu::adf_slot(gpu::adf_hash0(lo, hi, adf.seed0, m),
+                             adf.offsets[gpu::adf_hash1(lo, hi, adf.seed1, r)], m);
+    };
+    std::size_t parents = 0;
     for (const auto& c : b.tree.cells) {
+        if (c.isLeaf()) continue;
+        ++parents;
         const std::uint64_t k = keyOf(c.coord);
         keys.insert(k);
-        const std::uint32_t lo = std::uint32_t(k), hi = std::uint32_t(k >> 32);
-        const auto m = std::uint32_t(adf.cells.size()), r = std::uint32_t(adf.offsets.size());
-        const std::uint32_t s = gpu::adf_slot(gpu::adf_hash0(lo, hi, adf.seed0, m),
-                                              adf.offsets[gpu::adf_hash1(lo, hi, adf.seed1, r)], m);
-        ASSERT_EQ(adf.cells[s].keyLo, lo);
-        ASSERT_EQ(adf.cells[s].keyHi, hi);
+        const std::uint32_t s = slotOf(k);
+        ASSERT_EQ(adf.cells[s].keyLo, std::uint32_t(k));
+        ASSERT_EQ(adf.cells[s].keyHi, std::uint32_t(k >> 32));
         EXPECT_EQ(gpu::adf_cellLevel(adf.cells[s].flags), std::uint32_t(c.coord.level));
-        EXPECT_EQ(adf.cells[s].block, std::uint32_t(c.block));
+        for (std::uint32_t o = 0; o < 8; ++o) {
+            const OctreeCell& child = b.tree.cells[std::size_t(c.firstChild) + o];
+            EXPECT_EQ(adf.cells[s].block, std::uint32_t(child.block));
+            EXPECT_EQ(gpu::adf_childFlags(adf.cells[s].flags, o), std::uint32_t(child.flags));
+        }
         EXPECT_TRUE(slots.insert(s).second) << "two cells share slot " << s;
     }
-    EXPECT_EQ(slots.size(), b.tree.cells.size());
-    EXPECT_LE(double(adf.cells.size()), 1.05 * double(b.tree.cells.size()) + 2);
+    EXPECT_EQ(slots.size(), parents);
+    EXPECT_EQ(1 + 8 * parents, b.tree.cells.size());
+    EXPECT_LE(double(adf.cells.size()), 1.05 * double(parents) + 2);
 
-    // 1,000,000 keys of cells that do not exist, at every level the tree has and one below.
+    // 1,000,000 keys of cells without children (leaves, or cells that do not exist), at every
+    // level the tree has and one below.
     std::mt19937_64 rng(99);
     std::size_t rejected = 0, tried = 0;
     while (tried < 1000000) {
@@ -75,11 +90,9 @@ TEST(PerfectHash, EveryCellFoundNoCollisionsForeignKeysRejected) {
         const std::uint64_t k = keyOf(c);
         if (keys.count(k)) continue;
         ++tried;
-        const std::uint32_t lo = std::uint32_t(k), hi = std::uint32_t(k >> 32);
-        const auto m = std::uint32_t(adf.cells.size()), r = std::uint32_t(adf.offsets.size());
-        const std::uint32_t s = gpu::adf_slot(gpu::adf_hash0(lo, hi, adf.seed0, m),
-                                              adf.offsets[gpu::adf_hash1(lo, hi, adf.seed1, r)], m);
-        rejected += !(adf.cells[s].keyLo == lo && adf.cells[s].keyHi == hi);
+        const std::uint32_t s = slotOf(k);
+        rejected += !(adf.cells[s].keyLo == std::uint32_t(k) &&
+                      adf.cells[s].keyHi == std::uint32_t(k >> 32));
     }
     EXPECT_EQ(rejected, tried) << "seed 99";
 }
@@ -197,7 +210,9 @@ TEST(PackedQuery, GradientMatchesFiniteDifferencesInsideCells) {
 }
 
 // Paper 4.3: normals from the texture are unit and continuous across faces between leaves, where
-// cell-local gradients jump.
+// cell-local gradients jump. Continuous to within the normals' quantisation: where a small leaf
+// meets a larger one, its corner on the larger leaf's face holds the interpolated normal encoded
+// once more, so the two sides differ by up to two encoding errors.
 TEST(SmoothNormals, UnitAndContinuousAcrossCellFaces) {
     const Built b = build("torus", Mode::Superficial, 2e-3);
     Query q(b.adf);
@@ -238,19 +253,30 @@ TEST(SmoothNormals, UnitAndContinuousAcrossCellFaces) {
         ++faces;
     }
     ASSERT_GT(faces, 10000);
-    EXPECT_LT(smoothJump, 5e-3) << "largest normal jump across a face (seed 41/43)";
+    EXPECT_LT(smoothJump, 2 * kOctMaxErrorRadians)
+        << "largest normal jump across a face (seed 41/43)";
     EXPECT_GT(cellJump, 10 * smoothJump) << "cell gradients should show the C1 seams";
     EXPECT_LT(worstAngle, 0.1) << "radians from the true normal";
 }
 
-TEST(SmoothNormals, EncodingRoundTrips) {
+TEST(SmoothNormals, OctahedralEncodingIsWithinItsQuantisation) {
+    // 16-bit octahedral codes: the best of the 4 nearest codes is within half a diagonal of the
+    // 1/127 grid; on the sphere that is at most 0.65 degree (measured: 0.63).
     std::mt19937 rng(3);
     std::normal_distribution<double> g;
-    for (int i = 0; i < 10000; ++i) {
+    double worst = 0.0;
+    for (int i = 0; i < 200000; ++i) {
         const Vec3 n = glm::normalize(Vec3(g(rng), g(rng), g(rng)));
         const Vec3 back = unpackNormal(packNormal(n));
-        EXPECT_LT(glm::length(back - n), 2e-3);
+        EXPECT_NEAR(glm::length(back), 1.0, 1e-12);
+        worst = std::max(worst, std::acos(std::clamp(glm::dot(back, n), -1.0, 1.0)));
     }
+    EXPECT_LT(worst, kOctMaxErrorRadians) << "seed 3";
+    // The axes and the folds are exact: +-x, +-y, +-z.
+    for (const Vec3& n : {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0),
+                          Vec3(0, 0, 1), Vec3(0, 0, -1)})
+        EXPECT_LT(glm::length(unpackNormal(packNormal(n)) - n), 1e-6);
+    EXPECT_EQ(packNormal(Vec3(0.0)), packNormal(Vec3(0, 0, 1)));
 }
 
 /// Forwards to a field and counts the samplers made: one per thread that sampled, per stage.

@@ -7,6 +7,11 @@
 //      exactly kMetaTailBytes follow the voxel size (transform, depth, counts), with it at least
 //      4 more (the string's length), so the META size tells them apart.
 //   2  the extension record is always present (the layout of 268ca68, under its own number).
+//   3  the cell table holds one slot per cell that has children (its children's block and flags,
+//      layout.h), HASH gains the root's flags after the table sizes, and the normals are 16-bit
+//      octahedral instead of 32-bit RGB10_A2. Versions 1 and 2 are converted on load
+//      (convertCellTable, convertNormals): their tables are validated as they were, then the
+//      cells with children are hashed anew and the normals re-encoded.
 // tests/data holds a golden file of each, and tests/core/test_io.cpp a digest of the layout that
 // fails when the bytes change without a new version.
 
@@ -14,6 +19,8 @@
 
 #include <adf/core/error.h>
 #include <adf/io/atomic_file.h>
+#include <adf/pack/normals.h>
+#include <adf/pack/perfect_hash.h>
 
 #include <adf/gpu/layout.h>
 
@@ -167,17 +174,22 @@ void decodeMeta(Reader& r, Adf& a, std::uint32_t version) {
 
 void encodeHash(Writer& w, const Adf& a) {
     w.put(a.seed0), w.put(a.seed1), w.put(std::uint32_t(a.cells.size()));
-    w.put(std::uint32_t(a.offsets.size()));
+    w.put(std::uint32_t(a.offsets.size())), w.put(a.rootFlags);
     w.putArray(a.cells), w.putArray(a.offsets);
 }
 
-void decodeHash(Reader& r, Adf& a) {
+void decodeHash(Reader& r, Adf& a, std::uint32_t version) {
     a.seed0 = r.get<std::uint32_t>(), a.seed1 = r.get<std::uint32_t>();
     const auto m = r.get<std::uint32_t>(), n = r.get<std::uint32_t>();
     if (m == 0 || m > (1u << 31))
         r.fail("cell table size " + std::to_string(m) + " is out of range");
     if (n == 0 || n > 4 * std::uint64_t(m) + 64)
         r.fail("offset table size " + std::to_string(n) + " is out of range");
+    if (version >= 3) {
+        a.rootFlags = r.get<std::uint32_t>();
+        if (a.rootFlags & ~std::uint32_t(ADF_CELL_LEAF | ADF_CELL_SURFACE | ADF_CELL_CAPPED))
+            r.fail("the root's flags have unknown bits");
+    }
     a.cells = r.getArray<gpu::AdfCell>(m);
     a.offsets = r.getArray<std::uint32_t>(n);
     r.expectEnd();
@@ -189,7 +201,16 @@ void encodeTexture(Writer& w, const Adf& a) {
     w.putArray(a.voxels), w.putArray(a.normals);
 }
 
-void decodeTexture(Reader& r, Adf& a) {
+/// A version 1-2 normal: RGB10_A2, bits 0-9 x, 10-19 y, 20-29 z as unsigned normalized
+/// (n + 1) / 2.
+Vec3 rgb10Normal(std::uint32_t bits) {
+    const auto c = [&](int shift) {
+        return double((bits >> shift) & 1023u) * (2.0 / 1023.0) - 1.0;
+    };
+    return {c(0), c(10), c(20)};
+}
+
+void decodeTexture(Reader& r, Adf& a, std::uint32_t version) {
     for (auto& d : a.blockDim) {
         d = r.get<std::uint32_t>();
         if (d == 0 || d > ADF_MAX_TEXTURE_SIDE / ADF_BLOCK_SIDE)
@@ -200,15 +221,27 @@ void decodeTexture(Reader& r, Adf& a) {
     const std::uint64_t texels = std::uint64_t(dim[0]) * dim[1] * dim[2];
     if (a.blockCount == 0 || a.blockCount > texels / 27) r.fail("block count is out of range");
     a.voxels = r.getArray<float>(texels);
-    a.normals = r.getArray<std::uint32_t>(texels);
+    if (version >= 3) {
+        a.normals = r.getArray<std::uint16_t>(texels);
+    } else {
+        const auto old = r.getArray<std::uint32_t>(texels);
+        a.normals.resize(old.size());
+        for (std::size_t i = 0; i < old.size(); ++i) a.normals[i] = packNormal(rgb10Normal(old[i]));
+    }
     r.expectEnd();
     for (float v : a.voxels)
         if (!std::isfinite(v)) r.fail("a voxel is not finite");
 }
 
-/// Cross-section checks: every cell sits where the hash puts it, points at a block in use, and
-/// has a key that matches its level; the root exists.
-void validateCells(const Adf& a, const std::string& name) {
+/// The level of a version 1-2 cell, from its flags (bits 8-12).
+std::uint32_t oldCellLevel(std::uint32_t flags) {
+    return (flags >> 8) & ADF_CELL_LEVEL_MASK;
+}
+
+/// Cross-section checks of a version 1-2 cell table (one slot a cell, the cell's own flags and its
+/// parent's block): every cell sits where the hash puts it, points at a block in use, and has a
+/// key that matches its level; the root exists.
+void validateOldCells(const Adf& a, const std::string& name) {
     auto fail = [&](const std::string& what) { throw FormatError(name + ": " + what); };
     const auto m = std::uint32_t(a.cells.size()), r = std::uint32_t(a.offsets.size());
     for (std::uint32_t off : a.offsets)
@@ -219,7 +252,7 @@ void validateCells(const Adf& a, const std::string& name) {
         const gpu::AdfCell& c = a.cells[s];
         if ((c.keyLo | c.keyHi) == 0) continue;
         ++count;
-        const std::uint32_t level = gpu::adf_cellLevel(c.flags);
+        const std::uint32_t level = oldCellLevel(c.flags);
         if (int(level) > a.depth) fail("a cell is deeper than the ADF");
         if (c.block >= a.blockCount) fail("a cell points at a voxel block that does not exist");
         const std::uint32_t lo = 1u << level, hi = 2u << level;
@@ -233,6 +266,107 @@ void validateCells(const Adf& a, const std::string& name) {
     }
     if (!root) fail("the root cell is missing");
     if (count != a.cellCount) fail("the cell count does not match the cell table");
+}
+
+/// The slot of @p key in the cell table of @p a, if a slot holds it.
+bool findSlot(const Adf& a, std::uint64_t key, std::uint32_t& slot) {
+    const auto lo = std::uint32_t(key), hi = std::uint32_t(key >> 32);
+    const auto m = std::uint32_t(a.cells.size()), r = std::uint32_t(a.offsets.size());
+    slot = gpu::adf_slot(gpu::adf_hash0(lo, hi, a.seed0, m),
+                         a.offsets[gpu::adf_hash1(lo, hi, a.seed1, r)], m);
+    return a.cells[slot].keyLo == lo && a.cells[slot].keyHi == hi;
+}
+
+/// The key of child @p octant of the cell of key components @p k (k = 2^l + c: the child's is
+/// 2k + its octant bit, paper eq. 1).
+std::uint64_t childKey(const std::array<std::uint32_t, 3>& k, std::uint32_t octant) {
+    return cellKey(2 * k[0] + (octant & 1u), 2 * k[1] + ((octant >> 1) & 1u),
+                   2 * k[2] + ((octant >> 2) & 1u));
+}
+
+/// A validated version 1-2 cell table (a slot per cell) as a version 3 one (a slot per cell that
+/// has children, with their block and flags), hashed anew.
+void convertCellTable(Adf& a, const std::string& name) {
+    std::vector<std::uint64_t> keys;
+    std::vector<gpu::AdfCell> parents;
+    for (const gpu::AdfCell& c : a.cells) {
+        if ((c.keyLo | c.keyHi) == 0) continue;
+        const std::uint32_t level = oldCellLevel(c.flags);
+        const std::uint32_t flags = c.flags & (ADF_CELL_LEAF | ADF_CELL_SURFACE | ADF_CELL_CAPPED);
+        if (level == 0) a.rootFlags = flags;
+        if (flags & ADF_CELL_LEAF) continue;
+        const std::uint64_t key = std::uint64_t(c.keyLo) | (std::uint64_t(c.keyHi) << 32);
+        const auto k = cellKeyComponents(key);
+        gpu::AdfCell p{c.keyLo, c.keyHi, 0, level << ADF_CELL_LEVEL_SHIFT};
+        for (std::uint32_t o = 0; o < 8; ++o) {
+            std::uint32_t s = 0;
+            if (!findSlot(a, childKey(k, o), s))
+                throw FormatError(name + ": a cell that has children lacks one of them");
+            const gpu::AdfCell& child = a.cells[s];
+            if (o == 0) p.block = child.block;
+            if (child.block != p.block)
+                throw FormatError(name + ": the children of a cell are in different blocks");
+            p.flags |= ((child.flags & ADF_CELL_LEAF) ? 1u : 0u) << (ADF_CHILD_LEAF_SHIFT + o);
+            p.flags |= ((child.flags & ADF_CELL_SURFACE) ? 1u : 0u)
+                       << (ADF_CHILD_SURFACE_SHIFT + o);
+            p.flags |= ((child.flags & ADF_CELL_CAPPED) ? 1u : 0u) << (ADF_CHILD_CAPPED_SHIFT + o);
+        }
+        keys.push_back(key);
+        parents.push_back(p);
+    }
+    const PerfectHash hash = buildPerfectHash(keys);
+    a.seed0 = hash.seed0, a.seed1 = hash.seed1, a.offsets = hash.offsets;
+    a.cells.assign(hash.tableSize, gpu::AdfCell{0, 0, 0, 0});
+    for (std::size_t i = 0; i < parents.size(); ++i) a.cells[hash.slots[i]] = parents[i];
+}
+
+/// Cross-section checks of a cell table: every slot sits where the hash puts it, holds a cell
+/// above the deepest level whose key matches its level and whose children are in a block in use
+/// other than the root's; a child marked as having children has a slot, a slot's cell is a child
+/// of a slot so marked (or the root), and the root's flags agree; the cells add up.
+void validateCells(const Adf& a, const std::string& name) {
+    auto fail = [&](const std::string& what) { throw FormatError(name + ": " + what); };
+    const auto m = std::uint32_t(a.cells.size());
+    for (std::uint32_t off : a.offsets)
+        if (off >= m) fail("an offset points outside the cell table");
+    std::uint64_t slots = 0;
+    bool rootHasChildren = false;
+    for (std::uint32_t s = 0; s < m; ++s) {
+        const gpu::AdfCell& c = a.cells[s];
+        if ((c.keyLo | c.keyHi) == 0) continue;
+        ++slots;
+        if (c.flags >> (ADF_CELL_LEVEL_SHIFT + 5)) fail("a cell has unknown flag bits");
+        const std::uint32_t level = gpu::adf_cellLevel(c.flags);
+        if (int(level) >= a.depth) fail("a cell with children is at the deepest level or below");
+        if (c.block == 0 || c.block >= a.blockCount)
+            fail("a cell's children point at a voxel block that does not exist");
+        const std::uint32_t lo = 1u << level, hi = 2u << level;
+        const std::array<std::uint32_t, 3> k = {
+            gpu::adf_keyX(c.keyLo), gpu::adf_keyY(c.keyLo, c.keyHi), gpu::adf_keyZ(c.keyHi)};
+        for (std::uint32_t comp : k)
+            if (comp < lo || comp >= hi) fail("a cell key does not match its level");
+        std::uint32_t where = 0;
+        if (!findSlot(a, std::uint64_t(c.keyLo) | (std::uint64_t(c.keyHi) << 32), where) ||
+            where != s)
+            fail("a cell is not where the hash puts it");
+        for (std::uint32_t o = 0; o < 8; ++o) {
+            const bool leaf = (c.flags >> (ADF_CHILD_LEAF_SHIFT + o)) & 1u;
+            std::uint32_t child = 0;
+            if (leaf == findSlot(a, childKey(k, o), child))
+                fail(leaf ? "a leaf has children" : "a cell with children has no slot");
+        }
+        if (level == 0) {
+            rootHasChildren = true;
+        } else {
+            std::uint32_t parent = 0;
+            const std::array<std::uint32_t, 3> up = {k[0] >> 1, k[1] >> 1, k[2] >> 1};
+            if (!findSlot(a, cellKey(up[0], up[1], up[2]), parent))
+                fail("a cell with children has no parent");
+        }
+    }
+    if (bool(a.rootFlags & ADF_CELL_LEAF) == rootHasChildren)
+        fail("the root's leaf flag does not match the cell table");
+    if (1 + 8 * slots != a.cellCount) fail("the cell count does not match the cell table");
 }
 
 } // namespace
@@ -325,8 +459,8 @@ Adf decodeAdf(const std::vector<std::uint8_t>& bytes, const std::string& name) {
             header.fail("section " + tagName + " checksum mismatch (corrupt file)");
         Reader r(bytes.data() + offset, std::size_t(size), name + ": section " + tagName);
         if (i == 0) decodeMeta(r, adf, version);
-        if (i == 1) decodeHash(r, adf);
-        if (i == 2) decodeTexture(r, adf);
+        if (i == 1) decodeHash(r, adf, version);
+        if (i == 2) decodeTexture(r, adf, version);
         expectedOffset = offset + size;
     }
     if (expectedOffset != bytes.size())
@@ -334,6 +468,10 @@ Adf decodeAdf(const std::vector<std::uint8_t>& bytes, const std::string& name) {
                     " trailing bytes after the last "
                     "section");
     if (adf.normals.size() != adf.voxels.size()) header.fail("normal and voxel textures differ");
+    if (version < 3) {
+        validateOldCells(adf, name);
+        convertCellTable(adf, name);
+    }
     validateCells(adf, name);
     return adf;
 }

@@ -56,7 +56,7 @@ std::uint64_t contentDigest(const Adf& a) {
     d.putString(a.source.gridName), d.put(a.source.voxelSize), d.putString(a.source.extension);
     for (double v : a.source.indexToWorld) d.put(v);
     d.put(std::int32_t(a.depth)), d.put(a.cellCount), d.put(a.uniqueVoxels);
-    d.put(a.seed0), d.put(a.seed1), d.putArray(a.cells), d.putArray(a.offsets);
+    d.put(a.seed0), d.put(a.seed1), d.put(a.rootFlags), d.putArray(a.cells), d.putArray(a.offsets);
     for (auto v : a.blockDim) d.put(v);
     d.put(a.blockCount), d.putArray(a.voxels), d.putArray(a.normals);
     return d.value();

@@ -37,16 +37,36 @@ Vec3 safeNormalize(const Vec3& g) {
 
 } // namespace
 
-std::uint32_t packNormal(const Vec3& n) {
-    auto q = [](double c) {
-        return std::uint32_t(std::lround((std::clamp(c, -1.0, 1.0) + 1.0) * 0.5 * 1023.0));
-    };
-    return q(n.x) | (q(n.y) << 10) | (q(n.z) << 20);
+Vec3 unpackNormal(std::uint16_t bits) {
+    float x = 0.f, y = 0.f, z = 0.f;
+    gpu::adf_octNormal(gpu::adf_snorm8(bits), gpu::adf_snorm8(std::uint32_t(bits) >> 8), x, y, z);
+    return glm::normalize(Vec3(x, y, z));
 }
 
-Vec3 unpackNormal(std::uint32_t bits) {
-    return {gpu::adf_unpackNormal10(bits), gpu::adf_unpackNormal10(bits >> 10),
-            gpu::adf_unpackNormal10(bits >> 20)};
+std::uint16_t packNormal(const Vec3& n) {
+    const double l1 = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
+    if (!(l1 > 0.0) || !std::isfinite(l1)) return packNormal(Vec3(0, 0, 1));
+    // Octahedral coordinates: project onto |x| + |y| + |z| = 1, fold the lower half outwards.
+    double u = n.x / l1, v = n.y / l1;
+    if (n.z < 0.0) {
+        const double fu = (1.0 - std::abs(v)) * (u >= 0.0 ? 1.0 : -1.0);
+        const double fv = (1.0 - std::abs(u)) * (v >= 0.0 ? 1.0 : -1.0);
+        u = fu, v = fv;
+    }
+    const Vec3 want = glm::normalize(n);
+    std::uint16_t best = 0;
+    double bestDot = -2.0;
+    for (int du = 0; du < 2; ++du)
+        for (int dv = 0; dv < 2; ++dv) {
+            const auto code = [](double c, int up) {
+                const double q = std::clamp(c, -1.0, 1.0) * 127.0;
+                return std::uint32_t(std::int32_t(up ? std::ceil(q) : std::floor(q)) & 255);
+            };
+            const auto bits = std::uint16_t(code(u, du) | (code(v, dv) << 8));
+            const double d = glm::dot(unpackNormal(bits), want);
+            if (d > bestDot) bestDot = d, best = bits;
+        }
+    return best;
 }
 
 BlockNormals computeNormals(const Octree& tree, const DistanceField& field,
@@ -163,9 +183,9 @@ BlockNormals computeNormals(const Octree& tree, const DistanceField& field,
                                                      (c.y + std::uint32_t((k >> 1) & 1)) * size,
                                                      (c.z + std::uint32_t((k >> 2) & 1)) * size))];
             const auto key = cellKeyComponents(vertices[group[n].vertex]);
-            const Vec3 f(double(std::uint64_t(key[0]) - std::uint64_t(c.x) * size) / size,
-                         double(std::uint64_t(key[1]) - std::uint64_t(c.y) * size) / size,
-                         double(std::uint64_t(key[2]) - std::uint64_t(c.z) * size) / size);
+            // The vertex lies in the leaf: each component minus the leaf's corner is >= 0.
+            const Vec3 f(double(key[0] - c.x * size) / size, double(key[1] - c.y * size) / size,
+                         double(key[2] - c.z * size) / size);
             Vec3 n3(0.0);
             for (int a = 0; a < 3; ++a) {
                 double cs[8];

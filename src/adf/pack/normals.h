@@ -22,9 +22,12 @@ struct BlockNormals {
 [[nodiscard]] BlockNormals computeNormals(const Octree& tree, const DistanceField& field,
                                           const ProgressFn& progress = {});
 
-/// @brief Encode a unit normal as RGB10_A2 (see layout.h).
-[[nodiscard]] std::uint32_t packNormal(const Vec3& n);
-/// @brief Decode an RGB10_A2 normal (not renormalised).
-[[nodiscard]] Vec3 unpackNormal(std::uint32_t bits);
+/// @brief Encode a normal in 16-bit octahedral coordinates (layout.h): of the 4 codes around the
+/// exact coordinates, the one whose direction is nearest @p n (Cigolle et al. 2014, "precise").
+/// A zero or non-finite @p n encodes +z.
+[[nodiscard]] std::uint16_t packNormal(const Vec3& n);
+/// @brief Decode a 16-bit octahedral normal to a unit vector, in the float arithmetic of the
+/// shaders (layout.h, adf_octNormal), normalised in double.
+[[nodiscard]] Vec3 unpackNormal(std::uint16_t bits);
 
 } // namespace adf

@@ -75,11 +75,16 @@ Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn&
     adf.timings.pack = secondsSince(t0);
     if (progress) progress("pack", 1.0);
 
-    // Perfect spatial hash over the cell keys.
+    // Perfect spatial hash over the cells that have children: each slot holds its children's
+    // block and flags (layout.h), so a leaf costs no slot of its own.
     t0 = std::chrono::steady_clock::now();
-    std::vector<std::uint64_t> keys(tree.cells.size());
-    tbb::parallel_for(std::size_t(0), tree.cells.size(), [&](std::size_t i) {
-        const CellCoord& c = tree.cells[i].coord;
+    adf.rootFlags = tree.cells[0].flags;
+    std::vector<std::uint32_t> parents;
+    for (std::size_t i = 0; i < tree.cells.size(); ++i)
+        if (!tree.cells[i].isLeaf()) parents.push_back(std::uint32_t(i));
+    std::vector<std::uint64_t> keys(parents.size());
+    tbb::parallel_for(std::size_t(0), parents.size(), [&](std::size_t i) {
+        const CellCoord& c = tree.cells[parents[i]].coord;
         const std::uint32_t base = 1u << c.level;
         keys[i] = cellKey(base + c.x, base + c.y, base + c.z);
     });
@@ -88,14 +93,19 @@ Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn&
     adf.seed1 = hash.seed1;
     adf.offsets = hash.offsets;
     adf.cells.assign(hash.tableSize, gpu::AdfCell{0, 0, 0, 0});
-    for (std::size_t i = 0; i < tree.cells.size(); ++i) {
-        const OctreeCell& c = tree.cells[i];
+    for (std::size_t i = 0; i < parents.size(); ++i) {
+        const OctreeCell& c = tree.cells[parents[i]];
         gpu::AdfCell& slot = adf.cells[hash.slots[i]];
         slot.keyLo = std::uint32_t(keys[i] & 0xFFFFFFFFu);
         slot.keyHi = std::uint32_t(keys[i] >> 32);
-        slot.block = std::uint32_t(c.block);
-        slot.flags =
-            std::uint32_t(c.flags) | (std::uint32_t(c.coord.level) << ADF_CELL_LEVEL_SHIFT);
+        slot.block = std::uint32_t(tree.cells[std::size_t(c.firstChild)].block);
+        slot.flags = std::uint32_t(c.coord.level) << ADF_CELL_LEVEL_SHIFT;
+        for (std::uint32_t o = 0; o < 8; ++o) {
+            const std::uint32_t f = tree.cells[std::size_t(c.firstChild) + o].flags;
+            slot.flags |= ((f & ADF_CELL_LEAF) ? 1u : 0u) << (ADF_CHILD_LEAF_SHIFT + o);
+            slot.flags |= ((f & ADF_CELL_SURFACE) ? 1u : 0u) << (ADF_CHILD_SURFACE_SHIFT + o);
+            slot.flags |= ((f & ADF_CELL_CAPPED) ? 1u : 0u) << (ADF_CHILD_CAPPED_SHIFT + o);
+        }
     }
     adf.timings.hash = secondsSince(t0);
     if (progress) progress("hash", 1.0);

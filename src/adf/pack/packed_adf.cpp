@@ -5,19 +5,27 @@ namespace adf {
 std::vector<PackedCell> Adf::decodeCells() const {
     std::vector<PackedCell> out;
     out.reserve(std::size_t(cellCount));
+    PackedCell root;
+    root.flags = rootFlags;
+    root.slot = ADF_ROOT_SLOT;
+    out.push_back(root);
     for (std::uint32_t s = 0; s < cells.size(); ++s) {
         const gpu::AdfCell& c = cells[s];
         if ((c.keyLo | c.keyHi) == 0u) continue;
-        PackedCell p;
-        p.level = int(gpu::adf_cellLevel(c.flags));
-        const std::uint32_t base = 1u << p.level;
-        p.coord[0] = gpu::adf_keyX(c.keyLo) - base;
-        p.coord[1] = gpu::adf_keyY(c.keyLo, c.keyHi) - base;
-        p.coord[2] = gpu::adf_keyZ(c.keyHi) - base;
-        p.block = c.block;
-        p.flags = c.flags & (ADF_CELL_LEAF | ADF_CELL_SURFACE | ADF_CELL_CAPPED);
-        p.slot = s;
-        out.push_back(p);
+        const auto level = gpu::adf_cellLevel(c.flags);
+        const std::uint32_t base = 1u << level;
+        const std::uint32_t parent[3] = {gpu::adf_keyX(c.keyLo) - base,
+                                         gpu::adf_keyY(c.keyLo, c.keyHi) - base,
+                                         gpu::adf_keyZ(c.keyHi) - base};
+        for (std::uint32_t o = 0; o < 8; ++o) {
+            PackedCell p;
+            p.level = int(level) + 1;
+            for (std::uint32_t a = 0; a < 3; ++a) p.coord[a] = (parent[a] << 1) | ((o >> a) & 1u);
+            p.block = c.block;
+            p.flags = gpu::adf_childFlags(c.flags, o);
+            p.slot = s;
+            out.push_back(p);
+        }
     }
     return out;
 }

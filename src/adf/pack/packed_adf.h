@@ -33,7 +33,7 @@ struct PackedCell {
     std::uint32_t coord[3] = {0, 0, 0}; ///< the cell's coordinates at its level, each < 2^level
     std::uint32_t block = 0;            ///< voxel block holding its 8 corners
     std::uint32_t flags = 0;            ///< ADF_CELL_LEAF, ADF_CELL_SURFACE, ADF_CELL_CAPPED
-    std::uint32_t slot = 0;             ///< where it is in the cell table
+    std::uint32_t slot = 0; ///< the slot of its parent (ADF_ROOT_SLOT for the root), as Query finds
     [[nodiscard]] bool isLeaf() const { return (flags & ADF_CELL_LEAF) != 0; }
 };
 
@@ -53,21 +53,22 @@ struct Adf {
 
     // Perfect spatial hash.
     std::uint32_t seed0 = 0, seed1 = 0; ///< seeds of adf_hash0 / adf_hash1
-    std::vector<gpu::AdfCell> cells;    ///< cell table, m slots
+    std::vector<gpu::AdfCell> cells;    ///< cell table, m slots: one per cell that has children
+    std::uint32_t rootFlags = 0;        ///< ADF_CELL_* flags of the root, which has no slot
     std::vector<std::uint32_t> offsets; ///< offset table, r entries, each < m
 
     // Voxel and normal textures.
     std::array<std::uint32_t, 3> blockDim{0, 0, 0}; ///< blocks along x, y, z
     std::uint32_t blockCount = 0;                   ///< blocks in use (the rest are padding)
     std::vector<float> voxels;                      ///< texDim() texels, x fastest
-    std::vector<std::uint32_t> normals;             ///< same texels, RGB10_A2
+    std::vector<std::uint16_t> normals;             ///< same texels, octahedral (layout.h)
 
     [[nodiscard]] std::array<std::uint32_t, 3> texDim() const {
         return {blockDim[0] * ADF_BLOCK_SIDE, blockDim[1] * ADF_BLOCK_SIDE,
                 blockDim[2] * ADF_BLOCK_SIDE};
     }
     [[nodiscard]] std::uint64_t voxelBytes() const { return voxels.size() * sizeof(float); }
-    [[nodiscard]] std::uint64_t normalBytes() const { return normals.size() * 4; }
+    [[nodiscard]] std::uint64_t normalBytes() const { return normals.size() * 2; }
     [[nodiscard]] std::uint64_t cellBytes() const { return cells.size() * sizeof(gpu::AdfCell); }
     [[nodiscard]] std::uint64_t hashBytes() const { return offsets.size() * 4; }
     [[nodiscard]] std::uint64_t totalBytes() const {
@@ -87,6 +88,10 @@ struct Adf {
         return gpu::adf_blockTexel(block, std::uint32_t(i), std::uint32_t(j), std::uint32_t(k),
                                    blockDim.data());
     }
+    /// The voxel block of the cell Query::locate or adf_search found in @p slot.
+    [[nodiscard]] std::uint32_t locatedBlock(std::uint32_t slot) const {
+        return slot == ADF_ROOT_SLOT ? 0u : cells[slot].block;
+    }
     /// The hash arrays as the shared search (layout.h, adf_search) reads them.
     [[nodiscard]] gpu::AdfHashView hashView() const {
         return {cells.data(),
@@ -96,7 +101,8 @@ struct Adf {
                 seed0,
                 seed1};
     }
-    /// Every cell of the cell table, decoded, in slot order.
+    /// Every cell, decoded: the root, then the 8 children of each slot of the cell table, in slot
+    /// then octant order.
     [[nodiscard]] std::vector<PackedCell> decodeCells() const;
     /// Cells and leaves per level, counted from the cell table.
     [[nodiscard]] std::vector<std::uint64_t> cellsPerLevel() const;

@@ -47,7 +47,7 @@ Corners cornerTexels(const Adf& adf, const Query::Cell& cell) {
     PackedCell c;
     c.level = cell.level;
     for (int a = 0; a < 3; ++a) c.coord[a] = cell.coord[a];
-    c.block = adf.cells[cell.slot].block;
+    c.block = adf.locatedBlock(cell.slot);
     Corners out;
     for (int k = 0; k < 8; ++k) out.texel[k] = adf.cornerTexel(c, k);
     return out;
@@ -85,7 +85,7 @@ Vec3 Query::normal(const Vec3& p) {
 }
 
 Vec3 Query::texelCoord(const Cell& cell) const {
-    const std::uint32_t block = mAdf->cells[cell.slot].block;
+    const std::uint32_t block = mAdf->locatedBlock(cell.slot);
     const auto level = std::uint32_t(cell.level);
     const Vec3 corner(gpu::adf_blockX(block, mAdf->blockDim[0]) +
                           gpu::adf_cornerOffset(level, cell.coord[0]),

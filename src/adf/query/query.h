@@ -16,7 +16,8 @@ public:
     /// @param maxLevel  LOD cap: cells below this level are ignored (-1 = none)
     explicit Query(const Adf& adf, int maxLevel = -1);
 
-    /// Located cell: its cell-table slot, level and the point's position inside it.
+    /// Located cell: the cell-table slot of its parent (ADF_ROOT_SLOT for the root), which holds
+    /// its block and flags; its level and the point's position inside it.
     struct Cell {
         std::uint32_t slot = 0;
         int level = 0;
@@ -31,7 +32,8 @@ public:
     [[nodiscard]] double distance(const Vec3& p);
     /// Gradient of the cell's trilinear reconstruction at @p p (cell-local, C1 seams included).
     [[nodiscard]] Vec3 gradient(const Vec3& p);
-    /// Smooth unit normal at @p p from the normal texture (paper section 4.3).
+    /// Smooth unit normal at @p p from the normal texture (paper section 4.3): the cell's 8
+    /// corner normals, decoded, interpolated trilinearly and normalised.
     [[nodiscard]] Vec3 normal(const Vec3& p);
 
     [[nodiscard]] int lastLevel() const { return mLevel; }

@@ -7,19 +7,28 @@
 //
 // Method: Bastos & Celes 2008, "GPU-Accelerated Adaptively Sampled Distance Fields", section 3.
 //
-// Packed arrays (all little-endian 32-bit words):
+// Packed arrays (little-endian):
 //
 //   cells[m]     AdfCell, the cell table of the perfect spatial hash (one probe, no collisions).
+//                It holds one slot per cell that has children, keyed by that cell and describing
+//                its 8 children: their voxel block and which of them are leaves. A cell exists
+//                where its parent's slot does (the tree is full: a cell with children has all 8);
+//                the root always exists and has block 0. So the table has one slot per voxel block
+//                but the root's, an eighth of the cells, and a search still needs one probe a
+//                level (adf_search).
 //   offsets[r]   uint, the offset table of the perfect spatial hash.
 //   voxels       float, a 3D texture of texDim = 3 * blockDim texels, x fastest. Every group of 8
 //                sibling cells stores its 27 shared corner samples as one 3x3x3 block; block 0
 //                holds the root cell, whose 2x2x2 corners are stretched over a 3x3x3 block (the
 //                middle texels are the root's own trilinear interpolation, so hardware filtering
 //                of the block reproduces the root's trilinear reconstruction exactly).
-//   normals      uint, the same texel layout as voxels, smooth unit normals encoded
-//                RGB10_A2: bits 0-9 x, 10-19 y, 20-29 z as unsigned normalized (n + 1) / 2,
-//                bits 30-31 zero. 10 bits a component (the paper uses 8): the same 4 bytes a GPU
-//                pads RGB8 to, with a quantisation step 4x finer, and hardware-filterable.
+//   normals      16-bit words, the same texel layout as voxels: smooth unit normals in
+//                octahedral coordinates (Cigolle et al. 2014, "oct16"), bits 0-7 u and 8-15 v as
+//                signed normalized bytes (value / 127, -127..127; GL_RG8_SNORM). Half the 4 bytes
+//                of RGB10_A2 and a quantisation error of at most about 0.5 degree (the encoder
+//                picks the best of the 4 nearest codes). Octahedral coordinates do not filter
+//                across the octahedron's folds, so the 8 corners of a cell are decoded and then
+//                interpolated (adf_octNormal, common_query.glsl and adf::Query alike).
 //
 // Cell keys (paper eq. 1): the level-l cell containing p in the unit cube [0,1)^3 has the 3D key
 //   k = 2^l + floor(2^l p), each component in [2^l, 2^(l+1)),
@@ -42,26 +51,31 @@ using uint = unsigned int;
 #define ADF_FN
 #endif
 
-#define ADF_FORMAT_VERSION 2u   // the .adf version written; bump on any change to its bytes
+#define ADF_FORMAT_VERSION 3u   // the .adf version written; bump on any change to its bytes
 #define ADF_MAX_LEVEL 20u       // deepest level a packed ADF may hold (root = level 0)
 #define ADF_KEY_BITS 21u        // bits of one key component: ADF_MAX_LEVEL + 1
 #define ADF_BLOCK_SIDE 3u       // texels along one side of a voxel block
 #define ADF_MAX_TEXTURE_SIDE 2048u // no side of the voxel texture exceeds this (GL_MAX_3D_TEXTURE_SIZE)
 
-// AdfCell.flags
+// The flags of one cell (the builder's OctreeCell::flags, adf::PackedCell::flags, adf_childFlags)
 #define ADF_CELL_LEAF 1u        // bit 0: the cell has no children
 #define ADF_CELL_SURFACE 2u     // bit 1: the cell may intersect the iso-surface it was built for
 #define ADF_CELL_CAPPED 4u      // bit 2: a leaf at the depth cap that did not meet the error policy
-#define ADF_CELL_LEVEL_SHIFT 8u // bits 8-12: the cell's level
+// AdfCell.flags: the same three bits for each child o (o = dx | dy << 1 | dz << 2), and the level
+#define ADF_CHILD_LEAF_SHIFT 0u     // bits 0-7: child o is a leaf
+#define ADF_CHILD_SURFACE_SHIFT 8u  // bits 8-15: child o may intersect the iso-surface
+#define ADF_CHILD_CAPPED_SHIFT 16u  // bits 16-23: child o is a capped leaf
+#define ADF_CELL_LEVEL_SHIFT 24u    // bits 24-28: the level of the slot's cell (its children's - 1)
 #define ADF_CELL_LEVEL_MASK 31u
+#define ADF_ROOT_SLOT 0xFFFFFFFFu   // where adf_search finds the root: it has no slot, its block is 0
 
-/// One slot of the cell table. std430: 16 bytes, scalar members only.
+/// One slot of the cell table: a cell that has children. std430: 16 bytes, scalar members only.
 /// An empty slot has keyLo == keyHi == 0, which no cell has (every key component is >= 1).
 struct AdfCell {
     uint keyLo; // bits 0-31 of the cell identifier x | y << 21 | z << 42
     uint keyHi; // bits 32-62 of the identifier
-    uint block; // index of the voxel block holding the cell's 8 corners (its parent's block)
-    uint flags; // ADF_CELL_* bits and the level
+    uint block; // index of the voxel block holding the 27 corners of the cell's 8 children
+    uint flags; // ADF_CHILD_* bits of the 8 children and the cell's level
 };
 
 ADF_FN uint adf_keyLo(uint x, uint y) { return x | (y << 21u); }
@@ -95,8 +109,19 @@ ADF_FN uint adf_hash1(uint keyLo, uint keyHi, uint seed, uint r) {
 /// @p offset is offsets[adf_hash1(...)], which is < m.
 ADF_FN uint adf_slot(uint h0, uint offset, uint m) { return (h0 + offset) % m; }
 
+/// The level of a slot's cell, from AdfCell.flags.
 ADF_FN uint adf_cellLevel(uint flags) {
     return (flags >> ADF_CELL_LEVEL_SHIFT) & ADF_CELL_LEVEL_MASK;
+}
+
+/// The octant of a cell among its siblings, from its coordinates at its level.
+ADF_FN uint adf_octant(uint x, uint y, uint z) { return (x & 1u) | ((y & 1u) << 1u) | ((z & 1u) << 2u); }
+
+/// The ADF_CELL_* flags of child @p octant of a slot whose AdfCell.flags are @p flags.
+ADF_FN uint adf_childFlags(uint flags, uint octant) {
+    return ((flags >> (ADF_CHILD_LEAF_SHIFT + octant)) & 1u) * ADF_CELL_LEAF |
+           ((flags >> (ADF_CHILD_SURFACE_SHIFT + octant)) & 1u) * ADF_CELL_SURFACE |
+           ((flags >> (ADF_CHILD_CAPPED_SHIFT + octant)) & 1u) * ADF_CELL_CAPPED;
 }
 
 /// Texel origin of voxel block @p block along one axis: blocks are tiled x fastest over a grid of
@@ -174,9 +199,10 @@ uint adf_seed0(ADF_VOLUME v);
 uint adf_seed1(ADF_VOLUME v);
 #endif
 
-/// Does the level-@p level cell containing fixed point (fx, fy, fz) exist? Its slot goes to
-/// @p slot. One probe of the perfect hash (paper section 3.3), then the identifier check. The fixed
-/// point has ADF_MAX_LEVEL bits a component (the unit cube scaled by 2^ADF_MAX_LEVEL).
+/// Does the level-@p level cell containing fixed point (fx, fy, fz) exist and have children? Its
+/// slot goes to @p slot. One probe of the perfect hash (paper section 3.3), then the identifier
+/// check, which is exact: the slot holds the whole identifier. The fixed point has ADF_MAX_LEVEL
+/// bits a component (the unit cube scaled by 2^ADF_MAX_LEVEL).
 ADF_FN bool adf_probe(ADF_VOLUME v, uint level, uint fx, uint fy, uint fz, ADF_OUT(uint) slot) {
     uint shift = ADF_MAX_LEVEL - level;
     uint base = 1u << level;
@@ -191,35 +217,72 @@ ADF_FN bool adf_probe(ADF_VOLUME v, uint level, uint fx, uint fy, uint fz, ADF_O
 
 /// The smallest cell containing fixed point (fx, fy, fz), or its ancestor at level @p cap: the
 /// linear search with coherence of the paper's appendix. @p level is where the search starts and,
-/// on return, the level of the cell found (the next query of a ray resumes from it); its slot goes
-/// to @p slot. Returns the number of hash probes made.
+/// on return, the level of the cell found (the next query of a ray resumes from it). @p slot gets
+/// the slot of the cell's parent, which holds the cell's block and flags, or ADF_ROOT_SLOT for the
+/// root (adf_locatedBlock). Returns the number of hash probes made: one when the cell is where the
+/// last one was, one more for each level moved.
 ADF_FN uint adf_search(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INOUT(int) level,
                        ADF_OUT(uint) slot) {
     level = level < 0 ? 0 : (level > cap ? cap : level);
-    uint probes = 1u;
-    if (adf_probe(v, uint(level), fx, fy, fz, slot)) {
-        // Descend while the cell has children and the cap allows.
-        uint child = 0u;
-        while (level < cap && (adf_cellAt(v, slot).flags & ADF_CELL_LEAF) == 0u) {
-            ++probes;
-            if (!adf_probe(v, uint(level + 1), fx, fy, fz, child)) break;
-            slot = child;
-            ++level;
-        }
-    } else {
-        // Ascend: the first cell found upwards is the smallest containing the point (the tree is
-        // full: every cell that is not a leaf has all 8 children).
-        while (level > 0) {
+    uint probes = 0u;
+    slot = ADF_ROOT_SLOT;
+    if (level > 0) {
+        ++probes;
+        if (!adf_probe(v, uint(level - 1), fx, fy, fz, slot)) {
+            // Ascend: the cell at `level` does not exist. The first parent found upwards holds the
+            // smallest cell containing the point, a leaf (its child at `level` does not exist).
             --level;
-            ++probes;
-            if (adf_probe(v, uint(level), fx, fy, fz, slot)) break;
+            while (level > 0) {
+                ++probes;
+                if (adf_probe(v, uint(level - 1), fx, fy, fz, slot)) return probes;
+                --level;
+            }
+            slot = ADF_ROOT_SLOT;
+            return probes;
         }
+    }
+    // Descend while the cell has children (its parent's slot says so; the root's own slot is
+    // probed) and the cap allows.
+    while (level < cap) {
+        if (slot != ADF_ROOT_SLOT) {
+            uint shift = ADF_MAX_LEVEL - uint(level);
+            uint octant = adf_octant(fx >> shift, fy >> shift, fz >> shift);
+            if ((adf_childFlags(adf_cellAt(v, slot).flags, octant) & ADF_CELL_LEAF) != 0u) break;
+        }
+        uint child = 0u;
+        ++probes;
+        if (!adf_probe(v, uint(level), fx, fy, fz, child)) break;
+        slot = child;
+        ++level;
     }
     return probes;
 }
 
-/// Decode one RGB10_A2 normal component (0-1023) to [-1, 1].
-ADF_FN float adf_unpackNormal10(uint bits) { return float(bits & 1023u) * (2.0f / 1023.0f) - 1.0f; }
+/// The voxel block of the cell adf_search found with @p slot.
+ADF_FN uint adf_locatedBlock(ADF_VOLUME v, uint slot) {
+    return slot == ADF_ROOT_SLOT ? 0u : adf_cellAt(v, slot).block;
+}
+
+/// Octahedral normal (see `normals` above) from its two coordinates @p u, @p v in [-1, 1]: the
+/// direction, not normalised (its length is between 1/sqrt(3) and 1).
+ADF_FN void adf_octNormal(float u, float v, ADF_OUT(float) x, ADF_OUT(float) y, ADF_OUT(float) z) {
+    float au = u >= 0.0f ? u : -u, av = v >= 0.0f ? v : -v;
+    z = 1.0f - au - av;
+    x = u;
+    y = v;
+    if (z < 0.0f) { // the lower half is folded over the upper half's diagonals
+        x = (1.0f - av) * (u >= 0.0f ? 1.0f : -1.0f);
+        y = (1.0f - au) * (v >= 0.0f ? 1.0f : -1.0f);
+    }
+}
+
+/// One signed normalized byte (bits 0-7 of @p bits) as GL_RG8_SNORM reads it: max(b / 127, -1).
+ADF_FN float adf_snorm8(uint bits) {
+    int b = int(bits & 255u);
+    b = b >= 128 ? b - 256 : b;
+    float f = float(b) / 127.0f;
+    return f < -1.0f ? -1.0f : f;
+}
 
 #ifdef __cplusplus
 } // namespace adf::gpu
