@@ -21,6 +21,13 @@ std::string bytesText(std::uint64_t b) {
     return os.str();
 }
 
+/// Occupied slots of the cell table over its size: a slot per cell that has children, which is
+/// one cell in 8 but the root (layout.h).
+double hashLoad(const Adf& a) {
+    if (a.cells.empty() || a.cellCount == 0) return 0.0;
+    return double((a.cellCount - 1) / 8) / double(a.cells.size());
+}
+
 } // namespace
 
 std::string boundStatement(const Adf& a) {
@@ -67,9 +74,8 @@ std::string infoJson(const Adf& a) {
     j["replication_ratio"] = a.replicationRatio();
     j["naive_replication_ratio"] =
         a.uniqueVoxels ? 8.0 * double(leafCount) / double(a.uniqueVoxels) : 0.0;
-    j["hash"] = {{"table_size", a.cells.size()},
-                 {"offsets", a.offsets.size()},
-                 {"load", a.cells.empty() ? 0.0 : double(a.cellCount) / double(a.cells.size())}};
+    j["hash"] = {
+        {"table_size", a.cells.size()}, {"offsets", a.offsets.size()}, {"load", hashLoad(a)}};
     j["domain"] = {{"origin", {a.frame.origin.x, a.frame.origin.y, a.frame.origin.z}},
                    {"size", a.frame.size},
                    {"finest_cell", a.frame.cellSize(a.depth)}};
@@ -114,8 +120,7 @@ std::string infoText(const Adf& a) {
        << " + normals " << bytesText(a.normalBytes()) << " + cells " << bytesText(a.cellBytes())
        << " + hash " << bytesText(a.hashBytes()) << "\n";
     os << "hash         " << a.cells.size() << " slots (load " << std::setprecision(3)
-       << (a.cells.empty() ? 0.0 : double(a.cellCount) / double(a.cells.size())) << "), "
-       << a.offsets.size() << " offsets\n";
+       << hashLoad(a) << "), " << a.offsets.size() << " offsets\n";
     os << "digest       " << digestHex(contentDigest(a)) << " (content digest, FNV-1a 64)\n";
     const BuildTimings& t = a.timings;
     os << std::fixed << std::setprecision(3);
