@@ -7,19 +7,28 @@
 //
 // Method: Bastos & Celes 2008, "GPU-Accelerated Adaptively Sampled Distance Fields", section 3.
 //
-// Packed arrays (all little-endian 32-bit words):
+// Packed arrays (little-endian):
 //
 //   cells[m]     AdfCell, the cell table of the perfect spatial hash (one probe, no collisions).
+//                It holds one slot per cell that has children, keyed by that cell and describing
+//                its 8 children: their voxel block and which of them are leaves. A cell exists
+//                where its parent's slot does (the tree is full: a cell with children has all 8);
+//                the root always exists and has block 0. So the table has one slot per voxel block
+//                but the root's, an eighth of the cells, and a search still needs one probe a
+//                level (adf_search).
 //   offsets[r]   uint, the offset table of the perfect spatial hash.
 //   voxels       float, a 3D texture of texDim = 3 * blockDim texels, x fastest. Every group of 8
 //                sibling cells stores its 27 shared corner samples as one 3x3x3 block; block 0
 //                holds the root cell, whose 2x2x2 corners are stretched over a 3x3x3 block (the
 //                middle texels are the root's own trilinear interpolation, so hardware filtering
 //                of the block reproduces the root's trilinear reconstruction exactly).
-//   normals      uint, the same texel layout as voxels, smooth unit normals encoded
-//                RGB10_A2: bits 0-9 x, 10-19 y, 20-29 z as unsigned normalized (n + 1) / 2,
-//                bits 30-31 zero. 10 bits a component (the paper uses 8): the same 4 bytes a GPU
-//                pads RGB8 to, with a quantisation step 4x finer, and hardware-filterable.
+//   normals      16-bit words, the same texel layout as voxels: smooth unit normals in
+//                octahedral coordinates (Cigolle et al. 2014, "oct16"), bits 0-7 u and 8-15 v as
+//                signed normalized bytes (value / 127, -127..127; GL_RG8_SNORM). Half the 4 bytes
+//                of RGB10_A2 and a quantisation error of at most about 0.5 degree (the encoder
+//                picks the best of the 4 nearest codes). Octahedral coordinates do not filter
+//                across the octahedron's folds, so the 8 corners of a cell are decoded and then
+//                interpolated (adf_octNormal, common_query.glsl and adf::Query alike).
 //
 // Cell keys (paper eq. 1): the level-l cell containing p in the unit cube [0,1)^3 has the 3D key
 //   k = 2^l + floor(2^l p), each component in [2^l, 2^(l+1)),
@@ -34,6 +43,7 @@
 #define ADF_GPU_LAYOUT_H
 
 #ifdef __cplusplus
+#include <cstddef>
 #define ADF_FN inline
 namespace adf::gpu {
 using uint = unsigned int;
@@ -41,30 +51,39 @@ using uint = unsigned int;
 #define ADF_FN
 #endif
 
-#define ADF_FORMAT_VERSION 2u   // the .adf version written; bump on any change to its bytes
+#define ADF_FORMAT_VERSION 3u   // the .adf version written; bump on any change to its bytes
 #define ADF_MAX_LEVEL 20u       // deepest level a packed ADF may hold (root = level 0)
 #define ADF_KEY_BITS 21u        // bits of one key component: ADF_MAX_LEVEL + 1
 #define ADF_BLOCK_SIDE 3u       // texels along one side of a voxel block
 #define ADF_MAX_TEXTURE_SIDE 2048u // no side of the voxel texture exceeds this (GL_MAX_3D_TEXTURE_SIZE)
 
-// AdfCell.flags
+// The flags of one cell (the builder's OctreeCell::flags, adf::PackedCell::flags, adf_childFlags)
 #define ADF_CELL_LEAF 1u        // bit 0: the cell has no children
 #define ADF_CELL_SURFACE 2u     // bit 1: the cell may intersect the iso-surface it was built for
 #define ADF_CELL_CAPPED 4u      // bit 2: a leaf at the depth cap that did not meet the error policy
-#define ADF_CELL_LEVEL_SHIFT 8u // bits 8-12: the cell's level
+// AdfCell.flags: the same three bits for each child o (o = dx | dy << 1 | dz << 2), and the level
+#define ADF_CHILD_LEAF_SHIFT 0u     // bits 0-7: child o is a leaf
+#define ADF_CHILD_SURFACE_SHIFT 8u  // bits 8-15: child o may intersect the iso-surface
+#define ADF_CHILD_CAPPED_SHIFT 16u  // bits 16-23: child o is a capped leaf
+#define ADF_CELL_LEVEL_SHIFT 24u    // bits 24-28: the level of the slot's cell (its children's - 1)
 #define ADF_CELL_LEVEL_MASK 31u
+#define ADF_ROOT_SLOT 0xFFFFFFFFu   // where adf_search finds the root: it has no slot, its block is 0
 
-/// One slot of the cell table. std430: 16 bytes, scalar members only.
+/// One slot of the cell table: a cell that has children. std430: 16 bytes, scalar members only.
 /// An empty slot has keyLo == keyHi == 0, which no cell has (every key component is >= 1).
 struct AdfCell {
     uint keyLo; // bits 0-31 of the cell identifier x | y << 21 | z << 42
     uint keyHi; // bits 32-62 of the identifier
-    uint block; // index of the voxel block holding the cell's 8 corners (its parent's block)
-    uint flags; // ADF_CELL_* bits and the level
+    uint block; // index of the voxel block holding the 27 corners of the cell's 8 children
+    uint flags; // ADF_CHILD_* bits of the 8 children and the cell's level
 };
 
 ADF_FN uint adf_keyLo(uint x, uint y) { return x | (y << 21u); }
 ADF_FN uint adf_keyHi(uint y, uint z) { return (y >> 11u) | (z << 10u); }
+/// The components of an identifier: the inverse of adf_keyLo / adf_keyHi.
+ADF_FN uint adf_keyX(uint keyLo) { return keyLo & 0x1FFFFFu; }
+ADF_FN uint adf_keyY(uint keyLo, uint keyHi) { return (keyLo >> 21u) | ((keyHi & 0x3FFu) << 11u); }
+ADF_FN uint adf_keyZ(uint keyHi) { return keyHi >> 10u; }
 
 /// murmur3's 32-bit finaliser: a cheap mixer with full avalanche.
 ADF_FN uint adf_mix(uint h) {
@@ -90,8 +109,19 @@ ADF_FN uint adf_hash1(uint keyLo, uint keyHi, uint seed, uint r) {
 /// @p offset is offsets[adf_hash1(...)], which is < m.
 ADF_FN uint adf_slot(uint h0, uint offset, uint m) { return (h0 + offset) % m; }
 
+/// The level of a slot's cell, from AdfCell.flags.
 ADF_FN uint adf_cellLevel(uint flags) {
     return (flags >> ADF_CELL_LEVEL_SHIFT) & ADF_CELL_LEVEL_MASK;
+}
+
+/// The octant of a cell among its siblings, from its coordinates at its level.
+ADF_FN uint adf_octant(uint x, uint y, uint z) { return (x & 1u) | ((y & 1u) << 1u) | ((z & 1u) << 2u); }
+
+/// The ADF_CELL_* flags of child @p octant of a slot whose AdfCell.flags are @p flags.
+ADF_FN uint adf_childFlags(uint flags, uint octant) {
+    return ((flags >> (ADF_CHILD_LEAF_SHIFT + octant)) & 1u) * ADF_CELL_LEAF |
+           ((flags >> (ADF_CHILD_SURFACE_SHIFT + octant)) & 1u) * ADF_CELL_SURFACE |
+           ((flags >> (ADF_CHILD_CAPPED_SHIFT + octant)) & 1u) * ADF_CELL_CAPPED;
 }
 
 /// Texel origin of voxel block @p block along one axis: blocks are tiled x fastest over a grid of
@@ -104,13 +134,163 @@ ADF_FN uint adf_blockZ(uint block, uint blockDimX, uint blockDimY) {
     return (block / (blockDimX * blockDimY)) * ADF_BLOCK_SIDE;
 }
 
-/// Decode one RGB10_A2 normal component (0-1023) to [-1, 1].
-ADF_FN float adf_unpackNormal10(uint bits) { return float(bits & 1023u) * (2.0f / 1023.0f) - 1.0f; }
+/// Where a cell's 8 corners lie in its block, along one axis: corner 0 is texel
+/// adf_cornerOffset(level, coord) of the block and corner 1 adf_cornerStride(level) texels further.
+/// A cell of level >= 1 uses the half of its parent's 3x3x3 block on the side of its octant
+/// (coordinate bit 0); the root's 2x2x2 corners are stretched over the whole block.
+ADF_FN uint adf_cornerOffset(uint level, uint coord) { return level == 0u ? 0u : (coord & 1u); }
+ADF_FN uint adf_cornerStride(uint level) { return level == 0u ? 2u : 1u; }
+
+#ifdef __cplusplus
+/// Index (x fastest) of texel (i, j, k) of voxel block @p block, each in [0, ADF_BLOCK_SIDE), in a
+/// texture of blockDim[0] * blockDim[1] * blockDim[2] blocks. GLSL addresses the same texel as
+/// ivec3(adf_blockX(...) + i, ...); C++ needs the linear index, which can pass 2^32.
+inline std::size_t adf_blockTexel(uint block, uint i, uint j, uint k, const uint* blockDim) {
+    const std::size_t x = adf_blockX(block, blockDim[0]) + i;
+    const std::size_t y = adf_blockY(block, blockDim[0], blockDim[1]) + j;
+    const std::size_t z = adf_blockZ(block, blockDim[0], blockDim[1]) + k;
+    return (z * (std::size_t(blockDim[1]) * ADF_BLOCK_SIDE) + y) *
+               (std::size_t(blockDim[0]) * ADF_BLOCK_SIDE) + x;
+}
+/// Index of corner @p corner (dx | dy << 1 | dz << 2) of the level-@p level cell of coordinates
+/// @p coord whose corners are in block @p block.
+inline std::size_t adf_cornerTexel(uint block, uint level, const uint* coord, uint corner,
+                                   const uint* blockDim) {
+    const uint s = adf_cornerStride(level);
+    return adf_blockTexel(block, adf_cornerOffset(level, coord[0]) + s * (corner & 1u),
+                          adf_cornerOffset(level, coord[1]) + s * ((corner >> 1u) & 1u),
+                          adf_cornerOffset(level, coord[2]) + s * ((corner >> 2u) & 1u), blockDim);
+}
+#endif
+
+// The linear search with coherence (paper appendix) over the perfect hash, written once for the
+// CPU query and the shaders. Each language provides the accessors (as PNanoVDB does with its buffer
+// macros): ADF_VOLUME is the type that names one packed ADF, and
+//   AdfCell adf_cellAt(ADF_VOLUME v, uint slot)   uint adf_offsetAt(ADF_VOLUME v, uint i)
+//   uint adf_cellCount(ADF_VOLUME v)              uint adf_offsetCount(ADF_VOLUME v)
+//   uint adf_seed0(ADF_VOLUME v)                  uint adf_seed1(ADF_VOLUME v)
+// C++ gets them from AdfHashView below; GLSL declares them here and common_query.glsl defines them
+// over its buffers and uniforms.
+#ifdef __cplusplus
+#define ADF_OUT(T) T&
+#define ADF_INOUT(T) T&
+/// The hash arrays of one packed ADF as the search reads them (adf::Adf holds them).
+struct AdfHashView {
+    const AdfCell* cells;
+    const uint* offsets;
+    uint cellCount, offsetCount, seed0, seed1;
+};
+#define ADF_VOLUME const AdfHashView&
+ADF_FN AdfCell adf_cellAt(ADF_VOLUME v, uint slot) { return v.cells[slot]; }
+ADF_FN uint adf_offsetAt(ADF_VOLUME v, uint i) { return v.offsets[i]; }
+ADF_FN uint adf_cellCount(ADF_VOLUME v) { return v.cellCount; }
+ADF_FN uint adf_offsetCount(ADF_VOLUME v) { return v.offsetCount; }
+ADF_FN uint adf_seed0(ADF_VOLUME v) { return v.seed0; }
+ADF_FN uint adf_seed1(ADF_VOLUME v) { return v.seed1; }
+#else
+#define ADF_OUT(T) out T
+#define ADF_INOUT(T) inout T
+#define ADF_VOLUME int
+AdfCell adf_cellAt(ADF_VOLUME v, uint slot);
+uint adf_offsetAt(ADF_VOLUME v, uint i);
+uint adf_cellCount(ADF_VOLUME v);
+uint adf_offsetCount(ADF_VOLUME v);
+uint adf_seed0(ADF_VOLUME v);
+uint adf_seed1(ADF_VOLUME v);
+#endif
+
+/// Does the level-@p level cell containing fixed point (fx, fy, fz) exist and have children? Its
+/// slot goes to @p slot. One probe of the perfect hash (paper section 3.3), then the identifier
+/// check, which is exact: the slot holds the whole identifier. The fixed point has ADF_MAX_LEVEL
+/// bits a component (the unit cube scaled by 2^ADF_MAX_LEVEL).
+ADF_FN bool adf_probe(ADF_VOLUME v, uint level, uint fx, uint fy, uint fz, ADF_OUT(uint) slot) {
+    uint shift = ADF_MAX_LEVEL - level;
+    uint base = 1u << level;
+    uint x = base + (fx >> shift), y = base + (fy >> shift), z = base + (fz >> shift);
+    uint lo = adf_keyLo(x, y), hi = adf_keyHi(y, z);
+    uint m = adf_cellCount(v);
+    uint h0 = adf_hash0(lo, hi, adf_seed0(v), m);
+    slot = adf_slot(h0, adf_offsetAt(v, adf_hash1(lo, hi, adf_seed1(v), adf_offsetCount(v))), m);
+    AdfCell c = adf_cellAt(v, slot);
+    return c.keyLo == lo && c.keyHi == hi;
+}
+
+/// The smallest cell containing fixed point (fx, fy, fz), or its ancestor at level @p cap: the
+/// linear search with coherence of the paper's appendix. @p level is where the search starts and,
+/// on return, the level of the cell found (the next query of a ray resumes from it). @p slot gets
+/// the slot of the cell's parent, which holds the cell's block and flags, or ADF_ROOT_SLOT for the
+/// root (adf_locatedBlock). Returns the number of hash probes made: one when the cell is where the
+/// last one was, one more for each level moved.
+ADF_FN uint adf_search(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INOUT(int) level,
+                       ADF_OUT(uint) slot) {
+    level = level < 0 ? 0 : (level > cap ? cap : level);
+    uint probes = 0u;
+    slot = ADF_ROOT_SLOT;
+    if (level > 0) {
+        ++probes;
+        if (!adf_probe(v, uint(level - 1), fx, fy, fz, slot)) {
+            // Ascend: the cell at `level` does not exist. The first parent found upwards holds the
+            // smallest cell containing the point, a leaf (its child at `level` does not exist).
+            --level;
+            while (level > 0) {
+                ++probes;
+                if (adf_probe(v, uint(level - 1), fx, fy, fz, slot)) return probes;
+                --level;
+            }
+            slot = ADF_ROOT_SLOT;
+            return probes;
+        }
+    }
+    // Descend while the cell has children (its parent's slot says so; the root's own slot is
+    // probed) and the cap allows.
+    while (level < cap) {
+        if (slot != ADF_ROOT_SLOT) {
+            uint shift = ADF_MAX_LEVEL - uint(level);
+            uint octant = adf_octant(fx >> shift, fy >> shift, fz >> shift);
+            if ((adf_childFlags(adf_cellAt(v, slot).flags, octant) & ADF_CELL_LEAF) != 0u) break;
+        }
+        uint child = 0u;
+        ++probes;
+        if (!adf_probe(v, uint(level), fx, fy, fz, child)) break;
+        slot = child;
+        ++level;
+    }
+    return probes;
+}
+
+/// The voxel block of the cell adf_search found with @p slot.
+ADF_FN uint adf_locatedBlock(ADF_VOLUME v, uint slot) {
+    return slot == ADF_ROOT_SLOT ? 0u : adf_cellAt(v, slot).block;
+}
+
+/// Octahedral normal (see `normals` above) from its two coordinates @p u, @p v in [-1, 1]: the
+/// direction, not normalised (its length is between 1/sqrt(3) and 1).
+ADF_FN void adf_octNormal(float u, float v, ADF_OUT(float) x, ADF_OUT(float) y, ADF_OUT(float) z) {
+    float au = u >= 0.0f ? u : -u, av = v >= 0.0f ? v : -v;
+    z = 1.0f - au - av;
+    x = u;
+    y = v;
+    if (z < 0.0f) { // the lower half is folded over the upper half's diagonals
+        x = (1.0f - av) * (u >= 0.0f ? 1.0f : -1.0f);
+        y = (1.0f - au) * (v >= 0.0f ? 1.0f : -1.0f);
+    }
+}
+
+/// One signed normalized byte (bits 0-7 of @p bits) as GL_RG8_SNORM reads it: max(b / 127, -1).
+ADF_FN float adf_snorm8(uint bits) {
+    int b = int(bits & 255u);
+    b = b >= 128 ? b - 256 : b;
+    float f = float(b) / 127.0f;
+    return f < -1.0f ? -1.0f : f;
+}
 
 #ifdef __cplusplus
 } // namespace adf::gpu
 static_assert(sizeof(adf::gpu::AdfCell) == 16, "AdfCell must match its std430 stride");
 static_assert(sizeof(adf::gpu::uint) == 4, "uint must be 32 bits");
+#undef ADF_OUT
+#undef ADF_INOUT
+#undef ADF_VOLUME
 #endif
 
 #endif // ADF_GPU_LAYOUT_H
