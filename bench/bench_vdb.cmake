@@ -17,6 +17,12 @@ find_path(ADF_NANOVDB_INCLUDE nanovdb/NanoVDB.h REQUIRED)
 add_executable(adf_growth growth.cpp)
 target_link_libraries(adf_growth PRIVATE adf::openvdb OpenVDB::openvdb adf_warnings)
 
+# The false-miss count of the cell walk against its brute-force reference (issue 13).
+if(TARGET adf::trace)
+    add_executable(adf_false_misses false_misses.cpp)
+    target_link_libraries(adf_false_misses PRIVATE adf::openvdb adf::trace adf_warnings)
+endif()
+
 foreach(name adf_bench_vdb adf_sweep_vdb)
     if(name STREQUAL adf_bench_vdb)
         add_executable(${name} bench_vdb.cpp)

@@ -159,6 +159,15 @@ float adf_distance(int v, AdfLocated c) {
     return texture(adfVoxels0, c.texel * uAdf[0].invTexDim).r;
 }
 
+/// The voxel at corner (@p dx, @p dy, @p dz) of the located cell, world units (Query::corners).
+float adf_corner(int v, AdfLocated c, uint dx, uint dy, uint dz) {
+    ivec3 t = ivec3(c.corner + c.stride * uvec3(dx, dy, dz));
+#if ADF_VOLUMES > 1
+    if (v == 1) return texelFetch(adfVoxels1, t, 0).r;
+#endif
+    return texelFetch(adfVoxels0, t, 0).r;
+}
+
 #if !defined(ADF_EFFECT_CELL_NORMALS)
 /// Smooth normal from the normal texture (paper section 4.3), not normalised.
 vec3 adf_smoothNormal(int v, AdfLocated c) {
@@ -168,14 +177,6 @@ vec3 adf_smoothNormal(int v, AdfLocated c) {
     return texture(adfNormals0, c.texel * uAdf[0].invTexDim).rgb * 2.0 - 1.0;
 }
 #else
-float adf_corner(int v, AdfLocated c, uint dx, uint dy, uint dz) {
-    ivec3 t = ivec3(c.corner + c.stride * uvec3(dx, dy, dz));
-#if ADF_VOLUMES > 1
-    if (v == 1) return texelFetch(adfVoxels1, t, 0).r;
-#endif
-    return texelFetch(adfVoxels0, t, 0).r;
-}
-
 /// Gradient of the cell's own trilinear reconstruction (C1 seams included), in the cell's
 /// fraction coordinates: proportional to the world gradient since cells are cubes.
 vec3 adf_cellGradient(int v, AdfLocated c) {

@@ -1,26 +1,31 @@
-// shaders/raycast_trace.glsl: sphere tracing of a packed ADF (Bastos & Celes 2008, section 4 and the
-// appendix; Hart 1996). One call per pixel (raycast.frag: a fragment of a full-screen triangle;
-// raycast.comp: a compute invocation): the ray enters at the
-// ADF's root cube, each step queries the octree with coherence (resuming from the last level),
-// reconstructs the distance by the texture unit's trilinear filter and steps by it minus the
-// isovalue (by (1 - relative) times it for superficial ADFs). A ray hits when that distance falls
-// below the tolerance (greater than the error bound), and is discarded when it leaves the cube or
-// spends the iteration cap. src/render/cpu_tracer.cpp is the same algorithm on the CPU.
+// shaders/raycast_trace.glsl: the ray caster's per-pixel work (Bastos & Celes 2008, section 4 and
+// the appendix). One call per pixel (raycast.frag: a fragment of a full-screen triangle;
+// raycast.comp: a compute invocation): the ray enters the ADF's root cube and walks it cell by
+// cell; each cell search resumes from the last level (the paper's coherence), and each cell is
+// decided by ray_cell.h (whose opening comment proves the steps safe): left in one step when its
+// Lipschitz bound certifies it empty, else the first root of its cubic along the ray is the hit.
+// Hits lie on the reconstruction's zero set (minus the isovalue); a ray that leaves the cube or
+// spends the iteration cap (cells visited) is discarded. src/render/cpu_tracer.cpp is the same
+// walk on the CPU with the same per-cell arithmetic. Morph frames (two octrees) sphere-trace the
+// interpolated distance instead, with the hit bisected onto its zero set (paper section 5; see
+// cpu_tracer.cpp's traceMorph).
 //
 // The camera uniforms and the ray-box test are common_ray.glsl's.
 //
 // Effects (compile-time, from render_settings.h): ADF_EFFECT_OFFSET, ADF_EFFECT_LOD,
 // ADF_EFFECT_LEVEL_COLOR, ADF_EFFECT_ITERATION_COLOR, ADF_EFFECT_CELL_NORMALS,
-// ADF_EFFECT_SCALED_STEP, ADF_EFFECT_AOVS, ADF_EFFECT_MORPH, and ADF_BOUNDS_CHECK (every buffer
-// read range-checked; a pixel whose ray read out of range draws magenta). A disabled effect has
-// no code and no uniform.
+// ADF_EFFECT_SCALED_STEP (morphs of superficial ADFs), ADF_EFFECT_AOVS, ADF_EFFECT_MORPH,
+// ADF_EFFECT_SOFT_SHADOWS and ADF_EFFECT_AO (soft shadows and ambient occlusion, by distance
+// queries from the hit, the CPU's softShadow and ambientOcclusion), and
+// ADF_BOUNDS_CHECK (every buffer read range-checked; a pixel whose ray read out of range draws
+// magenta). A disabled effect has no code and no uniform.
 
 uniform float uNear, uFar; // clip planes of the depth buffer, unit-cube units
 #if defined(ADF_EFFECT_OFFSET)
 uniform float uIsovalue;   // world units
 #endif
-#if defined(ADF_EFFECT_SCALED_STEP)
-uniform float uStepScale;  // 1 - relative error of the superficial ADF
+#if defined(ADF_EFFECT_MORPH) && defined(ADF_EFFECT_SCALED_STEP)
+uniform float uStepScale;  // 1 - relative error of the superficial ADFs of a morph
 #endif
 #if defined(ADF_EFFECT_MORPH)
 // Morph (paper section 5): f = (1 - t) dA + t dB. Volume 1 is B; a point u of A's unit cube is
@@ -43,6 +48,16 @@ float adf_volumeDistance(int v, inout int level, vec3 u, float size, out AdfLoca
     return adf_distance(v, cell) + length(u - inside) * size;
 }
 
+/// f - iso of the morph at ray parameter @p t, unit-cube units, f = (1 - t) dA + t dB; the cells
+/// located go to @p cell and @p cellB.
+float adf_morphDistance(float t, vec3 dir, float iso, inout int level, inout int levelB,
+                        out AdfLocated cell, out AdfLocated cellB) {
+    vec3 p = uEye + t * dir;
+    float dA = adf_volumeDistance(0, level, p, uFrameSize, cell);
+    float dB = adf_volumeDistance(1, levelB, p * uMorphScale + uMorphOffset, uFrameSizeB, cellB);
+    return ((1.0 - uMorphT) * dA + uMorphT * uMorphDistanceScale * dB - iso) * uInvFrameSize;
+}
+
 /// World-space normal of volume @p v, as adf::Query gives it: the unit smooth normal, or the
 /// world gradient of the cell's reconstruction.
 vec3 adf_volumeNormal(int v, AdfLocated c, float size) {
@@ -53,6 +68,110 @@ vec3 adf_volumeNormal(int v, AdfLocated c, float size) {
     float len = length(n);
     return len > 0.0 ? n / len : vec3(0.0, 0.0, 1.0);
 #endif
+}
+#endif
+
+#if !defined(ADF_EFFECT_MORPH)
+/// The cell walk of ray_cell.h from @p tNear to @p tFar along the unit ray @p o + t @p d (the CPU's
+/// walkCells): one iteration per cell; a cell left by its exit face is followed by the cell just
+/// beyond that face. True on a hit, with @p t its parameter and @p level its cell's level.
+bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float t,
+                   inout int level, out int iterations) {
+    // half a step of the fixed-point search: a point that far past a face is beyond it
+    const float nudge = 1.0 / float(2u << ADF_MAX_LEVEL);
+    t = max(tNear, 0.0);
+    iterations = 0;
+    vec3 u = o + t * d;
+    for (int it = 0; it < uMaxIterations; ++it) {
+        iterations = it + 1;
+        AdfLocated cell = adf_locate(0, level, u);
+        AdfCorners c = AdfCorners(adf_corner(0, cell, 0u, 0u, 0u), adf_corner(0, cell, 1u, 0u, 0u),
+                                  adf_corner(0, cell, 0u, 1u, 0u), adf_corner(0, cell, 1u, 1u, 0u),
+                                  adf_corner(0, cell, 0u, 0u, 1u), adf_corner(0, cell, 1u, 0u, 1u),
+                                  adf_corner(0, cell, 0u, 1u, 1u), adf_corner(0, cell, 1u, 1u, 1u));
+        float n = float(1u << uint(cell.level)); // cells per unit side
+        vec3 coord = vec3(adf_toFixed(u) >> uint(int(ADF_MAX_LEVEL) - cell.level));
+        // the ray in the cell is p + sigma d, sigma in cell sides
+        vec3 p = clamp((o + t * d) * n - coord, vec3(0.0), vec3(1.0));
+        vec3 exits = vec3(adf_axisExit(p.x, d.x), adf_axisExit(p.y, d.y), adf_axisExit(p.z, d.z));
+        float sExit = min(exits.x, min(exits.y, exits.z));
+        AdfCubic g = adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
+        float root = -1.0;
+        if (g.a0 <= 0.0 || g.a0 <= adf_rayLipschitz(c, d.x, d.y, d.z) * sExit)
+            root = adf_firstRoot(g, sExit);
+        if (root >= 0.0) {
+            t += root / n;
+            return true;
+        }
+        t += sExit / n;
+        if (!(t < tFar)) break;
+        // the next search point: across each face the ray leaves by, within the cell's span
+        // along the other axes (the CPU's walkCells says why)
+        u = o + t * d;
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) {
+            if (exits[a] > sExit) {
+                u[a] = clamp(u[a], coord[a] / n, (coord[a] + 1.0) / n - nudge);
+                continue;
+            }
+            u[a] = d[a] > 0.0 ? (coord[a] + 1.0) / n + nudge : coord[a] / n - nudge;
+            inside = inside && u[a] > 0.0 && u[a] < 1.0;
+        }
+        if (!inside) break; // left the root cube
+    }
+    return false;
+}
+#endif
+
+#if defined(ADF_EFFECT_SOFT_SHADOWS) || defined(ADF_EFFECT_AO)
+/// Distance minus the isovalue at unit point @p u, unit-cube units; outside the cube, the
+/// distance at the nearest cube point grown by the way out (the CPU's unitDistance).
+float adf_unitDistance(inout int level, vec3 u, float iso) {
+    vec3 inside = clamp(u, vec3(0.0), vec3(1.0));
+    AdfLocated c = adf_locate(0, level, inside);
+    return (adf_distance(0, c) - iso) * uInvFrameSize + length(u - inside);
+}
+#endif
+
+#if defined(ADF_EFFECT_SOFT_SHADOWS)
+uniform float uShadowSoftness; // the penumbra's k
+uniform float uShadowStart;    // the shadow ray's start off the surface, unit-cube units
+
+/// Light fraction at hit @p p with viewer-facing normal @p n (the CPU's softShadow): a ray
+/// sphere-traced from just off the surface towards the light, shaded by the penumbra term.
+float adf_softShadow(vec3 p, vec3 n, float iso) {
+    vec3 o = p + uShadowStart * n;
+    float tNear, tFar;
+    if (!adf_intersectBox(o, uToLight, vec3(0.0), vec3(1.0), tNear, tFar)) return 1.0;
+    float shade = 1.0;
+    float t = 0.0;
+    int level = 1;
+    for (int it = 0; it < uMaxIterations && t < tFar; ++it) {
+        float d = adf_unitDistance(level, o + t * uToLight, iso);
+        if (d < uTolerance) return 0.0;
+        shade = adf_penumbra(shade, uShadowSoftness, d, t + uShadowStart);
+        t += max(d, uTolerance);
+    }
+    return clamp(shade, 0.0, 1.0);
+}
+#endif
+
+#if defined(ADF_EFFECT_AO)
+uniform int uAoSamples;  // heights sampled along the normal
+uniform float uAoStep;   // between heights, unit-cube units
+
+/// Ambient fraction at hit @p p with viewer-facing normal @p n (the CPU's ambientOcclusion).
+float adf_ambientOcclusion(vec3 p, vec3 n, float iso) {
+    float occlusion = 0.0, total = 0.0;
+    float radius = uAoStep * float(uAoSamples);
+    int level = 1;
+    for (int i = 1; i <= uAoSamples; ++i) {
+        float h = radius * adf_aoHeight(i, uAoSamples);
+        float d = adf_unitDistance(level, p + h * n, iso);
+        occlusion += adf_aoWeight(i) * max(h - d, 0.0);
+        total += adf_aoWeight(i) * h;
+    }
+    return adf_aoFactor(occlusion, total);
 }
 #endif
 
@@ -76,12 +195,6 @@ AdfPixel adf_tracePixel(vec2 fragCoord) {
 #else
     float iso = 0.0;
 #endif
-#if defined(ADF_EFFECT_SCALED_STEP)
-    float stepScale = uStepScale;
-#else
-    float stepScale = 1.0;
-#endif
-
     bool hit = false;
     int iterations = 0;
     float t = 0.0;
@@ -89,40 +202,53 @@ AdfPixel adf_tracePixel(vec2 fragCoord) {
     AdfLocated cell;
     float tNear, tFar;
 #if defined(ADF_EFFECT_MORPH)
+#if defined(ADF_EFFECT_SCALED_STEP)
+    float stepScale = uStepScale;
+#else
+    float stepScale = 1.0;
+#endif
     int levelB = 1;
     AdfLocated cellB;
-    vec3 boxMin = uBoxMin, boxMax = uBoxMax;
-#else
-    vec3 boxMin = vec3(0.0), boxMax = vec3(1.0);
-#endif
-    if (adf_intersectBox(uEye, dir, boxMin, boxMax, tNear, tFar)) {
+    if (adf_intersectBox(uEye, dir, uBoxMin, uBoxMax, tNear, tFar)) {
+        // sphere tracing, probing by the distance plus half a tolerance near the surface, and
+        // the last step bisected once f reaches the isovalue (the CPU's traceMorph)
         t = max(tNear, 0.0);
+        float tOutside = -1.0; // the last t with f > iso
         for (int it = 0; it < uMaxIterations; ++it) {
-            vec3 p = uEye + t * dir;
-#if defined(ADF_EFFECT_MORPH)
-            float dA = adf_volumeDistance(0, level, p, uFrameSize, cell);
-            float dB = adf_volumeDistance(1, levelB, p * uMorphScale + uMorphOffset, uFrameSizeB,
-                                          cellB);
-            float f = (1.0 - uMorphT) * dA + uMorphT * uMorphDistanceScale * dB;
-#else
-            cell = adf_locate(0, level, p);
-            float f = adf_distance(0, cell);
-#endif
-            float d = (f - iso) * uInvFrameSize;
+            float d = adf_morphDistance(t, dir, iso, level, levelB, cell, cellB);
             iterations = it + 1;
-            if (d < uTolerance) {
+            if (d <= 0.0) {
+                if (tOutside >= 0.0) {
+                    float lo = tOutside, hi = t;
+                    for (int k = 0; k < 24; ++k) {
+                        float mid = 0.5 * (lo + hi);
+                        if (adf_morphDistance(mid, dir, iso, level, levelB, cell, cellB) > 0.0)
+                            lo = mid;
+                        else
+                            hi = mid;
+                    }
+                    t = hi;
+                    adf_morphDistance(t, dir, iso, level, levelB, cell, cellB);
+                }
                 hit = true;
                 break;
             }
-            t += stepScale * d;
+            tOutside = t;
+            t += d < uTolerance ? d + 0.5 * uTolerance : stepScale * d;
             if (t > tFar) break;
         }
     }
+    int hitLevel = cell.level;
+#else
+    if (adf_intersectBox(uEye, dir, vec3(0.0), vec3(1.0), tNear, tFar))
+        hit = adf_walkCells(uEye, dir, tNear, tFar, iso, t, level, iterations);
+    int hitLevel = level;
+    if (hit) cell = adf_locate(0, level, uEye + t * dir); // the normal at the hit point
+#endif
 
     vec3 rgb = vec3(0.0);
     float alpha = 0.0;
     vec3 n = vec3(0.0);
-    int hitLevel = cell.level;
     if (hit) {
 #if defined(ADF_EFFECT_MORPH)
         n = (1.0 - uMorphT) * adf_volumeNormal(0, cell, uFrameSize) +
@@ -138,7 +264,18 @@ AdfPixel adf_tracePixel(vec2 fragCoord) {
 #else
         vec3 base = adf_baseColor();
 #endif
-        rgb = adf_phong(base, n, -dir, uToLight);
+        float shadow = 1.0, ao = 1.0;
+#if defined(ADF_EFFECT_SOFT_SHADOWS) || defined(ADF_EFFECT_AO)
+        vec3 facing = dot(n, dir) > 0.0 ? -n : n;
+        vec3 pHit = uEye + t * dir;
+#endif
+#if defined(ADF_EFFECT_SOFT_SHADOWS)
+        shadow = adf_softShadow(pHit, facing, iso);
+#endif
+#if defined(ADF_EFFECT_AO)
+        ao = adf_ambientOcclusion(pHit, facing, iso);
+#endif
+        rgb = adf_phongLit(base, n, -dir, uToLight, shadow, ao);
         alpha = 1.0;
     }
 #if defined(ADF_EFFECT_ITERATION_COLOR)

@@ -9,6 +9,7 @@ add_library(adf_trace
     camera.cpp
     cpu_tracer.cpp
     image.cpp
+    reference_trace.cpp
     render_settings.cpp
     scene.cpp
     trace_setup.cpp)
@@ -37,13 +38,14 @@ set(ADF_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
 set(shader_files
     ${ADF_SHADER_DIR}/include/adf/gpu/layout.h
     ${ADF_SHADER_DIR}/include/adf/gpu/shading.h
+    ${ADF_SHADER_DIR}/include/adf/gpu/ray_cell.h
     ${ADF_SHADER_DIR}/common_query.glsl
     ${ADF_SHADER_DIR}/common_ray.glsl
     ${ADF_SHADER_DIR}/raycast_trace.glsl
     ${ADF_SHADER_DIR}/raycast.vert
     ${ADF_SHADER_DIR}/raycast.frag
     ${ADF_SHADER_DIR}/raycast.comp)
-set(shader_names layout.h shading.h common_query.glsl common_ray.glsl raycast_trace.glsl
+set(shader_names layout.h shading.h ray_cell.h common_query.glsl common_ray.glsl raycast_trace.glsl
     raycast.vert raycast.frag raycast.comp)
 set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
 add_custom_command(OUTPUT ${embedded}
@@ -57,14 +59,16 @@ set(shader_checks)
 find_program(ADF_GLSLANG_VALIDATOR glslangValidator)
 if(ADF_GLSLANG_VALIDATOR)
     set(frag_files ${ADF_SHADER_DIR}/include/adf/gpu/layout.h
-        ${ADF_SHADER_DIR}/include/adf/gpu/shading.h ${ADF_SHADER_DIR}/common_query.glsl
+        ${ADF_SHADER_DIR}/include/adf/gpu/shading.h ${ADF_SHADER_DIR}/include/adf/gpu/ray_cell.h
+        ${ADF_SHADER_DIR}/common_query.glsl
         ${ADF_SHADER_DIR}/common_ray.glsl ${ADF_SHADER_DIR}/raycast_trace.glsl
         ${ADF_SHADER_DIR}/raycast.frag)
-    set(frag_names layout.h shading.h common_query.glsl common_ray.glsl raycast_trace.glsl
+    set(frag_names layout.h shading.h ray_cell.h common_query.glsl common_ray.glsl raycast_trace.glsl
         raycast.frag)
     # Every effect off, every effect on, and the other normal mode: each #if branch is compiled.
     set(variants "none" "ADF_EFFECT_OFFSET,ADF_EFFECT_LOD,ADF_EFFECT_LEVEL_COLOR,ADF_EFFECT_SCALED_STEP,ADF_EFFECT_AOVS"
         "ADF_EFFECT_CELL_NORMALS,ADF_EFFECT_ITERATION_COLOR,ADF_EFFECT_AOVS"
+        "ADF_EFFECT_SOFT_SHADOWS,ADF_EFFECT_AO,ADF_EFFECT_OFFSET,ADF_EFFECT_AOVS"
         "ADF_EFFECT_MORPH,ADF_VOLUMES=2,ADF_EFFECT_AOVS"
         "ADF_EFFECT_MORPH,ADF_VOLUMES=2,ADF_EFFECT_CELL_NORMALS,ADF_EFFECT_LOD,ADF_BOUNDS_CHECK")
     set(i 0)
@@ -82,7 +86,7 @@ if(ADF_GLSLANG_VALIDATOR)
     set(comp_files ${frag_files})
     list(REMOVE_AT comp_files -1)
     list(APPEND comp_files ${ADF_SHADER_DIR}/raycast.comp)
-    set(comp_names layout.h shading.h common_query.glsl common_ray.glsl raycast_trace.glsl
+    set(comp_names layout.h shading.h ray_cell.h common_query.glsl common_ray.glsl raycast_trace.glsl
         raycast.comp)
     adf_check_shader(shader_checks raycast_comp STAGE comp DEFINES ADF_EFFECT_LOD FILES ${comp_files}
         NAMES ${comp_names} LABEL raycast.comp)

@@ -1,14 +1,21 @@
-// The CPU reference ray caster. Sphere tracing (Hart 1996) of a packed ADF as in Bastos & Celes
-// 2008, section 4: enter at the root cube, query with coherence (adf::Query resumes from the
-// level of the last query), step by the reconstructed distance minus the isovalue (scaled by
-// 1 - relative for superficial ADFs), hit below the tolerance, give up at the iteration cap or
-// when the ray leaves the cube. shaders/raycast.frag does the same steps in the same order; the
-// shading is shared through shaders/include/adf/gpu/shading.h.
+// The CPU ray caster, the twin of shaders/raycast_trace.glsl on the same packed arrays through
+// adf::Query (the core's mirror of the shader's cell search; Bastos & Celes 2008, sections 3.4 and
+// 4). A frame walks each ray cell by cell from its entry into the root cube: the cell search
+// resumes from the level of the last query (the paper's coherence), and each cell is decided by
+// the arithmetic of shaders/include/adf/gpu/ray_cell.h, whose opening comment proves the steps
+// safe: a cell whose Lipschitz bound certifies it empty is left in one step, any other has the
+// first root of its cubic found exactly. Hits lie on the reconstruction's zero set, not a
+// tolerance in front of it. The arithmetic is float by default (the shader's) or double (the
+// reference the tests compare with). Morph frames (two octrees) still sphere-trace the
+// interpolated distance (paper section 5), with the hit bisected onto its zero set; see
+// traceMorph. The shading is
+// shared with the shader through shaders/include/adf/gpu/shading.h.
 
 #include "cpu_tracer.h"
 
 #include <adf/query/query.h>
 
+#include <adf/gpu/ray_cell.h>
 #include <adf/gpu/shading.h>
 
 #include <glm/geometric.hpp>
@@ -71,46 +78,186 @@ Vec3 volumeNormal(Query& query, const Adf& adf, const Vec3& inside, bool cellNor
     return cellNormals ? query.gradient(world) : query.normal(world);
 }
 
-RayHit traceWith(Query& query, Query* queryB, const Adf& adf, const Adf* adfB, const TraceSetup& s,
-                 const Vec3& origin, const Vec3& direction) {
+/// The shading normal of volume A at unit point @p u (a hit), unit length; -dir if it vanishes.
+Vec3 hitNormal(Query& query, const Adf& adf, const Vec3& u, bool cellNormals, const Vec3& dir) {
+    const Vec3 n = volumeNormal(query, adf, u, cellNormals);
+    const double len = glm::length(n);
+    return len > 0.0 ? n / len : -dir;
+}
+
+/// The cell walk of ray_cell.h in scalar R (float: the shader's arithmetic; double: the
+/// reference). One iteration per cell: locate the cell of the point u, take its corners, decide it
+/// (Lipschitz test, else the cubic's first root), else step to its exit and move u across the
+/// exit face so that the next search finds the neighbour beyond it.
+template <typename R>
+RayHit walkCells(Query& query, const TraceSetup& s, const Vec3& origin, const Vec3& direction) {
+    using V = glm::vec<3, R>;
+    RayHit r;
+    double tNear = 0.0, tFar = 0.0;
+    if (!intersectUnitCube(origin, direction, tNear, tFar)) return r;
+    const V o(origin), d(direction);
+    const R iso = R((s.effects & kEffectOffset) ? s.isovalue : 0.0);
+    const R tEnd = R(tFar);
+    R t = R(std::max(tNear, 0.0));
+    V u = o + t * d;
+    // Half a step of the fixed-point cell search (detail::toFixed): a point that far past a face
+    // lies in the cell beyond it at every level.
+    const R nudge = R(1) / R(std::uint32_t(2) << ADF_MAX_LEVEL);
+    for (int it = 0; it < s.maxIterations; ++it) {
+        r.iterations = it + 1;
+        const Query::Cell cell = query.locate(Vec3(u));
+        float raw[8];
+        query.corners(cell, raw);
+        const gpu::AdfCorners<R> c{R(raw[0]), R(raw[1]), R(raw[2]), R(raw[3]),
+                                   R(raw[4]), R(raw[5]), R(raw[6]), R(raw[7])};
+        const R n = R(std::uint32_t(1) << cell.level); // cells per unit side
+        const V coord(R(cell.coord[0]), R(cell.coord[1]), R(cell.coord[2]));
+        const V p = glm::clamp((o + t * d) * n - coord, V(R(0)), V(R(1)));
+        // The ray in the cell is p + sigma d, sigma in cell sides: the unit direction is also the
+        // cell-local one.
+        const V exits(gpu::adf_axisExit(p.x, d.x), gpu::adf_axisExit(p.y, d.y),
+                      gpu::adf_axisExit(p.z, d.z));
+        const R sExit = std::min(exits.x, std::min(exits.y, exits.z));
+        const gpu::AdfCubic<R> g = gpu::adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
+        R root = R(-1);
+        if (g.a0 <= R(0) || g.a0 <= gpu::adf_rayLipschitz(c, d.x, d.y, d.z) * sExit)
+            root = gpu::adf_firstRoot(g, sExit);
+        if (root >= R(0)) {
+            r.hit = true;
+            r.tUnit = double(t) + double(root) / double(n);
+            r.point = origin + r.tUnit * direction;
+            r.level = cell.level;
+            return r;
+        }
+        t += sExit / n;
+        if (!(t < tEnd)) break;
+        // The next search point: across each face the ray leaves by, and within the cell's
+        // span along the other axes (where rounding may put the ray on the face it does not
+        // cross), so that the search finds the face neighbour and the walk cannot go back.
+        u = o + t * d;
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) {
+            if (exits[a] > sExit) {
+                u[a] = glm::clamp(u[a], coord[a] / n, (coord[a] + R(1)) / n - nudge);
+                continue;
+            }
+            u[a] = d[a] > R(0) ? (coord[a] + R(1)) / n + nudge : coord[a] / n - nudge;
+            inside = inside && u[a] > R(0) && u[a] < R(1);
+        }
+        if (!inside) break; // left the root cube
+    }
+    return r;
+}
+
+/// A morph frame (paper section 5): sphere tracing of f = (1 - t) dA + t dB. Within the tolerance
+/// of the surface it probes forward by the distance plus half a tolerance until f reaches the
+/// isovalue, then bisects the last step to the zero crossing (kMorphBisections halvings): hits lie
+/// on the interpolated reconstruction's zero set, and a ray that passes the surface within the
+/// tolerance without reaching it goes on (and misses), as in the cell walk. The steps are not
+/// certified: the two octrees' cells do not nest, and outside its cube a volume's distance is
+/// extended by the way out, which is not a cubic along the ray.
+constexpr int kMorphBisections = 24;
+
+RayHit traceMorph(Query& query, Query& queryB, const Adf& adf, const Adf& adfB, const TraceSetup& s,
+                  const Vec3& origin, const Vec3& direction) {
     RayHit r;
     double tNear = 0.0, tFar = 0.0;
     if (!intersectBox(origin, direction, s.boxMin, s.boxMax, tNear, tFar)) return r;
-    double t = std::max(tNear, 0.0);
     const double iso = (s.effects & kEffectOffset) ? s.isovalue : 0.0;
-    const double invSize = 1.0 / s.frameSize;
-    const bool morph = (s.effects & kEffectMorph) && queryB && adfB;
     const bool cellNormals = (s.effects & kEffectCellNormals) != 0;
-    for (int it = 0; it < s.maxIterations; ++it) {
+    Sample a, b;
+    // f minus the isovalue at ray parameter t, unit-cube units; a and b hold its samples
+    const auto field = [&](double t) {
         const Vec3 p = origin + t * direction;
-        const Sample a = sampleVolume(query, adf, p, morph);
-        double f = a.distance;
-        Sample b;
-        if (morph) {
-            b = sampleVolume(*queryB, *adfB, p * s.morph.scale + s.morph.offset, true);
-            f = (1.0 - s.morphT) * a.distance + s.morphT * s.morph.distanceScale * b.distance;
-        }
-        const double d = (f - iso) * invSize;
+        a = sampleVolume(query, adf, p, true);
+        b = sampleVolume(queryB, adfB, p * s.morph.scale + s.morph.offset, true);
+        const double f =
+            (1.0 - s.morphT) * a.distance + s.morphT * s.morph.distanceScale * b.distance;
+        return (f - iso) / s.frameSize;
+    };
+    double t = std::max(tNear, 0.0), tOutside = -1.0; // tOutside: the last t with f > iso
+    for (int it = 0; it < s.maxIterations; ++it) {
+        const double d = field(t);
         r.iterations = it + 1;
-        if (d < s.toleranceUnit) {
+        if (d <= 0.0) {
+            if (tOutside >= 0.0) {
+                double lo = tOutside, hi = t;
+                for (int k = 0; k < kMorphBisections; ++k) {
+                    const double mid = 0.5 * (lo + hi);
+                    (field(mid) > 0.0 ? lo : hi) = mid;
+                }
+                t = hi;
+                (void)field(t);
+            }
             r.hit = true;
             r.tUnit = t;
-            r.point = p;
-            r.level = a.cell.level;
-            Vec3 n = volumeNormal(query, adf, a.inside, cellNormals);
-            if (morph) {
-                const Vec3 nb = volumeNormal(*queryB, *adfB, b.inside, cellNormals);
-                n = (1.0 - s.morphT) * n + s.morphT * nb;
-                if (s.morphT >= 0.5) r.level = b.cell.level;
-            }
+            r.point = origin + t * direction;
+            r.level = s.morphT >= 0.5 ? b.cell.level : a.cell.level;
+            const Vec3 n = (1.0 - s.morphT) * volumeNormal(query, adf, a.inside, cellNormals) +
+                           s.morphT * volumeNormal(queryB, adfB, b.inside, cellNormals);
             const double len = glm::length(n);
             r.normal = len > 0.0 ? n / len : -direction;
             return r;
         }
-        t += ((s.effects & kEffectScaledStep) ? s.stepScale : 1.0) * d;
+        tOutside = t;
+        t += d < s.toleranceUnit ? d + 0.5 * s.toleranceUnit
+                                 : ((s.effects & kEffectScaledStep) ? s.stepScale : 1.0) * d;
         if (t > tFar) break;
     }
     return r;
+}
+
+RayHit traceWith(Query& query, Query* queryB, const Adf& adf, const Adf* adfB, const TraceSetup& s,
+                 TracePrecision precision, const Vec3& origin, const Vec3& direction) {
+    if ((s.effects & kEffectMorph) && queryB && adfB)
+        return traceMorph(query, *queryB, adf, *adfB, s, origin, direction);
+    RayHit r = precision == TracePrecision::Float ? walkCells<float>(query, s, origin, direction)
+                                                  : walkCells<double>(query, s, origin, direction);
+    if (r.hit)
+        r.normal = hitNormal(query, adf, r.point, (s.effects & kEffectCellNormals) != 0, direction);
+    return r;
+}
+
+/// Distance minus the isovalue at unit point @p u, unit-cube units; outside the cube, the
+/// distance at the nearest cube point grown by the way out (as sampleVolume).
+double unitDistance(Query& query, const Adf& adf, const TraceSetup& s, double iso, const Vec3& u) {
+    const Vec3 inside = glm::clamp(u, Vec3(0.0), Vec3(1.0));
+    return (query.distance(adf.frame.toWorld(inside)) - iso) / s.frameSize +
+           glm::length(u - inside);
+}
+
+/// The soft-shadow effect's light fraction at hit @p p (unit) whose viewer-facing normal is
+/// @p n: a ray sphere-traced from just off the surface towards the light, shade by the penumbra
+/// term of shading.h, 0 where it meets the surface (within a tolerance), 1 past the root cube.
+float softShadow(Query& query, const Adf& adf, const TraceSetup& s, double iso, const Vec3& p,
+                 const Vec3& n) {
+    const Vec3 o = p + s.shadowStartUnit * n;
+    double tNear = 0.0, tFar = 0.0;
+    if (!intersectUnitCube(o, s.toLight, tNear, tFar)) return 1.f;
+    float shade = 1.f;
+    double t = 0.0;
+    for (int it = 0; it < s.maxIterations && t < tFar; ++it) {
+        const double d = unitDistance(query, adf, s, iso, o + t * s.toLight);
+        if (d < s.toleranceUnit) return 0.f;
+        shade = gpu::adf_penumbra(shade, float(s.shadowSoftness), float(d),
+                                  float(t + s.shadowStartUnit));
+        t += std::max(d, s.toleranceUnit);
+    }
+    return std::clamp(shade, 0.f, 1.f);
+}
+
+/// The ambient-occlusion effect's ambient fraction at hit @p p with viewer-facing normal @p n.
+float ambientOcclusion(Query& query, const Adf& adf, const TraceSetup& s, double iso, const Vec3& p,
+                       const Vec3& n) {
+    float occlusion = 0.f, total = 0.f;
+    const double radius = s.aoStepUnit * s.aoSamples;
+    for (int i = 1; i <= s.aoSamples; ++i) {
+        const float h = float(radius) * gpu::adf_aoHeight(i, s.aoSamples);
+        const float d = float(unitDistance(query, adf, s, iso, p + double(h) * n));
+        occlusion += gpu::adf_aoWeight(i) * std::max(h - d, 0.f);
+        total += gpu::adf_aoWeight(i) * h;
+    }
+    return gpu::adf_aoFactor(occlusion, total);
 }
 
 } // namespace
@@ -122,9 +269,9 @@ RayHit CpuTracer::trace(const TraceSetup& setup, const Vec3& origin, const Vec3&
     if (mMorph.adf) {
         Query queryB(*mMorph.adf, cap);
         queryB.setCoherent(mCoherent);
-        return traceWith(query, &queryB, *mAdf, mMorph.adf, setup, origin, direction);
+        return traceWith(query, &queryB, *mAdf, mMorph.adf, setup, mPrecision, origin, direction);
     }
-    return traceWith(query, nullptr, *mAdf, nullptr, setup, origin, direction);
+    return traceWith(query, nullptr, *mAdf, nullptr, setup, mPrecision, origin, direction);
 }
 
 void CpuTracer::setMorph(const Adf& b, bool fitToA) {
@@ -151,7 +298,8 @@ Image CpuTracer::render(const Camera& camera, const RenderSettings& settings, in
         for (int y = rows.begin(); y != rows.end(); ++y)
             for (int x = 0; x < width; ++x) {
                 const Vec3 dir = glm::normalize(s.pixelDirection(x, y));
-                const RayHit r = traceWith(query, queryB.get(), *mAdf, mMorph.adf, s, s.eye, dir);
+                const RayHit r =
+                    traceWith(query, queryB.get(), *mAdf, mMorph.adf, s, mPrecision, s.eye, dir);
                 const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
                 image.iterations[i] = r.iterations;
                 glm::vec3 rgb(0.f);
@@ -166,7 +314,16 @@ Image CpuTracer::render(const Camera& camera, const RenderSettings& settings, in
                     const glm::vec3 base = (s.effects & kEffectLevelColor)
                                                ? gpu::adf_levelColor(r.level)
                                                : gpu::adf_baseColor();
-                    rgb = gpu::adf_phong(base, n, -glm::vec3(dir), toLight);
+                    float shadow = 1.f, ao = 1.f;
+                    if (s.effects & (kEffectSoftShadows | kEffectAo)) {
+                        const double iso = (s.effects & kEffectOffset) ? s.isovalue : 0.0;
+                        const Vec3 facing = glm::dot(r.normal, dir) > 0.0 ? -r.normal : r.normal;
+                        if (s.effects & kEffectSoftShadows)
+                            shadow = softShadow(query, *mAdf, s, iso, r.point, facing);
+                        if (s.effects & kEffectAo)
+                            ao = ambientOcclusion(query, *mAdf, s, iso, r.point, facing);
+                    }
+                    rgb = gpu::adf_phongLit(base, n, -glm::vec3(dir), toLight, shadow, ao);
                     alpha = 1.f;
                 }
                 if (s.effects & kEffectIterationColor) {

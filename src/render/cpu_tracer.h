@@ -9,19 +9,27 @@
 
 namespace adf::render {
 
+/// @brief The scalar of the CPU tracer's per-cell arithmetic (shaders/include/adf/gpu/ray_cell.h).
+enum class TracePrecision {
+    Float, ///< the fast path, the shader's arithmetic (the default)
+    Double ///< the reference the tests compare with
+};
+
 /// @brief What one ray found.
 struct RayHit {
     bool hit = false;
     double tUnit = 0.0; ///< ray parameter at the hit, unit-cube units along the unit direction
-    Vec3 point{0.0};    ///< hit point, unit-cube coordinates
+    Vec3 point{0.0};    ///< hit point, unit-cube coordinates: on the reconstruction's zero set
     Vec3 normal{0.0};   ///< shading normal (unit)
     int level = -1;     ///< level of the hit cell
-    int iterations = 0; ///< queries made
+    int iterations = 0; ///< cells visited (morph: sphere-tracing steps)
 };
 
-/// @brief The CPU reference ray caster: the same sphere tracing as shaders/raycast.frag, on the
-/// same packed arrays, through adf::Query (the core's mirror of the shader's cell search), in
-/// double precision and in parallel (TBB). It checks the GL path and renders where there is no
+/// @brief The CPU ray caster: the same cell walk as shaders/raycast_trace.glsl (the per-cell
+/// arithmetic is shared, shaders/include/adf/gpu/ray_cell.h), on the same packed arrays, through
+/// adf::Query (the core's mirror of the shader's cell search), in parallel (TBB). Hits are the
+/// first zero of the reconstruction minus the isovalue along the ray, found exactly in the hit
+/// cell; every skipped cell is proven empty. It checks the GL path and renders where there is no
 /// OpenGL. Needs no context.
 class CpuTracer {
 public:
@@ -44,6 +52,8 @@ public:
     /// Resume each cell search from the previous query's level (true, the paper's coherence,
     /// section 3.4) or start every one from the root like the naive search (false, to measure).
     void setCoherent(bool coherent) { mCoherent = coherent; }
+    /// The scalar of the per-cell arithmetic (float by default).
+    void setPrecision(TracePrecision precision) { mPrecision = precision; }
 
     [[nodiscard]] const ValueRange& range() const { return mRange; }
     [[nodiscard]] const Adf& adf() const { return *mAdf; }
@@ -53,6 +63,7 @@ private:
     ValueRange mRange;
     MorphInput mMorph;
     bool mCoherent = true;
+    TracePrecision mPrecision = TracePrecision::Float;
 };
 
 /// @brief Ray / box slab test against the box [@p boxMin, @p boxMax].

@@ -165,6 +165,14 @@ void GlRenderer::setUniforms(GLuint p, const TraceSetup& s) {
     if (s.effects & kEffectOffset) set1f(p, "uIsovalue", s.isovalue);
     if (s.effects & kEffectScaledStep) set1f(p, "uStepScale", s.stepScale);
     if (s.effects & kEffectLod) set1i(p, "uAdfMaxLevel", s.maxLevel);
+    if (s.effects & kEffectSoftShadows) {
+        set1f(p, "uShadowSoftness", s.shadowSoftness);
+        set1f(p, "uShadowStart", s.shadowStartUnit);
+    }
+    if (s.effects & kEffectAo) {
+        set1i(p, "uAoSamples", s.aoSamples);
+        set1f(p, "uAoStep", s.aoStepUnit);
+    }
 }
 
 void GlRenderer::drawFrame(const TraceSetup& s) {

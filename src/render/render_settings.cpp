@@ -23,6 +23,8 @@ constexpr EffectInfo kEffects[] = {
     {kEffectAovs, "aovs", "ADF_EFFECT_AOVS"},
     {kEffectMorph, "morph", "ADF_EFFECT_MORPH"},
     {kEffectBoundsCheck, "bounds-check", "ADF_BOUNDS_CHECK"},
+    {kEffectSoftShadows, "soft-shadows", "ADF_EFFECT_SOFT_SHADOWS"},
+    {kEffectAo, "ambient-occlusion", "ADF_EFFECT_AO"},
 };
 
 } // namespace

@@ -25,6 +25,21 @@ enum class ColorMode : std::uint8_t {
     Iterations ///< a heat map of the sphere-tracing iterations (misses included)
 };
 
+/// @brief Soft shadows: from each hit a shadow ray is sphere-traced through the ADF towards the
+/// light, and the light is dimmed by the penumbra term min(k d / t) over its steps (Quilez 2010:
+/// d the distance at ray parameter t), 0 where the ray meets the surface.
+struct SoftShadows {
+    double softness = 8.0; ///< k: larger is harder (a sharper penumbra); > 0
+};
+
+/// @brief Ambient occlusion: the distance sampled at a few heights along the normal; where it is
+/// less than the height, something is near, and the ambient light is dimmed.
+struct AmbientOcclusion {
+    int samples = 5;          ///< heights radius * i / samples, i = 1..samples (1..16)
+    double radiusWorld = 0.0; ///< the highest sample, world units; 0 = 5% of the surface box's
+                              ///< longest side
+};
+
 /// @brief The per-render choices of the user.
 struct RenderSettings {
     /// Iso-surface to draw in world units (offset surfaces, paper Fig. 7); none = the ADF's
@@ -41,7 +56,9 @@ struct RenderSettings {
     /// Morph (paper section 5): draw (1 - t) dA + t dB for this t in [0, 1]; needs a second ADF
     /// (CpuTracer::setMorph, GlRenderer::setMorph). None = the first ADF alone.
     std::optional<double> morphT;
-    bool boundsCheck = false; ///< compile ADF_BOUNDS_CHECK: bad reads draw magenta
+    bool boundsCheck = false;           ///< compile ADF_BOUNDS_CHECK: bad reads draw magenta
+    std::optional<SoftShadows> shadows; ///< soft shadows; none = off (no code compiled)
+    std::optional<AmbientOcclusion> ao; ///< ambient occlusion; none = off (no code compiled)
 };
 
 /// @brief One effect that can be compiled into the ray caster. A scene that does not use an
@@ -59,6 +76,8 @@ enum Effect : std::uint32_t {
                                      ///< of two ADFs (paper section 5)
     kEffectBoundsCheck = 1u << 8,    ///< ADF_BOUNDS_CHECK: range-check every buffer read; a pixel
                                      ///< whose ray read out of range draws magenta (debugging)
+    kEffectSoftShadows = 1u << 9, ///< ADF_EFFECT_SOFT_SHADOWS: a shadow ray per hit (SoftShadows)
+    kEffectAo = 1u << 10,         ///< ADF_EFFECT_AO: ambient occlusion (AmbientOcclusion)
 };
 
 /// @brief A set of Effect bits.

@@ -142,7 +142,8 @@ Scene parseScene(const std::string& source, const std::string& name, const std::
     bool morph = false;
     if (doc.contains("effects")) {
         const json& fx = doc["effects"];
-        onlyKeys(fx, {"isovalue", "lod", "normals", "color", "morph"}, name, "effects");
+        onlyKeys(fx, {"isovalue", "lod", "normals", "color", "morph", "shadows", "ao"}, name,
+                 "effects");
         if (fx.contains("isovalue"))
             s.settings.isovalue = number(fx["isovalue"], name, "effects.isovalue");
         if (fx.contains("lod")) {
@@ -165,6 +166,34 @@ Scene parseScene(const std::string& source, const std::string& name, const std::
                 s.settings.color = ColorMode::Iterations;
             else
                 fail(name, "'effects.color' is '" + c + "'; expected shade, level or iterations");
+        }
+        if (fx.contains("shadows")) {
+            const json& sh = fx["shadows"];
+            SoftShadows shadows;
+            if (!sh.is_boolean()) {
+                onlyKeys(sh, {"softness"}, name, "effects.shadows");
+                if (sh.contains("softness"))
+                    shadows.softness = number(sh["softness"], name, "effects.shadows.softness");
+                if (!(shadows.softness > 0.0 && shadows.softness <= 1000.0))
+                    fail(name, "'effects.shadows.softness' must be in (0, 1000]");
+            }
+            if (!sh.is_boolean() || sh.get<bool>()) s.settings.shadows = shadows;
+        }
+        if (fx.contains("ao")) {
+            const json& a = fx["ao"];
+            AmbientOcclusion ao;
+            if (!a.is_boolean()) {
+                onlyKeys(a, {"samples", "radius"}, name, "effects.ao");
+                if (a.contains("samples"))
+                    ao.samples = integer(a["samples"], name, "effects.ao.samples");
+                if (a.contains("radius"))
+                    ao.radiusWorld = number(a["radius"], name, "effects.ao.radius");
+                if (ao.samples < 1 || ao.samples > 16)
+                    fail(name, "'effects.ao.samples' must be in 1..16");
+                if (!(ao.radiusWorld >= 0.0))
+                    fail(name, "'effects.ao.radius' must be >= 0 (0 = automatic)");
+            }
+            if (!a.is_boolean() || a.get<bool>()) s.settings.ao = ao;
         }
         if (fx.contains("morph")) {
             const json& m = fx["morph"];

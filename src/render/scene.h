@@ -25,7 +25,10 @@ namespace adf::render {
 ///     "lod": 5,                             // LOD cap
 ///     "normals": "smooth" | "cell",
 ///     "color": "shade" | "level" | "iterations",
-///     "morph": {"t": 0.25, "fit": false, "frames": 0}  // needs two volumes
+///     "morph": {"t": 0.25, "fit": false, "frames": 0}, // needs two volumes
+///     "shadows": {"softness": 8},           // or true: soft shadows (not with a morph)
+///     "ao": {"samples": 5, "radius": 0}     // or true: ambient occlusion; radius in world
+///                                           // units, 0 = 5% of the surface box
 ///   },
 ///   "max_iterations": 128,
 ///   "tolerance": 0                          // world units; 0 = automatic

@@ -50,16 +50,16 @@ const std::vector<std::string>& raycastVertexParts() {
 }
 
 const std::vector<std::string>& raycastFragmentParts() {
-    static const std::vector<std::string> parts = {"layout.h",           "shading.h",
-                                                   "common_query.glsl",  "common_ray.glsl",
-                                                   "raycast_trace.glsl", "raycast.frag"};
+    static const std::vector<std::string> parts = {
+        "layout.h",        "shading.h",          "ray_cell.h",  "common_query.glsl",
+        "common_ray.glsl", "raycast_trace.glsl", "raycast.frag"};
     return parts;
 }
 
 const std::vector<std::string>& raycastComputeParts() {
-    static const std::vector<std::string> parts = {"layout.h",           "shading.h",
-                                                   "common_query.glsl",  "common_ray.glsl",
-                                                   "raycast_trace.glsl", "raycast.comp"};
+    static const std::vector<std::string> parts = {
+        "layout.h",        "shading.h",          "ray_cell.h",  "common_query.glsl",
+        "common_ray.glsl", "raycast_trace.glsl", "raycast.comp"};
     return parts;
 }
 

@@ -57,6 +57,8 @@ Effects effectsFor(const Adf& adf, const RenderSettings& settings, bool aovs) {
     if (aovs) e |= kEffectAovs;
     if (settings.morphT) e |= kEffectMorph;
     if (settings.boundsCheck) e |= kEffectBoundsCheck;
+    if (settings.shadows) e |= kEffectSoftShadows;
+    if (settings.ao) e |= kEffectAo;
     return e;
 }
 
@@ -166,6 +168,33 @@ TraceSetup traceSetup(const Adf& adf, const ValueRange& range, const Camera& cam
         const Vec3 bMax = (Vec3(1.0) - morph.frame.offset) / morph.frame.scale;
         s.boxMin = glm::min(Vec3(0.0), bMin);
         s.boxMax = glm::max(Vec3(1.0), bMax);
+    }
+    if ((settings.shadows || settings.ao) && settings.morphT)
+        throw InputError("render: soft shadows and ambient occlusion are not implemented for "
+                         "morphs");
+    if (settings.shadows) {
+        const double k = settings.shadows->softness;
+        if (!(k > 0.0 && k <= 1000.0))
+            throw InputError("render: shadow softness " + std::to_string(k) +
+                             " is outside (0, 1000]");
+        s.shadowSoftness = k;
+        s.shadowStartUnit = 3.0 * s.toleranceUnit;
+    }
+    if (settings.ao) {
+        const AmbientOcclusion& ao = *settings.ao;
+        if (ao.samples < 1 || ao.samples > 16)
+            throw InputError("render: ambient occlusion samples " + std::to_string(ao.samples) +
+                             " are outside 1..16");
+        double radius = ao.radiusWorld;
+        if (radius == 0.0) {
+            const Vec3 side = surfaceBox(adf).size();
+            radius = 0.05 * std::max(side.x, std::max(side.y, side.z));
+        }
+        if (!(radius > 0.0 && radius <= size))
+            throw InputError("render: ambient occlusion radius " + std::to_string(radius) +
+                             " must be positive and at most the root cube's side");
+        s.aoSamples = ao.samples;
+        s.aoStepUnit = radius / size / ao.samples;
     }
     s.maxIterations = settings.maxIterations;
     s.maxLevel = settings.maxLevel >= 0 ? settings.maxLevel : int(ADF_MAX_LEVEL);

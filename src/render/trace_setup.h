@@ -63,6 +63,11 @@ struct TraceSetup {
     double morphT = 0.0;           ///< morph weight of B
     MorphFrame morph;              ///< where B sits (morph only)
     double frameSizeB = 1.0;       ///< world side of B's root cube (morph only)
+    double shadowSoftness = 0.0;   ///< soft shadows: the penumbra's k
+    double shadowStartUnit = 0.0;  ///< soft shadows: the shadow ray starts this far along the
+                                   ///< normal (and the light) from the hit, unit-cube units
+    int aoSamples = 0;             ///< ambient occlusion: heights sampled along the normal
+    double aoStepUnit = 0.0;       ///< ambient occlusion: between heights, unit-cube units
 
     /// Unit-cube direction (not normalised) of the ray through the centre of pixel (x, y), row 0 at
     /// the top.
@@ -85,7 +90,11 @@ struct TraceSetup {
 /// which is not guaranteed where one field's relative error meets the other's opposite sign.
 /// @param range  voxelRange(adf)
 /// @param morph  the second ADF when settings.morphT is set
+/// Soft shadows start their ray 3 tolerances off the surface and count it blocked below one
+/// tolerance; ambient occlusion samples settings.ao->samples heights up to its radius.
 /// @throw InputError if the image size, camera, iteration cap, LOD level or tolerance is bad, if
+///        the shadow softness or the occlusion's samples or radius are out of range, if shadows or
+///        occlusion are asked of a morph (not implemented), if
 ///        the isovalue lies outside @p range (no surface of that value exists in the ADF; the
 ///        message says which values do), or if a morph is asked for without a second ADF or with
 ///        t outside [0, 1]

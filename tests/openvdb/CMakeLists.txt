@@ -12,3 +12,10 @@ adf_add_test(test_openvdb LABEL cpu
     SOURCES test_import.cpp test_roundtrip.cpp test_determinism.cpp
     LIBS adf::openvdb)
 target_compile_definitions(test_openvdb PRIVATE ADF_TEST_MESH_DIR="${ADF_TEST_MESH_DIR}")
+
+# The ray caster on real level sets: hits against LevelSetRayIntersector, false misses.
+if(TARGET adf::trace)
+    adf_add_test(test_openvdb_trace LABEL cpu SOURCES test_trace_vdb.cpp
+        LIBS adf::openvdb adf::trace)
+    target_compile_definitions(test_openvdb_trace PRIVATE ADF_TEST_MESH_DIR="${ADF_TEST_MESH_DIR}")
+endif()

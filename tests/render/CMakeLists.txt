@@ -7,7 +7,7 @@ target_compile_definitions(adf_render_test_util PUBLIC
     ADF_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden"
     ADF_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
 
-adf_add_test(test_render_cpu LABEL cpu SOURCES test_cpu_tracer.cpp
+adf_add_test(test_render_cpu LABEL cpu SOURCES test_cpu_tracer.cpp test_exact_hits.cpp
     LIBS adf_render_test_util adf::trace)
 
 if(TARGET adf_render)

@@ -463,8 +463,10 @@ TEST(Scene, BadScenesNameTheKeyOrFile) {
         return std::string("no error");
     };
     EXPECT_THAT(error(R"({"volumes": ["a.adf"], "colour": 1})"), HasSubstr("unknown key 'colour'"));
-    EXPECT_THAT(error(R"({"volumes": ["a.adf"], "effects": {"shadows": true}})"),
-                HasSubstr("unknown key 'effects.shadows'"));
+    EXPECT_THAT(error(R"({"volumes": ["a.adf"], "effects": {"shadow": true}})"),
+                HasSubstr("unknown key 'effects.shadow'"));
+    EXPECT_THAT(error(R"({"volumes": ["a.adf"], "effects": {"shadows": {"softness": -1}}})"),
+                HasSubstr("'effects.shadows.softness' must be in (0, 1000]"));
     EXPECT_THAT(error(R"({"image": {"width": 4}})"), HasSubstr("'volumes' is missing"));
     EXPECT_THAT(error(R"({"volumes": ["a.adf", "b.adf"], "effects": {"morph": {"t": 1.5}}})"),
                 HasSubstr("'effects.morph.t' is 1.5"));
@@ -500,4 +502,126 @@ TEST(Scene, BadScenesNameTheKeyOrFile) {
     } catch (const InputError& e) {
         EXPECT_THAT(e.what(), HasSubstr("nowhere.adf does not exist"));
     }
+}
+
+namespace {
+
+/// Pixels of @p with that are darker than in @p without by more than @p by (of 255, summed over
+/// RGB), and pixels brighter by more than 3 (rounding); both over the hits of @p without.
+struct Darkening {
+    int darker = 0, brighter = 0, hits = 0;
+};
+
+Darkening darkening(const Image& without, const Image& with, int by) {
+    Darkening d;
+    for (std::size_t i = 0; i < without.pixelCount(); ++i) {
+        if (!without.isHit(i)) continue;
+        ++d.hits;
+        int a = 0, b = 0;
+        for (int k = 0; k < 3; ++k) a += without.rgba[4 * i + k], b += with.rgba[4 * i + k];
+        if (a - b > by) ++d.darker;
+        if (b - a > 3) ++d.brighter;
+    }
+    return d;
+}
+
+} // namespace
+
+// Soft shadows: a light along the torus's plane, from +x, is blocked by the near side of the ring
+// where it would reach the far side's inner face; shadows only ever darken; the hits and depths do
+// not change.
+TEST(SoftShadows, TheRingShadowsItsFarSideAndNothingBrightens) {
+    const Adf& adf = test::testAdf(Shape::Torus);
+    CpuTracer tracer(adf);
+    const Camera cam = cameraFor(surfaceBox(adf), View::Iso);
+    RenderSettings plain;
+    plain.toLight = Vec3(1.0, 0.0, 0.2);
+    RenderSettings shadowed = plain;
+    shadowed.shadows = SoftShadows{};
+    const Image a = tracer.render(cam, plain, 96, 96), b = tracer.render(cam, shadowed, 96, 96);
+    const Darkening d = darkening(a, b, 60);
+    EXPECT_EQ(d.brighter, 0);
+    EXPECT_GT(d.darker, d.hits / 50) << d.hits << " hits";
+    EXPECT_EQ(a.depth, b.depth);
+    // the shadow lies on the far (-x) side only: no pixel of the lit +x half is in full shadow
+    const TraceSetup s = traceSetup(adf, tracer.range(), cam, shadowed, 96, 96, true);
+    EXPECT_EQ(s.effects & kEffectSoftShadows, kEffectSoftShadows);
+    int farSide = 0;
+    for (int y = 0; y < 96; ++y)
+        for (int x = 0; x < 96; ++x) {
+            const std::size_t i = std::size_t(y) * 96 + std::size_t(x);
+            if (!a.isHit(i)) continue;
+            int da = 0;
+            for (int k = 0; k < 3; ++k) da += a.rgba[4 * i + k] - b.rgba[4 * i + k];
+            if (da <= 60) continue;
+            const Vec3 p = cam.eye + double(a.depth[i]) * glm::normalize(s.pixelDirection(x, y));
+            farSide += p.x < 0.2;
+        }
+    EXPECT_GT(farSide, d.darker * 9 / 10);
+}
+
+// Ambient occlusion darkens the torus's hole (where the ring is near along the normal) more than
+// its outer rim, and never brightens.
+TEST(AmbientOcclusion, TheHoleIsDarkerThanTheRim) {
+    const Adf& adf = test::testAdf(Shape::Torus);
+    CpuTracer tracer(adf);
+    const Camera cam = cameraFor(surfaceBox(adf), View::Iso);
+    RenderSettings occluded;
+    occluded.ao = AmbientOcclusion{8, 0.7}; // beyond the hole's radius: the ring across is near
+    const Image a = tracer.render(cam, {}, 96, 96), b = tracer.render(cam, occluded, 96, 96);
+    const Darkening d = darkening(a, b, 6);
+    EXPECT_EQ(d.brighter, 0);
+    EXPECT_GT(d.darker, d.hits / 20);
+    EXPECT_EQ(a.depth, b.depth);
+    // darkening by distance from the axis: the inner half of the ring loses more than the outer
+    const TraceSetup s = traceSetup(adf, tracer.range(), cam, occluded, 96, 96, true);
+    double inner = 0, outer = 0;
+    int nInner = 0, nOuter = 0;
+    for (int y = 0; y < 96; ++y)
+        for (int x = 0; x < 96; ++x) {
+            const std::size_t i = std::size_t(y) * 96 + std::size_t(x);
+            if (!a.isHit(i)) continue;
+            const Vec3 p = cam.eye + double(a.depth[i]) * glm::normalize(s.pixelDirection(x, y));
+            int da = 0;
+            for (int k = 0; k < 3; ++k) da += a.rgba[4 * i + k] - b.rgba[4 * i + k];
+            const double r = std::hypot(p.x, p.y);
+            if (r < 0.55) inner += da, ++nInner;
+            if (r > 0.85) outer += da, ++nOuter;
+        }
+    ASSERT_GT(nInner, 50);
+    ASSERT_GT(nOuter, 50);
+    EXPECT_GT(inner / nInner, 2.0 * outer / nOuter);
+}
+
+TEST(SoftShadows, BadSettingsAndMorphsAreClearErrors) {
+    const Adf& adf = test::testAdf(Shape::Torus);
+    CpuTracer tracer(adf);
+    const Camera cam = cameraFor(surfaceBox(adf), View::Iso);
+    RenderSettings s;
+    s.shadows = SoftShadows{0.0};
+    EXPECT_THROW((void)tracer.render(cam, s, 8, 8), InputError);
+    s = {};
+    s.ao = AmbientOcclusion{0, 0.0};
+    EXPECT_THROW((void)tracer.render(cam, s, 8, 8), InputError);
+    s.ao = AmbientOcclusion{4, -1.0};
+    EXPECT_THROW((void)tracer.render(cam, s, 8, 8), InputError);
+    tracer.setMorph(test::testAdf(Shape::SphereComplete));
+    s = {};
+    s.morphT = 0.5;
+    s.shadows = SoftShadows{};
+    try {
+        (void)tracer.render(cam, s, 8, 8);
+        FAIL() << "expected InputError";
+    } catch (const InputError& e) {
+        EXPECT_THAT(e.what(), HasSubstr("not implemented for morphs"));
+    }
+    const Scene scene = parseScene(
+        R"({"volumes": ["a.adf"], "effects": {"shadows": {"softness": 4}, "ao": true}})", "s", "");
+    ASSERT_TRUE(scene.settings.shadows && scene.settings.ao);
+    EXPECT_EQ(scene.settings.shadows->softness, 4.0);
+    EXPECT_EQ(scene.settings.ao->samples, 5);
+    EXPECT_EQ(effectsFor(adf, scene.settings, false), kEffectSoftShadows | kEffectAo);
+    EXPECT_THROW(
+        (void)parseScene(R"({"volumes": ["a.adf"], "effects": {"ao": {"steps": 3}}})", "s", ""),
+        InputError);
 }

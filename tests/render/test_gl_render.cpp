@@ -141,6 +141,9 @@ TEST(GlVsCpu, HitMasksDepthsAndShadingAgree) {
     }
 }
 
+// The heat map counts cells visited. Where a ray passes a cell edge or corner to rounding, one
+// tracer may take a zero-length step through a neighbour that the other does not (the GPU's
+// float arithmetic fuses and rounds differently), so counts may differ by a few; colours follow.
 TEST(GlVsCpu, IterationHeatMapCoversMissesToo) {
     const Adf& adf = test::testAdf(Shape::Torus);
     RenderSettings s;
@@ -149,10 +152,13 @@ TEST(GlVsCpu, IterationHeatMapCoversMissesToo) {
     const Image gl = renderer(Shape::Torus).render(cam, s, 64, 64);
     const Image cpu = CpuTracer(adf).render(cam, s, 64, 64);
     const test::ImageDiff d = test::compareRgba(gl.rgba, cpu.rgba, 4);
-    EXPECT_GE(d.withinFraction, 0.99);
+    EXPECT_GE(d.withinFraction, 0.97);
     EXPECT_EQ(gl.rgba[3], 255) << "a miss in the heat map is opaque";
     std::size_t same = 0;
-    for (std::size_t i = 0; i < gl.pixelCount(); ++i) same += gl.iterations[i] == cpu.iterations[i];
+    for (std::size_t i = 0; i < gl.pixelCount(); ++i) {
+        same += gl.iterations[i] == cpu.iterations[i];
+        EXPECT_LE(std::abs(gl.iterations[i] - cpu.iterations[i]), 4) << "pixel " << i;
+    }
     EXPECT_GE(double(same) / double(gl.pixelCount()), 0.95);
 }
 
@@ -277,10 +283,19 @@ TEST(GlPrograms, OnlyTheEffectsInUseAreCompiledAndBound) {
     EXPECT_EQ(glGetUniformLocation(p0, "uAdfMaxLevel"), -1);
     EXPECT_EQ(glGetUniformLocation(p0, "uIsovalue"), -1);
     EXPECT_EQ(glGetUniformLocation(p0, "uStepScale"), -1);
-    const GLuint p1 = r.programs().program(kEffectLod | kEffectOffset | kEffectScaledStep);
+    EXPECT_EQ(glGetUniformLocation(p0, "uShadowSoftness"), -1);
+    EXPECT_EQ(glGetUniformLocation(p0, "uAoStep"), -1);
+    const GLuint p1 =
+        r.programs().program(kEffectLod | kEffectOffset | kEffectSoftShadows | kEffectAo);
     EXPECT_NE(glGetUniformLocation(p1, "uAdfMaxLevel"), -1);
     EXPECT_NE(glGetUniformLocation(p1, "uIsovalue"), -1);
-    EXPECT_NE(glGetUniformLocation(p1, "uStepScale"), -1);
+    EXPECT_NE(glGetUniformLocation(p1, "uShadowSoftness"), -1);
+    EXPECT_NE(glGetUniformLocation(p1, "uAoStep"), -1);
+    // The cell walk needs no step scale: only a morph of superficial ADFs sphere-traces with it.
+    EXPECT_EQ(glGetUniformLocation(r.programs().program(kEffectScaledStep), "uStepScale"), -1);
+    EXPECT_NE(
+        glGetUniformLocation(r.programs().program(kEffectMorph | kEffectScaledStep), "uStepScale"),
+        -1);
     const GLuint pc = r.programs().program(kEffectCellNormals);
     EXPECT_EQ(glGetUniformLocation(pc, "adfNormals0"), -1);
     EXPECT_NE(glGetUniformLocation(p0, "adfNormals0"), -1);
@@ -435,4 +450,73 @@ TEST(GlCompute, ComputeVariantDrawsTheSameColours) {
         EXPECT_GE(d.withinFraction, 0.999);
         EXPECT_LE(d.maxDiff, 4);
     }
+}
+
+// Exact hits on the GPU (issue 13): every hit the GL ray caster writes lies within the ADF's
+// bound of the true surface, plus float rounding (the unit-cube march and the depth AOV's).
+TEST(GlExactHits, AnalyticShapesHitWithinTheBound) {
+    struct C {
+        const char* name;
+        Shape shape;
+        double (*sdf)(const Vec3&);
+    };
+    const C cases[] = {
+        {"sphere", Shape::SphereComplete,
+         [](const Vec3& p) { return glm::length(p) - test::kSphereRadius; }},
+        {"superficial sphere", Shape::SphereSuperficial,
+         [](const Vec3& p) { return glm::length(p) - test::kSphereRadius; }},
+        {"box", Shape::BoxComplete, [](const Vec3& p) { return test::boxSdf(p, test::boxHalf()); }},
+    };
+    for (const C& c : cases)
+        for (View v : {View::Front, View::Iso}) {
+            const Adf& adf = test::testAdf(c.shape);
+            const Camera cam = cameraFor(surfaceBox(adf), v);
+            const Image img = renderer(c.shape).render(cam, {}, 96, 96);
+            const TraceSetup s = traceSetup(adf, voxelRange(adf), cam, {}, 96, 96, true);
+            int hits = 0;
+            double worst = 0.0;
+            for (int y = 0; y < 96; ++y)
+                for (int x = 0; x < 96; ++x) {
+                    const std::size_t i = std::size_t(y) * 96 + std::size_t(x);
+                    if (!img.isHit(i)) continue;
+                    ++hits;
+                    const Vec3 dir = glm::normalize(s.pixelDirection(x, y));
+                    const double depth = img.depth[i];
+                    const double e = std::abs(c.sdf(cam.eye + depth * dir));
+                    worst = std::max(worst, e);
+                    const double rounding =
+                        (8.0 * adf.frame.size + 2.0 * depth) * std::ldexp(1.0, -23);
+                    ASSERT_LE(e, adf.bound.absolute + rounding)
+                        << c.name << " view " << int(v) << " pixel " << x << "," << y;
+                }
+            std::printf("[ exact    ] %-18s view %d: %d hits, max |sdf| %.3g (bound %.3g)\n",
+                        c.name, int(v), hits, worst, adf.bound.absolute);
+            EXPECT_GT(hits, 96 * 96 / 10) << c.name;
+        }
+}
+
+// Soft shadows and ambient occlusion on the GPU agree with the CPU tracer's.
+TEST(GlEffects, SoftShadowsAndOcclusionAgreeWithTheCpuTracer) {
+    const Adf& adf = test::testAdf(Shape::Torus);
+    const Camera cam = cameraFor(surfaceBox(adf), View::Iso);
+    RenderSettings s;
+    s.toLight = Vec3(1.0, 0.0, 0.2);
+    s.shadows = SoftShadows{};
+    s.ao = AmbientOcclusion{6, 0.7};
+    const Image gl = renderer(Shape::Torus).render(cam, s, 96, 96);
+    const Image cpu = CpuTracer(adf).render(cam, s, 96, 96);
+    EXPECT_EQ(renderer(Shape::Torus).lastEffects() & (kEffectSoftShadows | kEffectAo),
+              kEffectSoftShadows | kEffectAo);
+    const Agreement a = compare(gl, cpu, 1e-4);
+    std::printf("[ effects  ] shadows+ao GL vs CPU: mask %.4f colour<=4 %.4f (max %d)\n",
+                a.maskAgree, a.colorWithin, a.maxColorDiff);
+    EXPECT_GE(a.maskAgree, 0.999);
+    EXPECT_GE(a.colorWithin, 0.98);
+    RenderSettings plain;
+    plain.toLight = s.toLight;
+    const Image without = renderer(Shape::Torus).render(cam, plain, 96, 96);
+    int darker = 0;
+    for (std::size_t i = 0; i < gl.pixelCount(); ++i)
+        if (gl.isHit(i) && int(without.rgba[4 * i]) - int(gl.rgba[4 * i]) > 20) ++darker;
+    EXPECT_GT(darker, 100) << "the effects darken the torus";
 }

@@ -131,6 +131,11 @@ Vec3 Query::normal(const Vec3& p) {
     return len > 0 ? n / len : Vec3(0, 0, 1);
 }
 
+void Query::corners(const Cell& cell, float out[8]) const {
+    const Corners t = cornerTexels(*mAdf, cell);
+    for (int k = 0; k < 8; ++k) out[k] = mAdf->voxels[t.texel[k]];
+}
+
 Vec3 Query::texelCoord(const Cell& cell) const {
     const std::uint32_t block = mAdf->cells[cell.slot].block;
     const Vec3 origin(gpu::adf_blockX(block, mAdf->blockDim[0]),

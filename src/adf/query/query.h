@@ -46,6 +46,9 @@ public:
     /// Trilinear filter of the voxel texture at texel coordinate @p t (GL_LINEAR semantics:
     /// texel centres at integer + 0.5).
     [[nodiscard]] double filterVoxels(const Vec3& t) const;
+    /// The 8 corner samples of @p cell as stored (world units), index dx | dy << 1 | dz << 2:
+    /// the values distance() interpolates (for the ray caster's per-cell arithmetic).
+    void corners(const Cell& cell, float out[8]) const;
 
 private:
     [[nodiscard]] bool probe(int level, std::uint32_t& slot);
