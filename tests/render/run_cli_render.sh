@@ -53,9 +53,12 @@ echo '{"volumes": ["torus.adf"], "effects": {"lod": 3}}' > scene.json
 expect 0 "" "$adf" render --scene scene.json -o scene.png
 present scene.png
 expect 1 "--lod cannot be given with --scene" "$adf" render --scene scene.json -o s2.png --lod 2
-echo '{"volumes": ["torus.adf"], "effects": {"shadows": true}}' > bad.json
-expect 2 "unknown key 'effects.shadows'" "$adf" render --scene bad.json -o bad.png
+echo '{"volumes": ["torus.adf"], "effects": {"shadow": true}}' > bad.json
+expect 2 "unknown key 'effects.shadow'" "$adf" render --scene bad.json -o bad.png
 absent bad.png
+echo '{"volumes": ["torus.adf"], "effects": {"shadows": true, "ao": {"samples": 4}}}' > fx.json
+expect 0 "" "$adf" render --scene fx.json -o fx.png
+present fx.png
 # No OpenGL: one clear line, exit 3, nothing written; the CPU backend still works.
 expect 3 "use --backend cpu" env LIBGL_DRIVERS_PATH=/nonexistent EGL_PLATFORM=none \
     "$adf" render torus.adf -o nogl.png --width 16 --height 16
