@@ -48,8 +48,10 @@ struct RenderSettings {
     int maxLevel = -1; ///< LOD cap (paper Fig. 8): deepest level used, -1 = none
     NormalMode normals = NormalMode::Smooth;
     ColorMode color = ColorMode::Shade;
-    int maxIterations = 128;     ///< sphere-tracing step cap; a ray that reaches it is a miss
-    double toleranceWorld = 0.0; ///< hit tolerance in world units; 0 = automatic (see traceSetup)
+    int maxIterations = 128;     ///< cells a ray may visit (morphs: sphere-tracing steps); a ray
+                                 ///< that reaches the cap is a miss
+    double toleranceWorld = 0.0; ///< hit tolerance of morphs and shadow rays, world units; 0 =
+                                 ///< automatic (see traceSetup)
     /// World direction towards a directional light; none = a light attached to the camera (above
     /// and to the right of the eye).
     std::optional<Vec3> toLight;

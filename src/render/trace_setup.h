@@ -53,7 +53,8 @@ struct TraceSetup {
     Vec3 toLight{0.0};          ///< unit direction towards the (camera-attached) light
     double frameSize = 1.0;     ///< world edge of the root cube
     double isovalue = 0.0;      ///< iso-surface drawn, world units (voxel values are world units)
-    double toleranceUnit = 0.0; ///< hit when (distance - isovalue) / frameSize < this
+    double toleranceUnit = 0.0; ///< morphs and shadow rays: near the surface below this
+                                ///< (distance - isovalue) / frameSize
     double stepScale = 1.0;     ///< 1 for complete ADFs, 1 - relative for superficial ones
     int maxIterations = 128;
     int maxLevel = 0; ///< deepest level searched (the LOD cap, or ADF_MAX_LEVEL)
@@ -80,18 +81,19 @@ struct TraceSetup {
 
 /// @brief Prepare a frame.
 ///
-/// The hit tolerance is settings.toleranceWorld, or by default max(1.5 * bound.absolute,
-/// 1e-5 * root side): it must exceed the error bound so that sphere tracing cannot step over a
-/// feature thinner than the error (paper section 4.1). Superficial ADFs step by
+/// The cell walk of the ray casters needs no tolerance (ray_cell.h). Morphs and shadow rays
+/// sphere-trace with one: settings.toleranceWorld, or by default max(1.5 * bound.absolute,
+/// 1e-5 * root side); it must exceed the error bound so that sphere tracing cannot step over a
+/// feature thinner than the error (paper section 4.1). Superficial morphs step by
 /// (1 - bound.relative) * distance (paper section 4.2).
 /// For a morph the tolerance is the larger of both ADFs' and the step is safe for complete ADFs:
 /// (1 - t) dA + t dB is 1-Lipschitz like each true distance, and its reconstruction misses it by at
 /// most (1 - t) eA + t eB < tolerance. Superficial inputs step by (1 - max relative) * distance,
 /// which is not guaranteed where one field's relative error meets the other's opposite sign.
-/// @param range  voxelRange(adf)
-/// @param morph  the second ADF when settings.morphT is set
 /// Soft shadows start their ray 3 tolerances off the surface and count it blocked below one
 /// tolerance; ambient occlusion samples settings.ao->samples heights up to its radius.
+/// @param range  voxelRange(adf)
+/// @param morph  the second ADF when settings.morphT is set
 /// @throw InputError if the image size, camera, iteration cap, LOD level or tolerance is bad, if
 ///        the shadow softness or the occlusion's samples or radius are out of range, if shadows or
 ///        occlusion are asked of a morph (not implemented), if

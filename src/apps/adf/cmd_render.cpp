@@ -91,10 +91,12 @@ int runRender(const std::vector<std::string>& args) {
     app.add_option("--color", color, "shade, level (colour by cell level) or iterations")
         ->capture_default_str()
         ->check(CLI::IsMember({"shade", "level", "iterations"}));
-    app.add_option("--max-iterations", settings.maxIterations, "sphere-tracing step cap")
+    app.add_option("--max-iterations", settings.maxIterations,
+                   "cells a ray may visit (morphs: sphere-tracing steps)")
         ->capture_default_str();
     app.add_option("--tolerance", settings.toleranceWorld,
-                   "hit tolerance, world units, > the error bound (0 = automatic)")
+                   "hit tolerance of morphs and shadow rays, world units, > the error bound (0 "
+                   "= automatic)")
         ->capture_default_str();
     std::string morphFile;
     double morphT = 0.5;
