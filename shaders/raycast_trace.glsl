@@ -82,6 +82,12 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
     t = max(tNear, 0.0);
     iterations = 0;
     vec3 u = o + t * d;
+    // the hit cell's cubic and root bracket, refined after the loop so that the lanes of a group
+    // refine together
+    AdfCubic g;
+    AdfBracket br;
+    br.a = -1.0;
+    float n = 1.0;
     for (int it = 0; it < uMaxIterations; ++it) {
         iterations = it + 1;
         AdfLocated cell = adf_locate(0, level, u);
@@ -89,19 +95,16 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
                                   adf_corner(0, cell, 0u, 1u, 0u), adf_corner(0, cell, 1u, 1u, 0u),
                                   adf_corner(0, cell, 0u, 0u, 1u), adf_corner(0, cell, 1u, 0u, 1u),
                                   adf_corner(0, cell, 0u, 1u, 1u), adf_corner(0, cell, 1u, 1u, 1u));
-        float n = float(1u << uint(cell.level)); // cells per unit side
+        n = float(1u << uint(cell.level)); // cells per unit side
         vec3 coord = vec3(adf_toFixed(u) >> uint(int(ADF_MAX_LEVEL) - cell.level));
         // the ray in the cell is p + sigma d, sigma in cell sides
         vec3 p = clamp((o + t * d) * n - coord, vec3(0.0), vec3(1.0));
         vec3 exits = vec3(adf_axisExit(p.x, d.x), adf_axisExit(p.y, d.y), adf_axisExit(p.z, d.z));
         float sExit = min(exits.x, min(exits.y, exits.z));
-        AdfCubic g = adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
-        float root = -1.0;
-        if (g.a0 <= 0.0 || g.a0 <= adf_rayLipschitz(c, d.x, d.y, d.z) * sExit)
-            root = adf_firstRoot(g, sExit);
-        if (root >= 0.0) {
-            t += root / n;
-            return true;
+        g = adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
+        if (g.a0 <= 0.0 || g.a0 <= adf_rayLipschitz(c, d.x, d.y, d.z) * sExit) {
+            br = adf_firstBracket(g, sExit);
+            if (br.a >= 0.0) break;
         }
         t += sExit / n;
         if (!(t < tFar)) break;
@@ -119,7 +122,9 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
         }
         if (!inside) break; // left the root cube
     }
-    return false;
+    if (br.a < 0.0) return false;
+    t += adf_refineRoot(g, br) / n;
+    return true;
 }
 #endif
 

@@ -119,15 +119,15 @@ RayHit walkCells(Query& query, const TraceSetup& s, const Vec3& origin, const Ve
                       gpu::adf_axisExit(p.z, d.z));
         const R sExit = std::min(exits.x, std::min(exits.y, exits.z));
         const gpu::AdfCubic<R> g = gpu::adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
-        R root = R(-1);
-        if (g.a0 <= R(0) || g.a0 <= gpu::adf_rayLipschitz(c, d.x, d.y, d.z) * sExit)
-            root = gpu::adf_firstRoot(g, sExit);
-        if (root >= R(0)) {
-            r.hit = true;
-            r.tUnit = double(t) + double(root) / double(n);
-            r.point = origin + r.tUnit * direction;
-            r.level = cell.level;
-            return r;
+        if (g.a0 <= R(0) || g.a0 <= gpu::adf_rayLipschitz(c, d.x, d.y, d.z) * sExit) {
+            const gpu::AdfBracket<R> br = gpu::adf_firstBracket(g, sExit);
+            if (br.a >= R(0)) {
+                r.hit = true;
+                r.tUnit = double(t) + double(gpu::adf_refineRoot(g, br)) / double(n);
+                r.point = origin + r.tUnit * direction;
+                r.level = cell.level;
+                return r;
+            }
         }
         t += sExit / n;
         if (!(t < tEnd)) break;

@@ -24,9 +24,9 @@
 //      on it: the cell is left in one step (empty-space skipping with a proof).
 //   2. Otherwise the cell's g along the ray is a cubic in the ray parameter (adf_rayCubic, exact
 //      in the corners); its first root on the segment is found by splitting the segment at the
-//      roots of g' into monotone pieces and refining the first piece whose end is <= 0
-//      (adf_firstRoot). No root: the whole segment is certified empty, and the walk goes on from
-//      the exit.
+//      roots of g' into monotone pieces, taking the first piece whose end is <= 0
+//      (adf_firstBracket) and refining it (adf_refineRoot). No root: the whole segment is
+//      certified empty, and the walk goes on from the exit.
 // Cracks: the walk evaluates each cell's own function from the cell's entry, so a jump at a
 // face between cells of different sizes cannot be stepped over: if g > 0 at the exit of one
 // cell and g <= 0 at the entry of the next, the next cell's g(0) <= 0 and the hit is placed at
@@ -127,14 +127,18 @@ ADF_RT ADF_FN adf_real adf_axisExit(adf_real p, adf_real d) {
     return adf_real(1.0e30);
 }
 
-/// The root of g in the bracket [a, b] on which g is monotone, g(a) > 0 >= g(b): the Illinois
-/// variant of regula falsi (superlinear), with a bisection wherever rounding puts the secant's
-/// point on the bracket's end; stopped when not even the midpoint lies strictly inside (the
-/// bracket is as small as the scalar allows).
-ADF_RT ADF_FN adf_real adf_refineRoot(ADF_R(AdfCubic) g, adf_real a, adf_real b, adf_real ga,
-                                      adf_real gb) {
+/// A piece [a, b] of a cell's segment on which g is monotone with g(a) > 0 >= g(b) (ga, gb the
+/// values), or a = b = 0 when g(0) <= 0; a < 0 when g has no root on the segment.
+ADF_RT struct AdfBracket { adf_real a, b, ga, gb; };
+
+/// The root of g in the bracket @p br: the Illinois variant of regula falsi (superlinear), with a
+/// bisection wherever rounding puts the secant's point on the bracket's end; stopped when not
+/// even the midpoint lies strictly inside (the bracket is as small as the scalar allows). Returns
+/// a point with g <= 0: never one in front of the surface.
+ADF_RT ADF_FN adf_real adf_refineRoot(ADF_R(AdfCubic) g, ADF_R(AdfBracket) br) {
+    adf_real a = br.a, b = br.b, ga = br.ga, gb = br.gb;
     int side = 0;
-    for (int i = 0; i < 64; ++i) {
+    for (int i = 0; i < 64 && b > a; ++i) {
         adf_real c = (a * gb - b * ga) / (gb - ga);
         if (!(c > a && c < b)) c = adf_real(0.5) * (a + b);
         if (!(c > a && c < b)) break;
@@ -151,14 +155,20 @@ ADF_RT ADF_FN adf_real adf_refineRoot(ADF_R(AdfCubic) g, adf_real a, adf_real b,
             side = -1;
         }
     }
-    return b; // g(b) <= 0: never a point in front of the surface
+    return b;
 }
 
-/// The first s in [0, @p sMax] with g(s) <= 0, or -1 if g > 0 on the whole segment. g(0) <= 0
-/// gives 0. The roots of g' (a quadratic) split the segment into at most 3 pieces on which g is
-/// monotone; the first piece whose end is <= 0 holds the first root.
-ADF_RT ADF_FN adf_real adf_firstRoot(ADF_R(AdfCubic) g, adf_real sMax) {
-    if (g.a0 <= adf_real(0)) return adf_real(0);
+/// The bracket of the first root of g on [0, @p sMax] (see AdfBracket). The roots of g' (a
+/// quadratic) split the segment into at most 3 pieces on which g is monotone; the first piece
+/// whose end is <= 0 holds the first root. The ray casters find the bracket in the walk and
+/// refine it once after it (on a GPU, the lanes of a group then refine together).
+ADF_RT ADF_FN ADF_R(AdfBracket) adf_firstBracket(ADF_R(AdfCubic) g, adf_real sMax) {
+    ADF_R(AdfBracket) br;
+    br.a = adf_real(0);
+    br.b = adf_real(0);
+    br.ga = g.a0;
+    br.gb = g.a0;
+    if (g.a0 <= adf_real(0)) return br;
     // g'(s) = qa s^2 + qb s + qc; its roots, each clamped into [0, sMax] (0 when absent)
     adf_real qa = adf_real(3) * g.a3, qb = adf_real(2) * g.a2, qc = g.a1;
     adf_real r1 = adf_real(0), r2 = adf_real(0);
@@ -174,16 +184,25 @@ ADF_RT ADF_FN adf_real adf_firstRoot(ADF_R(AdfCubic) g, adf_real sMax) {
             r2 = t;
         }
     }
-    adf_real u = adf_real(0), gu = g.a0;
     for (int k = 0; k < 3; ++k) {
         adf_real v = k == 0 ? r1 : (k == 1 ? r2 : sMax);
-        if (!(v > u)) continue;
+        if (!(v > br.a)) continue;
         adf_real gv = adf_cubicAt(g, v);
-        if (gv <= adf_real(0)) return adf_refineRoot(g, u, v, gu, gv);
-        u = v;
-        gu = gv;
+        br.b = v;
+        br.gb = gv;
+        if (gv <= adf_real(0)) return br;
+        br.a = v;
+        br.ga = gv;
     }
-    return adf_real(-1);
+    br.a = adf_real(-1);
+    return br;
+}
+
+/// The first s in [0, @p sMax] with g(s) <= 0, or -1 if g > 0 on the whole segment (g(0) <= 0
+/// gives 0).
+ADF_RT ADF_FN adf_real adf_firstRoot(ADF_R(AdfCubic) g, adf_real sMax) {
+    ADF_R(AdfBracket) br = adf_firstBracket(g, sMax);
+    return br.a < adf_real(0) ? adf_real(-1) : adf_refineRoot(g, br);
 }
 
 #ifdef __cplusplus
