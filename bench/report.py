@@ -542,17 +542,17 @@ def main():
             f"{frame}×{frame} primary rays per frame from the renderer's preset cameras (front, "
             f"iso) framing the ADF's surface; every method traces the same rays (the CPU "
             f"tracer's `traceSetup` carried to world space). adf-cpu = the project's CPU "
-            f"reference tracer (`CpuTracer::render`: sphere tracing, coherent queries, smooth "
+            f"tracer (`CpuTracer::render`: the certified cell walk with exact hits, coherent "
+            f"queries, float arithmetic, smooth "
             f"normals and every AOV) on the default superficial ADF; openvdb-lsri = "
             f"`tools::LevelSetRayIntersector::intersectsWS` (hit point and normal) on the band "
             f"grid; nanovdb-zc = `nanovdb::ZeroCrossing` (HDDA) on the band grid's NanoVDB, with "
             f"a central-difference normal. *agree* is the fraction of pixels whose hit/miss "
             f"matches adf-cpu; *Δdepth* the median |t − t_adf| of pixels both hit, in voxels. The adf "
-            f"tracer stops once the reconstructed distance falls below its hit tolerance, "
-            f"1.5 × the ADF's error bound (0.75 voxel here, paper §4.1: it must exceed the "
-            f"error), so its hits lie up to that much in front of the zero crossing that the "
-            f"VDB intersectors find, which is what Δdepth shows; the pixels that disagree are "
-            f"silhouette pixels that the same tolerance widens.\n")
+            f"tracer's hits are the zero crossings of its reconstruction (within its bound, 0.5 "
+            f"voxel, of the level set); LevelSetRayIntersector refines its crossing too, while "
+            f"ZeroCrossing returns the voxel where the sign changes, which is what its Δdepth "
+            f"shows.\n")
         by = {(r["input"], r["view"], r["threads"], r["method"]): r for r in ray_rows}
         rows = []
         for (inp, v, t) in sorted({(r["input"], r["view"], r["threads"]) for r in ray_rows}):
@@ -661,7 +661,8 @@ def gl_frames(frame_rows, gl, frame):
     out = [
         f"GL frames ({gl}), {frame}×{frame}, same cameras as above: adf-gl is the project's ray "
         f"caster (`GlRenderer::render`, every AOV read back) on the default superficial ADF; its "
-        f"peers (`bench/gl_peers.cpp`, `bench/shaders/`) run the same sphere tracing in a "
+        f"peers (`bench/gl_peers.cpp`, `bench/shaders/`) run sphere tracing (adf-gl walks "
+        f"cells instead, docs/RENDERING.md) in a "
         f"fragment shader over a full-screen triangle, on the same rays, hit tolerance (1.5 × "
         f"the ADF's error bound) and iteration cap (128), entering at the ADF's domain cube and "
         f"stepping by the field's value, with the same Phong shading and a central-difference "
@@ -790,12 +791,11 @@ def findings(sweep, memory, query_rows, ray_rows, frame_rows):
                  r["max_error_vox"] == 0.5]
         st = f"{min(steps):.1f}–{max(steps):.1f}" if steps else "several"
         out.append(
-            f"  Sphere tracing pays one full ADF query per step ({st} steps per pixel on "
-            f"average here, up to 128 for grazing rays), in double precision, and the CPU "
-            f"reference tracer also reads the normal texture and fills every AOV; the VDB "
-            f"intersectors skip empty space by a hierarchical DDA over tiles and internal "
-            f"nodes and read voxel values only inside the band. The CPU tracer is the reference "
-            f"the GL path is tested against, not a tuned CPU renderer.")
+            f"  The cell walk pays one hash search and 8 corner reads per cell it visits ({st} "
+            f"cells per pixel on average here), and the CPU tracer also reads the normal "
+            f"texture and fills every AOV; the VDB intersectors skip empty space by a "
+            f"hierarchical DDA over tiles and internal nodes and read voxel values only inside "
+            f"the band.")
     if frame_rows:
         gl = [f["ms"] for f in frame_rows if f["method"] == "adf-gl"]
         out.append(
