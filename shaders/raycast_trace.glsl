@@ -77,8 +77,6 @@ vec3 adf_volumeNormal(int v, AdfLocated c, float size) {
 /// beyond that face. True on a hit, with @p t its parameter and @p level its cell's level.
 bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float t,
                    inout int level, out int iterations) {
-    // half a step of the fixed-point search: a point that far past a face is beyond it
-    const float nudge = 1.0 / float(2u << ADF_MAX_LEVEL);
     t = max(tNear, 0.0);
     iterations = 0;
     vec3 u = o + t * d;
@@ -108,16 +106,11 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
         }
         t += sExit / n;
         if (!(t < tFar)) break;
-        // the next search point: across each face the ray leaves by, within the cell's span
-        // along the other axes (the CPU's walkCells says why)
+        // the next search point: the face neighbour's (ray_cell.h)
         u = o + t * d;
         bool inside = true;
         for (int a = 0; a < 3; ++a) {
-            if (exits[a] > sExit) {
-                u[a] = clamp(u[a], coord[a] / n, (coord[a] + 1.0) / n - nudge);
-                continue;
-            }
-            u[a] = d[a] > 0.0 ? (coord[a] + 1.0) / n + nudge : coord[a] / n - nudge;
+            u[a] = adf_nextSearch(u[a], coord[a], n, d[a], exits[a] <= sExit);
             inside = inside && u[a] > 0.0 && u[a] < 1.0;
         }
         if (!inside) break; // left the root cube

@@ -100,9 +100,6 @@ RayHit walkCells(Query& query, const TraceSetup& s, const Vec3& origin, const Ve
     const R tEnd = R(tFar);
     R t = R(std::max(tNear, 0.0));
     V u = o + t * d;
-    // Half a step of the fixed-point cell search (detail::toFixed): a point that far past a face
-    // lies in the cell beyond it at every level.
-    const R nudge = R(1) / R(std::uint32_t(2) << ADF_MAX_LEVEL);
     for (int it = 0; it < s.maxIterations; ++it) {
         r.iterations = it + 1;
         const Query::Cell cell = query.locate(Vec3(u));
@@ -131,17 +128,11 @@ RayHit walkCells(Query& query, const TraceSetup& s, const Vec3& origin, const Ve
         }
         t += sExit / n;
         if (!(t < tEnd)) break;
-        // The next search point: across each face the ray leaves by, and within the cell's
-        // span along the other axes (where rounding may put the ray on the face it does not
-        // cross), so that the search finds the face neighbour and the walk cannot go back.
+        // The next search point: the face neighbour's (ray_cell.h).
         u = o + t * d;
         bool inside = true;
         for (int a = 0; a < 3; ++a) {
-            if (exits[a] > sExit) {
-                u[a] = glm::clamp(u[a], coord[a] / n, (coord[a] + R(1)) / n - nudge);
-                continue;
-            }
-            u[a] = d[a] > R(0) ? (coord[a] + R(1)) / n + nudge : coord[a] / n - nudge;
+            u[a] = gpu::adf_nextSearch(u[a], coord[a], n, d[a], exits[a] <= sExit);
             inside = inside && u[a] > R(0) && u[a] < R(1);
         }
         if (!inside) break; // left the root cube
