@@ -132,6 +132,15 @@ float adf_distance(int v, AdfLocated c) {
     return texture(adfVoxels0, c.texel * uAdf[0].invTexDim).r;
 }
 
+/// The voxel at corner (@p dx, @p dy, @p dz) of the located cell, world units (Query::corners).
+float adf_corner(int v, AdfLocated c, uint dx, uint dy, uint dz) {
+    ivec3 t = ivec3(c.corner + c.stride * uvec3(dx, dy, dz));
+#if ADF_VOLUMES > 1
+    if (v == 1) return texelFetch(adfVoxels1, t, 0).r;
+#endif
+    return texelFetch(adfVoxels0, t, 0).r;
+}
+
 #if !defined(ADF_EFFECT_CELL_NORMALS)
 /// The unit normal of corner (dx, dy, dz) of a located cell, decoded from its octahedral texel.
 vec3 adf_cornerNormal(int v, AdfLocated c, uint dx, uint dy, uint dz) {
@@ -159,14 +168,6 @@ vec3 adf_smoothNormal(int v, AdfLocated c) {
     return mix(mix(x00, x10, f.y), mix(x01, x11, f.y), f.z);
 }
 #else
-float adf_corner(int v, AdfLocated c, uint dx, uint dy, uint dz) {
-    ivec3 t = ivec3(c.corner + c.stride * uvec3(dx, dy, dz));
-#if ADF_VOLUMES > 1
-    if (v == 1) return texelFetch(adfVoxels1, t, 0).r;
-#endif
-    return texelFetch(adfVoxels0, t, 0).r;
-}
-
 /// Gradient of the cell's own trilinear reconstruction (C1 seams included), in the cell's
 /// fraction coordinates: proportional to the world gradient since cells are cubes.
 vec3 adf_cellGradient(int v, AdfLocated c) {

@@ -9,6 +9,7 @@ add_library(adf_trace
     camera.cpp
     cpu_tracer.cpp
     image.cpp
+    reference_trace.cpp
     render_settings.cpp
     scene.cpp
     trace_setup.cpp)
@@ -36,7 +37,7 @@ pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 # The parts of each program, in order, are listed here only: the embedding writes them into the
 # binary for shader_sources.cpp, and the glslang checks assemble the same lists.
 set(ADF_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
-set(raycast_parts layout.h shading.h common_query.glsl common_ray.glsl raycast_trace.glsl)
+set(raycast_parts layout.h shading.h ray_cell.h common_query.glsl common_ray.glsl raycast_trace.glsl)
 set(programs raycast.vert raycast.frag raycast.comp)
 set(parts_raycast.vert raycast.vert)
 set(parts_raycast.frag ${raycast_parts} raycast.frag)
@@ -78,6 +79,7 @@ if(ADF_GLSLANG_VALIDATOR)
     # Every effect off, every effect on, and the other normal mode: each #if branch is compiled.
     set(variants "none" "ADF_EFFECT_OFFSET,ADF_EFFECT_LOD,ADF_EFFECT_LEVEL_COLOR,ADF_EFFECT_SCALED_STEP,ADF_EFFECT_AOVS"
         "ADF_EFFECT_CELL_NORMALS,ADF_EFFECT_ITERATION_COLOR,ADF_EFFECT_AOVS"
+        "ADF_EFFECT_SOFT_SHADOWS,ADF_EFFECT_AO,ADF_EFFECT_OFFSET,ADF_EFFECT_AOVS"
         "ADF_EFFECT_MORPH,ADF_VOLUMES=2,ADF_EFFECT_AOVS"
         "ADF_EFFECT_MORPH,ADF_VOLUMES=2,ADF_EFFECT_CELL_NORMALS,ADF_EFFECT_LOD,ADF_BOUNDS_CHECK")
     set(i 0)

@@ -138,10 +138,12 @@ int runRender(const std::vector<std::string>& args) {
     app.add_option("--color", flags.color, "shade, level (colour by cell level) or iterations")
         ->capture_default_str()
         ->check(CLI::IsMember(render::colorModeNames()));
-    app.add_option("--max-iterations", flags.maxIterations, "sphere-tracing step cap")
+    app.add_option("--max-iterations", flags.maxIterations,
+                   "cells a ray may visit (morphs: sphere-tracing steps)")
         ->capture_default_str();
     app.add_option("--tolerance", flags.toleranceWorld,
-                   "hit tolerance, world units, > the error bound (0 = automatic)")
+                   "hit tolerance of morphs and shadow rays, world units, > the error bound (0 "
+                   "= automatic)")
         ->capture_default_str();
     std::string morphFile;
     std::string framesText;
