@@ -116,9 +116,9 @@ int main(int argc, char** argv) {
         std::printf(
             "%s,%d,%s,%g,%llu,%llu,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.0f,%llu,%llu,%llu,%d,%llu,"
             "%llu,%g,%llu,%llu\n",
-            imported.source.gridName.c_str(), res, modeName(mode), errorVoxels,
-            (unsigned long long)active, (unsigned long long)vdbMem, openvdbSeconds, extendSeconds,
-            t.subdivide, t.normals, t.pack + t.hash,
+            vdb::VdbProvenance::readFrom(imported.source).gridName.c_str(), res, modeName(mode),
+            errorVoxels, (unsigned long long)active, (unsigned long long)vdbMem, openvdbSeconds,
+            extendSeconds, t.subdivide, t.normals, t.pack + t.hash,
             extendSeconds + t.subdivide + t.normals + t.pack + t.hash, peak,
             (unsigned long long)imported.fieldBytes, (unsigned long long)imported.midNodes,
             (unsigned long long)imported.farNodes, imported.farSpacing,

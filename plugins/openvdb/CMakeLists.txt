@@ -17,6 +17,7 @@ add_library(adf_openvdb STATIC
     src/import.cpp
     src/mesh_to_volume.cpp
     src/mesh_io.cpp
+    src/provenance.cpp
     src/source_field.cpp
     src/validate.cpp
     src/vdb_preflight.cpp)

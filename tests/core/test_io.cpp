@@ -58,9 +58,10 @@ TEST(AdfFile, SaveLoadIsBitExact) {
     Adf adf = buildAdf(*field, o);
     EXPECT_GT(adf.cellCount, 100000u);
     adf.source.file = "torus.vdb";
-    adf.source.gridName = "ls";
-    adf.source.indexToWorld[0] = adf.source.indexToWorld[5] = adf.source.indexToWorld[10] = 0.5;
-    adf.source.indexToWorld[15] = 1;
+    adf.source.provenance.kind = "openvdb";
+    adf.source.provenance.set("grid", "ls");
+    const double m[16] = {0.5, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0.5, 0, 0.1, 1.0 / 3.0, -7e-300, 1};
+    adf.source.provenance.setNumbers("index_to_world", m, 16);
     const auto dir = tempDir();
     const std::string path = (dir / "t.adf").string();
     saveAdf(adf, path);
@@ -68,7 +69,10 @@ TEST(AdfFile, SaveLoadIsBitExact) {
     EXPECT_EQ(encodeAdf(back), encodeAdf(adf));
     EXPECT_EQ(back.voxels, adf.voxels);
     EXPECT_EQ(back.normals, adf.normals);
-    EXPECT_EQ(back.source.gridName, "ls");
+    EXPECT_EQ(back.source.provenance, adf.source.provenance);
+    double mBack[16];
+    ASSERT_TRUE(back.source.provenance.numbers("index_to_world", mBack, 16));
+    for (int i = 0; i < 16; ++i) EXPECT_EQ(mBack[i], m[i]) << "numbers read back exactly";
     EXPECT_EQ(back.bound.how, adf.bound.how);
     // Same answers.
     Query q1(adf), q2(back);
@@ -205,10 +209,10 @@ Adf layoutProbe() {
     a.timings = {1.0, 2.0, 3.0, 4.0, 5.0};
     a.source.description = "description";
     a.source.file = "file.vdb";
-    a.source.gridName = "grid";
     a.source.voxelSize = 0.0625;
-    a.source.extension = "fast-sweeping:4";
-    for (std::size_t i = 0; i < 16; ++i) a.source.indexToWorld[i] = 1.0 + double(i) / 8;
+    a.source.provenance.kind = "probe";
+    a.source.provenance.set("grid", "grid");
+    a.source.provenance.set("extension", "fast-sweeping:4");
     a.depth = 0;
     a.cellCount = 1;
     a.uniqueVoxels = 8;
@@ -224,6 +228,24 @@ Adf layoutProbe() {
         a.normals.push_back(std::uint16_t(0x0102u * std::uint32_t(i + 1)));
     }
     return a;
+}
+
+TEST(Provenance, KeysAreTheRecordsOwnAndNumbersReadBackExactly) {
+    Provenance p;
+    for (const char* reserved : {"", "description", "file", "voxel_size", "provenance"})
+        EXPECT_THROW(p.set(reserved, "x"), std::invalid_argument) << reserved;
+    p.set("grid", "a");
+    p.set("grid", "b"); // replaced, not repeated
+    ASSERT_EQ(p.fields.size(), 1u);
+    EXPECT_EQ(*p.find("grid"), "b");
+    const double v[3] = {0.1, -1e300, 5e-324};
+    p.setNumbers("n", v, 3);
+    double back[3];
+    ASSERT_TRUE(p.numbers("n", back, 3));
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(back[i], v[i]);
+    EXPECT_FALSE(p.numbers("n", back, 2)) << "a fourth number is not ignored";
+    EXPECT_FALSE(p.numbers("grid", back, 1));
+    EXPECT_FALSE(p.numbers("missing", back, 1));
 }
 
 // --- Content digest ------------------------------------------------------------------------
@@ -264,10 +286,13 @@ TEST(ContentDigest, EveryFactCountsButTimingsAndPaths) {
         {"bound exact", [](Adf& a) { a.bound.exact = false; }},
         {"capped leaves", [](Adf& a) { a.bound.cappedLeaves = 0; }},
         {"bound statement", [](Adf& a) { a.bound.how = "who"; }},
-        {"grid name", [](Adf& a) { a.source.gridName = "other"; }},
         {"voxel size", [](Adf& a) { a.source.voxelSize = 1; }},
-        {"extension", [](Adf& a) { a.source.extension = "exact"; }},
-        {"transform", [](Adf& a) { a.source.indexToWorld[7] = 0; }},
+        {"provenance kind", [](Adf& a) { a.source.provenance.kind = "other"; }},
+        {"provenance value", [](Adf& a) { a.source.provenance.set("grid", "other"); }},
+        {"provenance key", [](Adf& a) { a.source.provenance.fields[0].first = "name"; }},
+        {"provenance field", [](Adf& a) { a.source.provenance.set("more", ""); }},
+        {"provenance order",
+         [](Adf& a) { std::swap(a.source.provenance.fields[0], a.source.provenance.fields[1]); }},
         {"depth", [](Adf& a) { a.depth = 1; }},
         {"cell count", [](Adf& a) { a.cellCount = 2; }},
         {"unique voxels", [](Adf& a) { a.uniqueVoxels = 9; }},
@@ -284,7 +309,10 @@ TEST(ContentDigest, EveryFactCountsButTimingsAndPaths) {
         {"voxels", [](Adf& a) { a.voxels[26] = std::nextafter(a.voxels[26], 0.f); }},
         {"normals", [](Adf& a) { a.normals[13] ^= 1u; }},
         {"string boundary",
-         [](Adf& a) { a.source.gridName = "gri", a.source.extension = "d" + a.source.extension; }},
+         [](Adf& a) {
+             auto& f = a.source.provenance.fields;
+             f[0].second = "gri", f[1].first = "d" + f[1].first;
+         }},
     };
     for (const auto& [name, change] : changes) {
         Adf a = base;
@@ -384,9 +412,14 @@ TEST(AdfFormat, GoldenFilesOfEveryVersionLoad) {
         EXPECT_DOUBLE_EQ(a.bound.absolute, kGoldenBound);
         EXPECT_EQ(a.bound.cappedLeaves, 304u);
         EXPECT_FALSE(a.bound.exact);
-        EXPECT_EQ(a.source.gridName, "golden");
+        // Versions 1 and 2 held the grid name and extension in the core; they read into the
+        // record the OpenVDB plugin writes now.
+        EXPECT_EQ(a.source.provenance.kind, "openvdb");
+        ASSERT_NE(a.source.provenance.find("grid"), nullptr);
+        EXPECT_EQ(*a.source.provenance.find("grid"), "golden");
         EXPECT_DOUBLE_EQ(a.source.voxelSize, 0.125);
-        EXPECT_EQ(a.source.extension, g.extension);
+        const std::string* extension = a.source.provenance.find("extension");
+        EXPECT_EQ(extension ? *extension : std::string(), g.extension);
         EXPECT_EQ(a.timings.total(), 0.0);
         // The reconstruction is the sphere's to within the bound the file claims.
         Query q(a);
@@ -398,7 +431,7 @@ TEST(AdfFormat, GoldenFilesOfEveryVersionLoad) {
         // Every version holds the same content: only the extension record differs, where the
         // oldest layout could not store it, and the normals, within their quantisation.
         Adf same = a;
-        same.source.extension = "fast-sweeping:4";
+        same.source.provenance.set("extension", "fast-sweeping:4");
         ASSERT_EQ(same.normals.size(), current.normals.size());
         double worst = 0.0;
         for (std::size_t i = 0; i < same.normals.size(); ++i) {

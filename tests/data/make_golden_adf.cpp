@@ -23,10 +23,13 @@ int main(int argc, char** argv) {
         options.maxDepth = 3;
         adf::Adf a = adf::buildAdf(*field, options);
         a.timings = adf::BuildTimings{};
-        a.source.gridName = "golden";
         a.source.voxelSize = 0.125;
+        // The record the OpenVDB plugin writes (plugins/openvdb/include/adf/openvdb/provenance.h),
+        // which versions 1 and 2 held as core fields.
+        a.source.provenance.kind = "openvdb";
+        a.source.provenance.set("grid", "golden");
 #ifdef ADF_GOLDEN_EXTENSION
-        a.source.extension = "fast-sweeping:4";
+        a.source.provenance.set("extension", "fast-sweeping:4");
 #endif
         adf::saveAdf(a, argv[1]);
     } catch (const std::exception& e) {

@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
         options.maxDepth = 2;
         adf::Adf a = adf::buildAdf(*field, options);
         a.timings = adf::BuildTimings{};
-        a.source.gridName = "seed";
+        a.source.provenance.kind = "seed";
+        a.source.provenance.set("grid", "seed");
         adf::saveAdf(a, dir + "/fuzz_adf/sphere_depth2.adf");
         options.mode = adf::Mode::Superficial;
         options.maxDepth = 1;

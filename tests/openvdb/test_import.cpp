@@ -79,7 +79,7 @@ TEST(ImportBadInput, GridSelection) {
                 AllOf(HasSubstr("fog.vdb holds no level set"), HasSubstr("'density' (float, fog")));
     // Named, the right one is read.
     const vdb::ImportedField b = vdb::importLevelSet(dir.file("two.vdb"), "b");
-    EXPECT_EQ(b.source.gridName, "b");
+    EXPECT_EQ(vdb::VdbProvenance::readFrom(b.source).gridName, "b");
     EXPECT_DOUBLE_EQ(b.source.voxelSize, 0.5);
 }
 
@@ -112,7 +112,7 @@ TEST(Import, DoubleGridIsConverted) {
     d->setName("dbl");
     writeVdb(dir.file("double.vdb"), {d});
     const vdb::ImportedField f = vdb::importLevelSet(dir.file("double.vdb"));
-    EXPECT_EQ(f.source.gridName, "dbl");
+    EXPECT_EQ(vdb::VdbProvenance::readFrom(f.source).gridName, "dbl");
     auto s = f.field->sampler();
     EXPECT_NEAR(s->distance(Vec3(1.0 + 6.0, 1.0, 1.0)), 0.0, 0.02);
     // The centre, 24 voxels inside the 3-voxel band: fast sweeping is first-order accurate there.

@@ -159,7 +159,7 @@ TEST(RoundTrip, FileAndMetadata) {
     writeVdb(dir.file("ball.vdb"), {g});
     vdb::ConvertOptions options;
     const vdb::ConvertResult r = vdb::convertFile(dir.file("ball.vdb"), options);
-    EXPECT_EQ(r.adf.source.gridName, "ball");
+    EXPECT_EQ(vdb::VdbProvenance::readFrom(r.adf.source).gridName, "ball");
     EXPECT_DOUBLE_EQ(r.adf.source.voxelSize, 0.5);
     EXPECT_DOUBLE_EQ(r.adf.options.maxError, 0.25);
     EXPECT_GT(r.adf.timings.extend, 0.0);
@@ -198,7 +198,8 @@ TEST(RoundTrip, ReimportRebuildsTheSameExtension) {
         const vdb::ImportedField first =
             vdb::importLevelSet(dir.file("ball.vdb"), "", options.extend);
         const vdb::ConvertResult r = vdb::convertFile(dir.file("ball.vdb"), options);
-        EXPECT_EQ(r.adf.source.extension, "fast-sweeping:" + std::to_string(s));
+        EXPECT_EQ(vdb::VdbProvenance::readFrom(r.adf.source).extension,
+                  "fast-sweeping:" + std::to_string(s));
         saveAdf(r.adf, dir.file("ball.adf"));
         const Adf back = loadAdf(dir.file("ball.adf"));
         const vdb::ImportedField again = vdb::reimportSource(back);

@@ -6,6 +6,7 @@
 #include <adf/core/error.h>
 #include <adf/openvdb/level_set.h>
 #include <adf/openvdb/mesh.h>
+#include <adf/openvdb/provenance.h>
 #include <adf/pack/pack.h>
 
 #include <adf/gpu/layout.h>
@@ -63,15 +64,16 @@ ConvertResult convertFile(const std::string& path, const ConvertOptions& options
 
 ImportedField reimportSource(const Adf& adf, const std::string& againstPath) {
     const SourceInfo& src = adf.source;
+    const VdbProvenance provenance = VdbProvenance::readFrom(src);
     ExtendOptions extend;
     extend.isovalue = adf.options.isovalue;
-    if (!src.extension.empty()) parseExtensionRecord(src.extension, extend);
+    if (!provenance.extension.empty()) parseExtensionRecord(provenance.extension, extend);
     const std::string path = againstPath.empty() ? src.file : againstPath;
     if (path.empty())
         throw InputError("reimportSource: the ADF records no source file; name one (--against)");
     MeshOptions mesh;
     mesh.voxelSize = src.voxelSize; // rebuild the mesh's level set on the same lattice
-    return importAny(path, src.gridName, mesh, extend);
+    return importAny(path, provenance.gridName, mesh, extend);
 }
 
 } // namespace adf::vdb

@@ -41,10 +41,10 @@ openvdb::math::Transform::Ptr exportTransform(const Adf& adf, const ExportOption
             openvdb::Vec3d(adf.frame.origin.x, adf.frame.origin.y, adf.frame.origin.z));
         return x;
     }
-    if (adf.source.hasTransform()) {
+    if (const auto indexToWorld = VdbProvenance::readFrom(adf.source).indexToWorld) {
         openvdb::Mat4d m;
         for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c) m(r, c) = adf.source.indexToWorld[std::size_t(r * 4 + c)];
+            for (int c = 0; c < 4; ++c) m(r, c) = (*indexToWorld)[std::size_t(r * 4 + c)];
         auto x = openvdb::math::Transform::createLinearTransform(m);
         voxelSize = x->voxelSize()[0];
         if (!x->hasUniformScale() || !(voxelSize > 0.0))
@@ -159,9 +159,10 @@ openvdb::FloatGrid::Ptr toLevelSet(const Adf& adf, const ExportOptions& options,
     auto grid = openvdb::FloatGrid::create(background);
     grid->setTransform(xform);
     grid->setGridClass(openvdb::GRID_LEVEL_SET);
-    grid->setName(!options.gridName.empty()      ? options.gridName
-                  : !adf.source.gridName.empty() ? adf.source.gridName
-                                                 : std::string("adf"));
+    const std::string sourceGrid = VdbProvenance::readFrom(adf.source).gridName;
+    grid->setName(!options.gridName.empty() ? options.gridName
+                  : !sourceGrid.empty()     ? sourceGrid
+                                            : std::string("adf"));
     for (auto& leaf : leaves)
         if (leaf) grid->tree().addLeaf(leaf.release());
     openvdb::tools::signedFloodFill(grid->tree());

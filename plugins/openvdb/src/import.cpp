@@ -8,6 +8,7 @@
 #include <adf/build/builder.h>
 #include <adf/core/error.h>
 #include <adf/core/memory.h>
+#include <adf/openvdb/provenance.h>
 #include <adf/openvdb/vdb.h>
 
 #include <adf/gpu/layout.h>
@@ -77,11 +78,13 @@ ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& exten
                  Vec3(grow);
 
     ImportedField out;
-    out.source.gridName = band->getName();
     out.source.voxelSize = vs;
+    VdbProvenance provenance;
+    provenance.gridName = band->getName();
     const openvdb::Mat4d m = xform.baseMap()->getAffineMap()->getMat4();
+    provenance.indexToWorld.emplace();
     for (int r = 0; r < 4; ++r)
-        for (int c = 0; c < 4; ++c) out.source.indexToWorld[std::size_t(r * 4 + c)] = m(r, c);
+        for (int c = 0; c < 4; ++c) (*provenance.indexToWorld)[std::size_t(r * 4 + c)] = m(r, c);
     out.method = extend.method;
     out.bandVoxels = band->tree().activeVoxelCount();
     out.bandHalfWidth = halfWidth;
@@ -162,7 +165,8 @@ ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& exten
       << halfWidth << ", extended by " << extendMethodName(extend.method);
     if (farSpacing > 1) d << " (far field every " << farSpacing << " voxels)";
     out.source.description = d.str();
-    out.source.extension = extensionRecord(extend.method, farSpacing);
+    provenance.extension = extensionRecord(extend.method, farSpacing);
+    provenance.writeTo(out.source);
     auto field = std::make_unique<SourceField>(ext.nearGrid, std::move(ext.mid), std::move(ext.far),
                                                frame, bounds, valid, d.str());
     out.fieldBytes = field->memUsage();

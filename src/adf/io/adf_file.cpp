@@ -11,7 +11,10 @@
 //      layout.h), HASH gains the root's flags after the table sizes, and the normals are 16-bit
 //      octahedral instead of 32-bit RGB10_A2. Versions 1 and 2 are converted on load
 //      (convertCellTable, convertNormals): their tables are validated as they were, then the
-//      cells with children are hashed anew and the normals re-encoded.
+//      cells with children are hashed anew and the normals re-encoded. META's source is the
+//      description, the file, the voxel size and a provenance record (a kind and key/value
+//      strings) instead of the grid name, extension record and transform of versions 1 and 2,
+//      which are read into an "openvdb" record (decodeLegacySource).
 // tests/data holds a golden file of each, and tests/core/test_io.cpp a digest of the layout that
 // fails when the bytes change without a new version.
 
@@ -124,10 +127,35 @@ void encodeMeta(Writer& w, const Adf& a) {
     w.put(a.bound.cappedLeaves), w.putString(a.bound.how);
     const BuildTimings& t = a.timings;
     w.put(t.extend), w.put(t.subdivide), w.put(t.normals), w.put(t.pack), w.put(t.hash);
-    w.putString(a.source.description), w.putString(a.source.file), w.putString(a.source.gridName);
-    w.put(a.source.voxelSize), w.putString(a.source.extension);
-    for (double v : a.source.indexToWorld) w.put(v);
+    w.putString(a.source.description), w.putString(a.source.file), w.put(a.source.voxelSize);
+    const Provenance& p = a.source.provenance;
+    w.putString(p.kind), w.put(std::uint32_t(p.fields.size()));
+    for (const auto& [key, value] : p.fields) w.putString(key), w.putString(value);
     w.put(std::int32_t(a.depth)), w.put(a.cellCount), w.put(a.uniqueVoxels);
+}
+
+/// The source of versions 1 and 2: a grid name, the voxel size, the extension record and
+/// OpenVDB's index-to-world matrix, fields of the core then. They become the provenance record
+/// the OpenVDB plugin writes now (plugins/openvdb/include/adf/openvdb/provenance.h names the same
+/// kind and keys; RoundTrip.ReadsTheVersion2Golden reads one back through the plugin).
+void decodeLegacySource(Reader& r, SourceInfo& source, std::uint32_t version) {
+    const std::string grid = r.getString();
+    source.voxelSize = r.get<double>();
+    // Version 1 files written before 268ca68 have no extension record (see the top of the file).
+    const std::string extension =
+        version >= 2 || r.remaining() != kMetaTailBytes ? r.getString() : std::string();
+    double indexToWorld[16];
+    for (double& v : indexToWorld) {
+        v = r.get<double>();
+        if (!finite(v)) r.fail("the source transform is not finite");
+    }
+    const bool hasTransform = indexToWorld[15] != 0.0;
+    if (grid.empty() && extension.empty() && !hasTransform) return;
+    Provenance& p = source.provenance;
+    p.kind = "openvdb";
+    if (!grid.empty()) p.set("grid", grid);
+    if (hasTransform) p.setNumbers("index_to_world", indexToWorld, 16);
+    if (!extension.empty()) p.set("extension", extension);
 }
 
 void decodeMeta(Reader& r, Adf& a, std::uint32_t version) {
@@ -147,10 +175,23 @@ void decodeMeta(Reader& r, Adf& a, std::uint32_t version) {
     t.extend = r.get<double>(), t.subdivide = r.get<double>(), t.normals = r.get<double>();
     t.pack = r.get<double>(), t.hash = r.get<double>();
     a.source.description = r.getString(), a.source.file = r.getString();
-    a.source.gridName = r.getString(), a.source.voxelSize = r.get<double>();
-    // Version 1 files written before 268ca68 have no extension record (see the top of the file).
-    if (version >= 2 || r.remaining() != kMetaTailBytes) a.source.extension = r.getString();
-    for (double& v : a.source.indexToWorld) v = r.get<double>();
+    if (version >= 3) {
+        a.source.voxelSize = r.get<double>();
+        Provenance& p = a.source.provenance;
+        p.kind = r.getString();
+        const auto count = r.get<std::uint32_t>();
+        if (count > r.remaining() / 8)
+            r.fail("provenance record of " + std::to_string(count) + " fields");
+        for (std::uint32_t i = 0; i < count; ++i) {
+            std::string key = r.getString(), value = r.getString();
+            if (key.empty() || Provenance::isReservedKey(key) || p.find(key))
+                r.fail("bad provenance key '" + key + "'");
+            p.fields.emplace_back(std::move(key), std::move(value));
+        }
+        if (p.kind.empty() && count) r.fail("provenance fields without a kind");
+    } else {
+        decodeLegacySource(r, a.source, version);
+    }
     a.depth = r.get<std::int32_t>(), a.cellCount = r.get<std::uint64_t>();
     a.uniqueVoxels = r.get<std::uint64_t>();
     r.expectEnd();
@@ -168,8 +209,6 @@ void decodeMeta(Reader& r, Adf& a, std::uint32_t version) {
         !(finite(a.bound.relative) && a.bound.relative >= 0 && a.bound.relative < 1))
         r.fail("the error bound is not finite");
     if (!(finite(a.source.voxelSize) && a.source.voxelSize >= 0)) r.fail("bad source voxel size");
-    for (double v : a.source.indexToWorld)
-        if (!finite(v)) r.fail("the source transform is not finite");
 }
 
 void encodeHash(Writer& w, const Adf& a) {

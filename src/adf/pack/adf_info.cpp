@@ -88,9 +88,10 @@ std::string infoJson(const Adf& a) {
                     {"pack", t.pack},     {"hash", t.hash},           {"total", t.total()}};
     j["source"] = {{"description", a.source.description},
                    {"file", a.source.file},
-                   {"grid", a.source.gridName},
-                   {"voxel_size", a.source.voxelSize},
-                   {"extension", a.source.extension}};
+                   {"voxel_size", a.source.voxelSize}};
+    // The provenance record's fields beside SourceInfo's own (its keys never collide with them).
+    if (!a.source.provenance.kind.empty()) j["source"]["provenance"] = a.source.provenance.kind;
+    for (const auto& [key, value] : a.source.provenance.fields) j["source"][key] = value;
     j["content_digest"] = digestHex(contentDigest(a));
     // Invalid UTF-8 in a source path becomes U+FFFD rather than an exception.
     return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";

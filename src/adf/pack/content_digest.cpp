@@ -53,8 +53,10 @@ std::uint64_t contentDigest(const Adf& a) {
     d.put(o.isovalue), d.put(std::int32_t(o.samplesPerAxis)), d.put(o.sampleSafety);
     d.put(a.bound.absolute), d.put(a.bound.relative), d.put(std::uint8_t(a.bound.exact));
     d.put(a.bound.cappedLeaves), d.putString(a.bound.how);
-    d.putString(a.source.gridName), d.put(a.source.voxelSize), d.putString(a.source.extension);
-    for (double v : a.source.indexToWorld) d.put(v);
+    d.put(a.source.voxelSize), d.putString(a.source.provenance.kind);
+    d.put(std::uint32_t(a.source.provenance.fields.size()));
+    for (const auto& [key, value] : a.source.provenance.fields)
+        d.putString(key), d.putString(value);
     d.put(std::int32_t(a.depth)), d.put(a.cellCount), d.put(a.uniqueVoxels);
     d.put(a.seed0), d.put(a.seed1), d.put(a.rootFlags), d.putArray(a.cells), d.putArray(a.offsets);
     for (auto v : a.blockDim) d.put(v);

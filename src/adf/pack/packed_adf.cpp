@@ -1,6 +1,53 @@
 #include <adf/pack/packed_adf.h>
 
+#include <cstdio>
+#include <locale>
+#include <sstream>
+#include <stdexcept>
+
 namespace adf {
+
+const std::string* Provenance::find(const std::string& key) const {
+    for (const auto& [k, v] : fields)
+        if (k == key) return &v;
+    return nullptr;
+}
+
+void Provenance::set(const std::string& key, std::string value) {
+    if (key.empty() || isReservedKey(key))
+        throw std::invalid_argument("Provenance::set: '" + key + "' is not a record key");
+    for (auto& [k, v] : fields)
+        if (k == key) {
+            v = std::move(value);
+            return;
+        }
+    fields.emplace_back(key, std::move(value));
+}
+
+void Provenance::setNumbers(const std::string& key, const double* values, std::size_t n) {
+    std::string text;
+    char buf[32];
+    for (std::size_t i = 0; i < n; ++i) {
+        std::snprintf(buf, sizeof buf, "%.17g", values[i]);
+        text += (i ? " " : "") + std::string(buf);
+    }
+    set(key, std::move(text));
+}
+
+bool Provenance::numbers(const std::string& key, double* out, std::size_t n) const {
+    const std::string* text = find(key);
+    if (!text) return false;
+    std::istringstream in(*text);
+    in.imbue(std::locale::classic());
+    for (std::size_t i = 0; i < n; ++i)
+        if (!(in >> out[i])) return false;
+    in >> std::ws;
+    return in.eof();
+}
+
+bool Provenance::isReservedKey(const std::string& key) {
+    return key == "description" || key == "file" || key == "voxel_size" || key == "provenance";
+}
 
 std::vector<PackedCell> Adf::decodeCells() const {
     std::vector<PackedCell> out;

@@ -9,22 +9,38 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace adf {
 
-/// @brief Where the ADF came from, kept so an export can reproduce the source's frame.
+/// @brief What one kind of source knows of itself that the core does not: a record named by the
+/// plugin that wrote it (e.g. "openvdb": the grid name, OpenVDB's transform, the extension), kept,
+/// digested and printed by the core, read only by that plugin.
+struct Provenance {
+    std::string kind;                                        ///< who wrote the record; empty = none
+    std::vector<std::pair<std::string, std::string>> fields; ///< key, value; in the order set
+
+    /// The value of @p key, or nullptr.
+    [[nodiscard]] const std::string* find(const std::string& key) const;
+    /// Sets @p key (replacing its value if present). @throw std::invalid_argument for an empty key
+    /// or one SourceInfo uses itself (isReservedKey).
+    void set(const std::string& key, std::string value);
+    /// Sets @p key to @p n numbers, written so that they read back exactly.
+    void setNumbers(const std::string& key, const double* values, std::size_t n);
+    /// Reads @p n numbers of @p key into @p out; false if absent or not exactly @p n numbers.
+    [[nodiscard]] bool numbers(const std::string& key, double* out, std::size_t n) const;
+    /// Keys the record may not use: `adf info --json` lists the fields beside SourceInfo's own.
+    [[nodiscard]] static bool isReservedKey(const std::string& key);
+    bool operator==(const Provenance& o) const { return kind == o.kind && fields == o.fields; }
+};
+
+/// @brief Where the ADF came from.
 struct SourceInfo {
     std::string description; ///< what the field said of itself
     std::string file;        ///< source path, if any
-    std::string gridName;    ///< VDB grid name, if any
-    double voxelSize = 0.0;  ///< source voxel size in world units (0 = none)
-    std::string extension;   ///< how the source was extended beyond its band ("fast-sweeping:2",
-                             ///< "exact"; empty = not extended), so a check rebuilds the same field
-    /// Source index-to-world transform, row-major 4x4 (OpenVDB convention: world = [i j k 1] * M);
-    /// all zero when the source had none.
-    std::array<double, 16> indexToWorld{};
-    [[nodiscard]] bool hasTransform() const { return indexToWorld[15] != 0.0; }
+    double voxelSize = 0.0;  ///< the source lattice's spacing in world units (0 = none)
+    Provenance provenance;   ///< what only the source's plugin reads
 };
 
 /// @brief One cell of a packed ADF's cell table, decoded.

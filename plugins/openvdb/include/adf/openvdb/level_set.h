@@ -86,7 +86,7 @@ struct ImportedField {
     /// The sparse source field (vdb::SourceField, source_field.h): the band's near grid and the
     /// far lattice, piecewise trilinear on the source voxels; its domain() is the ADF's cube.
     std::unique_ptr<DistanceField> field;
-    SourceInfo source; ///< file, grid name, voxel size, index-to-world
+    SourceInfo source; ///< file, voxel size, provenance (VdbProvenance)
     ExtendMethod method = ExtendMethod::FastSweeping;
     double extendSeconds = 0.0;   ///< wall-clock time of the band extension
     double loadSeconds = 0.0;     ///< reading (and meshing) before the extension

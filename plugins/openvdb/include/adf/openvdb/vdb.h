@@ -6,6 +6,7 @@
 
 #include <adf/openvdb/level_set.h>
 #include <adf/openvdb/mesh.h>
+#include <adf/openvdb/provenance.h>
 #include <adf/openvdb/source_field.h>
 
 #include <openvdb/openvdb.h>
