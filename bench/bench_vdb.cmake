@@ -85,3 +85,20 @@ if(ADF_BUILD_TESTS)
             for p in error_vs_bytes depth scaling queries; do test -s '${smoke}/bench/'$p.png; done")
     set_tests_properties(bench_smoke PROPERTIES LABELS slow TIMEOUT 120)
 endif()
+
+# bench/gpu.sh end to end in its llvmpipe form (--quick: one tiny input, a 64x64 frame, two timed
+# frames), so the GPU script cannot rot: the table must name the GL renderer and give every method
+# finite positive times (bench/gpu_table.py --check).
+if(ADF_BUILD_TESTS AND TARGET adf::render)
+    set(gpu_out ${CMAKE_CURRENT_BINARY_DIR}/gpu_quick)
+    add_test(NAME bench_gpu_quick
+        COMMAND bash -c "set -e
+            rm -rf '${gpu_out}'
+            '${PROJECT_SOURCE_DIR}/bench/gpu.sh' --quick --bin '${CMAKE_CURRENT_BINARY_DIR}' --out '${gpu_out}'
+            /usr/bin/python3 '${PROJECT_SOURCE_DIR}/bench/gpu_table.py' --check '${gpu_out}/gpu.json'
+            for s in '| adf-gl |' '| dense-gl |' '| pnanovdb-gl |' 'GL renderer: **'; do
+                grep -qF \"$s\" '${gpu_out}/gpu.md' || { echo \"gpu.md lacks: $s\"; exit 1; }
+            done
+            head -1 '${gpu_out}/gpu.csv' | grep -q '^gl_renderer,gl_vendor,gl_version,input,'")
+    set_tests_properties(bench_gpu_quick PROPERTIES LABELS gl TIMEOUT 120)
+endif()

@@ -14,13 +14,14 @@
 //   (the same with coherence off: every cell search from the root),
 //   openvdb-lsri (tools::LevelSetRayIntersector, hit point and normal), nanovdb-zc
 //   (nanovdb::ZeroCrossing, normal by central differences), all on the same camera rays.
-// - BM_Frame/<mesh>@<res>/<view>/<method>: one W x W frame of a GL sphere tracer, wall clock of
-//   draw and read-back, the GL timer query as a counter (--gl, where an OpenGL 4.5 context
-//   exists; llvmpipe here). Methods: adf-gl (the project's ray caster, GlRenderer::render) and its
-//   peers (gl_peers.h), the same sphere tracing on the same rays, tolerance and iteration cap:
-//   dense-gl (the extended grid resampled into a dense R32F 3D texture over the ADF's domain,
-//   GL_LINEAR), pnanovdb-gl (the band grid's NanoVDB in a storage buffer, read through
-//   PNanoVDB.h, trilinear by hand) and pnanovdb-extended-gl (the same on the extended grid).
+// - BM_Frame/<mesh>@<res>/<view>/<method>/<W>x<H>: one frame of a GL sphere tracer (W x W, or
+//   each --gl-sizes), wall clock of draw and read-back, the GL timer query's median as a counter
+//   (--gl, where an OpenGL 4.5 context exists; llvmpipe here), after --gl-warmup untimed frames.
+//   Methods: adf-gl (the project's ray caster, GlRenderer::render) and its peers (gl_peers.h), the
+//   same sphere tracing on the same rays, tolerance and iteration cap: dense-gl (the extended grid
+//   resampled into a dense R32F 3D texture over the ADF's domain, GL_LINEAR), pnanovdb-gl (the band
+//   grid's NanoVDB in a storage buffer, read through PNanoVDB.h, trilinear by hand) and
+//   pnanovdb-extended-gl (the same on the extended grid).
 //
 // Set-up (level set, extension, build, point sets, reference values, hit masks) is untimed.
 //
@@ -30,6 +31,8 @@
 //   adf_bench_vdb --mesh armadillo.off --res 128 [--points 10000000] [--frame 512]
 //                 [--threads 1,2] [--views front,iso] [--sets band,box,path] [--gl]
 //                 [--gl-png DIR (last GL frames, DIR/<mesh>@<res>_<view>_<method>.png)]
+//                 [--gl-only (BM_Frame only: no point sets, no CPU rays; bench/gpu.sh)]
+//                 [--gl-sizes 512x512,1920x1080] [--gl-frames 3] [--gl-warmup 1]
 //                 [--csv sweep.csv --memory-csv memory.csv --scaling-csv scaling.csv
 //                  sweep options] [benchmark flags]
 
@@ -78,6 +81,10 @@ struct Options {
     std::vector<std::string> views{"front", "iso"};
     std::vector<std::string> sets{"band", "box", "path"};
     bool gl = false;
+    bool glOnly = false;                      ///< no point queries, no CPU rays
+    std::vector<std::pair<int, int>> glSizes; ///< GL frame sizes (empty: frame x frame)
+    int glFrames = 3;                         ///< timed GL frames per benchmark
+    int glWarmup = 1;                         ///< untimed GL frames first (shader JIT, upload)
     std::string glPng; ///< folder for each GL method's last frame (empty: none)
     SweepOptions sweep;
     SweepOutputs sweepOut;
@@ -387,13 +394,15 @@ using GlFrameFn = std::function<std::pair<render::Image, double>()>;
 // so the timer query is a counter. adf-gl reads back every AOV (32 bytes a pixel), the peers
 // colour, depth and iterations (12 bytes a pixel).
 void glBenchmark(benchmark::State& state, const GlJob* j, const std::string method, GlFrameFn frame,
-                 std::uint64_t bytes) {
+                 std::uint64_t bytes, int warmup) {
     render::Image img = frame().first; // shader JIT and upload, untimed
-    std::vector<double> gpu;
+    for (int i = 1; i < warmup; ++i) img = frame().first;
+    std::vector<double> gpu, wall;
     for (auto _ : state) {
         const auto t0 = Clock::now();
         auto [image, gpuMs] = frame();
-        state.SetIterationTime(secondsSince(t0));
+        wall.push_back(secondsSince(t0));
+        state.SetIterationTime(wall.back());
         img = std::move(image);
         gpu.push_back(gpuMs);
     }
@@ -410,6 +419,7 @@ void glBenchmark(benchmark::State& state, const GlJob* j, const std::string meth
     const double n = double(img.pixelCount());
     state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(img.pixelCount()));
     state.counters["gpu_timer_ms"] = median(gpu);
+    state.counters["wall_ms_median"] = 1e3 * median(wall);
     state.counters["hit_fraction"] = double(hits) / n;
     state.counters["agree_with_adf"] = double(agree) / n;
     state.counters["depth_diff_med_vox"] = median(dt) / j->s->in.voxelSize;
@@ -441,31 +451,32 @@ std::vector<std::pair<std::string, GlPeerTracer*>> makePeers(const Setup& s) {
     return peers;
 }
 
-void registerGl(Setup* sp, const render::Camera& camera, const std::string& view, int w,
-                const std::vector<std::pair<std::string, GlPeerTracer*>>& peers) {
+void registerGl(Setup* sp, const render::Camera& camera, const std::string& view, int w, int h,
+                const Options& o, const std::vector<std::pair<std::string, GlPeerTracer*>>& peers) {
     gRenderers.push_back(std::make_unique<render::GlRenderer>(sp->adf));
     render::GlRenderer* r = gRenderers.back().get();
     auto j = std::make_unique<GlJob>();
     j->s = sp;
-    j->label = sp->in.label() + "_" + view;
+    const std::string size = std::to_string(w) + "x" + std::to_string(h);
+    j->label = sp->in.label() + "_" + view + "_" + size;
     j->camera = camera;
-    j->setup = render::traceSetup(sp->adf, r->range(), j->camera, {}, w, w, true);
-    j->adf = r->render(j->camera, {}, w, w);
+    j->setup = render::traceSetup(sp->adf, r->range(), j->camera, {}, w, h, true);
+    j->adf = r->render(j->camera, {}, w, h);
     j->adfBytes = r->gpuBytes();
     GlJob* jp = j.get();
     gGlJobs.push_back(std::move(j));
     const std::string prefix = "BM_Frame/" + sp->in.label() + "/" + view + "/";
     auto add = [&](const std::string& method, GlFrameFn fn, std::uint64_t bytes) {
-        benchmark::RegisterBenchmark((prefix + method).c_str(), glBenchmark, jp, method,
-                                     std::move(fn), bytes)
-            ->Iterations(3)
+        benchmark::RegisterBenchmark((prefix + method + "/" + size).c_str(), glBenchmark, jp,
+                                     method, std::move(fn), bytes, o.glWarmup)
+            ->Iterations(o.glFrames)
             ->UseManualTime()
             ->Unit(benchmark::kMillisecond);
     };
     add(
         "adf-gl",
-        [r, jp, w] {
-            render::Image img = r->render(jp->camera, {}, w, w);
+        [r, jp, w, h] {
+            render::Image img = r->render(jp->camera, {}, w, h);
             return std::make_pair(std::move(img), r->lastGpuMilliseconds());
         },
         jp->adfBytes);
@@ -562,9 +573,10 @@ void registerInput(const Options& o, const std::string& mesh, int res) {
                            {"adf-cpu-naive", adfNaiveFrame},
                            {"openvdb-lsri", vdbFrame},
                            {"nanovdb-zc", nanoFrame}};
-            for (const auto& tr : tracers) j->frames[tr.name] = tr.fn(*j, o.frame);
+            if (!o.glOnly)
+                for (const auto& tr : tracers) j->frames[tr.name] = tr.fn(*j, o.frame);
             RayJob* jp = j.get();
-            for (int t : o.threads)
+            for (int t : o.glOnly ? std::vector<int>{} : o.threads)
                 for (const auto& tr : tracers) {
                     const std::string name = "BM_Rays/" + label + "/" + view + "/" + tr.name +
                                              "/threads:" + std::to_string(t);
@@ -580,7 +592,8 @@ void registerInput(const Options& o, const std::string& mesh, int res) {
                     peers = makePeers(*sp);
                     peersMade = true;
                 }
-                registerGl(sp, j->camera, view, o.frame, peers);
+                for (const auto& [w, h] : o.glSizes)
+                    registerGl(sp, j->camera, view, w, h, o, peers);
             }
 #endif
             gRayJobs.push_back(std::move(j));
@@ -622,6 +635,25 @@ int main(int argc, char** argv) {
                 o.sets = splitList(value());
             } else if (k == "--gl") {
                 o.gl = true;
+            } else if (k == "--gl-only") {
+                o.glOnly = true;
+            } else if (k == "--gl-sizes") {
+                for (const auto& s : splitList(value())) {
+                    const auto x = s.find('x');
+                    int w = 0, h = 0;
+                    if (x != std::string::npos) {
+                        w = std::atoi(s.substr(0, x).c_str());
+                        h = std::atoi(s.substr(x + 1).c_str());
+                    }
+                    if (w < 1 || h < 1 || w > 16384 || h > 16384)
+                        throw InputError("adf_bench_vdb: --gl-sizes wants WxH (1..16384), not '" +
+                                         s + "'");
+                    o.glSizes.emplace_back(w, h);
+                }
+            } else if (k == "--gl-frames" || k == "--gl-warmup") {
+                const int n = std::atoi(value().c_str());
+                if (n < 1) throw InputError("adf_bench_vdb: " + k + " wants a count >= 1");
+                (k == "--gl-frames" ? o.glFrames : o.glWarmup) = n;
             } else if (k == "--gl-png") {
                 o.glPng = value();
             } else if (k == "--csv") {
@@ -637,6 +669,13 @@ int main(int argc, char** argv) {
             }
         }
         if (o.meshes.empty()) throw InputError("adf_bench_vdb: --mesh is required");
+        if (o.glOnly) {
+            o.gl = true;
+            o.sets.clear();
+            if (sweepCsv || memoryCsv || scalingCsv)
+                throw InputError("adf_bench_vdb: --gl-only runs no sweep (no --csv)");
+        }
+        if (o.glSizes.empty()) o.glSizes.emplace_back(o.frame, o.frame);
         o.sweepOut = {sweepCsv.get(), memoryCsv.get(), scalingCsv.get()};
         const Machine m = machine();
         benchmark::AddCustomContext("cpu_model", m.cpu);
@@ -648,9 +687,16 @@ int main(int argc, char** argv) {
             try {
                 gGl = std::make_unique<render::OffscreenContext>();
                 benchmark::AddCustomContext("gl", gGl->describe());
+                for (const auto& [key, name] : {std::pair{"gl_vendor", GL_VENDOR},
+                                                {"gl_renderer", GL_RENDERER},
+                                                {"gl_version", GL_VERSION}}) {
+                    const auto* v = reinterpret_cast<const char*>(glGetString(name));
+                    benchmark::AddCustomContext(key, v ? v : "?");
+                }
                 gGlPng = o.glPng;
                 if (!gGlPng.empty()) std::filesystem::create_directories(gGlPng);
             } catch (const std::exception& e) {
+                if (o.glOnly) throw; // nothing else to measure
                 std::fprintf(stderr, "adf_bench_vdb: no GL frame times (%s)\n", e.what());
             }
         }

@@ -641,6 +641,9 @@ def main():
     if os.path.exists(growth):
         md.append(open(growth).read().strip() + "\n")
 
+    # ---- 7. GL frame rates on a GPU (bench/gpu.sh writes its table; kept across runs)
+    md.append(gpu_section(os.path.join(os.path.dirname(a.out), "bench", "gpu", "gpu.md")))
+
     # ---- Findings
     md.append("## Where adf wins and where it loses\n")
     md.append(findings(sweep, memory, query_rows, ray_rows, frame_rows) + "\n")
@@ -649,6 +652,32 @@ def main():
 
     with open(a.out, "w") as f:
         f.write("\n".join(md))
+
+
+def gpu_section(table):
+    """How to measure GL frame rates on a GPU machine, and bench/gpu.sh's last table if any."""
+    md = ["## 7. GL frame rates on a GPU (bench/gpu.sh)\n",
+          "On a machine with a GPU (NVIDIA: its EGL device; `src/render/gl_context.h` prefers a "
+          "hardware EGL device to Mesa's llvmpipe, `ADF_EGL_DEVICE=<index>` or `=surfaceless` "
+          "picks one), run\n",
+          "    bench/gpu.sh                # builds build/ first if adf_bench_vdb is missing\n",
+          "It traces armadillo, fandisk, knot1 and ChineseDragon-10kv at 256 and 512 voxels, at "
+          "512×512 and 1920×1080, with adf-gl and its peers of §4 on the same rays "
+          "(`adf_bench_vdb --gl-only`), times each frame with a `GL_TIME_ELAPSED` timer query "
+          "(5 warm-up frames excluded, median of 50) and writes "
+          "[`bench/gpu/gpu.md`](bench/gpu/gpu.md) (with `gpu.csv`, `gpu.json`): the GL renderer, "
+          "vendor and driver, ms and Hz for each method and each peer's time over adf-gl's. The "
+          "paper reports 68–108 Hz at 512² on a GeForce 8800 GTX; the goal on a current "
+          "datacentre GPU is ≥ 2000 Hz at 512². `bench/gpu.sh --quick` (one tiny input, 64×64, "
+          "on llvmpipe) is the CTest test `bench_gpu_quick` (label `gl`), so the script is run "
+          "in CI.\n"]
+    if not os.path.exists(table):
+        md.append("No table yet: bench/gpu.sh has not been run.\n")
+        return "\n".join(md)
+    body = open(table).read().split("\n", 1)[1].strip()  # its own title off
+    md.append("The last table it wrote:\n")
+    md.append(body.replace("\n# ", "\n### ") + "\n")
+    return "\n".join(md)
 
 
 GL_PEERS = (("dense-gl", "dense"), ("pnanovdb-gl", "NanoVDB band"),

@@ -1,7 +1,9 @@
-// Headless OpenGL through EGL (PLATFORM.md): the surfaceless Mesa platform with a context made
-// without a config (EGL_KHR_no_config_context) and current with no surface; on drivers without
-// it, an EGL device display and a 1x1 pbuffer. libepoxy loads every entry point; the EXT form of
-// eglGetPlatformDisplay is used because epoxy aborts on the EGL 1.5 one before a display exists.
+// Headless OpenGL through EGL (PLATFORM.md): a hardware EGL device (a GPU) where there is one,
+// else the surfaceless Mesa platform (llvmpipe), with a context made without a config
+// (EGL_KHR_no_config_context) and current with no surface; on drivers without those, a 1x1
+// pbuffer. ADF_EGL_DEVICE overrides the choice (openDisplay). libepoxy loads every entry point; the
+// EXT form of eglGetPlatformDisplay is used because epoxy aborts on the EGL 1.5 one before a
+// display exists.
 
 #include "gl_context.h"
 
@@ -10,6 +12,7 @@
 #include <epoxy/egl.h>
 #include <epoxy/gl.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <sstream>
 #include <vector>
@@ -33,27 +36,74 @@ std::string eglErrorText(const char* what) {
     return os.str();
 }
 
+EGLDisplay initialized(EGLDisplay d) {
+    return d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr) ? d : EGL_NO_DISPLAY;
+}
+
+EGLDisplay surfacelessDisplay(const char* client) {
+    if (!hasExtension(client, "EGL_MESA_platform_surfaceless") ||
+        !hasExtension(client, "EGL_EXT_platform_base"))
+        return EGL_NO_DISPLAY;
+    return initialized(
+        eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr));
+}
+
+std::vector<EGLDeviceEXT> eglDevices(const char* client) {
+    if (!hasExtension(client, "EGL_EXT_device_enumeration") ||
+        !hasExtension(client, "EGL_EXT_platform_device"))
+        return {};
+    EGLDeviceEXT devices[16];
+    EGLint count = 0;
+    if (!eglQueryDevicesEXT(16, devices, &count)) return {};
+    return std::vector<EGLDeviceEXT>(devices, devices + count);
+}
+
+/// Mesa's software device (llvmpipe) says so in its extensions; a GPU's device does not.
+bool isSoftware(EGLDeviceEXT device) {
+    return hasExtension(eglQueryDeviceStringEXT(device, EGL_EXTENSIONS),
+                        "EGL_MESA_device_software");
+}
+
+EGLDisplay deviceDisplay(EGLDeviceEXT device) {
+    return initialized(eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, device, nullptr));
+}
+
+/// ADF_EGL_DEVICE picks the display: "surfaceless" (Mesa's, llvmpipe) or an EGL device's index
+/// (0, 1, ...). Unset or "auto": the first hardware EGL device (a GPU; with libglvnd Mesa's
+/// surfaceless platform is offered beside the NVIDIA driver and would give llvmpipe), else Mesa's
+/// surfaceless platform, else any EGL device, else the default display.
 EGLDisplay openDisplay() {
     const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
-    if (hasExtension(client, "EGL_MESA_platform_surfaceless") &&
-        hasExtension(client, "EGL_EXT_platform_base")) {
-        EGLDisplay d =
-            eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
-        if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) return d;
+    const std::vector<EGLDeviceEXT> devices = eglDevices(client);
+    const char* env = std::getenv("ADF_EGL_DEVICE");
+    const std::string choice = env ? env : "auto";
+    if (choice == "surfaceless") {
+        if (EGLDisplay d = surfacelessDisplay(client)) return d;
+        throw GpuError(eglErrorText("ADF_EGL_DEVICE=surfaceless: Mesa's surfaceless EGL "
+                                    "platform could not be opened"));
     }
-    if (hasExtension(client, "EGL_EXT_device_enumeration") &&
-        hasExtension(client, "EGL_EXT_platform_device")) {
-        EGLDeviceEXT devices[16];
-        EGLint count = 0;
-        if (eglQueryDevicesEXT(16, devices, &count))
-            for (EGLint i = 0; i < count; ++i) {
-                EGLDisplay d =
-                    eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
-                if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) return d;
-            }
+    if (choice != "auto") {
+        char* end = nullptr;
+        const long i = std::strtol(choice.c_str(), &end, 10);
+        if (choice.empty() || *end != '\0' || i < 0)
+            throw GpuError("OpenGL offscreen context: ADF_EGL_DEVICE='" + choice +
+                           "' is not auto, surfaceless or an EGL device index");
+        if (std::size_t(i) >= devices.size())
+            throw GpuError("OpenGL offscreen context: ADF_EGL_DEVICE=" + choice +
+                           " but EGL lists " + std::to_string(devices.size()) + " devices");
+        if (EGLDisplay d = deviceDisplay(devices[std::size_t(i)])) return d;
+        throw GpuError(eglErrorText(("ADF_EGL_DEVICE=" + choice +
+                                     ": that EGL device's display "
+                                     "could not be initialised")
+                                        .c_str()));
     }
-    EGLDisplay d = eglGetDisplay(EGL_DEFAULT_DISPLAY);
-    if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) return d;
+    for (EGLDeviceEXT dev : devices)
+        if (!isSoftware(dev))
+            if (EGLDisplay d = deviceDisplay(dev)) return d;
+    if (EGLDisplay d = surfacelessDisplay(client)) return d;
+    for (EGLDeviceEXT dev : devices)
+        if (EGLDisplay d = deviceDisplay(dev)) return d;
+    if (EGLDisplay d = initialized(eglGetDisplay(EGL_DEFAULT_DISPLAY))) return d;
     throw GpuError(eglErrorText("no EGL display could be opened (is Mesa's libEGL installed?)"));
 }
 

@@ -4,10 +4,11 @@
 
 namespace adf::render {
 
-/// @brief A headless OpenGL 4.5 core context through EGL, made current on construction: Mesa's
-/// surfaceless platform where it exists (llvmpipe needs no display), else the first EGL device
-/// (the NVIDIA driver on a GPU machine), else the default display. It has no window surface: the
-/// renderer draws into its own framebuffer object.
+/// @brief A headless OpenGL 4.5 core context through EGL, made current on construction: the first
+/// hardware EGL device (the NVIDIA driver on a GPU machine), else Mesa's surfaceless platform
+/// (llvmpipe needs no display), else any EGL device, else the default display. The environment
+/// variable ADF_EGL_DEVICE overrides that: "surfaceless" (Mesa, llvmpipe) or an EGL device index.
+/// It has no window surface: the renderer draws into its own framebuffer object.
 /// @note One context per thread; it stays current on the creating thread until destroyed.
 class OffscreenContext {
 public:
