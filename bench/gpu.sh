@@ -27,10 +27,10 @@ sizes="512x512 1920x1080"
 frames=50
 warmup=5
 views=front
-quick=0
+command="bench/gpu.sh${*:+ $*}" # as the table cites it
 # --quick sets the defaults; options after or before it override them.
 for a in "$@"; do
-    [[ $a == --quick ]] && { quick=1; meshes=knot1; resolutions=32; sizes=64x64; frames=2; warmup=1; }
+    [[ $a == --quick ]] && { meshes=knot1; resolutions=32; sizes=64x64; frames=2; warmup=1; }
 done
 while [[ $# -gt 0 ]]; do
     case $1 in
@@ -92,8 +92,6 @@ start=$(date +%s)
     --benchmark_filter=BM_Frame --benchmark_out="$tmp/frames.json" --benchmark_out_format=json >&2
 end=$(date +%s)
 
-command="bench/gpu.sh"
-((quick)) && command+=" --quick"
 /usr/bin/python3 "$root/bench/gpu_table.py" --raw "$tmp/frames.json" --out "$tmp" \
     --command "$command" --seconds "$((end - start))" \
     --commit "$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)"
