@@ -63,6 +63,10 @@ def fmt(v, digits=2):
     return "–" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{digits}f}"
 
 
+def hz(v):
+    return fmt(v, 0 if v is not None and v >= 100 else 1)
+
+
 def markdown(ctx, rows, a):
     gl = ctx["gl"]
     soft = is_software(gl["renderer"])
@@ -89,8 +93,8 @@ def markdown(ctx, rows, a):
     md.append("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
         md.append(f"| {r['size']} | {r['input']} | {r['view']} | {r['method']} | "
-                  f"{fmt(r['gpu_ms'], 3)} | {fmt(r['gpu_hz'], 0)} | {fmt(r['gpu_ratio'])} | "
-                  f"{fmt(r['wall_ms'], 3)} | {fmt(r['wall_hz'], 0)} | {fmt(r['wall_ratio'])} | "
+                  f"{fmt(r['gpu_ms'], 3)} | {hz(r['gpu_hz'])} | {fmt(r['gpu_ratio'])} | "
+                  f"{fmt(r['wall_ms'], 3)} | {hz(r['wall_hz'])} | {fmt(r['wall_ratio'])} | "
                   f"{fmt(r['hit_fraction'], 3)} | {fmt(r['agree_with_adf'], 4)} | "
                   f"{fmt(r['gpu_mib'], 1)} | {r['frames']} |")
     return "\n".join(md) + "\n"
