@@ -5,6 +5,7 @@
 # 4 check failed), messages on stderr, and that a failed command leaves no output file behind.
 set -u
 CASE=$1 ADF=$2 MESHES=$3 INPUTS=$4 WORK=$5
+FUZZ=$(cd "$(dirname "${BASH_SOURCE[0]}")/../fuzz" && pwd)
 rm -rf "$WORK" && mkdir -p "$WORK" && cd "$WORK" || exit 1
 FAILURES=0
 
@@ -98,9 +99,8 @@ bad_input)
 corrupt_vdb)
     # Files that crash OpenVDB's own reader (tests/fuzz/openvdb_findings) and the fuzz_vdb
     # regressions: refused as corrupt with exit 2, one line naming the file, no output.
-    fuzz=$(cd "$(dirname "$0")/../fuzz" && pwd)
     n=0
-    for f in "$fuzz"/openvdb_findings/*.vdb "$fuzz"/regressions/fuzz_vdb/*.vdb; do
+    for f in "$FUZZ"/openvdb_findings/*.vdb "$FUZZ"/regressions/fuzz_vdb/*.vdb; do
         [ -f "$f" ] || continue
         n=$((n + 1))
         name=$(basename "$f")
@@ -109,7 +109,7 @@ corrupt_vdb)
             { fail "$name: not refused as corrupt"; sed 's/^/  stderr: /' err.txt >&2; }
         expect_one_line_err
     done
-    [ "$n" -ge 3 ] || fail "only $n corrupt files found in $fuzz"
+    [ "$n" -ge 3 ] || fail "only $n corrupt files found in $FUZZ"
     expect_only
     ;;
 same_file)
