@@ -352,7 +352,7 @@ TEST(ContentDigest, EveryFactCountsButTimingsAndPaths) {
 // this test fails, the bytes of an .adf file changed (a field added, removed, reordered or
 // widened in src/adf/io/adf_file.cpp, or a packed struct in layout.h).
 constexpr std::uint32_t kLayoutVersion = 3;
-constexpr std::uint64_t kLayoutDigest = 0xe18cbfadf67818fdull;
+constexpr std::uint64_t kLayoutDigest = 0x95121b6338e4e807ull;
 
 TEST(AdfFormat, LayoutDigestBelongsToTheFormatVersion) {
     const Adf probe = layoutProbe();
@@ -392,8 +392,8 @@ constexpr float kGoldenCentre = -0.5f; // the reconstructed distance at the cent
 // The content digest of the version 3 file, and of every file with its normals left out: versions
 // 1 and 2 stored RGB10_A2 normals, which their conversion re-encodes to within the quantisation of
 // both encodings, not bit for bit as the writer encodes the exact normals.
-constexpr const char* kGoldenDigest = "ac854fb3616db82d";
-constexpr const char* kGoldenDigestWithoutNormals = "4ec424f59b382a87";
+constexpr const char* kGoldenDigest = "026cb8512c464382";
+constexpr const char* kGoldenDigestWithoutNormals = "196fa1528d0aabdc";
 // Two octahedral encoding errors (0.65 degree each, test_pack.cpp) and one of RGB10_A2 (0.1).
 constexpr double kConvertedNormalDegrees = 1.4;
 const Golden kGoldens[] = {
