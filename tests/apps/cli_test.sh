@@ -273,7 +273,13 @@ tetmesh)
     grep -q "<VTKFile" s.vtu || fail "s.vtu is not VTK XML"
     grep -q '^\$MeshFormat' s.msh || fail "s.msh is not Gmsh"
     [ "$(head -1 s.ele | cut -d' ' -f2)" = 4 ] || fail "s.ele is not a TetGen .ele"
-    expect_only s.adf s.vtu s.msh s.mesh s.node s.ele
+    # A sequence: every frame meshed, then skipped while up to date; --json is for one file.
+    cp s.adf f.0001.adf; cp s.adf f.0002.adf
+    run 0 tetmesh 'f.####.adf' 't.$F4.vtu'; expect_out "2 frames: 2 written"
+    expect_out "frame 2: wrote t.0002.vtu"
+    run 0 tetmesh 'f.####.adf' 't.$F4.vtu' --frames 2; expect_out "1 up to date"
+    run 1 tetmesh 'f.####.adf' 't.$F4.vtu' --json; expect_err "not a sequence"
+    expect_only s.adf s.vtu s.msh s.mesh s.node s.ele f.0001.adf f.0002.adf t.0001.vtu t.0002.vtu
     ;;
 tetmesh_errors)
     run 0 build sphere -o s.adf --max-depth 4

@@ -1,6 +1,7 @@
 // adf tetmesh: a tetrahedral mesh of an ADF's interior (plugins/tetgen).
 
 #include "cli.h"
+#include "frames.h"
 
 #include <adf/adf.h>
 #include <adf/tetgen/tetmesh.h>
@@ -12,6 +13,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 namespace adf::cli {
 
@@ -34,6 +36,33 @@ void writeSurface(const tet::SurfaceMesh& surface, const std::string& path) {
     vdb::writeMesh(file, path, true);
 }
 #endif
+
+/// One file: IN's surface (extracted and remeshed, or read as it is), tetrahedralized into OUT
+/// (and the surface into @p surfaceOut if named); the report of what was made.
+tet::TetMeshReport tetmeshOne(const std::string& in, const std::string& out,
+                              const std::string& surfaceOut, const tet::TetMeshOptions& options,
+                              const ProgressFn& progress) {
+    tet::TetMeshReport report;
+    tet::SurfaceMesh surface;
+#ifdef ADF_HAVE_OPENVDB
+    if (vdb::isMeshPath(in)) {
+        surface = readSurface(in);
+        report.edgeLength = options.edgeLength;
+        if (const tet::SurfaceTopology t = tet::surfaceTopology(surface); !t.isClosedManifold())
+            throw InputError(in + " is not a closed 2-manifold: " + t.problem());
+    } else
+#endif
+        surface = tet::tetSurface(loadAdf(in), options, report, progress);
+#ifdef ADF_HAVE_OPENVDB
+    // Before TetGen runs, so that a surface TetGen rejects can be looked at.
+    if (!surfaceOut.empty()) writeSurface(surface, surfaceOut);
+#else
+    (void)surfaceOut;
+#endif
+    const tet::TetMesh mesh = tet::tetmeshSurface(surface, options, report, progress);
+    tet::writeTetMesh(mesh, out);
+    return report;
+}
 
 } // namespace
 
@@ -80,11 +109,32 @@ int runTetmesh(const std::vector<std::string>& args) {
     app.add_option("--surface", surfaceOut,
                    "also write the remeshed surface TetGen was given (.off .obj .stl .ply)");
 #endif
-    app.add_flag("--json", json, "print the report as one JSON object");
+    app.add_flag("--json", json, "print the report as one JSON object (single files)");
+    FrameFlags frameFlags;
+    addFrameFlags(app, frameFlags);
     if (const int code = parse(app, args); code >= 0) return code;
     if (size != "edge" && size != "auto")
         throw UsageError("--size must be edge or auto, got '" + size + "'");
     options.autoSize = size == "auto";
+    if (isFrameSequence(in, out)) {
+        if (json || !surfaceOut.empty())
+            throw UsageError("--json and --surface are for one file, not a sequence");
+        if (!tet::isTetMeshPath(out))
+            throw InputError("unknown output format of '" + out +
+                             "' (use .vtu, .msh, .mesh or .node)");
+        // One frame at a time: TetGen runs in a forked child, and a fork while other frames'
+        // threads hold the allocator's locks could leave the child waiting on them.
+        return runFrameSequence({"tetmesh", 8.0, 1}, in, out, frameFlags,
+                                [&](const std::string& frameIn, const std::string& frameOut) {
+                                    const tet::TetMeshReport r =
+                                        tetmeshOne(frameIn, frameOut, {}, options, {});
+                                    std::ostringstream line;
+                                    line << "wrote " << frameOut << " (" << r.quality.tets
+                                         << " tets, "
+                                         << "min dihedral " << r.quality.minDihedral << " deg)";
+                                    return FrameOutcome{line.str(), {}};
+                                });
+    }
     if (!std::filesystem::exists(in)) throw IoError("cannot open '" + in + "': no such file");
     if (!tet::isTetMeshPath(out))
         throw InputError("unknown output format of '" + out + "' (use .vtu, .msh, .mesh or .node)");
@@ -95,25 +145,9 @@ int runTetmesh(const std::vector<std::string>& args) {
                          " is the input; refusing to "
                          "overwrite it");
 
-    tet::TetMeshReport report;
-    tet::SurfaceMesh surface;
-    const ProgressFn progress = terminalProgress("tetmesh");
-#ifdef ADF_HAVE_OPENVDB
-    if (vdb::isMeshPath(in)) {
-        surface = readSurface(in);
-        report.edgeLength = options.edgeLength;
-        if (const tet::SurfaceTopology t = tet::surfaceTopology(surface); !t.isClosedManifold())
-            throw InputError(in + " is not a closed 2-manifold: " + t.problem());
-    } else
-#endif
-        surface = tet::tetSurface(loadAdf(in), options, report, progress);
-#ifdef ADF_HAVE_OPENVDB
-    // Before TetGen runs, so that a surface TetGen rejects can be looked at.
-    if (!surfaceOut.empty()) writeSurface(surface, surfaceOut);
-#endif
-    const tet::TetMesh mesh = tet::tetmeshSurface(surface, options, report, progress);
+    const tet::TetMeshReport report =
+        tetmeshOne(in, out, surfaceOut, options, terminalProgress("tetmesh"));
     endProgress();
-    tet::writeTetMesh(mesh, out);
     std::cout << (json ? tet::reportJson(report) : tet::reportText(report));
     if (!json) std::cout << "wrote        " << out << "\n";
     return kOk;
