@@ -1,5 +1,7 @@
 #include "render_test_util.h"
 
+#include <render/trace_setup.h>
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -37,6 +39,36 @@ std::string checkGolden(const render::Image& image, const std::string& name) {
        << d.withinFraction * 100.0 << "% of pixels within 2/255 (need 99.5%), max difference "
        << d.maxDiff << "/255 (need <= 32); wrote " << actual << " and " << diff;
     return os.str();
+}
+
+MorphPixels checkMorphPixels(const render::CpuTracer& tracer, const Adf& a, const Adf& b,
+                             const render::Camera& cam, double t, int size,
+                             const std::function<double(const Vec3&, double)>& truth, double reach,
+                             int steps) {
+    render::RenderSettings s;
+    s.morphT = t;
+    const render::Image img = tracer.render(cam, s, size, size);
+    const render::TraceSetup setup =
+        render::traceSetup(a, tracer.range(), cam, s, size, size, true, tracer.morph());
+    const double slack =
+        setup.toleranceUnit * setup.frameSize + std::max(a.bound.absolute, b.bound.absolute) + 1e-9;
+    MorphPixels m;
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            const std::size_t i = std::size_t(y) * std::size_t(size) + std::size_t(x);
+            const Vec3 dir = glm::normalize(setup.pixelDirection(x, y));
+            if (img.isHit(i)) {
+                ++m.hits;
+                if (std::abs(truth(cam.eye + double(img.depth[i]) * dir, t)) > slack * 1.01)
+                    ++m.offSurface;
+            } else {
+                double deepest = 1e300;
+                for (int k = 0; k <= steps; ++k)
+                    deepest = std::min(deepest, truth(cam.eye + (reach * k / steps) * dir, t));
+                if (deepest < -slack * 1.5 - reach / steps) ++m.crossed;
+            }
+        }
+    return m;
 }
 
 } // namespace adf::test

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -132,6 +133,20 @@ inline ImageDiff compareRgba(const std::vector<std::uint8_t>& a, const std::vect
     if (a.size() != b.size()) r.withinFraction = 0.0;
     return r;
 }
+
+/// @brief What a morph render says of its pixels against the true morphed field @p truth(p, t).
+struct MorphPixels {
+    int hits = 0;       ///< pixels the tracer hit
+    int offSurface = 0; ///< hits where |truth| exceeds the tracer's tolerance + the ADFs' bounds
+    int crossed = 0;    ///< misses whose ray goes below -1.5 x that slack within @p reach
+};
+
+/// Render @p tracer's morph at @p t (second ADF set) from @p cam, size x size pixels, and count
+/// (MorphPixels); a miss is sampled at @p steps points along @p reach.
+MorphPixels checkMorphPixels(const render::CpuTracer& tracer, const Adf& a, const Adf& b,
+                             const render::Camera& cam, double t, int size,
+                             const std::function<double(const Vec3&, double)>& truth, double reach,
+                             int steps);
 
 /// Was the test program asked to refresh golden images (--update-golden or ADF_UPDATE_GOLDEN=1)?
 bool updateGolden();

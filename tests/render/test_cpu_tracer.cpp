@@ -326,35 +326,14 @@ TEST(CpuMorph, SphereToBoxHitsTheInterpolatedField) {
         return (1.0 - t) * (glm::length(p) - test::kSphereRadius) +
                t * test::boxSdf(p, test::boxHalf());
     };
+    const Camera cam = cameraFor(surfaceBox(a), View::Iso);
+    const int size = 40;
     for (double t : {0.25, 0.5, 0.75}) {
-        RenderSettings s;
-        s.morphT = t;
-        const Camera cam = cameraFor(surfaceBox(a), View::Iso);
-        const int size = 40;
-        const Image img = tracer.render(cam, s, size, size);
-        const TraceSetup setup =
-            traceSetup(a, tracer.range(), cam, s, size, size, true, tracer.morph());
-        const double slack = setup.toleranceUnit * setup.frameSize +
-                             std::max(a.bound.absolute, b.bound.absolute) + 1e-9;
-        int hits = 0;
-        for (int y = 0; y < size; ++y)
-            for (int x = 0; x < size; ++x) {
-                const std::size_t i = std::size_t(y) * size + x;
-                const Vec3 dir = glm::normalize(setup.pixelDirection(x, y));
-                if (img.isHit(i)) {
-                    ++hits;
-                    const Vec3 p = cam.eye + double(img.depth[i]) * dir;
-                    ASSERT_LE(std::abs(truth(p, t)), slack * 1.01)
-                        << "t " << t << " pixel " << x << "," << y;
-                } else {
-                    double deepest = 1e300;
-                    for (int k = 0; k <= 400; ++k)
-                        deepest = std::min(deepest, truth(cam.eye + (8.0 * k / 400.0) * dir, t));
-                    ASSERT_GT(deepest, -slack * 1.5 - 0.02)
-                        << "t " << t << " pixel " << x << "," << y;
-                }
-            }
-        EXPECT_GT(hits, size * size / 10);
+        const test::MorphPixels m = test::checkMorphPixels(tracer, a, b, cam, t, size, truth,
+                                                           /*reach=*/8.0, /*steps=*/400);
+        EXPECT_EQ(m.offSurface, 0) << "t " << t << ": hits off the interpolated field";
+        EXPECT_EQ(m.crossed, 0) << "t " << t << ": misses whose ray crosses it";
+        EXPECT_GT(m.hits, size * size / 10);
     }
 }
 

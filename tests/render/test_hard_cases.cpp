@@ -107,32 +107,10 @@ TEST(HardCase, MorphOfVolumesWhoseBoxesBarelyOverlap) {
     cam.target = Vec3(0.5 * c.x, 0.0, 0.0);
     cam.fovYDegrees = 50.0;
     const int size = 48;
+    const double reach = 2.0 * glm::length(cam.eye - cam.target);
     for (const double t : {0.25, 0.5, 0.75}) {
-        RenderSettings s;
-        s.morphT = t;
-        const Image img = tracer.render(cam, s, size, size);
-        const TraceSetup setup =
-            traceSetup(a, tracer.range(), cam, s, size, size, true, tracer.morph());
-        const double slack = setup.toleranceUnit * setup.frameSize +
-                             std::max(a.bound.absolute, b.bound.absolute) + 1e-9;
-        const double reach = 2.0 * glm::length(cam.eye - cam.target);
-        int hits = 0, offSurface = 0, crossed = 0;
-        for (int y = 0; y < size; ++y)
-            for (int x = 0; x < size; ++x) {
-                const std::size_t i = std::size_t(y) * size + x;
-                const Vec3 dir = glm::normalize(setup.pixelDirection(x, y));
-                if (img.isHit(i)) {
-                    ++hits;
-                    if (std::abs(morphed(cam.eye + double(img.depth[i]) * dir, t)) > slack * 1.01)
-                        ++offSurface;
-                } else {
-                    double deepest = 1e300;
-                    for (int k = 0; k <= 800; ++k)
-                        deepest =
-                            std::min(deepest, morphed(cam.eye + (reach * k / 800.0) * dir, t));
-                    if (deepest < -slack * 1.5 - reach / 800.0) ++crossed;
-                }
-            }
+        const auto [hits, offSurface, crossed] =
+            test::checkMorphPixels(tracer, a, b, cam, t, size, morphed, reach, 800);
         std::cout << "[ figures  ] morph of cubes overlapping by " << gap << ", t " << t << ": "
                   << hits << " hits, " << offSurface << " off the morphed surface, " << crossed
                   << " misses crossing it\n";
