@@ -28,6 +28,8 @@ class Adf:
     @property
     def bound_exact(self) -> bool: ...
     @property
+    def crack_free(self) -> bool: ...
+    @property
     def isovalue(self) -> float: ...
     @property
     def origin(self) -> List[float]: ...
@@ -71,6 +73,7 @@ def build_shape(
     max_depth: int,
     isovalue: float,
     samples_per_axis: int,
+    crack_free: bool,
     progress: _Progress,
 ) -> Adf: ...
 def shape_distance(
@@ -112,6 +115,7 @@ def convert_file(
     voxel_size: float,
     extend: str,
     far_spacing: int,
+    crack_free: bool,
     threads: int,
     progress: _Progress,
 ) -> Tuple[Adf, List[str], Dict[str, Any], str]: ...

@@ -94,6 +94,13 @@ def integer(value: Any, name: str, where: str, low: int, high: int) -> int:
     return int(value)
 
 
+def flag(value: Any, name: str, where: str) -> bool:
+    """Return ``value`` if it is a bool (numpy's included), or raise ``TypeError``."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{where}: {name} must be True or False, got {type(value).__name__}")
+    return bool(value)
+
+
 def vector3(value: Any, name: str, where: str) -> Tuple[float, float, float]:
     """Return ``value`` as a tuple of 3 finite floats, or raise ``ValueError``."""
     try:

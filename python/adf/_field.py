@@ -19,6 +19,7 @@ from ._arrays import (
     check_max_level,
     choice,
     existing_file,
+    flag,
     integer,
     number,
     path_arg,
@@ -106,6 +107,13 @@ class Field:
         """True if the bound is proven at every point (a source on a lattice, such as a VDB level
         set, checked at every source voxel); False if it was checked at sample points only."""
         return self._impl.bound_exact
+
+    @property
+    def crack_free(self) -> bool:
+        """True if the build constrained every T-junction (``crack_free=True``): the distance is
+        then continuous across every face between cells, up to float rounding. The measured
+        largest jump is ``info["continuity"]["largest_jump"]``, for any field."""
+        return self._impl.crack_free
 
     @property
     def bound_statement(self) -> str:
@@ -389,6 +397,7 @@ def shape(
     max_depth: Optional[int] = None,
     isovalue: float = 0.0,
     samples_per_axis: int = 9,
+    crack_free: bool = False,
     progress: Optional[ProgressCallback] = None,
 ) -> Field:
     """Build the ADF of an analytic shape (exact signed distance) top-down.
@@ -410,6 +419,8 @@ def shape(
         isovalue: the iso-surface a superficial ADF refines.
         samples_per_axis: check points per cell side (odd, 3..65): analytic fields have no
             lattice, so the bound is an estimate checked at these points (see ``bound_exact``).
+        crack_free: constrain T-junctions so the distance is continuous across every face
+            between cells of different sizes (see :attr:`Field.crack_free`); costs cells.
         progress: ``progress(stage, fraction)`` callback, or None.
 
     Raises:
@@ -436,7 +447,7 @@ def shape(
     return Field(
         _adf.build_shape(
             name, c, size, pa, pb, m, mode, error, rel, depth, iso, spa,
-            _check_progress(progress, where),
+            flag(crack_free, "crack_free", where), _check_progress(progress, where),
         )
     )
 
@@ -479,6 +490,7 @@ def convert(
     voxel_size: Optional[float] = None,
     extend: str = "fast-sweeping",
     far_spacing: int = 0,
+    crack_free: bool = False,
     threads: Optional[int] = None,
     progress: Optional[ProgressCallback] = None,
 ) -> Field:
@@ -506,6 +518,8 @@ def convert(
         far_spacing: fast sweeping: voxels between the far field's nodes, a power of two in
             [1, 64] (1 sweeps every voxel of the cube; 0 = automatic: at least 2, at most 128
             nodes along the cube's edge). See plugins/openvdb/README.md.
+        crack_free: constrain T-junctions so the distance is continuous across every face
+            between cells of different sizes (``adf convert --crack-free``); costs cells.
         threads: at most this many threads for the conversion (None = every core this process
             may use); :func:`adf.distributed.convert_frames` shares a machine's cores this way.
             The result does not depend on it (see :attr:`Field.content_digest`).
@@ -533,11 +547,12 @@ def convert(
     if spacing & (spacing - 1):
         raise ValueError(f"{where}: far_spacing must be 0 or a power of two up to 64, not {spacing}")
     nthreads = 0 if threads is None else integer(threads, "threads", where, 1, 1 << 16)
+    crack = flag(crack_free, "crack_free", where)
 
     def run(path: str, grid_name: str) -> Field:
         impl, warnings, _mesh, _method = _adf.convert_file(
-            path, mode, error, rel, depth, iso, grid_name, res, vsize, extend, spacing, nthreads,
-            progress,
+            path, mode, error, rel, depth, iso, grid_name, res, vsize, extend, spacing, crack,
+            nthreads, progress,
         )
         for line in warnings:
             import warnings as _warnings  # noqa: PLC0415

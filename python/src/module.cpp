@@ -163,7 +163,8 @@ AdfPtr buildShape(const std::string& name, const std::array<double, 3>& center,
                   const std::vector<double>& size, const std::optional<std::array<double, 3>>& a,
                   const std::optional<std::array<double, 3>>& b, double margin,
                   const std::string& mode, double maxError, double relative, int maxDepth,
-                  double isovalue, int samplesPerAxis, const py::object& progress) {
+                  double isovalue, int samplesPerAxis, bool crackFree,
+                  const py::object& progress) {
     auto vec = [](const std::array<double, 3>& v) { return Vec3(v[0], v[1], v[2]); };
     const std::optional<Vec3> pa = a ? std::optional<Vec3>(vec(*a)) : std::nullopt;
     const std::optional<Vec3> pb = b ? std::optional<Vec3>(vec(*b)) : std::nullopt;
@@ -175,6 +176,7 @@ AdfPtr buildShape(const std::string& name, const std::array<double, 3>& center,
     options.maxDepth = maxDepth;
     options.isovalue = isovalue;
     options.samplesPerAxis = samplesPerAxis;
+    options.crackFree = crackFree;
     auto adf = std::make_shared<Adf>();
     withProgress(progress, [&](const ProgressFn& fn) { *adf = buildAdf(*field, options, fn); });
     adf->source.description = field->describe();
@@ -290,6 +292,7 @@ PYBIND11_MODULE(_adf, m) {
         .def_property_readonly("error_bound", [](const Adf& a) { return a.bound.absolute; })
         .def_property_readonly("relative_bound", [](const Adf& a) { return a.bound.relative; })
         .def_property_readonly("bound_exact", [](const Adf& a) { return a.bound.exact; })
+        .def_property_readonly("crack_free", [](const Adf& a) { return a.options.crackFree; })
         .def_property_readonly("isovalue", [](const Adf& a) { return a.options.isovalue; })
         .def_property_readonly(
             "origin",
@@ -331,7 +334,7 @@ PYBIND11_MODULE(_adf, m) {
     m.def("build_shape", &buildShape, py::arg("name"), py::arg("center"), py::arg("size"),
           py::arg("a"), py::arg("b"), py::arg("margin"), py::arg("mode"), py::arg("max_error"),
           py::arg("relative"), py::arg("max_depth"), py::arg("isovalue"),
-          py::arg("samples_per_axis"), py::arg("progress"));
+          py::arg("samples_per_axis"), py::arg("crack_free"), py::arg("progress"));
     m.def("shape_distance", &shapeDistance, py::arg("name"), py::arg("center"), py::arg("size"),
           py::arg("a"), py::arg("b"), py::arg("margin"), py::arg("points").noconvert());
     m.def("features", &features);

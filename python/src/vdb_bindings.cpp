@@ -36,13 +36,14 @@ py::dict meshReport(const vdb::MeshReport& r) {
 py::tuple convertFilePy(const std::string& path, const std::string& mode, double maxError,
                         double relative, int maxDepth, double isovalue, const std::string& grid,
                         int resolution, double voxelSize, const std::string& extend, int farSpacing,
-                        int threads, const py::object& progress) {
+                        bool crackFree, int threads, const py::object& progress) {
     vdb::ConvertOptions options;
     options.build.mode = parseMode(mode, "adf.convert");
     options.build.maxError = maxError;
     options.build.relative = relative;
     options.build.maxDepth = maxDepth;
     options.build.isovalue = isovalue;
+    options.build.crackFree = crackFree;
     options.gridName = grid;
     options.mesh.resolution = resolution;
     options.mesh.voxelSize = voxelSize;
@@ -103,7 +104,7 @@ void bindVdb(py::module_& m) {
     m.def("convert_file", &convertFilePy, py::arg("path"), py::arg("mode"), py::arg("max_error"),
           py::arg("relative"), py::arg("max_depth"), py::arg("isovalue"), py::arg("grid"),
           py::arg("resolution"), py::arg("voxel_size"), py::arg("extend"), py::arg("far_spacing"),
-          py::arg("threads"), py::arg("progress"));
+          py::arg("crack_free"), py::arg("threads"), py::arg("progress"));
     m.def("export_vdb", &exportVdbPy, py::arg("adf"), py::arg("path"), py::arg("half_width"),
           py::arg("voxel_size"), py::arg("grid_name"));
     m.def("mesh_to_vdb", &meshToVdbPy, py::arg("mesh_path"), py::arg("vdb_path"),

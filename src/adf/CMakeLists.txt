@@ -1,5 +1,6 @@
 add_library(adf_core
     build/builder.cpp
+    build/junctions.cpp
     build/octree.cpp
     core/memory.cpp
     field/analytic.cpp
@@ -12,6 +13,7 @@ add_library(adf_core
     pack/content_digest.cpp
     pack/packed_adf.cpp
     pack/perfect_hash.cpp
+    query/continuity.cpp
     query/query.cpp)
 add_library(adf::core ALIAS adf_core)
 target_compile_features(adf_core PUBLIC cxx_std_17)

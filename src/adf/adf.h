@@ -19,4 +19,5 @@
 #include <adf/pack/pack.h>
 #include <adf/pack/packed_adf.h>
 #include <adf/pack/perfect_hash.h>
+#include <adf/query/continuity.h>
 #include <adf/query/query.h>

@@ -60,11 +60,16 @@ convert_mesh)
     run 0 export knot.adf knot.vdb; expect_out "'knot1'"
     run 0 convert knot.vdb knot2.adf --mode complete; expect_out "complete"
     run 0 check knot2.adf --against knot.vdb --points 20000 --seed 5; expect_out "PASS"
+    run 0 info knot.adf; expect_out "not crack-free: largest jump"
+    run 0 convert knot.vdb knot3.adf --crack-free
+    expect_out "crack-free: T-junctions constrained at build"
+    run 0 info knot3.adf --json; expect_out '"crack_free": true'; expect_out '"largest_jump"'
+    run 0 check knot3.adf --against knot.vdb --points 20000 --seed 6; expect_out "PASS"
     # mesh to level set only
     run 0 convert "$MESHES/fandisk.off" fandisk.vdb --resolution 20; expect_out "wrote"
     run 0 convert fandisk.vdb fandisk.adf --extend exact; expect_out "exact"
     run 0 check fandisk.adf --points 20000; expect_out "PASS"
-    expect_only knot.adf knot.vdb knot2.adf fandisk.vdb fandisk.adf
+    expect_only knot.adf knot.vdb knot2.adf knot3.adf fandisk.vdb fandisk.adf
     ;;
 convert_vdb)
     run 0 convert "$INPUTS/sphere.vdb" s.adf; expect_out "max error 0.25"

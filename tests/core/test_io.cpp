@@ -51,12 +51,13 @@ std::filesystem::path tempDir() {
 }
 
 TEST(AdfFile, SaveLoadIsBitExact) {
-    // A complete ADF of ~150,000 cells: large enough for a perfect hash that needed several
-    // draws of seeds.
+    // A complete, crack-free ADF of ~150,000 cells: large enough for a perfect hash that needed
+    // several draws of seeds.
     const auto field = makeShape("torus");
     BuildOptions o;
     o.mode = Mode::Complete;
     o.maxError = 1e-3;
+    o.crackFree = true;
     Adf adf = buildAdf(*field, o);
     EXPECT_GT(adf.cellCount, 100000u);
     adf.source.file = "torus.vdb";
@@ -76,6 +77,7 @@ TEST(AdfFile, SaveLoadIsBitExact) {
     ASSERT_TRUE(back.source.provenance.numbers("index_to_world", mBack, 16));
     for (int i = 0; i < 16; ++i) EXPECT_EQ(mBack[i], m[i]) << "numbers read back exactly";
     EXPECT_EQ(back.bound.how, adf.bound.how);
+    EXPECT_TRUE(back.options.crackFree);
     // Same answers.
     Query q1(adf), q2(back);
     for (int i = 0; i < 1000; ++i) {
@@ -226,6 +228,7 @@ Adf layoutProbe() {
     a.options.isovalue = 0.5;
     a.options.samplesPerAxis = 7;
     a.options.sampleSafety = 0.75;
+    a.options.crackFree = true;
     a.bound.absolute = 0.02;
     a.bound.relative = 0.125;
     a.bound.exact = true;
@@ -306,6 +309,7 @@ TEST(ContentDigest, EveryFactCountsButTimingsAndPaths) {
         {"isovalue", [](Adf& a) { a.options.isovalue = 0; }},
         {"samples per axis", [](Adf& a) { a.options.samplesPerAxis = 9; }},
         {"sample safety", [](Adf& a) { a.options.sampleSafety = 0.9; }},
+        {"crack free", [](Adf& a) { a.options.crackFree = false; }},
         {"bound", [](Adf& a) { a.bound.absolute = 0.03; }},
         {"bound relative", [](Adf& a) { a.bound.relative = 0.25; }},
         {"bound exact", [](Adf& a) { a.bound.exact = false; }},
@@ -351,8 +355,8 @@ TEST(ContentDigest, EveryFactCountsButTimingsAndPaths) {
 // The layout digest: FNV-1a 64 of the probe's bytes, and the format version they belong to. When
 // this test fails, the bytes of an .adf file changed (a field added, removed, reordered or
 // widened in src/adf/io/adf_file.cpp, or a packed struct in layout.h).
-constexpr std::uint32_t kLayoutVersion = 3;
-constexpr std::uint64_t kLayoutDigest = 0x95121b6338e4e807ull;
+constexpr std::uint32_t kLayoutVersion = 4;
+constexpr std::uint64_t kLayoutDigest = 0x8db9db1c3dc74c97ull;
 
 TEST(AdfFormat, LayoutDigestBelongsToTheFormatVersion) {
     const Adf probe = layoutProbe();
@@ -389,18 +393,19 @@ constexpr std::uint64_t kGoldenCells = 585;
 constexpr std::uint32_t kGoldenBlocks = 74;
 constexpr double kGoldenBound = 0.042635174981964168;
 constexpr float kGoldenCentre = -0.5f; // the reconstructed distance at the centre: exact there
-// The content digest of the version 3 file, and of every file with its normals left out: versions
+// The content digest of the version 4 file, and of every file with its normals left out: versions
 // 1 and 2 stored RGB10_A2 normals, which their conversion re-encodes to within the quantisation of
 // both encodings, not bit for bit as the writer encodes the exact normals.
-constexpr const char* kGoldenDigest = "026cb8512c464382";
-constexpr const char* kGoldenDigestWithoutNormals = "196fa1528d0aabdc";
+constexpr const char* kGoldenDigest = "06f67fd91a4cce00";
+constexpr const char* kGoldenDigestWithoutNormals = "0463454f7428fa3e";
 // Two octahedral encoding errors (0.65 degree each, test_pack.cpp) and one of RGB10_A2 (0.1).
 constexpr double kConvertedNormalDegrees = 1.4;
 const Golden kGoldens[] = {
-    {"sphere_v1_before_268ca68.adf", 1, ""},
-    {"sphere_v1.adf", 1, "fast-sweeping:4"},
-    {"sphere_v2.adf", 2, "fast-sweeping:4"},
-    {"sphere_v3.adf", 3, "fast-sweeping:4"},
+    {"sphere_v1_before_268ca68.adf", 1, ""}, // META without the extension record
+    {"sphere_v1.adf", 1, "fast-sweeping:4"}, // the extension record under version 1
+    {"sphere_v2.adf", 2, "fast-sweeping:4"}, // the same bytes under version 2
+    {"sphere_v3.adf", 3, "fast-sweeping:4"}, // cell slots, octahedral normals, provenance
+    {"sphere_v4.adf", 4, "fast-sweeping:4"}, // the crack-free flag
 };
 
 std::vector<std::uint8_t> readBytes(const std::string& path) {
@@ -412,7 +417,7 @@ TEST(AdfFormat, GoldenFilesOfEveryVersionLoad) {
     const auto sphere = makeShape("sphere");
     const auto exact = sphere->sampler();
     std::uint64_t firstDigest = 0;
-    const Adf current = loadAdf(std::string(ADF_TEST_DATA_DIR) + "/sphere_v3.adf");
+    const Adf current = loadAdf(std::string(ADF_TEST_DATA_DIR) + "/sphere_v4.adf");
     for (const Golden& g : kGoldens) {
         SCOPED_TRACE(g.file);
         const std::string path = std::string(ADF_TEST_DATA_DIR) + "/" + g.file;

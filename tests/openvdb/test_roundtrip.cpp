@@ -9,6 +9,7 @@
 #include <adf/openvdb/check.h>
 #include <adf/openvdb/vdb.h>
 #include <adf/pack/pack.h>
+#include <adf/query/continuity.h>
 #include <adf/query/query.h>
 
 #include <openvdb/tools/Interpolation.h>
@@ -332,7 +333,8 @@ TEST(Isovalue, BeyondTheBand) {
 // The shortcuts of the sparse field keep the bound exact: with the far lattice 8 voxels apart
 // (and so a mid lattice every 4 voxels), the ADF is within its claimed bound of the field at
 // every voxel centre of the domain cube, the points where the bound would break first if a far or
-// mid cell checked only at its corners were not trilinear. Both modes, two shapes.
+// mid cell checked only at its corners were not trilinear. Both modes, two shapes, and the
+// crack-free reconstruction.
 TEST(SparseField, BoundHoldsAtEveryVoxelOfTheCube) {
     for (const char* mesh : {"knot1.off", "fandisk.off"}) {
         auto src = meshLevelSet(mesh, 100);
@@ -350,12 +352,22 @@ TEST(SparseField, BoundHoldsAtEveryVoxelOfTheCube) {
         const openvdb::Coord o(int(std::lround((frame.origin.x - lat.origin.x) / voxel)),
                                int(std::lround((frame.origin.y - lat.origin.y) / voxel)),
                                int(std::lround((frame.origin.z - lat.origin.z) / voxel)));
-        for (const Mode mode : {Mode::Superficial, Mode::Complete}) {
+        // Both modes, and the crack-free reconstruction, whose constrained leaves are checked
+        // again against the same field.
+        for (const auto& [mode, crackFree] :
+             {std::pair{Mode::Superficial, false}, std::pair{Mode::Complete, false},
+              std::pair{Mode::Superficial, true}}) {
             BuildOptions options;
             options.mode = mode;
             options.maxError = 0.5 * voxel;
             options.maxDepth = 0;
+            options.crackFree = crackFree;
             const Adf adf = buildAdf(*imported.field, options);
+            if (crackFree) {
+                EXPECT_LE(measureContinuity(adf).largestJump, 1e-5 * voxel) << mesh;
+            }
+            const std::string what =
+                std::string(mesh) + " " + modeName(mode) + (crackFree ? " crack-free" : "");
             std::vector<double> pts, want;
             const auto sampler = field->sampler();
             for (int k = 0; k <= n; ++k)
@@ -374,12 +386,12 @@ TEST(SparseField, BoundHoldsAtEveryVoxelOfTheCube) {
                 const double allow = vdb::claimedBound(adf, want[v]) + slack(voxel, want[v]);
                 worst = std::max(worst, err / allow);
                 if (err > allow && bad++ < 5)
-                    ADD_FAILURE() << mesh << " " << modeName(mode) << ": node " << v << " ADF "
-                                  << got[v] << ", field " << want[v];
+                    ADD_FAILURE() << what << ": node " << v << " ADF " << got[v] << ", field "
+                                  << want[v];
             }
-            EXPECT_EQ(bad, 0u) << mesh << " " << modeName(mode) << " of " << want.size();
-            std::cout << "[ figures  ] " << mesh << " " << modeName(mode) << ": " << want.size()
-                      << " voxel centres, " << imported.midNodes << " mid and " << imported.farNodes
+            EXPECT_EQ(bad, 0u) << what << " of " << want.size();
+            std::cout << "[ figures  ] " << what << ": " << want.size() << " voxel centres, "
+                      << imported.midNodes << " mid and " << imported.farNodes
                       << " far nodes, worst error / bound " << worst << "\n";
         }
     }

@@ -20,6 +20,9 @@
 
 #include <adf/build/builder.h>
 
+#include <adf/build/junctions.h>
+#include <adf/pack/perfect_hash.h>
+
 #include <adf/core/error.h>
 #include <adf/core/memory.h>
 #include <adf/detail/trilinear.h>
@@ -34,6 +37,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <unordered_map>
 
 namespace adf {
 
@@ -227,6 +231,214 @@ void guardMemory(const Octree& tree, const std::vector<Verdict>& verdicts, int l
     throw InputError(s.str());
 }
 
+using Samplers = tbb::enumerable_thread_specific<std::unique_ptr<FieldSampler>>;
+
+/// The subdivision loop, shared by the first descent and the crack-free rounds.
+struct Growth {
+    Octree& tree;
+    const Context& ctx;
+    Samplers& samplers;
+    double memoryBudget;      ///< what this process may still allocate (0: unknown)
+    double cappedError = 0.0; ///< largest error of a leaf at max depth that missed the policy
+    std::uint64_t capped = 0; ///< such leaves
+
+    /// Test the cells of @p frontier (split them untested if @p split) and grow the tree below
+    /// those that fail, a generation at a time, until every new cell is a leaf.
+    void grow(std::vector<std::int32_t> frontier, bool split, const ProgressFn& progress) {
+        const BuildOptions& opt = *ctx.options;
+        while (!frontier.empty()) {
+            const std::size_t count = frontier.size();
+            int level = 0;
+            for (const std::int32_t i : frontier)
+                level = std::max(level, tree.cells[std::size_t(i)].coord.level);
+            std::vector<Verdict> verdicts(count);
+            std::vector<Block> newBlocks(count);
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 64), [&](const auto& r) {
+                auto& s = *samplers.local();
+                for (std::size_t n = r.begin(); n != r.end(); ++n) {
+                    const OctreeCell& cell = tree.cells[std::size_t(frontier[n])];
+                    const bool atCap = cell.coord.level >= opt.maxDepth;
+                    double c[8];
+                    cornersOf(tree, cell, c);
+                    if (split)
+                        verdicts[n].surface = (cell.flags & ADF_CELL_SURFACE) != 0;
+                    else
+                        verdicts[n] = testCell(ctx, s, cell.coord, c, atCap);
+                    if (!verdicts[n].pass && !atCap)
+                        sampleBlock(ctx, s, cell.coord, c, newBlocks[n]);
+                }
+            });
+            guardMemory(tree, verdicts, level, memoryBudget);
+            std::vector<std::int32_t> next;
+            for (std::size_t n = 0; n < count; ++n) {
+                OctreeCell& cell = tree.cells[std::size_t(frontier[n])];
+                const Verdict& v = verdicts[n];
+                cell.flags = std::uint8_t(v.surface ? ADF_CELL_SURFACE : 0u);
+                if (v.pass || cell.coord.level >= opt.maxDepth) {
+                    cell.flags |= ADF_CELL_LEAF;
+                    cell.error = float(v.error);
+                    if (!v.pass) {
+                        cell.flags |= ADF_CELL_CAPPED;
+                        // Sampled errors are trusted to the same safety margin as accepted ones.
+                        cappedError = std::max(cappedError, v.error / ctx.safety);
+                        ++capped;
+                    }
+                    continue;
+                }
+                const auto block = std::int32_t(tree.blocks.size());
+                tree.blocks.push_back(newBlocks[n]);
+                cell.firstChild = std::int32_t(tree.cells.size());
+                const CellCoord coord = cell.coord; // the push_backs below may move `cell`
+                for (int o = 0; o < 8; ++o) {
+                    OctreeCell child;
+                    child.coord = coord.child(o);
+                    child.block = block;
+                    next.push_back(std::int32_t(tree.cells.size()));
+                    tree.cells.push_back(child);
+                    tree.depth = std::max(tree.depth, child.coord.level);
+                }
+            }
+            frontier.swap(next);
+            split = false;
+            if (progress) progress("subdivide", double(level + 1) / double(opt.maxDepth + 1));
+        }
+    }
+};
+
+/// Put the cells back in breadth-first order (cells[0] the root, children after their parents
+/// level by level), which cells split after the first descent break.
+void orderLevelByLevel(Octree& tree) {
+    std::vector<OctreeCell> out;
+    out.reserve(tree.cells.size());
+    out.push_back(tree.cells[0]);
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        if (out[i].isLeaf()) continue;
+        const std::int32_t first = out[i].firstChild;
+        out[i].firstChild = std::int32_t(out.size());
+        for (int o = 0; o < 8; ++o) out.push_back(tree.cells[std::size_t(first + o)]);
+    }
+    tree.cells.swap(out);
+}
+
+/// Crack-free reconstruction. A leaf corner that lies on a face or an edge of a larger leaf (a
+/// T-junction) takes that leaf's trilinear interpolation, coarsest leaves first (junctions.h), so
+/// the reconstruction is continuous across every face. A constrained leaf reconstructs other
+/// values than the ones it was accepted with, so it is tested again, exactly as in the descent;
+/// where it now misses the policy, the larger leaves it hangs on are split (their children are
+/// tested as usual) and the round starts again. Every round splits leaves above max depth, so the
+/// rounds end; at worst the neighbourhood is refined to the constrained leaf's level, where it has
+/// no T-junction left. The blocks are written only once every constrained leaf passes, so the
+/// samples of a split leaf are still the field's.
+void conform(Growth& g, const ProgressFn& progress) {
+    Octree& tree = g.tree;
+    const BuildOptions& opt = *g.ctx.options;
+    // Verdicts of the rounds before, by cell: a leaf whose constrained corners did not change
+    // since it was tested keeps its verdict.
+    struct Tested {
+        std::array<double, 8> corners;
+        Verdict verdict;
+    };
+    std::unordered_map<std::uint64_t, Tested> tested;
+    auto keyOf = [](const CellCoord& c) {
+        const std::uint32_t base = 1u << c.level;
+        return cellKey(base + c.x, base + c.y, base + c.z);
+    };
+    for (;;) {
+        const Junctions j = findJunctions(tree);
+        std::vector<double> value(j.vertices.size());
+        tbb::parallel_for(std::size_t(1), tree.blocks.size(), [&](std::size_t b) {
+            for (std::size_t s = 0; s < 27; ++s) // block 0 is the root's own: not a sample
+                value[j.texelVertex[b * 27 + s]] = double(tree.blocks[b][s]);
+        });
+        resolveHanging(tree, j, value, [](const double c[8], const Vec3& f) {
+            return double(float(detail::trilinear(c, f))); // what the texture will hold
+        });
+        std::vector<std::int32_t> host(j.vertices.size(), -1);
+        for (const auto& group : j.byLevel)
+            for (const auto& h : group) host[h.vertex] = h.leaf;
+
+        // Leaves with a constrained corner, tested again with their new corners.
+        struct Changed {
+            std::int32_t cell;
+            std::array<std::uint32_t, 8> vertex; ///< the vertices of its corners
+            std::uint8_t moved;                  ///< bit k: corner k was constrained
+        };
+        std::vector<Changed> all(tree.cells.size(), Changed{-1, {}, 0});
+        tbb::parallel_for(std::size_t(1), tree.cells.size(), [&](std::size_t i) {
+            const OctreeCell& cell = tree.cells[i];
+            if (!cell.isLeaf()) return;
+            const int o = cell.coord.octant();
+            Changed& c = all[i];
+            c.cell = std::int32_t(i);
+            for (int k = 0; k < 8; ++k) {
+                const std::size_t t =
+                    std::size_t(cell.block) * 27 +
+                    std::size_t(blockIndex((o & 1) + (k & 1), ((o >> 1) & 1) + ((k >> 1) & 1),
+                                           ((o >> 2) & 1) + ((k >> 2) & 1)));
+                c.vertex[std::size_t(k)] = j.texelVertex[t];
+                if (value[j.texelVertex[t]] != double(tree.blocks[t / 27][t % 27]))
+                    c.moved |= std::uint8_t(1u << k);
+            }
+        });
+        std::vector<Changed> changed;
+        for (const Changed& c : all)
+            if (c.moved) changed.push_back(c);
+        std::vector<Verdict> verdicts(changed.size());
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, changed.size(), 64), [&](const auto& r) {
+                auto& s = *g.samplers.local();
+                for (std::size_t n = r.begin(); n != r.end(); ++n) {
+                    const OctreeCell& cell = tree.cells[std::size_t(changed[n].cell)];
+                    std::array<double, 8> c;
+                    for (int k = 0; k < 8; ++k)
+                        c[std::size_t(k)] = value[changed[n].vertex[std::size_t(k)]];
+                    const auto before = tested.find(keyOf(cell.coord));
+                    verdicts[n] = before != tested.end() && before->second.corners == c
+                                      ? before->second.verdict
+                                      : testCell(g.ctx, s, cell.coord, c.data(),
+                                                 cell.coord.level >= opt.maxDepth);
+                }
+            });
+        for (std::size_t n = 0; n < changed.size(); ++n) {
+            Tested& t = tested[keyOf(tree.cells[std::size_t(changed[n].cell)].coord)];
+            for (int k = 0; k < 8; ++k)
+                t.corners[std::size_t(k)] = value[changed[n].vertex[std::size_t(k)]];
+            t.verdict = verdicts[n];
+        }
+        // A leaf at max depth cannot be split: it fails only if constraining made it worse.
+        std::vector<std::int32_t> split;
+        for (std::size_t n = 0; n < changed.size(); ++n) {
+            const OctreeCell& cell = tree.cells[std::size_t(changed[n].cell)];
+            const bool fails = cell.coord.level >= opt.maxDepth
+                                   ? !verdicts[n].pass && verdicts[n].error > double(cell.error)
+                                   : !verdicts[n].pass;
+            if (!fails) continue;
+            for (int k = 0; k < 8; ++k) {
+                const std::int32_t h = host[changed[n].vertex[std::size_t(k)]];
+                if ((changed[n].moved >> k & 1) && h >= 0) split.push_back(h);
+            }
+        }
+        if (split.empty()) { // every constrained leaf passes: write the constrained values
+            tbb::parallel_for(std::size_t(1), tree.blocks.size(), [&](std::size_t b) {
+                for (std::size_t s = 0; s < 27; ++s)
+                    tree.blocks[b][s] = float(value[j.texelVertex[b * 27 + s]]);
+            });
+            for (std::size_t n = 0; n < changed.size(); ++n) {
+                OctreeCell& cell = tree.cells[std::size_t(changed[n].cell)];
+                cell.error = std::max(cell.error, float(verdicts[n].error));
+                if (cell.flags & ADF_CELL_CAPPED)
+                    g.cappedError = std::max(g.cappedError, verdicts[n].error / g.ctx.safety);
+            }
+            if (progress) progress("crack-free", 1.0);
+            return;
+        }
+        std::sort(split.begin(), split.end());
+        split.erase(std::unique(split.begin(), split.end()), split.end());
+        g.grow(split, true, {});
+        orderLevelByLevel(tree);
+    }
+}
+
 } // namespace
 
 Frame chooseFrame(const Box& b, const std::optional<Lattice>& lat, int& maxDepth,
@@ -361,64 +573,15 @@ Octree buildOctree(const DistanceField& field, const BuildOptions& options,
         tree.cells.push_back(OctreeCell{});
     }
 
-    // What this process may still allocate; the field already lives in memory.
-    const double memoryBudget = double(availableMemoryBytes());
-    std::size_t levelBegin = 0, levelEnd = 1;
-    double cappedError = 0.0;
-    std::uint64_t capped = 0;
-    for (int level = 0; levelBegin < levelEnd; ++level) {
-        const std::size_t count = levelEnd - levelBegin;
-        const bool atCap = level >= opt.maxDepth;
-        std::vector<Verdict> verdicts(count);
-        std::vector<Block> newBlocks(count);
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 64), [&](const auto& r) {
-            auto& s = *samplers.local();
-            for (std::size_t n = r.begin(); n != r.end(); ++n) {
-                const OctreeCell& cell = tree.cells[levelBegin + n];
-                double c[8];
-                cornersOf(tree, cell, c);
-                verdicts[n] = testCell(ctx, s, cell.coord, c, atCap);
-                if (!verdicts[n].pass && !atCap) sampleBlock(ctx, s, cell.coord, c, newBlocks[n]);
-            }
-        });
-        if (!atCap) guardMemory(tree, verdicts, level, memoryBudget);
-        for (std::size_t n = 0; n < count; ++n) {
-            OctreeCell& cell = tree.cells[levelBegin + n];
-            const Verdict& v = verdicts[n];
-            cell.flags = std::uint8_t(v.surface ? ADF_CELL_SURFACE : 0u);
-            if (v.pass || atCap) {
-                cell.flags |= ADF_CELL_LEAF;
-                cell.error = float(v.error);
-                if (!v.pass) {
-                    cell.flags |= ADF_CELL_CAPPED;
-                    // Sampled errors are trusted to the same safety margin as accepted ones.
-                    cappedError = std::max(cappedError, v.error / ctx.safety);
-                    ++capped;
-                }
-                continue;
-            }
-            const auto block = std::int32_t(tree.blocks.size());
-            tree.blocks.push_back(newBlocks[n]);
-            cell.firstChild = std::int32_t(tree.cells.size());
-            const CellCoord coord = cell.coord; // the push_backs below may move `cell`
-            for (int o = 0; o < 8; ++o) {
-                OctreeCell child;
-                child.coord = coord.child(o);
-                child.block = block;
-                tree.cells.push_back(child);
-            }
-        }
-        tree.depth = level;
-        levelBegin = levelEnd;
-        levelEnd = tree.cells.size();
-        if (progress) progress("subdivide", double(level + 1) / double(opt.maxDepth + 1));
-    }
+    Growth growth{tree, ctx, samplers, double(availableMemoryBytes())};
+    growth.grow({0}, false, progress);
+    if (opt.crackFree) conform(growth, progress);
 
     ErrorBound& bound = tree.bound;
-    bound.absolute = std::max(opt.maxError, cappedError);
+    bound.absolute = std::max(opt.maxError, growth.cappedError);
     bound.relative = opt.mode == Mode::Superficial ? opt.relative : 0.0;
     bound.exact = ctx.lattice.present;
-    bound.cappedLeaves = capped;
+    bound.cappedLeaves = growth.capped;
     std::ostringstream how;
     if (bound.exact)
         how << "checked at every source lattice node in every cell; source and reconstruction are "
@@ -426,8 +589,10 @@ Octree buildOctree(const DistanceField& field, const BuildOptions& options,
     else
         how << "estimate: checked at " << opt.samplesPerAxis
             << "^3 points per cell, accepted below " << opt.sampleSafety << " x the bound";
-    if (capped)
-        how << "; " << capped << " leaves at max depth " << opt.maxDepth
+    if (opt.crackFree)
+        how << "; T-junctions constrained to the coarser leaf (crack-free) and checked again";
+    if (growth.capped)
+        how << "; " << growth.capped << " leaves at max depth " << opt.maxDepth
             << " missed the policy and raise the absolute bound to " << num(bound.absolute);
     bound.how = how.str();
     tree.timings.subdivide =

@@ -46,6 +46,12 @@ namespace adf {
 /// that still miss the policy are kept; their measured error raises ErrorBound::absolute so that
 /// the bound reported is the one that holds.
 ///
+/// With crackFree, the paper's C0 cracks are removed afterwards: every leaf corner that lies on a
+/// face or an edge of a larger leaf takes that leaf's interpolation, so the reconstruction is
+/// continuous across every face (up to float rounding); every leaf so constrained is tested again
+/// as in the descent, and where the constraint breaks the policy the larger leaf is split, until
+/// none does. The bound reported then holds for the constrained reconstruction.
+///
 /// Runs in parallel (TBB). @p progress is called after each level.
 /// @throw InputError on out-of-range options (the message names the option) or a bad field
 [[nodiscard]] Octree buildOctree(const DistanceField& field, const BuildOptions& options,

@@ -45,7 +45,7 @@ struct ErrorBound {
 /// @brief Wall-clock seconds of each build stage.
 struct BuildTimings {
     double extend = 0.0;    ///< distance-field extension (set by importers)
-    double subdivide = 0.0; ///< top-down subdivision
+    double subdivide = 0.0; ///< top-down subdivision (and the crack-free rounds)
     double normals = 0.0;   ///< smooth normal estimation
     double pack = 0.0;      ///< voxel texture
     double hash = 0.0;      ///< perfect spatial hash
@@ -62,6 +62,8 @@ struct BuildOptions {
     int samplesPerAxis = 9;    ///< fields without a lattice: check points per cell side (odd, >= 3)
     double sampleSafety = 0.9; ///< fields without a lattice: accept a cell when the sampled
                                ///< error is below sampleSafety * bound (margin between samples)
+    bool crackFree = false;    ///< constrain T-junctions so the reconstruction is continuous
+                               ///< across every face (buildOctree), checking the bound again
 };
 
 /// @brief A full octree (every cell has 0 or 8 children) and its voxel blocks.

@@ -15,6 +15,8 @@
 //      description, the file, the voxel size and a provenance record (a kind and key/value
 //      strings) instead of the grid name, extension record and transform of versions 1 and 2,
 //      which are read into an "openvdb" record (decodeLegacySource).
+//   4  META gains a byte after the sample safety: whether the build constrained T-junctions
+//      (BuildOptions::crackFree). Older files read as not crack-free, which they are not.
 // tests/data holds a golden file of each, and tests/core/test_io.cpp a digest of the layout that
 // fails when the bytes change without a new version.
 
@@ -123,6 +125,7 @@ void encodeMeta(Writer& w, const Adf& a) {
     w.put(std::uint8_t(o.mode)), w.put(o.maxError), w.put(o.relative),
         w.put(std::int32_t(o.maxDepth));
     w.put(o.isovalue), w.put(std::int32_t(o.samplesPerAxis)), w.put(o.sampleSafety);
+    w.put(std::uint8_t(o.crackFree));
     w.put(a.bound.absolute), w.put(a.bound.relative), w.put(std::uint8_t(a.bound.exact));
     w.put(a.bound.cappedLeaves), w.putString(a.bound.how);
     const BuildTimings& t = a.timings;
@@ -168,6 +171,12 @@ void decodeMeta(Reader& r, Adf& a, std::uint32_t version) {
     o.maxError = r.get<double>(), o.relative = r.get<double>(), o.maxDepth = r.get<std::int32_t>();
     o.isovalue = r.get<double>(), o.samplesPerAxis = r.get<std::int32_t>();
     o.sampleSafety = r.get<double>();
+    o.crackFree = false;
+    if (version >= 4) {
+        const auto crackFree = r.get<std::uint8_t>();
+        if (crackFree > 1) r.fail("bad crack-free flag " + std::to_string(crackFree));
+        o.crackFree = crackFree != 0;
+    }
     a.bound.absolute = r.get<double>(), a.bound.relative = r.get<double>();
     a.bound.exact = r.get<std::uint8_t>() != 0;
     a.bound.cappedLeaves = r.get<std::uint64_t>(), a.bound.how = r.getString();

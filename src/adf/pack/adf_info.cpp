@@ -1,6 +1,7 @@
 #include <adf/pack/adf_info.h>
 
 #include <adf/pack/content_digest.h>
+#include <adf/query/continuity.h>
 
 #include <nlohmann/json.hpp>
 
@@ -56,6 +57,11 @@ std::string infoJson(const Adf& a) {
     j["exact"] = a.bound.exact;
     j["bound_holds"] = boundStatement(a);
     j["capped_leaves"] = a.bound.cappedLeaves;
+    const Continuity cont = measureContinuity(a);
+    j["crack_free"] = a.options.crackFree;
+    j["continuity"] = {{"largest_jump", cont.largestJump},
+                       {"junctions", cont.junctions},
+                       {"cracked", cont.cracked}};
     j["max_depth"] = a.options.maxDepth;
     j["depth"] = a.depth;
     j["cells"] = a.cellCount;
@@ -110,6 +116,14 @@ std::string infoText(const Adf& a) {
         os << ", relative " << a.options.relative << ", isovalue " << a.options.isovalue;
     os << ", max depth " << a.options.maxDepth << "\n";
     os << "bound        " << boundStatement(a) << "\n";
+    const Continuity cont = measureContinuity(a);
+    if (a.options.crackFree)
+        os << "continuity   crack-free: T-junctions constrained at build; largest jump "
+           << cont.largestJump << " (float rounding) over " << cont.junctions << " junctions\n";
+    else
+        os << "continuity   not crack-free: largest jump " << cont.largestJump << ", at "
+           << cont.cracked << " of " << cont.junctions
+           << " junctions (where leaves of different sizes meet; convert with --crack-free)\n";
     os << "domain       origin (" << a.frame.origin.x << ", " << a.frame.origin.y << ", "
        << a.frame.origin.z << "), side " << a.frame.size << ", finest cell "
        << a.frame.cellSize(a.depth) << "\n";

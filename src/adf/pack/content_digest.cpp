@@ -51,6 +51,7 @@ std::uint64_t contentDigest(const Adf& a) {
     d.put(std::uint8_t(o.mode)), d.put(o.maxError), d.put(o.relative),
         d.put(std::int32_t(o.maxDepth));
     d.put(o.isovalue), d.put(std::int32_t(o.samplesPerAxis)), d.put(o.sampleSafety);
+    d.put(std::uint8_t(o.crackFree));
     d.put(a.bound.absolute), d.put(a.bound.relative), d.put(std::uint8_t(a.bound.exact));
     d.put(a.bound.cappedLeaves), d.putString(a.bound.how);
     d.put(a.source.voxelSize), d.putString(a.source.provenance.kind);

@@ -10,7 +10,8 @@
 // no C1 seams there.
 
 #include <adf/pack/normals.h>
-#include <adf/pack/perfect_hash.h>
+
+#include <adf/build/junctions.h>
 
 #include <adf/detail/trilinear.h>
 
@@ -19,7 +20,6 @@
 #include <glm/geometric.hpp>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cmath>
@@ -27,8 +27,6 @@
 namespace adf {
 
 namespace {
-
-constexpr int kBits = detail::kFixedBits; // vertex positions on the 2^-20 grid of the unit cube
 
 Vec3 safeNormalize(const Vec3& g) {
     const double len = glm::length(g);
@@ -71,137 +69,48 @@ std::uint16_t packNormal(const Vec3& n) {
 
 BlockNormals computeNormals(const Octree& tree, const DistanceField& field,
                             const ProgressFn& progress) {
-    const std::size_t blockCount = tree.blocks.size();
-    // Which cell owns each block (block 0: the root's own corners).
-    std::vector<std::int32_t> owner(blockCount, -1);
-    for (std::size_t i = 0; i < tree.cells.size(); ++i)
-        if (!tree.cells[i].isLeaf())
-            owner[std::size_t(tree.cells[tree.cells[i].firstChild].block)] = std::int32_t(i);
-
-    // Fixed-point position of every texel.
-    std::vector<std::uint64_t> texelPos(blockCount * 27);
-    tbb::parallel_for(std::size_t(0), blockCount, [&](std::size_t b) {
-        for (int k = 0; k < 3; ++k)
-            for (int j = 0; j < 3; ++j)
-                for (int i = 0; i < 3; ++i) {
-                    std::uint32_t x, y, z;
-                    if (b == 0) {
-                        const std::uint32_t half = 1u << (kBits - 1);
-                        x = std::uint32_t(i) * half, y = std::uint32_t(j) * half,
-                        z = std::uint32_t(k) * half;
-                    } else {
-                        const CellCoord& c = tree.cells[std::size_t(owner[b])].coord;
-                        const int shift = kBits - c.level - 1;
-                        x = (2 * c.x + std::uint32_t(i)) << shift;
-                        y = (2 * c.y + std::uint32_t(j)) << shift;
-                        z = (2 * c.z + std::uint32_t(k)) << shift;
-                    }
-                    texelPos[b * 27 + std::size_t(blockIndex(i, j, k))] = cellKey(x, y, z);
-                }
-    });
-    std::vector<std::uint64_t> vertices(texelPos);
-    tbb::parallel_sort(vertices.begin(), vertices.end());
-    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
-    auto vertexId = [&](std::uint64_t key) {
-        return std::size_t(std::lower_bound(vertices.begin(), vertices.end(), key) -
-                           vertices.begin());
-    };
-    auto unitOf = [](std::uint64_t key) {
-        const double s = 1.0 / double(1u << kBits);
-        const auto k = cellKeyComponents(key);
-        return Vec3(double(k[0]), double(k[1]), double(k[2])) * s;
-    };
+    const Junctions j = findJunctions(tree);
     if (progress) progress("normals", 0.2);
 
     // Step 1: central differences.
     const auto lattice = field.lattice();
     const double delta = lattice ? lattice->spacing : 0.5 * tree.frame.cellSize(tree.depth);
-    std::vector<Vec3> normal(vertices.size());
+    std::vector<Vec3> normal(j.vertices.size());
     tbb::enumerable_thread_specific<std::unique_ptr<FieldSampler>> samplers(
         [&field] { return field.sampler(); });
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertices.size(), 256), [&](const auto& r) {
-        auto& s = *samplers.local();
-        for (std::size_t v = r.begin(); v != r.end(); ++v) {
-            const Vec3 p = tree.frame.toWorld(unitOf(vertices[v]));
-            Vec3 g;
-            for (int a = 0; a < 3; ++a) {
-                Vec3 d(0.0);
-                d[a] = delta;
-                g[a] = s.distance(p + d) - s.distance(p - d);
-            }
-            normal[v] = safeNormalize(g);
-        }
-    });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, j.vertices.size(), 256),
+                      [&](const auto& r) {
+                          auto& s = *samplers.local();
+                          for (std::size_t v = r.begin(); v != r.end(); ++v) {
+                              const Vec3 p = tree.frame.toWorld(j.unit(std::uint32_t(v)));
+                              Vec3 g;
+                              for (int a = 0; a < 3; ++a) {
+                                  Vec3 d(0.0);
+                                  d[a] = delta;
+                                  g[a] = s.distance(p + d) - s.distance(p - d);
+                              }
+                              normal[v] = safeNormalize(g);
+                          }
+                      });
     if (progress) progress("normals", 0.6);
 
-    // Step 2: T-junction vertices, grouped by the level of the coarsest leaf they lie on.
-    struct Hanging {
-        std::uint32_t vertex;
-        std::int32_t leaf;
-    };
-    std::vector<std::vector<Hanging>> byLevel(std::size_t(tree.depth + 1));
-    {
-        tbb::enumerable_thread_specific<std::vector<std::vector<Hanging>>> local(
-            [&] { return std::vector<std::vector<Hanging>>(std::size_t(tree.depth + 1)); });
-        const double eps = 0.25 / double(1u << kBits);
-        tbb::parallel_for(
-            tbb::blocked_range<std::size_t>(0, vertices.size(), 256), [&](const auto& r) {
-                auto& mine = local.local();
-                for (std::size_t v = r.begin(); v != r.end(); ++v) {
-                    const Vec3 u = unitOf(vertices[v]);
-                    std::int32_t best = -1;
-                    for (int o = 0; o < 8; ++o) {
-                        const Vec3 q =
-                            u + Vec3(o & 1 ? eps : -eps, o & 2 ? eps : -eps, o & 4 ? eps : -eps);
-                        if (q.x < 0 || q.y < 0 || q.z < 0 || q.x >= 1 || q.y >= 1 || q.z >= 1)
-                            continue;
-                        const std::int32_t leaf = tree.locate(q);
-                        if (best < 0 || tree.cells[std::size_t(leaf)].coord.level <
-                                            tree.cells[std::size_t(best)].coord.level)
-                            best = leaf;
-                    }
-                    if (best < 0) continue;
-                    const CellCoord& c = tree.cells[std::size_t(best)].coord;
-                    const std::uint64_t size = std::uint64_t(1) << (kBits - c.level);
-                    const auto key = cellKeyComponents(vertices[v]);
-                    const bool corner =
-                        key[0] % size == 0 && key[1] % size == 0 && key[2] % size == 0;
-                    if (!corner) mine[std::size_t(c.level)].push_back({std::uint32_t(v), best});
-                }
-            });
-        for (auto& m : local)
-            for (std::size_t l = 0; l < m.size(); ++l)
-                byLevel[l].insert(byLevel[l].end(), m[l].begin(), m[l].end());
-    }
-    for (auto& group : byLevel) {
-        tbb::parallel_for(std::size_t(0), group.size(), [&](std::size_t n) {
-            const CellCoord& c = tree.cells[std::size_t(group[n].leaf)].coord;
-            const std::uint32_t size = 1u << (kBits - c.level);
-            Vec3 corners[8];
-            for (int k = 0; k < 8; ++k)
-                corners[k] = normal[vertexId(cellKey((c.x + std::uint32_t(k & 1)) * size,
-                                                     (c.y + std::uint32_t((k >> 1) & 1)) * size,
-                                                     (c.z + std::uint32_t((k >> 2) & 1)) * size))];
-            const auto key = cellKeyComponents(vertices[group[n].vertex]);
-            // The vertex lies in the leaf: each component minus the leaf's corner is >= 0.
-            const Vec3 f(double(key[0] - c.x * size) / size, double(key[1] - c.y * size) / size,
-                         double(key[2] - c.z * size) / size);
-            Vec3 n3(0.0);
-            for (int a = 0; a < 3; ++a) {
-                double cs[8];
-                for (int k = 0; k < 8; ++k) cs[k] = corners[k][a];
-                n3[a] = detail::trilinear(cs, f);
-            }
-            normal[group[n].vertex] = safeNormalize(n3);
-        });
-    }
+    // Step 2: T-junctions, coarsest leaves first.
+    resolveHanging(tree, j, normal, [](const Vec3 c[8], const Vec3& f) {
+        Vec3 n(0.0);
+        for (int a = 0; a < 3; ++a) {
+            double cs[8];
+            for (int k = 0; k < 8; ++k) cs[k] = c[k][a];
+            n[a] = detail::trilinear(cs, f);
+        }
+        return safeNormalize(n);
+    });
     if (progress) progress("normals", 1.0);
 
     BlockNormals out;
-    out.uniqueVertices = vertices.size();
-    out.texels.resize(texelPos.size());
-    tbb::parallel_for(std::size_t(0), texelPos.size(),
-                      [&](std::size_t t) { out.texels[t] = normal[vertexId(texelPos[t])]; });
+    out.uniqueVertices = j.vertices.size();
+    out.texels.resize(j.texelVertex.size());
+    tbb::parallel_for(std::size_t(0), j.texelVertex.size(),
+                      [&](std::size_t t) { out.texels[t] = normal[j.texelVertex[t]]; });
     return out;
 }
 

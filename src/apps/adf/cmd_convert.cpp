@@ -107,6 +107,9 @@ int runConvert(const std::vector<std::string>& args) {
                    "fast-sweeping: voxels between far-field nodes, a power of two (1 sweeps "
                    "every voxel; 0 = automatic: at least 2, at most 128 nodes along the cube)")
         ->capture_default_str();
+    app.add_flag("--crack-free,!--no-crack-free", options.build.crackFree,
+                 "constrain T-junctions so the distance is continuous across every face")
+        ->capture_default_str();
     app.add_flag("--json", json, "print the statistics as JSON (single files)");
     FrameFlags frameFlags;
     addFrameFlags(app, frameFlags);

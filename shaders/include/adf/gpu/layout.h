@@ -51,7 +51,7 @@ using uint = unsigned int;
 #define ADF_FN
 #endif
 
-#define ADF_FORMAT_VERSION 3u   // the .adf version written; bump on any change to its bytes
+#define ADF_FORMAT_VERSION 4u   // the .adf version written; bump on any change to its bytes
 #define ADF_MAX_LEVEL 20u       // deepest level a packed ADF may hold (root = level 0)
 #define ADF_KEY_BITS 21u        // bits of one key component: ADF_MAX_LEVEL + 1
 #define ADF_BLOCK_SIDE 3u       // texels along one side of a voxel block
