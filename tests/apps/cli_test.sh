@@ -65,6 +65,7 @@ convert_mesh)
     expect_out "crack-free: T-junctions constrained at build"
     run 0 info knot3.adf --json; expect_out '"crack_free": true'; expect_out '"largest_jump"'
     run 0 check knot3.adf --against knot.vdb --points 20000 --seed 6; expect_out "PASS"
+    expect_out "crack-free          largest jump"
     # mesh to level set only
     run 0 convert "$MESHES/fandisk.off" fandisk.vdb --resolution 20; expect_out "wrote"
     run 0 convert fandisk.vdb fandisk.adf --extend exact; expect_out "exact"

@@ -47,13 +47,6 @@ double sampledFaceJump(const Adf& adf, int n, std::uint32_t seed) {
     return worst;
 }
 
-/// Float rounding of the largest stored value: what a constrained corner may still differ by.
-double roundingOf(const Adf& adf) {
-    double m = 0.0;
-    for (float v : adf.voxels) m = std::max(m, double(std::abs(v)));
-    return 4.0 * m * 0x1p-24;
-}
-
 struct Case {
     const char* shape;
     Mode mode;
@@ -86,8 +79,8 @@ TEST_P(CrackFree, NoJumpAcrossFacesAndTheBoundStillHolds) {
     // With it, what is left is float rounding, measured exactly and sampled.
     const Continuity after = measureContinuity(adf);
     EXPECT_GT(after.junctions, 0u) << "no leaves of different sizes: nothing was tested";
-    EXPECT_LE(after.largestJump, roundingOf(adf));
-    EXPECT_LE(sampledFaceJump(adf, 20000, 3), roundingOf(adf) + 1e-8 * adf.frame.size);
+    EXPECT_LE(after.largestJump, crackTolerance(adf));
+    EXPECT_LE(sampledFaceJump(adf, 20000, 3), crackTolerance(adf) + 1e-8 * adf.frame.size);
 
     // The bound is checked again after constraining: it holds densely, as claimed.
     EXPECT_EQ(adf.bound.cappedLeaves, 0u);
@@ -128,7 +121,7 @@ TEST(CrackFreeLattice, BoundIsExactOnPiecewiseTrilinearSource) {
         options.crackFree = true;
         const Adf adf = buildAdf(grid, options);
         EXPECT_TRUE(adf.bound.exact);
-        EXPECT_LE(measureContinuity(adf).largestJump, roundingOf(adf)) << modeName(mode);
+        EXPECT_LE(measureContinuity(adf).largestJump, crackTolerance(adf)) << modeName(mode);
         const auto pts = test::uniformPoints(adf.frame.box(), 150000, 31);
         const auto near = test::nearSurfacePoints(*torus, adf.frame.box(), 100000, 0.01, 32);
         const auto r1 = test::checkClaimedBound(adf, grid, pts);

@@ -362,8 +362,9 @@ void conform(Growth& g, const ProgressFn& progress) {
             std::int32_t cell;
             std::array<std::uint32_t, 8> vertex; ///< the vertices of its corners
             std::uint8_t moved;                  ///< bit k: corner k was constrained
+            double delta;                        ///< the largest change of a corner
         };
-        std::vector<Changed> all(tree.cells.size(), Changed{-1, {}, 0});
+        std::vector<Changed> all(tree.cells.size(), Changed{-1, {}, 0, 0.0});
         tbb::parallel_for(std::size_t(1), tree.cells.size(), [&](std::size_t i) {
             const OctreeCell& cell = tree.cells[i];
             if (!cell.isLeaf()) return;
@@ -376,8 +377,10 @@ void conform(Growth& g, const ProgressFn& progress) {
                     std::size_t(blockIndex((o & 1) + (k & 1), ((o >> 1) & 1) + ((k >> 1) & 1),
                                            ((o >> 2) & 1) + ((k >> 2) & 1)));
                 c.vertex[std::size_t(k)] = j.texelVertex[t];
-                if (value[j.texelVertex[t]] != double(tree.blocks[t / 27][t % 27]))
-                    c.moved |= std::uint8_t(1u << k);
+                const double delta =
+                    std::abs(value[j.texelVertex[t]] - double(tree.blocks[t / 27][t % 27]));
+                if (delta != 0.0) c.moved |= std::uint8_t(1u << k);
+                c.delta = std::max(c.delta, delta);
             }
         });
         std::vector<Changed> changed;
@@ -392,11 +395,20 @@ void conform(Growth& g, const ProgressFn& progress) {
                     std::array<double, 8> c;
                     for (int k = 0; k < 8; ++k)
                         c[std::size_t(k)] = value[changed[n].vertex[std::size_t(k)]];
+                    // The new reconstruction differs from the one accepted by the trilinear
+                    // interpolation of the corners' changes, so by at most the largest change:
+                    // a leaf whose measured error (its maximum over the nodes that define the
+                    // field, so everywhere for a lattice field) plus that change is within the
+                    // absolute allowance passes without a scan. The float error is rounded up.
+                    const double worst = double(cell.error) * (1.0 + 1e-6) + changed[n].delta;
                     const auto before = tested.find(keyOf(cell.coord));
-                    verdicts[n] = before != tested.end() && before->second.corners == c
-                                      ? before->second.verdict
-                                      : testCell(g.ctx, s, cell.coord, c.data(),
-                                                 cell.coord.level >= opt.maxDepth);
+                    if (!(cell.flags & ADF_CELL_CAPPED) && worst <= g.ctx.absThreshold)
+                        verdicts[n] = Verdict{true, (cell.flags & ADF_CELL_SURFACE) != 0, worst};
+                    else if (before != tested.end() && before->second.corners == c)
+                        verdicts[n] = before->second.verdict;
+                    else
+                        verdicts[n] = testCell(g.ctx, s, cell.coord, c.data(),
+                                               cell.coord.level >= opt.maxDepth);
                 }
             });
         for (std::size_t n = 0; n < changed.size(); ++n) {

@@ -51,8 +51,9 @@ Junctions findJunctions(const Octree& tree) {
         if (!tree.cells[i].isLeaf())
             owner[std::size_t(tree.cells[tree.cells[i].firstChild].block)] = std::int32_t(i);
 
-    // Fixed-point position of every texel.
-    std::vector<std::uint64_t> texelPos(blockCount * 27);
+    // Fixed-point position of every texel, paired with the texel, sorted by position: the
+    // distinct positions are the vertices, and each run of equal ones names its texels.
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> texelPos(blockCount * 27);
     tbb::parallel_for(std::size_t(0), blockCount, [&](std::size_t b) {
         for (int k = 0; k < 3; ++k)
             for (int j = 0; j < 3; ++j)
@@ -69,16 +70,18 @@ Junctions findJunctions(const Octree& tree) {
                         y = (2 * c.y + std::uint32_t(j)) << shift;
                         z = (2 * c.z + std::uint32_t(k)) << shift;
                     }
-                    texelPos[b * 27 + std::size_t(blockIndex(i, j, k))] = cellKey(x, y, z);
+                    const std::size_t t = b * 27 + std::size_t(blockIndex(i, j, k));
+                    texelPos[t] = {cellKey(x, y, z), std::uint32_t(t)};
                 }
     });
+    tbb::parallel_sort(texelPos.begin(), texelPos.end());
     Junctions out;
-    out.vertices = texelPos;
-    tbb::parallel_sort(out.vertices.begin(), out.vertices.end());
-    out.vertices.erase(std::unique(out.vertices.begin(), out.vertices.end()), out.vertices.end());
     out.texelVertex.resize(texelPos.size());
-    tbb::parallel_for(std::size_t(0), texelPos.size(),
-                      [&](std::size_t t) { out.texelVertex[t] = out.vertexAt(texelPos[t]); });
+    for (std::size_t n = 0; n < texelPos.size(); ++n) {
+        if (n == 0 || texelPos[n].first != texelPos[n - 1].first)
+            out.vertices.push_back(texelPos[n].first);
+        out.texelVertex[texelPos[n].second] = std::uint32_t(out.vertices.size() - 1);
+    }
 
     // The coarsest leaf around each vertex: the leaves holding the 8 points a quarter of the
     // finest fixed-point step away along the diagonals.

@@ -119,7 +119,10 @@ std::string infoText(const Adf& a) {
     const Continuity cont = measureContinuity(a);
     if (a.options.crackFree)
         os << "continuity   crack-free: T-junctions constrained at build; largest jump "
-           << cont.largestJump << " (float rounding) over " << cont.junctions << " junctions\n";
+           << cont.largestJump
+           << (cont.largestJump <= crackTolerance(a) ? " (float rounding)"
+                                                     : " (MORE than float rounding)")
+           << " over " << cont.junctions << " junctions\n";
     else
         os << "continuity   not crack-free: largest jump " << cont.largestJump << ", at "
            << cont.cracked << " of " << cont.junctions

@@ -12,6 +12,7 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace adf {
 
@@ -75,6 +76,12 @@ Continuity measureContinuity(const Adf& adf) {
     Partial all;
     partial.combine_each([&](const Partial& p) { all.add(p); });
     return all.c;
+}
+
+double crackTolerance(const Adf& adf) {
+    float largest = 0.f;
+    for (const float v : adf.voxels) largest = std::max(largest, std::abs(v));
+    return 4.0 * double(largest) * 0x1p-24;
 }
 
 } // namespace adf

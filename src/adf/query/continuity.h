@@ -19,4 +19,8 @@ struct Continuity {
 /// are leaf corners: the largest spread is the largest jump anywhere. Runs in parallel.
 [[nodiscard]] Continuity measureContinuity(const Adf& adf);
 
+/// @brief The largest jump a crack-free ADF may still have: constrained corners are stored as
+/// floats, so they differ from the exact interpolation by rounding, 4 ulps of its largest value.
+[[nodiscard]] double crackTolerance(const Adf& adf);
+
 } // namespace adf

@@ -16,7 +16,8 @@ int runCheck(const std::vector<std::string>& args) {
     CLI::App app{
         "Re-measure |ADF - source| at random points (half uniform in the domain, half near "
         "the iso-surface) against the bound the ADF claims there: absolute, or for "
-        "superficial ADFs max(absolute, relative * |d - iso|). Exits 4 if any point breaks it. "
+        "superficial ADFs max(absolute, relative * |d - iso|), and, for a crack-free ADF, the "
+        "jump of the distance across every face between cells. Exits 4 if either breaks. "
         "Without --against, the source recorded in the .adf is re-imported the way it "
         "was built.",
         "adf check"};
@@ -34,7 +35,13 @@ int runCheck(const std::vector<std::string>& args) {
               << "claimed bound       " << boundStatement(adf) << '\n'
               << "seed                " << options.seed << '\n'
               << r.text();
-    return r.passed() ? kOk : kCheckFailed;
+    if (!adf.options.crackFree) return r.passed() ? kOk : kCheckFailed;
+    const Continuity c = measureContinuity(adf);
+    const bool continuous = c.largestJump <= crackTolerance(adf);
+    std::cout << "crack-free          largest jump " << c.largestJump << " over " << c.junctions
+              << " junctions (float rounding allows " << crackTolerance(adf)
+              << "): " << (continuous ? "PASS" : "FAIL") << '\n';
+    return r.passed() && continuous ? kOk : kCheckFailed;
 }
 
 } // namespace adf::cli
