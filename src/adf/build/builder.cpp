@@ -211,12 +211,9 @@ void sampleBlock(const Context& ctx, FieldSampler& sampler, const CellCoord& coo
 constexpr double kPeakBytesPerCell = 256.0;
 
 /// Refuse to grow the tree past what memory holds, before allocating it: the next level's cells
-/// are known once the current level's verdicts are.
-void guardMemory(const Octree& tree, const std::vector<Verdict>& verdicts, int level,
-                 double budget) {
+/// are known once the current level's verdicts are (@p splits: the cells that will split).
+void guardMemory(const Octree& tree, std::uint64_t splits, int level, double budget) {
     if (budget <= 0.0) return; // unknown: no guard
-    std::uint64_t splits = 0;
-    for (const Verdict& v : verdicts) splits += v.pass ? 0u : 1u;
     const double cells = double(tree.cells.size()) + 8.0 * double(splits);
     const double bytes = cells * kPeakBytesPerCell;
     if (bytes <= budget && cells < double(std::numeric_limits<std::int32_t>::max())) return;
@@ -268,7 +265,11 @@ struct Growth {
                         sampleBlock(ctx, s, cell.coord, c, newBlocks[n]);
                 }
             });
-            guardMemory(tree, verdicts, level, memoryBudget);
+            std::uint64_t splits = 0;
+            for (std::size_t n = 0; n < count; ++n)
+                splits += !verdicts[n].pass &&
+                          tree.cells[std::size_t(frontier[n])].coord.level < opt.maxDepth;
+            guardMemory(tree, splits, level, memoryBudget);
             std::vector<std::int32_t> next;
             for (std::size_t n = 0; n < count; ++n) {
                 OctreeCell& cell = tree.cells[std::size_t(frontier[n])];
@@ -346,10 +347,8 @@ void conform(Growth& g, const ProgressFn& progress) {
     for (;;) {
         const Junctions j = findJunctions(tree);
         std::vector<double> value(j.vertices.size());
-        tbb::parallel_for(std::size_t(1), tree.blocks.size(), [&](std::size_t b) {
-            for (std::size_t s = 0; s < 27; ++s) // block 0 is the root's own: not a sample
-                value[j.texelVertex[b * 27 + s]] = double(tree.blocks[b][s]);
-        });
+        for (std::size_t t = 27; t < j.texelVertex.size(); ++t) // block 0: the root's own
+            value[j.texelVertex[t]] = double(tree.blocks[t / 27][t % 27]);
         resolveHanging(tree, j, value, [](const double c[8], const Vec3& f) {
             return double(float(detail::trilinear(c, f))); // what the texture will hold
         });
