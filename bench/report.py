@@ -650,8 +650,22 @@ def main():
     md.append("## Not measured\n")
     md.append(not_measured(a.mode, memory, frame_rows, os.path.exists(ana)) + "\n")
 
+    # ---- 8. Tetrahedral meshes and 9. crack-free reconstruction: written by hand from
+    # bench/tetmesh.py and bench/crack_free.py, which scripts/bench.sh does not run; kept as they
+    # are in the file being replaced.
+    md.extend(kept_sections(a.out, ("## 8. ", "## 9. ")))
+
     with open(a.out, "w") as f:
         f.write("\n".join(md))
+
+
+def kept_sections(path, titles):
+    """The sections of the existing file at @p path whose headings start with one of @p titles."""
+    if not os.path.exists(path):
+        return []
+    text = open(path).read()
+    parts = ["## " + p for p in text.split("\n## ")[1:]]
+    return [p.rstrip() + "\n" for p in parts if p.startswith(titles)]
 
 
 def gpu_section(table):
