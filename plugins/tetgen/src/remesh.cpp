@@ -33,6 +33,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 
@@ -151,34 +152,51 @@ private:
         for (std::size_t v = 0; v < nv; ++v) mStart[v + 1] += mStart[v];
         mFaces.resize(mStart[nv]);
         std::vector<std::uint32_t> fill(mStart.begin(), mStart.end() - 1);
-        struct Half {
-            std::uint32_t lo, hi, face;
-            bool forward; ///< the face runs lo -> hi
-        };
-        std::vector<Half> halves;
-        halves.reserve(3 * mT.size());
-        for (std::size_t f = 0; f < mT.size(); ++f) {
-            if (mDeadT[f]) continue;
-            for (int k = 0; k < 3; ++k) {
-                const std::uint32_t u = mT[f][k], w = mT[f][(k + 1) % 3];
-                mFaces[fill[u]++] = std::uint32_t(f);
-                halves.push_back({std::min(u, w), std::max(u, w), std::uint32_t(f), u < w});
+        for (std::size_t f = 0; f < mT.size(); ++f)
+            if (!mDeadT[f])
+                for (std::uint32_t v : mT[f]) mFaces[fill[v]++] = std::uint32_t(f);
+        // The edges from each vertex to its larger neighbours, found in its own faces: in a
+        // closed 2-manifold each such edge runs forwards in exactly one of them and backwards in
+        // exactly one. Vertex by vertex in parallel, then in (a, b) order.
+        // A vertex has as many neighbours as faces: its edges fit the range of its faces.
+        std::vector<Edge> from(mFaces.size());
+        std::vector<std::uint32_t> count(nv, 0);
+        std::atomic<bool> manifold{true};
+        tbb::parallel_for(std::size_t(0), nv, [&](std::size_t v) {
+            const auto u = std::uint32_t(v);
+            Edge* const mine = from.data() + mStart[v];
+            std::uint32_t n = 0;
+            for (std::uint32_t i = mStart[v]; i < mStart[v + 1]; ++i) {
+                const Tri& t = mT[mFaces[i]];
+                const int k = t[0] == u ? 0 : t[1] == u ? 1 : 2;
+                const std::uint32_t next = t[(k + 1) % 3], prev = t[(k + 2) % 3];
+                for (const auto& [w, forward] : {std::pair{next, true}, std::pair{prev, false}}) {
+                    if (w < u) continue;
+                    Edge* e =
+                        std::find_if(mine, mine + n, [w = w](const Edge& x) { return x.b == w; });
+                    if (e == mine + n) {
+                        if (n == mStart[v + 1] - mStart[v]) { // more neighbours than faces
+                            manifold = false;
+                            return;
+                        }
+                        *e = Edge{u, w, ~0u, ~0u}, ++n;
+                    }
+                    std::uint32_t& slot = forward ? e->f0 : e->f1;
+                    if (slot != ~0u) manifold = false; // a third face on the edge, or a fold
+                    slot = mFaces[i];
+                }
             }
-        }
-        std::sort(halves.begin(), halves.end(), [](const Half& x, const Half& y) {
-            return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi;
+            for (std::uint32_t m = 0; m < n; ++m)
+                if (mine[m].f0 == ~0u || mine[m].f1 == ~0u) manifold = false; // a boundary edge
+            std::sort(mine, mine + n, [](const Edge& x, const Edge& y) { return x.b < y.b; });
+            count[v] = n;
         });
+        if (!manifold)
+            throw std::logic_error("remesh: the surface stopped being a closed 2-manifold");
         mEdges.clear();
-        for (std::size_t i = 0; i < halves.size(); i += 2) {
-            const Half& x = halves[i];
-            if (i + 1 >= halves.size() || halves[i + 1].lo != x.lo || halves[i + 1].hi != x.hi ||
-                halves[i + 1].forward == x.forward ||
-                (i + 2 < halves.size() && halves[i + 2].lo == x.lo && halves[i + 2].hi == x.hi))
-                throw std::logic_error("remesh: the surface stopped being a closed 2-manifold");
-            const Half& y = halves[i + 1];
-            mEdges.push_back(x.forward ? Edge{x.lo, x.hi, x.face, y.face}
-                                       : Edge{x.lo, x.hi, y.face, x.face});
-        }
+        for (std::size_t v = 0; v < nv; ++v)
+            mEdges.insert(mEdges.end(), from.begin() + mStart[v],
+                          from.begin() + mStart[v] + count[v]);
     }
 
     [[nodiscard]] std::uint32_t opposite(std::uint32_t f, std::uint32_t a, std::uint32_t b) const {
