@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Benchmark of `adf tetmesh`: time per stage and quality against tet count on the bench meshes at
-two resolutions, with the peer `tetgen` (Debian's binary, the same switches as ours but -Y, run on
+two resolutions (converted with --crack-free unless --plain), with the peer `tetgen` (Debian's binary, the same switches as ours but -Y, run on
 the CGAL mesh itself) in the same run on the same machine.
 
     /usr/bin/python3 bench/tetmesh.py --adf build/src/apps/adf/adf \\
@@ -74,7 +74,8 @@ def read_tets(path: str) -> tuple:
 def bench_ours(args, work: str, mesh: str, resolution: int) -> dict:
     src = os.path.join(args.meshes, mesh + ".off")
     adf_file = os.path.join(work, f"{mesh}_{resolution}.adf")
-    r, _ = run([args.adf, "convert", src, adf_file, "--resolution", str(resolution)], work)
+    convert = [args.adf, "convert", src, adf_file, "--resolution", str(resolution)]
+    r, _ = run(convert + ([] if args.plain else ["--crack-free"]), work)
     if r.returncode != 0:
         raise SystemExit(f"convert {mesh}: {r.stderr}")
     out = os.path.join(work, f"{mesh}_{resolution}.vtu")
@@ -179,6 +180,8 @@ def main() -> None:
     ap.add_argument("--names", nargs="+", default=["armadillo", "fandisk", "knot1"])
     ap.add_argument("--resolutions", nargs="+", type=int, default=[64, 128])
     ap.add_argument("--ours", nargs="*", default=[], help="extra adf tetmesh options")
+    ap.add_argument("--plain", action="store_true",
+                    help="convert without --crack-free (the paper's reconstruction, with cracks)")
     ap.add_argument("--peer", default="pq1.5/12O7/7Q", help="tetgen switches, without '-'")
     args = ap.parse_args()
     args.adf, args.meshes = os.path.abspath(args.adf), os.path.abspath(args.meshes)

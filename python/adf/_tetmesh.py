@@ -14,6 +14,7 @@ an exception, never a dead interpreter::
 from __future__ import annotations
 
 import json
+import warnings
 from typing import Any, Dict, Iterator, Optional
 
 import numpy as np
@@ -82,7 +83,10 @@ def tetmesh(
     """Mesh the interior of ``field``'s iso-surface with tetrahedra (``adf tetmesh``).
 
     Args:
-        field: the ADF; its iso-surface must be closed inside its domain.
+        field: the ADF; its iso-surface must be closed inside its domain. Build it with
+            ``crack_free=True`` for the best tets: a plain field's iso-surface jumps where cells
+            of different sizes meet, which the remesher cannot always follow (a
+            ``RuntimeWarning`` says so).
         isovalue: the iso-surface, world units (None: the field's build isovalue).
         edge_length: target edge length, world units (None: 2.5 finest cells).
         size: ``"edge"``: every edge near ``edge_length``, tets of that size inside;
@@ -105,6 +109,14 @@ def tetmesh(
     where = "adf.tetmesh"
     if not isinstance(field, Field):
         raise TypeError(f"{where}: field must be an adf.Field, got {type(field).__name__}")
+    if not field.crack_free:
+        warnings.warn(
+            f"{where}: the field is not crack-free: its iso-surface jumps where cells of "
+            "different sizes meet, which the remesher cannot always follow; build it with "
+            "crack_free=True for the best tets",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     iso = float("nan") if isovalue is None else number(isovalue, "isovalue", where)
     volume = 0.0 if max_volume is None else number(max_volume, "max_volume", where)
     points, tets, report = _adf.tetmesh(

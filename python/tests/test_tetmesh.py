@@ -16,7 +16,7 @@ pytestmark = pytest.mark.skipif(not adf.features["tetgen"], reason="built withou
 
 @pytest.fixture(scope="module")
 def sphere():
-    return adf.shape("sphere", radius=0.4, max_depth=5)
+    return adf.shape("sphere", radius=0.4, max_depth=5, crack_free=True)
 
 
 @pytest.fixture(scope="module")
@@ -96,3 +96,11 @@ def test_bad_input(sphere, mesh, tmp_path):
     with pytest.raises(ValueError, match="not a point index"):
         adf.TetMesh(mesh.points, mesh.tets + len(mesh.points), {}).write(tmp_path / "bad.vtu")
     assert os.listdir(tmp_path) == []
+
+
+def test_a_field_with_cracks_is_meshed_with_a_warning():
+    plain = adf.shape("sphere", radius=0.4, max_depth=4)
+    assert not plain.crack_free
+    with pytest.warns(RuntimeWarning, match="not crack-free"):
+        points, tets = adf.tetmesh(plain, edge_length=0.1)
+    assert len(tets) > 0

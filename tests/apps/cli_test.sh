@@ -271,8 +271,13 @@ frames_render)
         gl.3.png m.00.png m.01.png
     ;;
 tetmesh)
-    run 0 build sphere -o s.adf --max-depth 5
+    # A plain ADF is meshed with a warning; a crack-free one without.
+    run 0 build sphere -o p.adf --max-depth 5
+    run 0 tetmesh p.adf p.vtu; expect_err "p.adf is not crack-free"; expect_out "wrote"
+    rm -f p.adf p.vtu
+    run 0 build sphere -o s.adf --max-depth 5 --crack-free
     run 0 tetmesh s.adf s.vtu; expect_out "tets"; expect_out "dihedral"; expect_out "wrote"
+    grep -q warning err.txt && fail "a crack-free ADF was warned about"
     run 0 tetmesh s.adf s.msh --size auto; expect_out "radius-edge"
     run 0 tetmesh s.adf s.mesh --edge-length 0.1 --min-dihedral 10 --radius-edge 1.4
     run 0 tetmesh s.adf s.node --json; expect_out '"min_dihedral"'; expect_out '"timings"'
@@ -288,7 +293,7 @@ tetmesh)
     expect_only s.adf s.vtu s.msh s.mesh s.node s.ele f.0001.adf f.0002.adf t.0001.vtu t.0002.vtu
     ;;
 tetmesh_errors)
-    run 0 build sphere -o s.adf --max-depth 4
+    run 0 build sphere -o s.adf --max-depth 4 --crack-free
     run 2 tetmesh missing.adf out.vtu; expect_err "no such file"
     run 2 tetmesh s.adf out.xyz; expect_err "unknown output format"; expect_one_line_err
     run 1 tetmesh s.adf out.vtu --size magic; expect_err "--size must be edge or auto"

@@ -52,7 +52,18 @@ tet::TetMeshReport tetmeshOne(const std::string& in, const std::string& out,
             throw InputError(in + " is not a closed 2-manifold: " + t.problem());
     } else
 #endif
-        surface = tet::tetSurface(loadAdf(in), options, report, progress);
+    {
+        const Adf adf = loadAdf(in);
+        // The paper's reconstruction jumps where cells of different sizes meet; the remesher's
+        // projection onto the iso-surface stalls at those jumps (measured: fandisk at 192 voxels,
+        // surface angles 0.8 instead of 9.9 degrees, tets 1.2 instead of 11.7).
+        if (!adf.options.crackFree)
+            std::cerr << "adf tetmesh: warning: " << in
+                      << " is not crack-free: its iso-surface jumps where cells of different sizes "
+                         "meet, which the remesher cannot always follow; convert with "
+                         "--crack-free for the best tets\n";
+        surface = tet::tetSurface(adf, options, report, progress);
+    }
 #ifdef ADF_HAVE_OPENVDB
     // Before TetGen runs, so that a surface TetGen rejects can be looked at.
     if (!surfaceOut.empty()) writeSurface(surface, surfaceOut);
