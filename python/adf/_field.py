@@ -504,7 +504,7 @@ def convert(
         voxel_size: meshes: voxel size, world units (overrides ``resolution``).
         extend: band extension: ``"fast-sweeping"``, ``"exact"`` or ``"none"``.
         far_spacing: fast sweeping: voxels between the far field's nodes, a power of two in
-            [1, 64] (1 sweeps every voxel of the cube; 0 = automatic: at least 2, at most 128
+            [1, 8192] (1 sweeps every voxel of the cube; 0 = automatic: at least 2, at most 128
             nodes along the cube's edge). See plugins/openvdb/README.md.
         threads: at most this many threads for the conversion (None = every core this process
             may use); :func:`adf.distributed.convert_frames` shares a machine's cores this way.
@@ -529,9 +529,9 @@ def convert(
         raise TypeError(f"{where}: grid must be a grid name (str) or None")
     res = 244 if resolution is None else integer(resolution, "resolution", where, 1, 1 << 16)
     vsize = positive(voxel_size, "voxel_size", where)
-    spacing = integer(far_spacing, "far_spacing", where, 0, 64)
+    spacing = integer(far_spacing, "far_spacing", where, 0, 8192)
     if spacing & (spacing - 1):
-        raise ValueError(f"{where}: far_spacing must be 0 or a power of two up to 64, not {spacing}")
+        raise ValueError(f"{where}: far_spacing must be 0 or a power of two up to 8192, not {spacing}")
     nthreads = 0 if threads is None else integer(threads, "threads", where, 1, 1 << 16)
 
     def run(path: str, grid_name: str) -> Field:

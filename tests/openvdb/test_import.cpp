@@ -297,10 +297,10 @@ TEST(Extend, FarSpacingIsAutomaticAndValidated) {
     const vdb::ImportedField f = vdb::levelSetField(src, options, "test");
     EXPECT_EQ(f.farSpacing, 2);
     EXPECT_THAT(f.source.description, HasSubstr("far field every 2 voxels"));
-    for (const int bad : {-1, 3, 128}) {
+    for (const int bad : {-1, 3, 16384}) {
         options.farSpacing = bad;
         EXPECT_THAT(messageOf([&] { (void)vdb::levelSetField(src, options, "test"); }),
-                    HasSubstr("far-field spacing must be a power of two in [1, 64]"));
+                    HasSubstr("far-field spacing must be a power of two in [1, 8192]"));
     }
 }
 

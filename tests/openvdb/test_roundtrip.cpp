@@ -36,11 +36,6 @@ double since(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-/// Float rounding allowance: the bound is proven on float samples.
-double slack(double voxel, double d) {
-    return 1e-5 * voxel + 1e-6 * std::abs(d);
-}
-
 /// Round trip of @p src (a narrow-band level set): on every active voxel, the exported value is
 /// within the ADF's claimed bound of the source, signs agree beyond the bound, and the exported
 /// grid keeps the transform, name and class.
@@ -70,31 +65,15 @@ void roundTrip(const openvdb::FloatGrid::Ptr& src, Mode mode, const std::string&
     EXPECT_DOUBLE_EQ(out->metaValue<double>("adf_error_bound"), adf.bound.absolute);
 
     const double voxel = imported.source.voxelSize;
-    auto acc = out->getConstAccessor();
-    std::uint64_t n = 0, bad = 0, badSign = 0;
-    double maxErr = 0.0;
-    for (auto it = src->tree().cbeginValueOn(); it; ++it) {
-        const double want = *it;
-        const double got = acc.getValue(it.getCoord());
-        const double bound = vdb::claimedBound(adf, want);
-        const double err = std::abs(got - want);
-        maxErr = std::max(maxErr, err);
-        ++n;
-        if (err > bound + slack(voxel, want)) {
-            if (bad++ < 5)
-                ADD_FAILURE() << "voxel " << it.getCoord() << ": exported " << got << ", source "
-                              << want << ", bound " << bound;
-        }
-        if (std::abs(want) > bound + slack(voxel, want) && (got < 0) != (want < 0)) ++badSign;
-    }
-    EXPECT_EQ(bad, 0u) << "of " << n << " active voxels";
-    EXPECT_EQ(badSign, 0u);
-    EXPECT_GT(n, 1000u);
-    std::cout << "[ figures  ] " << label << " " << modeName(mode) << ": " << n
+    const VoxelCheck check = checkEveryActiveVoxel(*src, *out, adf);
+    EXPECT_EQ(check.beyond, 0u) << "of " << check.voxels << " active voxels";
+    EXPECT_EQ(check.wrongSign, 0u);
+    EXPECT_GT(check.voxels, 1000u);
+    std::cout << "[ figures  ] " << label << " " << modeName(mode) << ": " << check.voxels
               << " band voxels, voxel " << voxel << ", domain " << imported.frame().size / voxel
               << " voxels, " << adf.cellCount << " cells, depth " << adf.depth << ", bound "
-              << adf.bound.absolute << ", max round-trip error " << maxErr << "; extend " << tExtend
-              << " s, build " << tBuild << " s, export " << tExport << " s\n";
+              << adf.bound.absolute << ", max round-trip error " << check.maxError << "; extend "
+              << tExtend << " s, build " << tBuild << " s, export " << tExport << " s\n";
 }
 
 openvdb::FloatGrid::Ptr meshLevelSet(const std::string& name, int resolution) {
@@ -330,18 +309,22 @@ TEST(Isovalue, BeyondTheBand) {
 }
 
 // The shortcuts of the sparse field keep the bound exact: with the far lattice 8 voxels apart
-// (and so a mid lattice every 4 voxels), the ADF is within its claimed bound of the field at
-// every voxel centre of the domain cube, the points where the bound would break first if a far or
-// mid cell checked only at its corners were not trilinear. Both modes, two shapes.
+// (and so a mid lattice every 4 voxels), and 64 apart (mid lattices every 4 and 16 voxels, each
+// completed at its edge), the ADF is within its claimed bound of the field at every voxel centre
+// of the domain cube, the points where the bound would break first if a far or mid cell checked
+// only at its corners were not trilinear. Both modes, two shapes.
 TEST(SparseField, BoundHoldsAtEveryVoxelOfTheCube) {
-    for (const char* mesh : {"knot1.off", "fandisk.off"}) {
+    const std::pair<const char*, int> cases[] = {
+        {"knot1.off", 8}, {"fandisk.off", 8}, {"knot1.off", 64}};
+    for (const auto& [mesh, spacing] : cases) {
+        SCOPED_TRACE(std::string(mesh) + ", far spacing " + std::to_string(spacing));
         auto src = meshLevelSet(mesh, 100);
         vdb::ExtendOptions extend;
-        extend.farSpacing = 8;
+        extend.farSpacing = spacing;
         const vdb::ImportedField imported = vdb::levelSetField(src, extend, mesh);
         const vdb::SourceField* field = vdb::sourceField(*imported.field);
         ASSERT_TRUE(field);
-        ASSERT_FALSE(field->mid().empty());
+        ASSERT_EQ(field->mids().size(), spacing == 64 ? 2u : 1u);
         ASSERT_FALSE(field->far().empty());
         const Frame frame = imported.frame();
         const double voxel = imported.source.voxelSize;

@@ -2,10 +2,12 @@
 // bound of the level set it was built from and agree with OpenVDB's LevelSetRayIntersector, and
 // the cell walk has no false misses against its brute-force reference on the real meshes the
 // benchmarks use (thin tubes, sharp edges, grazing views). adf_bench_rays counts them on 10^6 rays.
+// The hard case of depth 15 from a VDB level set (issue 15) is here too: its last check renders.
 
 #include "vdb_test_util.h"
 
 #include <adf/adf.h>
+#include <adf/openvdb/check.h>
 #include <adf/openvdb/vdb.h>
 #include <render/camera.h>
 #include <render/cpu_tracer.h>
@@ -13,6 +15,7 @@
 #include <render/trace_setup.h>
 
 #include <openvdb/tools/Interpolation.h>
+#include <openvdb/tools/LevelSetPlatonic.h>
 #include <openvdb/tools/RayIntersector.h>
 
 #include <glm/geometric.hpp>
@@ -21,6 +24,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <vector>
 
 using namespace adf;
@@ -158,4 +162,132 @@ TEST(CertifiedStepping, NoFalseMissesOnTheBenchMeshes) {
                 (unsigned long long)falseMisses, (unsigned long long)extra);
     EXPECT_GE(rays, 200000u);
     EXPECT_GT(refHits, rays / 10);
+}
+
+// Depth 15 from a VDB level set (hard case, issue 15): one level set holding a sphere (radius 10
+// voxels) and a cube (20 voxels a side) 24000 voxels apart along x, 18000 along y and 12000 along
+// z, written to a file and converted as `adf convert` does (vdb::convertFile, its defaults: bound
+// half a voxel, finest cell one voxel). The domain cube is then 2^15 voxels and the cube's edges
+// need cells of one voxel: depth 15. What a user relies on: the ADF is 15 levels deep and reads
+// back from its file so; every active voxel of the source is within the claimed bound after the
+// round trip; queries near both blobs are within the bound of OpenVDB's BoxSampler on the source,
+// and between them within the bound of the true distance; `adf check` passes; the CPU tracer sees
+// both blobs, every hit on the source's surface within the bound.
+TEST(HardCase, Depth15FromVdbLevelSet) {
+    TempDir dir;
+    vdb::initializeOpenVdb();
+    const float vs = 0.05f;
+    const openvdb::Vec3f sphereAt = openvdb::Vec3f(12000.f, 9000.f, -6000.f) * vs;
+    const openvdb::Vec3f cubeAt = openvdb::Vec3f(-12000.f, -9000.f, 6000.f) * vs;
+    const float radius = 10.f * vs;
+    auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(radius, sphereAt, vs, 3.f);
+    grid->tree().merge(
+        openvdb::tools::createLevelSetCube<openvdb::FloatGrid>(20.f * vs, cubeAt, vs, 3.f)->tree());
+    grid->setName("blobs");
+    writeVdb(dir.file("blobs.vdb"), {grid});
+
+    vdb::ConvertOptions options;
+    options.build.maxDepth = 0; // `adf convert`'s default: down to one voxel
+    const vdb::ConvertResult r = vdb::convertFile(dir.file("blobs.vdb"), options);
+    saveAdf(r.adf, dir.file("blobs.adf"));
+    const Adf adf = loadAdf(dir.file("blobs.adf"));
+    EXPECT_EQ(adf.options.maxDepth, 15);
+    EXPECT_EQ(adf.depth, 15);
+    EXPECT_DOUBLE_EQ(adf.frame.size, 32768.0 * vs);
+    EXPECT_DOUBLE_EQ(adf.frame.cellSize(15), double(vs));
+    ASSERT_TRUE(adf.bound.exact);
+
+    // Round trip: every active voxel of the source.
+    vdb::ExportReport report;
+    const openvdb::FloatGrid::Ptr out = vdb::toLevelSet(adf, {}, &report);
+    const VoxelCheck voxels = checkEveryActiveVoxel(*grid, *out, adf);
+    EXPECT_EQ(voxels.beyond, 0u) << "of " << voxels.voxels << " active voxels";
+    EXPECT_EQ(voxels.wrongSign, 0u);
+    EXPECT_EQ(voxels.voxels, grid->activeVoxelCount());
+
+    // Queries near both blobs: points within half a voxel of band voxels at least 2 voxels inside
+    // the band (all 8 neighbours are band voxels), against BoxSampler on the source.
+    std::vector<openvdb::Coord> band[2];
+    const float inner = grid->background() - 2.f * vs;
+    for (auto it = grid->tree().cbeginValueOn(); it; ++it)
+        if (std::abs(*it) < inner) band[it.getCoord().x() < 0 ? 1 : 0].push_back(it.getCoord());
+    const openvdb::tools::GridSampler<openvdb::FloatGrid, openvdb::tools::BoxSampler> source(*grid);
+    std::mt19937_64 rng(15);
+    std::uniform_real_distribution<double> u(-0.5, 0.5);
+    Query q(adf);
+    for (int blob = 0; blob < 2; ++blob) {
+        ASSERT_GT(band[blob].size(), 1000u) << "blob " << blob;
+        int bad = 0;
+        double worst = 0.0;
+        for (int n = 0; n < 20000; ++n) {
+            const openvdb::Coord c = band[blob][std::size_t(rng() % band[blob].size())];
+            const openvdb::Vec3d w =
+                grid->indexToWorld(openvdb::Vec3d(c.x() + u(rng), c.y() + u(rng), c.z() + u(rng)));
+            const double want = source.wsSample(w);
+            const double err = std::abs(q.distance(Vec3(w[0], w[1], w[2])) - want);
+            worst = std::max(worst, err);
+            if (err > vdb::claimedBound(adf, want) + slack(vs, want) && bad++ < 5)
+                ADD_FAILURE() << "blob " << blob << ", point " << w << ": ADF off BoxSampler by "
+                              << err;
+        }
+        EXPECT_EQ(bad, 0) << "blob " << blob;
+        std::printf("[ figures  ] depth 15, blob %d: max |ADF - BoxSampler| %.3g voxel\n", blob,
+                    worst / vs);
+    }
+    // The sphere's centre and the midpoint between the blobs (~15000 voxels from both), against
+    // the true distance to the sphere (the nearer blob there: the cube lies 14990 voxels away).
+    const Vec3 centre(sphereAt.x(), sphereAt.y(), sphereAt.z());
+    const double inside = q.distance(centre);
+    EXPECT_NEAR(inside, -radius, vdb::claimedBound(adf, -radius) + 0.5 * vs);
+    const Vec3 between(0.5 * (sphereAt.x() + cubeAt.x()), 0.5 * (sphereAt.y() + cubeAt.y()),
+                       0.5 * (sphereAt.z() + cubeAt.z()));
+    const double truth = glm::length(between - centre) - radius;
+    EXPECT_NEAR(q.distance(between), truth, vdb::claimedBound(adf, truth));
+
+    // `adf check`: the recorded source re-imported and sampled in the whole domain.
+    const vdb::ImportedField again = vdb::reimportSource(adf);
+    const vdb::CheckReport check = vdb::checkAdf(adf, *again.field, {20000, 3});
+    EXPECT_TRUE(check.passed()) << check.text();
+
+    // The CPU tracer, a camera 40 voxels from each blob: both seen, every hit on the source's
+    // surface within the bound, in cells of the finest levels.
+    CpuTracer tracer(adf);
+    const double rounding = 8.0 * std::ldexp(1.0, -23) * adf.frame.size;
+    const auto acc = grid->getConstAccessor();
+    const openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler>
+        onSource(acc, grid->transform());
+    int maxLevel = 0;
+    for (const openvdb::Vec3f& at : {sphereAt, cubeAt}) {
+        Camera cam;
+        cam.target = Vec3(at.x(), at.y(), at.z());
+        cam.eye = cam.target + glm::normalize(Vec3(0.3, 0.4, 1.0)) * (40.0 * vs);
+        const TraceSetup setup = traceSetup(adf, tracer.range(), cam, {}, 48, 48, false);
+        int hits = 0, off = 0;
+        double worst = 0.0;
+        for (int y = 0; y < 48; ++y)
+            for (int x = 0; x < 48; ++x) {
+                const RayHit h =
+                    tracer.trace(setup, setup.eye, glm::normalize(setup.pixelDirection(x, y)));
+                if (!h.hit) continue;
+                ++hits;
+                maxLevel = std::max(maxLevel, h.level);
+                const Vec3 p = adf.frame.toWorld(h.point);
+                const double field = std::abs(onSource.wsSample(openvdb::Vec3d(p.x, p.y, p.z)));
+                worst = std::max(worst, field);
+                if (field > adf.bound.absolute + rounding && off++ < 5)
+                    ADD_FAILURE() << "blob at " << at << ", pixel " << x << "," << y
+                                  << ": the source is " << field << " at the hit";
+            }
+        EXPECT_GT(hits, 48 * 48 / 5) << "blob at " << at;
+        EXPECT_EQ(off, 0) << "blob at " << at;
+        std::printf("[ figures  ] depth 15, blob at %s: %d hits of 48^2, |source| at hits max "
+                    "%.3g voxel\n",
+                    at.str().c_str(), hits, worst / vs);
+    }
+    EXPECT_GE(maxLevel, 14); // 48^2 rays need not meet the few leaves of level 15
+
+    std::printf("[ figures  ] depth 15: %llu band voxels, %llu cells, max round-trip error %.3g "
+                "voxel, deepest level hit %d; export %.3g s\n",
+                (unsigned long long)voxels.voxels, (unsigned long long)adf.cellCount,
+                voxels.maxError / vs, maxLevel, report.seconds);
 }

@@ -1,7 +1,9 @@
 #pragma once
 
-// Helpers of the OpenVDB plugin tests: temporary folders, VDB files, spheres, exception messages.
+// Helpers of the OpenVDB plugin tests: temporary folders, VDB files, spheres, exception messages,
+// the round trip's check of every active voxel.
 
+#include <adf/openvdb/check.h>
 #include <adf/openvdb/vdb.h>
 
 #include <openvdb/io/File.h>
@@ -9,6 +11,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -50,6 +55,41 @@ inline openvdb::FloatGrid::Ptr sphere(float radius = 10.f, float voxel = 0.5f,
                                                                       voxel, halfWidthVoxels);
     g->setName(name);
     return g;
+}
+
+/// Float rounding allowance of a bound check: the bound is proven on float samples.
+inline double slack(double voxel, double d) {
+    return 1e-5 * voxel + 1e-6 * std::abs(d);
+}
+
+/// The source's active voxels against the export of an ADF built from it.
+struct VoxelCheck {
+    std::uint64_t voxels = 0;    ///< active voxels of the source
+    std::uint64_t beyond = 0;    ///< exported values beyond the ADF's claimed bound (and slack)
+    std::uint64_t wrongSign = 0; ///< signs that differ where the source is beyond the bound
+    double maxError = 0.0;       ///< largest |exported - source|, world units
+};
+
+/// Compares @p exported (vdb::toLevelSet of @p adf) with @p src at every active voxel of @p src;
+/// the first 5 voxels beyond the claimed bound are reported as failures.
+inline VoxelCheck checkEveryActiveVoxel(const openvdb::FloatGrid& src,
+                                        const openvdb::FloatGrid& exported, const Adf& adf) {
+    const double voxel = src.voxelSize()[0];
+    auto acc = exported.getConstAccessor();
+    VoxelCheck c;
+    for (auto it = src.tree().cbeginValueOn(); it; ++it) {
+        const double want = *it;
+        const double got = acc.getValue(it.getCoord());
+        const double bound = vdb::claimedBound(adf, want);
+        const double err = std::abs(got - want);
+        c.maxError = std::max(c.maxError, err);
+        ++c.voxels;
+        if (err > bound + slack(voxel, want) && c.beyond++ < 5)
+            ADD_FAILURE() << "voxel " << it.getCoord() << ": exported " << got << ", source "
+                          << want << ", bound " << bound;
+        if (std::abs(want) > bound + slack(voxel, want) && (got < 0) != (want < 0)) ++c.wrongSign;
+    }
+    return c;
 }
 
 template <typename Fn> std::string messageOf(Fn&& fn) {

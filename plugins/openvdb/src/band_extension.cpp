@@ -10,6 +10,8 @@
 
 #include <adf/core/error.h>
 
+#include <adf/gpu/layout.h>
+
 #include <openvdb/tools/FastSweeping.h>
 #include <openvdb/tools/Morphology.h>
 #include <openvdb/tree/LeafManager.h>
@@ -35,13 +37,29 @@ namespace {
 
 // Automatic far-field spacing: at most this many far-field nodes along the cube's edge.
 constexpr double kFarNodesPerEdge = 128.0;
-// Voxels between the nodes of the mid lattice, used where the far lattice is coarser.
+// The largest far-field spacing, the automatic one of the deepest cube (2^ADF_MAX_LEVEL voxels);
+// requests and records go up to it too (the chain of mid lattices keeps any spacing cheap).
+constexpr int kMaxFarSpacing = int((1u << ADF_MAX_LEVEL) / 128u);
+// Voxels between the nodes of the finest mid lattice, used where the far lattice is coarser, and
+// the ratio between one mid lattice's spacing and the next coarser one's.
 constexpr int kMidSpacing = 4;
+constexpr int kMidRatio = 4;
 
-/// Mid lattice half width, in its nodes, for far spacing @p s: every far cell that the surface
-/// crosses lies within s * sqrt(3) voxels of it, and is covered.
-int midHalfWidth(int s) {
-    return int(std::ceil(double(s) * std::sqrt(3.0) / kMidSpacing)) + 1;
+/// Spacings of the mid lattices for far spacing @p s, finest first: 4, 16, 64, ... below s (none
+/// when s <= 4). One lattice of spacing 4 under a far lattice of 256 would have to reach 443 voxels
+/// from the surface (midHalfWidth), 25 million nodes around two small spheres; the chain holds
+/// each lattice within a few of its own spacings of the surface whatever s is.
+std::vector<int> midSpacings(int s) {
+    std::vector<int> spacings;
+    for (int m = kMidSpacing; m < s; m *= kMidRatio) spacings.push_back(m);
+    return spacings;
+}
+
+/// Half width, in its nodes, of the mid lattice of spacing @p m under the next coarser lattice
+/// (spacing @p next, a mid or the far one): every cell of the next lattice that the surface
+/// crosses lies within next * sqrt(3) voxels of it, and is covered.
+int midHalfWidth(int m, int next) {
+    return int(std::ceil(double(next) * std::sqrt(3.0) / m)) + 1;
 }
 
 // Band voxels within this many voxels of the surface give the surface points: every surface
@@ -110,21 +128,24 @@ void scatterSeeds(const std::vector<openvdb::Vec3f>& seeds, const openvdb::Coord
     }
 }
 
-/// The mid lattice (source_field.h, rule 2): distances to the band's surface points every
-/// kMidSpacing voxels from @p origin, within midHalfWidth(s) nodes of the surface, signed by the
-/// band. Each surface point is offered to the 6^3 nodes around it, so a node within three
-/// spacings (12 voxels) of the surface holds its closest point; then the points are carried
+/// A mid lattice (source_field.h, rule 2): distances to the band's surface points every @p m
+/// voxels from @p origin, within @p halfWidth nodes of the surface, signed by the band. Each
+/// surface point is offered to the 6^3 nodes around it, so a node within three spacings (12
+/// voxels for the finest lattice) of the surface holds its closest point; then the points are
+/// carried
 /// outwards by jump flooding (steps from the half width down to 1, and 1 again: each node takes
 /// the closest of the points its 26 neighbours at that step hold), all on the sparse lattice.
 /// Carried points miss the closest one by up to m^2 / (2 d) voxels at distance d (a node holds its
 /// own closest point, not its neighbours'): 4 % of d at 12 voxels, where 4^3 offers (8 voxels) left
 /// 12 %, more than the 10 % rule allows, and superficial ADFs refined there to the voxel (1.48
-/// million cells against 0.89 million for the armadillo at 1024). @p closest receives each
-/// node's closest point (active where the lattice is), from which the far lattice starts.
+/// million cells against 0.89 million for the armadillo at 1024). Every lattice of the chain
+/// (midSpacings) is made so, from the surface points themselves: their error relative to the
+/// distance is the same at every spacing. @p closest receives each node's closest point (active
+/// where the lattice is), from which the far lattice starts.
 MidLattice midLattice(const openvdb::FloatGrid& band, const std::vector<openvdb::Vec3f>& seeds,
-                      const openvdb::Coord& origin, int s, openvdb::Vec3STree::Ptr& closest) {
+                      const openvdb::Coord& origin, int m, int halfWidth,
+                      openvdb::Vec3STree::Ptr& closest) {
     using openvdb::Coord;
-    constexpr int m = kMidSpacing;
     MidLattice mid;
     mid.origin = origin;
     mid.spacing = m;
@@ -137,7 +158,7 @@ MidLattice midLattice(const openvdb::FloatGrid& band, const std::vector<openvdb:
                                  int(std::floor((p.y() - float(origin.y())) / float(m))),
                                  int(std::floor((p.z() - float(origin.z())) / float(m)))));
     }
-    openvdb::tools::dilateActiveValues(mask.tree(), midHalfWidth(s) + 1,
+    openvdb::tools::dilateActiveValues(mask.tree(), halfWidth + 1,
                                        openvdb::tools::NN_FACE_EDGE_VERTEX,
                                        openvdb::tools::IGNORE_TILES);
     const float unknown = std::numeric_limits<float>::max();
@@ -186,7 +207,7 @@ MidLattice midLattice(const openvdb::FloatGrid& band, const std::vector<openvdb:
     // Jump flooding, double-buffered: every pass reads the last one's trees. The steps halve from
     // the largest power of two within the half width, so that points reach every node of it.
     std::vector<int> steps;
-    for (int step = 1; step <= midHalfWidth(s); step *= 2) steps.insert(steps.begin(), step);
+    for (int step = 1; step <= halfWidth; step *= 2) steps.insert(steps.begin(), step);
     steps.push_back(1);
     for (const int step : steps) {
         const openvdb::FloatTree d2Old(d2);
@@ -258,10 +279,10 @@ openvdb::FloatGrid::Ptr extendFastSweeping(const openvdb::FloatGrid& band,
 /// @p farBox) to the surface points the band knows (surfaceSeeds); the closest of them is carried
 /// to every node by sweeping the lattice in its 8 diagonal directions (Danielsson's vector distance
 /// transform), and the sign is the band's (signed flood fill). Unlike an eikonal solver on a coarse
-/// lattice, its error does not grow with the spacing. With a mid lattice (@p mid, its closest
-/// points @p midClosest), the far nodes it holds start from its closest points instead (every far
-/// node is a mid node: s is a multiple of its spacing and both count from @p origin), which saves
-/// offering every surface point again.
+/// lattice, its error does not grow with the spacing. With mid lattices (@p mid the coarsest, its
+/// closest points @p midClosest), the far nodes it holds start from its closest points instead
+/// (every far node is a mid node: s is a multiple of its spacing and both count from @p origin),
+/// which saves offering every surface point again.
 FarLattice closestPointField(const openvdb::FloatGrid& band,
                              const std::vector<openvdb::Vec3f>& seeds,
                              const openvdb::CoordBBox& farBox, const openvdb::Coord& origin, int s,
@@ -449,23 +470,23 @@ std::uint64_t countUncovered(const Extension& e, const openvdb::CoordBBox& box,
     if (e.far.empty()) return countUncoveredVoxels(*e.nearGrid, box, first);
     // Two-level: the near grid is the validated band, and every far node holds a distance
     // (closestPointField refuses otherwise), so only mid values can be bad; checking them costs
-    // the mid lattice, not the box.
+    // the mid lattices, not the box.
     std::uint64_t bad = 0;
-    if (e.mid.grid)
-        for (auto it = e.mid.grid->tree().cbeginValueOn(); it; ++it)
+    for (const MidLattice& mid : e.mids)
+        for (auto it = mid.grid->tree().cbeginValueOn(); it; ++it)
             if (!std::isfinite(*it) || std::abs(*it) > 1e30f)
                 if (bad++ == 0)
-                    first = openvdb::Coord(e.mid.origin.asVec3i() +
-                                           it.getCoord().asVec3i() * e.mid.spacing);
+                    first = openvdb::Coord(mid.origin.asVec3i() +
+                                           it.getCoord().asVec3i() * mid.spacing);
     return bad;
 }
 
 /// ExtendOptions::farSpacing for a cube @p cubeVoxels on a side; @throw InputError on a bad
 /// request.
 int farSpacingFor(int requested, double cubeVoxels) {
-    if (requested < 0 || requested > 64 || (requested & (requested - 1)) != 0)
-        throw InputError("importLevelSet: the far-field spacing must be a power of two in [1, 64] "
-                         "voxels (or 0 for automatic), not " +
+    if (requested < 0 || requested > kMaxFarSpacing || (requested & (requested - 1)) != 0)
+        throw InputError("importLevelSet: the far-field spacing must be a power of two in [1, " +
+                         std::to_string(kMaxFarSpacing) + "] voxels (or 0 for automatic), not " +
                          std::to_string(requested));
     if (requested > 0) return requested;
     int s = 2;
@@ -483,13 +504,19 @@ double extensionPeakBytes(const openvdb::FloatGrid& band, ExtendMethod method, i
     if (method == ExtendMethod::FastSweeping && s > 1) {
         // The band is shared, not copied. The surface's area in voxels is about the band's
         // active voxels over its thickness, and it has about as many surface points (12 bytes
-        // each, and 8 in the slab lists); the mid lattice spans 2 * midHalfWidth + 2 nodes
-        // across it, every kMidSpacing voxels, each a distance and a point, twice.
+        // each, and 8 in the slab lists); a mid lattice of spacing m spans 2 * midHalfWidth + 2
+        // nodes across it, every m voxels, each a distance and a point, twice. (For a small
+        // surface the half width, not the area, sets the lattice's extent; every lattice of the
+        // chain is then a few thousand nodes.)
         const double halfWidth = std::max(1.0, double(band.background()) / band.voxelSize()[0]);
         const double area = double(band.activeVoxelCount()) / (2.0 * halfWidth);
-        const double midNodes = s > kMidSpacing ? area / double(kMidSpacing * kMidSpacing) * 2.0 *
-                                                      double(midHalfWidth(s) + 1)
-                                                : 0.0;
+        const std::vector<int> spacings = midSpacings(s);
+        double midNodes = 0.0;
+        for (std::size_t k = 0; k < spacings.size(); ++k) {
+            const int m = spacings[k], next = k + 1 < spacings.size() ? spacings[k + 1] : s;
+            const double width = 2.0 * double(midHalfWidth(m, next) + 1);
+            midNodes += std::max(area / double(m * m) * width, width * width * width);
+        }
         const double seeds = area * 2.0 * double(kSeedVoxels) * 20.0;
         const openvdb::Coord d = box.dim();
         const double farNodes =
@@ -517,9 +544,17 @@ Extension extendBand(const openvdb::FloatGrid::Ptr& bandPtr, const ExtendOptions
                                int(-floorDiv(origin.y() - box.max().y(), s)),
                                int(-floorDiv(origin.z() - box.max().z(), s))));
             const std::vector<openvdb::Vec3f> seeds = surfaceSeeds(band);
+            // The chain of mid lattices, finest first; the far lattice starts from the coarsest.
             openvdb::Vec3STree::Ptr midClosest;
-            if (s > kMidSpacing) out.mid = midLattice(band, seeds, origin, s, midClosest);
-            out.far = closestPointField(band, seeds, farBox, origin, s, out.mid, midClosest.get());
+            const std::vector<int> spacings = midSpacings(s);
+            for (std::size_t k = 0; k < spacings.size(); ++k) {
+                const int m = spacings[k], next = k + 1 < spacings.size() ? spacings[k + 1] : s;
+                out.mids.push_back(
+                    midLattice(band, seeds, origin, m, midHalfWidth(m, next), midClosest));
+            }
+            out.far = closestPointField(band, seeds, farBox, origin, s,
+                                        out.mids.empty() ? MidLattice{} : out.mids.back(),
+                                        midClosest.get());
         } else {
             out.nearGrid = extendFastSweeping(band, box, options.sweeps);
         }
@@ -574,7 +609,7 @@ void parseExtensionRecord(const std::string& record, ExtendOptions& options) {
         return;
     }
     const std::string digits = record.substr(colon + 1);
-    if (digits.empty() || digits.size() > 2 ||
+    if (digits.empty() || digits.size() > std::to_string(kMaxFarSpacing).size() ||
         digits.find_first_not_of("0123456789") != std::string::npos)
         throw InputError("unknown extension record '" + record +
                          "'; expected fast-sweeping:<spacing>");

@@ -68,11 +68,11 @@ readGridFile(const std::string& path, const std::string& gridName, const std::st
 
 // band_extension.cpp: the band extended over the domain cube.
 
-/// What an extension computed: the near grid (active values = the near field), the mid lattice
-/// and the far lattice (both empty when the near grid covers the whole box).
+/// What an extension computed: the near grid (active values = the near field), the mid lattices
+/// (finest first) and the far lattice (none when the near grid covers the whole box).
 struct Extension {
     openvdb::FloatGrid::Ptr nearGrid;
-    MidLattice mid;
+    std::vector<MidLattice> mids;
     FarLattice far;
 };
 
@@ -83,8 +83,8 @@ struct Extension {
                                         const openvdb::CoordBBox& box);
 
 /// Extend @p band over index box @p box whose min corner (the domain's) is voxel @p origin: with
-/// fast sweeping and s > 1, the band itself as the near grid, a mid lattice (when s is larger than
-/// its spacing) and a far lattice s voxels apart from @p origin (source_field.h); with s = 1 or
+/// fast sweeping and s > 1, the band itself as the near grid, mid lattices 4, 16, 64... voxels
+/// apart below s and a far lattice s voxels apart, from @p origin (source_field.h); with s = 1 or
 /// the exact method, every voxel of the box in the near grid.
 /// @p mesh (may be null) is the mesh the band was made from, for the exact method.
 [[nodiscard]] Extension extendBand(const openvdb::FloatGrid::Ptr& band,

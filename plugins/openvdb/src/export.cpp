@@ -1,12 +1,14 @@
 // ADF to OpenVDB narrow-band level set: the ADF (Bastos & Celes 2008, section 3.4 query) is
-// sampled at the voxel centres of the source's transform, 8^3 leaf block by 8^3 leaf block. A
-// block is skipped when the distance at its centre proves that none of its voxels can be in the
-// band (the reconstruction is Lipschitz and within its error bound of a true distance); the rest
-// is filled by ADF queries, then signed flood fill gives every tile its inside/outside sign.
+// sampled at the voxel centres of the source's transform, 8^3 leaf block by 8^3 leaf block.
+// Boxes of blocks are skipped, from the whole domain down to single blocks, when the distance at
+// their centre proves that none of their voxels can be in the band (the reconstruction is
+// Lipschitz and within its error bound of a true distance); the blocks left are filled by ADF
+// queries, then signed flood fill gives every tile its inside/outside sign.
 
 #include "detail.h"
 
 #include <adf/core/error.h>
+#include <adf/core/memory.h>
 #include <adf/io/atomic_file.h>
 #include <adf/openvdb/vdb.h>
 #include <adf/query/query.h>
@@ -78,48 +80,92 @@ openvdb::FloatGrid::Ptr toLevelSet(const Adf& adf, const ExportOptions& options,
         xform->worldToIndex(openvdb::Vec3d(cube.min.x, cube.min.y, cube.min.z));
     const openvdb::Vec3d hi =
         xform->worldToIndex(openvdb::Vec3d(cube.max.x, cube.max.y, cube.max.z));
+    constexpr int kMaxIndex = 1 << 30; // OpenVDB's coordinates are 32-bit
+    for (int a = 0; a < 3; ++a)
+        if (!(lo[a] > -kMaxIndex && hi[a] < kMaxIndex))
+            throw InputError("exportLevelSet: the ADF's domain spans voxel indices beyond 2^30 at "
+                             "this voxel size; use a larger voxel size");
     const openvdb::Coord imin(int(std::ceil(lo[0] - 1e-6)), int(std::ceil(lo[1] - 1e-6)),
                               int(std::ceil(lo[2] - 1e-6)));
     const openvdb::Coord imax(int(std::floor(hi[0] + 1e-6)), int(std::floor(hi[1] + 1e-6)),
                               int(std::floor(hi[2] + 1e-6)));
-    const double span = double(imax.x() - imin.x() + 1) * double(imax.y() - imin.y() + 1) *
-                        double(imax.z() - imin.z() + 1);
     if (!(imax.x() >= imin.x() && imax.y() >= imin.y() && imax.z() >= imin.z()))
         throw InputError("exportLevelSet: the voxel size is larger than the ADF's domain");
-    if (span > 4096.0 * 4096.0 * 4096.0)
-        throw InputError("exportLevelSet: the export would span more than 4096^3 voxels; use a "
-                         "larger voxel size");
 
-    // Leaf-aligned blocks covering [imin, imax].
+    // The blocks that may hold band voxels, culled from the top down: a box of leaf-aligned
+    // blocks is dropped when the distance at the centre c of its voxel centres proves that none
+    // of them is in the band, else split in two along each axis, down to single blocks. The
+    // queries follow the surface, not the cube (a 32768^3 domain has 4096^3 blocks).
+    // The proof: f is within absolute + relative * |d| of the source d, whose gradient is at most
+    // L = sqrt(3) long (a level set whose values change by at most a voxel between neighbours
+    // along each axis), so with r the distance from c to the farthest voxel centre p of the box,
+    // |d(c)| >= (|f(c)| - abs) / (1 + rel), |d(p)| >= |d(c)| - L r and
+    // |f(p)| >= (1 - rel) |d(p)| - abs: |f(p)| >= band when
+    // |f(c)| >= (1 + rel) ((band + abs) / (1 - rel) + L r) + abs. keepBelow adds abs and a voxel
+    // inside the bracket instead of abs outside it (more, as (1 + rel) / (1 - rel) >= 1), a margin
+    // for float rounding; the floor of 0.05 on 1 - rel keeps it finite (relative < 0.95 in
+    // practice, 0.1 by default).
     auto floorDiv = [](int a) { return a >= 0 ? a / kLeafDim : -((-a + kLeafDim - 1) / kLeafDim); };
-    const openvdb::Coord bmin(floorDiv(imin.x()), floorDiv(imin.y()), floorDiv(imin.z()));
-    const openvdb::Coord bmax(floorDiv(imax.x()), floorDiv(imax.y()), floorDiv(imax.z()));
-    const openvdb::Coord bdim = bmax - bmin + openvdb::Coord(1);
-    const std::size_t nBlocks =
-        std::size_t(bdim.x()) * std::size_t(bdim.y()) * std::size_t(bdim.z());
-
-    // A block may hold band voxels unless |f(c)| is far enough: f is within absolute +
-    // relative * |d| of a 1-Lipschitz d, so |f(p)| >= (1 - rel) (|f(c)| / (1 + rel) - r) - abs.
+    struct BlockBox {
+        openvdb::Coord lo, hi; // block indices, inclusive
+    };
     const double rel = adf.options.mode == Mode::Superficial ? adf.bound.relative : 0.0;
     const double absErr = adf.bound.absolute;
-    const double halfDiag = std::sqrt(3.0) * 0.5 * kLeafDim * vs;
-    const double keepBelow = (1.0 + rel) * ((band + 2.0 * absErr + vs) / std::max(0.05, 1.0 - rel) +
-                                            std::sqrt(3.0) * halfDiag);
-    std::vector<double> centres(3 * nBlocks);
-    for (std::size_t b = 0; b < nBlocks; ++b) {
-        const int bx = bmin.x() + int(b % std::size_t(bdim.x()));
-        const int by = bmin.y() + int((b / std::size_t(bdim.x())) % std::size_t(bdim.y()));
-        const int bz = bmin.z() + int(b / (std::size_t(bdim.x()) * std::size_t(bdim.y())));
-        const openvdb::Vec3d c = xform->indexToWorld(openvdb::Vec3d(
-            (bx + 0.5) * kLeafDim - 0.5, (by + 0.5) * kLeafDim - 0.5, (bz + 0.5) * kLeafDim - 0.5));
-        centres[3 * b] = c[0], centres[3 * b + 1] = c[1], centres[3 * b + 2] = c[2];
+    auto keepBelow = [&](double r) {
+        return (1.0 + rel) *
+               ((band + 2.0 * absErr + vs) / std::max(0.05, 1.0 - rel) + std::sqrt(3.0) * r);
+    };
+    std::vector<BlockBox> round{
+        {openvdb::Coord(floorDiv(imin.x()), floorDiv(imin.y()), floorDiv(imin.z())),
+         openvdb::Coord(floorDiv(imax.x()), floorDiv(imax.y()), floorDiv(imax.z()))}};
+    std::vector<openvdb::Coord> work; // blocks to fill
+    std::uint64_t cullQueries = 0;
+    while (!round.empty()) {
+        std::vector<double> centres(3 * round.size()), reach(round.size()), dc(round.size());
+        for (std::size_t b = 0; b < round.size(); ++b) {
+            openvdb::Vec3d first, last; // the box's voxel centres inside the domain, index space
+            for (int a = 0; a < 3; ++a) {
+                first[a] = double(std::max(round[b].lo[a] * kLeafDim, imin[a]));
+                last[a] = double(std::min(round[b].hi[a] * kLeafDim + kLeafDim - 1, imax[a]));
+            }
+            const openvdb::Vec3d c = xform->indexToWorld(0.5 * (first + last));
+            centres[3 * b] = c[0], centres[3 * b + 1] = c[1], centres[3 * b + 2] = c[2];
+            reach[b] = 0.5 * (last - first).length() * vs;
+        }
+        queryBatch(adf, QueryKind::Distance, centres.data(), round.size(), dc.data());
+        cullQueries += round.size();
+        std::vector<BlockBox> next;
+        for (std::size_t b = 0; b < round.size(); ++b) {
+            if (std::abs(dc[b]) > keepBelow(reach[b])) continue;
+            const BlockBox& box = round[b];
+            if (box.lo == box.hi) {
+                work.push_back(box.lo);
+                continue;
+            }
+            // Halves along each axis (one part where the box is one block thick).
+            openvdb::Coord from[2], to[2];
+            int parts[3];
+            for (int a = 0; a < 3; ++a) {
+                const int mid = box.lo[a] + (box.hi[a] - box.lo[a]) / 2;
+                parts[a] = box.lo[a] == box.hi[a] ? 1 : 2;
+                from[0][a] = box.lo[a], to[0][a] = parts[a] == 1 ? box.hi[a] : mid;
+                from[1][a] = mid + 1, to[1][a] = box.hi[a];
+            }
+            for (int z = 0; z < parts[2]; ++z)
+                for (int y = 0; y < parts[1]; ++y)
+                    for (int x = 0; x < parts[0]; ++x)
+                        next.push_back({openvdb::Coord(from[x].x(), from[y].y(), from[z].z()),
+                                        openvdb::Coord(to[x].x(), to[y].y(), to[z].z())});
+        }
+        round.swap(next);
     }
-    std::vector<double> dc(nBlocks);
-    queryBatch(adf, QueryKind::Distance, centres.data(), nBlocks, dc.data());
-
-    std::vector<std::size_t> work;
-    for (std::size_t b = 0; b < nBlocks; ++b)
-        if (!(std::abs(dc[b]) > keepBelow)) work.push_back(b);
+    const double leafBytes = double(work.size()) * double(sizeof(LeafT));
+    const double available = double(availableMemoryBytes());
+    if (available > 0.0 && leafBytes > available)
+        throw InputError("exportLevelSet: the band spans " + std::to_string(work.size()) +
+                         " leaf blocks, about " + formatBytes(leafBytes) + ", but " +
+                         formatBytes(available) +
+                         " of memory is available; use a larger voxel size or a narrower band");
 
     std::vector<std::unique_ptr<LeafT>> leaves(work.size());
     std::atomic<std::uint64_t> queries{0};
@@ -129,11 +175,8 @@ openvdb::FloatGrid::Ptr toLevelSet(const Adf& adf, const ExportOptions& options,
             Query q(adf);
             std::uint64_t n = 0;
             for (std::size_t w = r.begin(); w != r.end(); ++w) {
-                const std::size_t b = work[w];
-                const int bx = bmin.x() + int(b % std::size_t(bdim.x()));
-                const int by = bmin.y() + int((b / std::size_t(bdim.x())) % std::size_t(bdim.y()));
-                const int bz = bmin.z() + int(b / (std::size_t(bdim.x()) * std::size_t(bdim.y())));
-                const openvdb::Coord origin(bx * kLeafDim, by * kLeafDim, bz * kLeafDim);
+                const openvdb::Coord origin(work[w].x() * kLeafDim, work[w].y() * kLeafDim,
+                                            work[w].z() * kLeafDim);
                 auto leaf = std::make_unique<LeafT>(origin, background, false);
                 bool any = false;
                 for (openvdb::Index i = 0; i < LeafT::SIZE; ++i) {
@@ -182,7 +225,7 @@ openvdb::FloatGrid::Ptr toLevelSet(const Adf& adf, const ExportOptions& options,
         report->gridName = grid->getName();
         report->voxelSize = vs;
         report->activeVoxels = grid->tree().activeVoxelCount();
-        report->queries = queries + nBlocks;
+        report->queries = queries + cullQueries;
         report->seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }

@@ -135,7 +135,6 @@ ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& exten
     }
     out.extendSeconds = extend.method == ExtendMethod::None ? 0.0 : secondsSince(t0);
     out.nearVoxels = ext.nearGrid->tree().activeVoxelCount();
-    out.midNodes = ext.mid.grid ? ext.mid.grid->tree().activeVoxelCount() : 0u;
     out.farNodes = ext.far.values.size();
 
     // The isovalue must name a surface that exists inside the domain.
@@ -143,9 +142,9 @@ ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& exten
         const auto range = openvdb::tools::minMax(ext.nearGrid->tree());
         float lo = range.min(), hi = range.max();
         for (const float v : ext.far.values) lo = std::min(lo, v), hi = std::max(hi, v);
-        if (ext.mid.grid) {
-            const auto mid = openvdb::tools::minMax(ext.mid.grid->tree());
-            lo = std::min(lo, mid.min()), hi = std::max(hi, mid.max());
+        for (const MidLattice& mid : ext.mids) {
+            const auto midRange = openvdb::tools::minMax(mid.grid->tree());
+            lo = std::min(lo, midRange.min()), hi = std::max(hi, midRange.max());
         }
         if (extend.isovalue <= double(lo) || extend.isovalue >= double(hi)) {
             std::ostringstream s;
@@ -166,8 +165,9 @@ ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& exten
     out.source.description = d.str();
     provenance.extension = extensionRecord(extend.method, farSpacing);
     provenance.writeTo(out.source);
-    auto field = std::make_unique<SourceField>(ext.nearGrid, std::move(ext.mid), std::move(ext.far),
-                                               frame, bounds, valid, d.str());
+    auto field = std::make_unique<SourceField>(ext.nearGrid, std::move(ext.mids),
+                                               std::move(ext.far), frame, bounds, valid, d.str());
+    for (const MidLattice& mid : field->mids()) out.midNodes += mid.grid->tree().activeVoxelCount();
     out.fieldBytes = field->memUsage();
     out.field = std::move(field);
     return out;

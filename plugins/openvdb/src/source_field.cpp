@@ -1,4 +1,4 @@
-// The sparse source field (source_field.h): a near grid, a mid and a far lattice read as one
+// The sparse source field (source_field.h): a near grid, mid lattices and a far lattice read as one
 // piecewise trilinear field on the voxel lattice, and the walk over the nodes that define it in a
 // cube, which keeps the builder's check exact at a cost that follows the surface, not the cube.
 
@@ -6,7 +6,11 @@
 
 #include <adf/openvdb/source_field.h>
 
+#include <openvdb/tools/Morphology.h>
+#include <openvdb/tree/LeafManager.h>
+
 #include <glm/common.hpp>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -26,15 +30,65 @@ double lerp3(const double c[8], double fx, double fy, double fz) {
     return y0 + (y1 - y0) * fz;
 }
 
+/// M of @p mid (read through @p acc) at voxel centre (i, j, k), if every node of it that
+/// interpolates the centre is present (rule 2).
+bool midValue(const MidLattice& mid, openvdb::FloatGrid::ConstAccessor& acc, std::int64_t i,
+              std::int64_t j, std::int64_t k, double& out) {
+    const std::int64_t ms = mid.spacing;
+    const std::int64_t r[3] = {i - mid.origin.x(), j - mid.origin.y(), k - mid.origin.z()};
+    Coord a;
+    double f[3];
+    for (int d = 0; d < 3; ++d) {
+        const std::int64_t q = floorDiv(r[d], ms);
+        a[d] = int(q);
+        f[d] = double(r[d] - q * ms) / double(ms);
+    }
+    // A node with zero weight is not needed (v on a mid lattice plane): read its neighbour.
+    const int reach[3] = {f[0] > 0.0, f[1] > 0.0, f[2] > 0.0};
+    double c[8];
+    for (int n = 0; n < 8; ++n) {
+        float v = 0.f;
+        if (!acc.probeValue(a.offsetBy(std::min(n & 1, reach[0]), std::min((n >> 1) & 1, reach[1]),
+                                       std::min(n >> 2, reach[2])),
+                            v))
+            return false;
+        c[n] = double(v);
+    }
+    out = lerp3(c, f[0], f[1], f[2]);
+    return true;
+}
+
+/// F at fine index position (x, y, z): trilinear in the far lattice @p far, in double.
+double farValue(const FarLattice& far, double x, double y, double z) {
+    const double s = double(far.spacing);
+    const double u[3] = {(x - far.origin.x()) / s, (y - far.origin.y()) / s,
+                         (z - far.origin.z()) / s};
+    int c[3];
+    double w[3];
+    for (int a = 0; a < 3; ++a) {
+        const int last = std::max(0, far.dim[a] - 2);
+        c[a] = std::clamp(int(std::floor(u[a])), 0, last);
+        w[a] = std::clamp(u[a] - c[a], 0.0, 1.0);
+    }
+    double v[8];
+    for (int n = 0; n < 8; ++n)
+        v[n] = double(far.at(std::min(c[0] + (n & 1), far.dim.x() - 1),
+                             std::min(c[1] + ((n >> 1) & 1), far.dim.y() - 1),
+                             std::min(c[2] + (n >> 2), far.dim.z() - 1)));
+    return lerp3(v, w[0], w[1], w[2]);
+}
+
 /// Reads a SourceField; one per thread (it holds OpenVDB accessors).
 class SourceSampler final : public FieldSampler {
 public:
     explicit SourceSampler(const SourceField& field)
-        : mField(field), mMid(field.mid()), mFar(field.far()),
+        : mField(field), mMids(field.mids()), mFar(field.far()),
           mNear(field.nearGrid().getConstAccessor()), mLattice(*field.lattice()) {
-        if (!mMid.empty()) {
-            mMidAcc.emplace(mMid.grid->getConstAccessor());
-            mMidNearAcc.emplace(field.midNearMask()->getConstAccessor());
+        mMidAcc.reserve(mMids.size());
+        mMidNearAcc.reserve(mMids.size());
+        for (std::size_t l = 0; l < mMids.size(); ++l) {
+            mMidAcc.push_back(mMids[l].grid->getConstAccessor());
+            mMidNearAcc.push_back(field.midNearMask(l).getConstAccessor());
         }
     }
 
@@ -42,7 +96,8 @@ public:
         float v = 0.f;
         if (mNear.probeValue(Coord(int(i), int(j), int(k)), v) || mFar.empty()) return double(v);
         double m = 0.0;
-        if (midAt(i, j, k, m)) return m;
+        for (std::size_t l = 0; l < mMids.size(); ++l)
+            if (midAt(l, i, j, k, m)) return m;
         return farAt(double(i), double(j), double(k));
     }
 
@@ -59,15 +114,18 @@ public:
                 return farAt(u.x, u.y, u.z);
         }
         double c[8];
-        if (!mMid.empty()) {
-            // In a mid cell whose 8 corners are present and that holds no near voxel the field is
-            // M itself: 8 mid nodes instead of 8 voxel centres, each a cascade of look-ups.
-            const double ms = double(mMid.spacing);
-            const Vec3 w((u.x - mMid.origin.x()) / ms, (u.y - mMid.origin.y()) / ms,
-                         (u.z - mMid.origin.z()) / ms);
+        // In a cell of a mid lattice whose 8 corners are present and that holds no near voxel and
+        // no finer mid node, the field is that lattice's M itself: 8 mid nodes instead of 8 voxel
+        // centres, each a cascade of look-ups. Coarsest first: away from the surface it answers
+        // at once; near it, a coarse cell is ruled out by one mask look-up.
+        for (std::size_t l = mMids.size(); l-- > 0;) {
+            const MidLattice& mid = mMids[l];
+            const double ms = double(mid.spacing);
+            const Vec3 w((u.x - mid.origin.x()) / ms, (u.y - mid.origin.y()) / ms,
+                         (u.z - mid.origin.z()) / ms);
             const Vec3 cell = glm::floor(w);
             const Coord a(int(cell.x), int(cell.y), int(cell.z));
-            if (!mMidNearAcc->isValueOn(a) && midCorners(a, c)) {
+            if (!mMidNearAcc[l].isValueOn(a) && midCorners(l, a, c)) {
                 const Vec3 f = w - cell;
                 return lerp3(c, f.x, f.y, f.z);
             }
@@ -97,7 +155,7 @@ public:
                 }
                 return true;
             }
-            return visitMidCells(i0, j0, k0, n, visit);
+            return visitMidCells(mMids.size(), i0, j0, k0, n, visit);
         }
         // The cube is m^3 far cells. First the far nodes that are corners of a cell where the
         // field is F (such a node lies in that cell's closed box, so it is neither a near voxel
@@ -125,40 +183,39 @@ public:
             for (int y = 0; y < m; ++y)
                 for (int x = 0; x < m; ++x)
                     if (mField.isNearCell(c0x + x, c0y + y, c0z + z) &&
-                        !visitMidCells(i0 + std::int64_t(x) * s, j0 + std::int64_t(y) * s,
-                                       k0 + std::int64_t(z) * s, s, visit))
+                        !visitMidCells(mMids.size(), i0 + std::int64_t(x) * s,
+                                       j0 + std::int64_t(y) * s, k0 + std::int64_t(z) * s, s,
+                                       visit))
                         return false;
         return true;
     }
 
 private:
     /// The defining nodes of a cube of side @p n inside one far cell that holds near voxels or
-    /// mid nodes: per mid cell, its 8 corners where the field is M (all 8 present, no near voxel
-    /// in its closed box: every voxel centre in it then takes M, rule 2), else every voxel centre.
-    bool visitMidCells(std::int64_t i0, std::int64_t j0, std::int64_t k0, std::int64_t n,
-                       NodeVisitor visit) {
-        const std::int64_t ms = mMid.spacing;
-        if (mMid.empty() || n < ms) {
-            if (!mMid.empty() && n < ms) {
-                // Inside one mid cell.
-                const Coord cell(int(floorDiv(i0 - mMid.origin.x(), ms)),
-                                 int(floorDiv(j0 - mMid.origin.y(), ms)),
-                                 int(floorDiv(k0 - mMid.origin.z(), ms)));
-                if (isMidCellClean(cell)) return visitCorners(i0, j0, k0, n, visit);
-            }
-            return FieldSampler::forEachDefiningNode(i0, j0, k0, n, visit);
-        }
+    /// mid nodes, through the mid lattices below @p levels: per cell of lattice levels - 1, its 8
+    /// corners where the field is trilinear on it (no near voxel and no finer mid node in its
+    /// closed box, source_field.h), else the same on the next finer lattice; below the finest,
+    /// every voxel centre.
+    bool visitMidCells(std::size_t levels, std::int64_t i0, std::int64_t j0, std::int64_t k0,
+                       std::int64_t n, NodeVisitor visit) {
+        if (levels == 0) return FieldSampler::forEachDefiningNode(i0, j0, k0, n, visit);
+        const std::size_t l = levels - 1;
+        const MidLattice& mid = mMids[l];
+        const std::int64_t ms = mid.spacing;
+        const Coord c0(int(floorDiv(i0 - mid.origin.x(), ms)),
+                       int(floorDiv(j0 - mid.origin.y(), ms)),
+                       int(floorDiv(k0 - mid.origin.z(), ms)));
+        if (n < ms) // inside one cell of this lattice
+            return isMidCellClean(l, c0) ? visitCorners(i0, j0, k0, n, visit)
+                                         : visitMidCells(l, i0, j0, k0, n, visit);
         const int m = int(n / ms);
-        const Coord c0(int(floorDiv(i0 - mMid.origin.x(), ms)),
-                       int(floorDiv(j0 - mMid.origin.y(), ms)),
-                       int(floorDiv(k0 - mMid.origin.z(), ms)));
         for (int z = 0; z < m; ++z)
             for (int y = 0; y < m; ++y)
                 for (int x = 0; x < m; ++x) {
                     const std::int64_t i = i0 + x * ms, j = j0 + y * ms, k = k0 + z * ms;
-                    const bool ok = isMidCellClean(c0.offsetBy(x, y, z))
+                    const bool ok = isMidCellClean(l, c0.offsetBy(x, y, z))
                                         ? visitCorners(i, j, k, ms, visit)
-                                        : FieldSampler::forEachDefiningNode(i, j, k, ms, visit);
+                                        : visitMidCells(l, i, j, k, ms, visit);
                     if (!ok) return false;
                 }
         return true;
@@ -175,78 +232,34 @@ private:
         return true;
     }
 
-    /// A mid cell whose 8 corners are present and whose closed box holds no near voxel.
-    bool isMidCellClean(const Coord& cell) {
-        if (mMidNearAcc->isValueOn(cell)) return false;
-        for (int c = 0; c < 8; ++c)
-            if (!mMidAcc->isValueOn(cell.offsetBy(c & 1, (c >> 1) & 1, c >> 2))) return false;
-        return true;
+    /// A cell of mid lattice @p l whose closed box holds no near voxel and no node of a finer mid
+    /// lattice: the field is trilinear on it, whichever of its corners are present (the lattices
+    /// are complete, source_field.h).
+    bool isMidCellClean(std::size_t l, const Coord& cell) {
+        return !mMidNearAcc[l].isValueOn(cell);
     }
 
-    /// The values at the 8 corners of mid cell @p cell, if all are present.
-    bool midCorners(const Coord& cell, double c[8]) {
+    /// The values at the 8 corners of cell @p cell of mid lattice @p l, if all are present.
+    bool midCorners(std::size_t l, const Coord& cell, double c[8]) {
         for (int n = 0; n < 8; ++n) {
             float v = 0.f;
-            if (!mMidAcc->probeValue(cell.offsetBy(n & 1, (n >> 1) & 1, n >> 2), v)) return false;
+            if (!mMidAcc[l].probeValue(cell.offsetBy(n & 1, (n >> 1) & 1, n >> 2), v)) return false;
             c[n] = double(v);
         }
         return true;
     }
 
-    /// M at voxel centre (i, j, k), if every mid node that interpolates it is present (rule 2).
-    bool midAt(std::int64_t i, std::int64_t j, std::int64_t k, double& out) {
-        if (mMid.empty()) return false;
-        const std::int64_t ms = mMid.spacing;
-        const std::int64_t r[3] = {i - mMid.origin.x(), j - mMid.origin.y(), k - mMid.origin.z()};
-        Coord a;
-        double f[3];
-        for (int d = 0; d < 3; ++d) {
-            const std::int64_t q = floorDiv(r[d], ms);
-            a[d] = int(q);
-            f[d] = double(r[d] - q * ms) / double(ms);
-        }
-        // A node with zero weight is not needed (v on a mid lattice plane): read its neighbour.
-        const int reach[3] = {f[0] > 0.0, f[1] > 0.0, f[2] > 0.0};
-        double c[8];
-        for (int n = 0; n < 8; ++n) {
-            float v = 0.f;
-            if (!mMidAcc->probeValue(a.offsetBy(std::min(n & 1, reach[0]),
-                                                std::min((n >> 1) & 1, reach[1]),
-                                                std::min(n >> 2, reach[2])),
-                                     v))
-                return false;
-            c[n] = double(v);
-        }
-        out = lerp3(c, f[0], f[1], f[2]);
-        return true;
+    bool midAt(std::size_t l, std::int64_t i, std::int64_t j, std::int64_t k, double& out) {
+        return midValue(mMids[l], mMidAcc[l], i, j, k, out);
     }
-
-    /// F at fine index position (x, y, z): trilinear in the far lattice, in double.
-    double farAt(double x, double y, double z) const {
-        const double s = double(mFar.spacing);
-        const double u[3] = {(x - mFar.origin.x()) / s, (y - mFar.origin.y()) / s,
-                             (z - mFar.origin.z()) / s};
-        int c[3];
-        double w[3];
-        for (int a = 0; a < 3; ++a) {
-            const int last = std::max(0, mFar.dim[a] - 2);
-            c[a] = std::clamp(int(std::floor(u[a])), 0, last);
-            w[a] = std::clamp(u[a] - c[a], 0.0, 1.0);
-        }
-        double v[8];
-        for (int n = 0; n < 8; ++n)
-            v[n] = double(mFar.at(std::min(c[0] + (n & 1), mFar.dim.x() - 1),
-                                  std::min(c[1] + ((n >> 1) & 1), mFar.dim.y() - 1),
-                                  std::min(c[2] + (n >> 2), mFar.dim.z() - 1)));
-        return lerp3(v, w[0], w[1], w[2]);
-    }
+    double farAt(double x, double y, double z) const { return farValue(mFar, x, y, z); }
 
     const SourceField& mField;
-    const MidLattice& mMid;
+    const std::vector<MidLattice>& mMids;
     const FarLattice& mFar;
     openvdb::FloatGrid::ConstAccessor mNear;
-    std::optional<openvdb::FloatGrid::ConstAccessor> mMidAcc;
-    std::optional<openvdb::MaskGrid::ConstAccessor> mMidNearAcc;
+    std::vector<openvdb::FloatGrid::ConstAccessor> mMidAcc;    ///< one per mid lattice
+    std::vector<openvdb::MaskGrid::ConstAccessor> mMidNearAcc; ///< one per mid lattice
     Lattice mLattice;
 };
 
@@ -280,10 +293,10 @@ template <typename TreeT, typename F> void forEachActiveBox(const TreeT& tree, F
 
 } // namespace
 
-SourceField::SourceField(openvdb::FloatGrid::ConstPtr nearGrid, MidLattice mid, FarLattice far,
-                         const Frame& domain, const Box& bounds, const Box& valid,
+SourceField::SourceField(openvdb::FloatGrid::ConstPtr nearGrid, std::vector<MidLattice> mids,
+                         FarLattice far, const Frame& domain, const Box& bounds, const Box& valid,
                          std::string description)
-    : mNear(std::move(nearGrid)), mMid(std::move(mid)), mFar(std::move(far)), mDomain(domain),
+    : mNear(std::move(nearGrid)), mMids(std::move(mids)), mFar(std::move(far)), mDomain(domain),
       mBounds(bounds), mValid(valid), mDescription(std::move(description)) {
     const openvdb::Vec3d o = mNear->transform().indexToWorld(openvdb::Vec3d(0.0));
     mLattice = Lattice{Vec3(o[0], o[1], o[2]), mNear->voxelSize()[0]};
@@ -303,25 +316,69 @@ SourceField::SourceField(openvdb::FloatGrid::ConstPtr nearGrid, MidLattice mid, 
                                    std::size_t(nx) +
                                std::size_t(x)] = 1;
     };
-    if (!mMid.empty()) mMidNear = openvdb::MaskGrid::create();
-    auto midAcc = mMidNear ? std::optional(mMidNear->getAccessor()) : std::nullopt;
+    completeMidLattices();
+    // Mark, on every mid lattice, the cells whose closed box meets a near voxel or a node of a
+    // finer mid lattice.
+    std::vector<openvdb::MaskGrid::Accessor> midAcc;
+    for (std::size_t l = 0; l < mMids.size(); ++l) {
+        mMidNear.push_back(openvdb::MaskGrid::create());
+        midAcc.push_back(mMidNear.back()->getAccessor());
+    }
+    auto markMid = [&](std::size_t from, const openvdb::CoordBBox& fine) {
+        for (std::size_t l = from; l < mMids.size(); ++l) {
+            const openvdb::CoordBBox c = cellsMeeting(fine, mMids[l].origin, mMids[l].spacing);
+            for (auto ijk = c.begin(); ijk; ++ijk) midAcc[l].setValueOn(*ijk);
+        }
+    };
     forEachActiveBox(mNear->tree(), [&](const openvdb::CoordBBox& b) {
         markFar(b);
-        if (midAcc) {
-            const openvdb::CoordBBox c = cellsMeeting(b, mMid.origin, mMid.spacing);
-            for (auto ijk = c.begin(); ijk; ++ijk) midAcc->setValueOn(*ijk);
-        }
+        markMid(0, b);
     });
-    if (!mMid.empty())
-        forEachActiveBox(mMid.grid->tree(), [&](const openvdb::CoordBBox& b) {
-            const std::int64_t ms = mMid.spacing;
-            markFar(openvdb::CoordBBox(Coord(int(mMid.origin.x() + b.min().x() * ms),
-                                             int(mMid.origin.y() + b.min().y() * ms),
-                                             int(mMid.origin.z() + b.min().z() * ms)),
-                                       Coord(int(mMid.origin.x() + b.max().x() * ms),
-                                             int(mMid.origin.y() + b.max().y() * ms),
-                                             int(mMid.origin.z() + b.max().z() * ms))));
+    for (std::size_t l = 0; l < mMids.size(); ++l)
+        forEachActiveBox(mMids[l].grid->tree(), [&](const openvdb::CoordBBox& b) {
+            const MidLattice& mid = mMids[l];
+            const std::int64_t ms = mid.spacing;
+            const openvdb::CoordBBox fine(Coord(int(mid.origin.x() + b.min().x() * ms),
+                                                int(mid.origin.y() + b.min().y() * ms),
+                                                int(mid.origin.z() + b.min().z() * ms)),
+                                          Coord(int(mid.origin.x() + b.max().x() * ms),
+                                                int(mid.origin.y() + b.max().y() * ms),
+                                                int(mid.origin.z() + b.max().z() * ms)));
+            markFar(fine);
+            markMid(l + 1, fine);
         });
+}
+
+void SourceField::completeMidLattices() {
+    // Coarsest first: a lattice's new nodes read only the coarser ones, already complete.
+    for (std::size_t l = mMids.size(); l-- > 0;) {
+        openvdb::FloatTree& tree = mMids[l].grid->tree();
+        const openvdb::MaskTree before(tree, false, openvdb::TopologyCopy());
+        openvdb::tools::dilateActiveValues(tree, 1, openvdb::tools::NN_FACE_EDGE_VERTEX,
+                                           openvdb::tools::IGNORE_TILES);
+        openvdb::tree::LeafManager<openvdb::FloatTree> leaves(tree);
+        tbb::parallel_for(leaves.leafRange(), [&](const auto& range) {
+            openvdb::tree::ValueAccessor<const openvdb::MaskTree> old(before);
+            std::vector<openvdb::FloatGrid::ConstAccessor> coarser;
+            for (std::size_t c = l + 1; c < mMids.size(); ++c)
+                coarser.push_back(mMids[c].grid->getConstAccessor());
+            const MidLattice& mid = mMids[l];
+            for (auto leaf = range.begin(); leaf; ++leaf)
+                for (auto it = leaf->beginValueOn(); it; ++it) {
+                    if (old.isValueOn(it.getCoord())) continue;
+                    const Coord a = it.getCoord();
+                    const std::int64_t i = mid.origin.x() + std::int64_t(a.x()) * mid.spacing,
+                                       j = mid.origin.y() + std::int64_t(a.y()) * mid.spacing,
+                                       k = mid.origin.z() + std::int64_t(a.z()) * mid.spacing;
+                    double v = 0.0;
+                    bool found = false;
+                    for (std::size_t c = 0; c < coarser.size() && !found; ++c)
+                        found = midValue(mMids[l + 1 + c], coarser[c], i, j, k, v);
+                    if (!found) v = farValue(mFar, double(i), double(j), double(k));
+                    it.setValue(float(v));
+                }
+        });
+    }
 }
 
 bool SourceField::isNearCell(int x, int y, int z) const {
@@ -336,9 +393,11 @@ std::unique_ptr<FieldSampler> SourceField::sampler() const {
 }
 
 std::uint64_t SourceField::memUsage() const {
-    return std::uint64_t(mNear->memUsage()) + (mMid.grid ? mMid.grid->memUsage() : 0u) +
-           mFar.values.size() * sizeof(float) + mNearCells.size() +
-           (mMidNear ? mMidNear->memUsage() : 0u);
+    std::uint64_t bytes =
+        std::uint64_t(mNear->memUsage()) + mFar.values.size() * sizeof(float) + mNearCells.size();
+    for (const MidLattice& mid : mMids) bytes += mid.grid->memUsage();
+    for (const auto& mask : mMidNear) bytes += mask->memUsage();
+    return bytes;
 }
 
 const SourceField* sourceField(const DistanceField& field) {

@@ -93,7 +93,7 @@ struct ImportedField {
     std::uint64_t bandVoxels = 0; ///< active voxels of the source band
     std::uint64_t nearVoxels = 0; ///< active voxels of the near grid (the band; the whole cube
                                   ///< for the extensions that compute every voxel)
-    std::uint64_t midNodes = 0;   ///< nodes of the mid lattice (0: none)
+    std::uint64_t midNodes = 0;   ///< nodes of the mid lattices (0: none)
     std::uint64_t farNodes = 0;   ///< nodes of the far lattice (0: the near grid covers the cube)
     std::uint64_t fieldBytes = 0; ///< memory the field holds (near grid, far lattice, masks)
     double bandHalfWidth = 0.0;   ///< background of the source, world units

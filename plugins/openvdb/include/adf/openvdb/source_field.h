@@ -2,29 +2,42 @@
 
 /// @file source_field.h
 /// @brief The field an ADF is built from and checked against when its source is a VDB level set:
-/// a sparse near grid and a coarse far lattice, read through one view. Includes OpenVDB.
+/// a sparse near grid, sparse mid lattices and a coarse far lattice, read through one view.
+/// Includes OpenVDB.
 ///
 /// The field, piecewise. Let v be a voxel centre (a node of the source's voxel lattice) and
 /// E(v) its value; the first rule that applies gives it:
 ///   1. E(v) = near(v) where v is an active voxel (or lies in an active tile) of the near grid:
 ///      the source's narrow band itself, its values kept bit for bit;
-///   2. E(v) = M(v) where every node of the mid lattice that interpolates v is present: M is the
-///      trilinear interpolation of a sparse lattice m voxels apart (m = 4) holding exact distances
-///      to the surface (OpenVDB's meshToVolume) within about s voxels of it, its sign the band's;
+///   2. E(v) = M_k(v) for the finest mid lattice k whose nodes that interpolate v are all present:
+///      M_k is the trilinear interpolation of a sparse lattice m_k voxels apart (m_k = 4, 16,
+///      64, ... below s) holding distances to the band's surface points within about
+///      sqrt(3) m_(k+1) voxels of the surface (m_(k+1) the next coarser spacing, or s), so that
+///      every cell of the next lattice that the surface crosses is covered; its sign the band's;
 ///   3. E(v) = F(v) elsewhere: F is the trilinear interpolation of the far lattice, signed
 ///      distances to the band's surface points at nodes s voxels apart (s = 8 for a 1024^3 cube),
 ///      dense over the cube but at most 129^3 nodes.
 /// The lattices are aligned on the corner of the ADF's domain cube. Between voxel centres the
 /// field is the trilinear interpolation of the 8 surrounding E(v) (OpenVDB's BoxSampler).
 ///
+/// The mid lattices are complete: every cell of lattice k that has one of the nodes computed for
+/// it gets its missing corners, valued by the coarser lattices (E without lattice k and finer:
+/// M_(k+1) where its nodes are present, and so on, else F). Then, by induction from the far
+/// lattice down, the field of lattice k and the coarser ones is trilinear on every cell of
+/// lattice k: on a cell with all 8 corners it is M_k; on any other it is the coarser field G,
+/// trilinear there, because M_k on the cell's faces and edges interpolates corners valued by G.
+///
 /// Where a far cell's closed box holds no near voxel and no mid node, E is F at every voxel
 /// centre in it, and the trilinear interpolation of samples of a trilinear function is that
-/// function: the field is F itself there, trilinear on the whole far cell. Likewise on a mid cell
-/// whose 8 corners are present and whose closed box holds no near voxel, the field is M. That is
-/// what lets the builder check such cells at their 8 corners instead of their voxels and keep its
-/// bound exact (FieldSampler::forEachDefiningNode).
+/// function: the field is F itself there, trilinear on the whole far cell. Likewise on a cell of
+/// mid lattice k whose closed box holds no near voxel and no node of a finer mid lattice, the
+/// field is trilinear (a finer lattice's cell holding a voxel centre of it would have its corners
+/// in that box). That is what lets the builder check such cells at their 8 corners instead of
+/// their voxels and keep its bound exact (FieldSampler::forEachDefiningNode); without the
+/// completion, a shell of cells at the edge of each lattice would mix M_k on their faces with G
+/// inside, and need every voxel (m_k^3 of them a cell, 262144 at m_k = 64).
 ///
-/// Nothing here is dense over the domain cube: memory is the near grid and the mid lattice
+/// Nothing here is dense over the domain cube: memory is the near grid and the mid lattices
 /// (proportional to the surface) plus the far lattice (bounded whatever the resolution). The
 /// extensions that compute every voxel (`--far-spacing 1`, `--extend exact`) give a near grid
 /// covering the whole cube and no mid or far lattice; they are refused when that will not fit.
@@ -55,8 +68,8 @@ struct FarLattice {
     }
 };
 
-/// @brief The mid lattice: exact distances at fine voxel index origin + spacing * (a, b, c), for
-/// the active voxels of @p grid (index (a, b, c)); empty when the far lattice is fine enough.
+/// @brief A mid lattice: distances at fine voxel index origin + spacing * (a, b, c), for the
+/// active voxels of @p grid (index (a, b, c)).
 struct MidLattice {
     openvdb::FloatGrid::Ptr grid; ///< active values only; null = no mid lattice
     openvdb::Coord origin{0};     ///< voxel index of mid node (0, 0, 0)
@@ -72,7 +85,8 @@ public:
     /// @param nearGrid  sparse grid whose active values are the near field
     /// @param far       far lattice (empty when the near grid covers the domain)
     /// @param valid     world box where the field is defined (the domain plus a voxel all round)
-    SourceField(openvdb::FloatGrid::ConstPtr nearGrid, MidLattice mid, FarLattice far,
+    /// @param mids      mid lattices, finest first (none when the far lattice is fine enough)
+    SourceField(openvdb::FloatGrid::ConstPtr nearGrid, std::vector<MidLattice> mids, FarLattice far,
                 const Frame& domain, const Box& bounds, const Box& valid, std::string description);
 
     [[nodiscard]] Box bounds() const override { return mBounds; }
@@ -83,25 +97,29 @@ public:
     [[nodiscard]] std::string describe() const override { return mDescription; }
 
     [[nodiscard]] const openvdb::FloatGrid& nearGrid() const { return *mNear; }
-    [[nodiscard]] const MidLattice& mid() const { return mMid; }
+    /// The mid lattices, finest first.
+    [[nodiscard]] const std::vector<MidLattice>& mids() const { return mMids; }
     [[nodiscard]] const FarLattice& far() const { return mFar; }
     /// True when far cell (x, y, z) (nodes (x..x+1, y..y+1, z..z+1)) may hold a near voxel or a mid
     /// node in its closed box, so the field is not simply F there. Conservative: set for every
     /// cell that a near leaf's or a mid leaf's active bounding box touches.
     [[nodiscard]] bool isNearCell(int x, int y, int z) const;
-    /// Mid cells (index (a, b, c)) that may hold a near voxel in their closed box: active in this
-    /// mask (conservative, from the near leaves' active bounding boxes). Null without a mid
-    /// lattice.
-    [[nodiscard]] const openvdb::MaskGrid* midNearMask() const { return mMidNear.get(); }
-    /// Bytes held: the near grid's and the mid lattice's memUsage(), the far lattice, the masks.
+    /// Cells of mid lattice @p k (index (a, b, c)) that may hold a near voxel or a node of a finer
+    /// mid lattice in their closed box: active in this mask (conservative, from the leaves' active
+    /// bounding boxes).
+    [[nodiscard]] const openvdb::MaskGrid& midNearMask(std::size_t k) const { return *mMidNear[k]; }
+    /// Bytes held: the near grid's and the mid lattices' memUsage(), the far lattice, the masks.
     [[nodiscard]] std::uint64_t memUsage() const;
 
 private:
     openvdb::FloatGrid::ConstPtr mNear;
-    MidLattice mMid;
+    /// Gives every cell of each mid lattice that has a node all 8 corners (see the file comment).
+    void completeMidLattices();
+
+    std::vector<MidLattice> mMids;
     FarLattice mFar;
-    std::vector<std::uint8_t> mNearCells; ///< far cells, (dim - 1) per axis, x fastest
-    openvdb::MaskGrid::Ptr mMidNear;      ///< mid cells (index (a, b, c)) touching near voxels
+    std::vector<std::uint8_t> mNearCells;         ///< far cells, (dim - 1) per axis, x fastest
+    std::vector<openvdb::MaskGrid::Ptr> mMidNear; ///< per mid lattice: cells touching finer data
     Frame mDomain;
     Box mBounds, mValid;
     Lattice mLattice;
