@@ -15,7 +15,7 @@ set_tests_properties(cli.inputs PROPERTIES FIXTURES_SETUP cli_dir LABELS cpu)
 set_tests_properties(cli.inputs_vdb PROPERTIES FIXTURES_SETUP cli_inputs FIXTURES_REQUIRED cli_dir
     LABELS cpu)
 
-set(_cases help usage convert_mesh convert_vdb open_mesh bad_input corrupt_vdb same_file
+set(_cases help usage convert_mesh convert_vdb depth15 open_mesh bad_input corrupt_vdb same_file
         check_fails export_errors digest frames_patterns frames_skip frames_errors)
 if(TARGET adf_render) # `adf render` of a sequence, on the CPU and through OpenGL
     list(APPEND _cases frames_render)
@@ -32,6 +32,7 @@ endforeach()
 if(TEST cli.frames_render)
     set_tests_properties(cli.frames_render PROPERTIES LABELS gl)
 endif()
+set_tests_properties(cli.depth15 PROPERTIES LABELS "cpu;hardcase") # issue 15's depth 15 by the CLI
 
 # `adf convert` and `adf export` killed (SIGKILL) at seeded random moments while writing onto an
 # existing output: the old file or a complete new one, never a broken one; stale temporaries

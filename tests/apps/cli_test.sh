@@ -74,6 +74,15 @@ convert_vdb)
     run 0 convert s.vdb s2.adf
     expect_only s.adf b.adf s.vdb s2.adf
     ;;
+depth15)
+    # Hard case (issue 15): a level set whose domain is 2^15 voxels, converted with the defaults.
+    run 0 convert "$INPUTS/blobs15.vdb" b.adf; expect_out "max depth 15"; expect_out "in 16 levels"
+    run 0 info b.adf --json; expect_out '"depth": 15,'
+    run 0 check b.adf --points 20000; expect_out "PASS"
+    run 0 export b.adf b.vdb; expect_out "'blobs', voxel 0.05"
+    run 0 convert b.vdb b2.adf; expect_out "max depth 15"
+    expect_only b.adf b.vdb b2.adf
+    ;;
 open_mesh)
     run 0 convert "$MESHES/elephant-with-holes.off" e.adf --resolution 48
     expect_err "warning"; expect_err "is not closed"; expect_err "boundary edges"

@@ -1,10 +1,13 @@
 // Writes the .vdb inputs of the CLI tests into the folder given as argv[1]: sphere.vdb (level set
 // 'sphere', r 10, voxel 0.5), sphere9.vdb (the same name, r 9: a wrong source for `adf check`),
-// two.vdb (level sets 'a' and 'b'), fog.vdb (a fog volume 'density'), and a sequence of four
-// frames seq/fluid.0001.vdb .. seq/fluid.0004.vdb (level set 'fluid', radius 6 + frame).
+// two.vdb (level sets 'a' and 'b'), fog.vdb (a fog volume 'density'), a sequence of four
+// frames seq/fluid.0001.vdb .. seq/fluid.0004.vdb (level set 'fluid', radius 6 + frame), and
+// blobs15.vdb (level set 'blobs': a sphere of radius 10 voxels and a cube of 20, 24000 voxels
+// apart along x, 18000 along y and 12000 along z, voxel 0.05: a domain of 2^15 voxels).
 
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetPlatonic.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
 #include <filesystem>
@@ -45,5 +48,13 @@ int main(int argc, char** argv) {
     for (int frame = 1; frame <= 4; ++frame)
         write(dir + "/seq/fluid.000" + std::to_string(frame) + ".vdb",
               {sphere(6.f + float(frame), "fluid")});
+    const float vs = 0.05f;
+    auto blobs = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+        10.f * vs, openvdb::Vec3f(12000.f, 9000.f, -6000.f) * vs, vs, 3.f);
+    blobs->tree().merge(openvdb::tools::createLevelSetCube<openvdb::FloatGrid>(
+                            20.f * vs, openvdb::Vec3f(-12000.f, -9000.f, 6000.f) * vs, vs, 3.f)
+                            ->tree());
+    blobs->setName("blobs");
+    write(dir + "/blobs15.vdb", {blobs});
     return 0;
 }
