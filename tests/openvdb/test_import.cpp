@@ -256,7 +256,7 @@ TEST(Extend, TwoLevelFastSweepingIsAccurateAndBuildable) {
     vdb::ExtendOptions dense;
     dense.farSpacing = 1;
     const ExtensionFigures ref = measureExtension(src, r, dense, nullptr);
-    for (const int s : {2, 4, 8}) {
+    for (const int s : {2, 4, 8, 32, 64}) {
         vdb::ExtendOptions options;
         options.farSpacing = s;
         vdb::ImportedField f;
@@ -266,7 +266,9 @@ TEST(Extend, TwoLevelFastSweepingIsAccurateAndBuildable) {
         // Measured (r = 40, cube 128^3), max / mean / max relative beyond 4 voxels: every voxel
         // 1.46 / 0.179 / 3.7%; s = 2: 0.51 / 0.027 / 3.4%; s = 4: 1.02 / 0.093 / 4.4%; s = 8:
         // 2.05 / 0.29 / 6.2%. The max is at the centre, where the distance has a kink that
-        // trilinear interpolation over s voxels rounds off (s / 4).
+        // trilinear interpolation over s voxels rounds off (s / 4). With the mid lattices (s = 8:
+        // every 4 voxels; s = 32 and 64: every 4 and 16), completed: 1.02 / 0.074 / 2.8% and
+        // 1.02 / 0.054 / 2.8%.
         EXPECT_LT(fig.maxErr, std::max(ref.maxErr, 0.3 * s)) << "s = " << s;
         EXPECT_LT(fig.maxRel, ref.maxRel + 0.04) << "s = " << s;
         EXPECT_LT(fig.meanErr, 2.0 * ref.meanErr) << "s = " << s;

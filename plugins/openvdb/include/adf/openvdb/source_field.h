@@ -25,7 +25,10 @@
 /// M_(k+1) where its nodes are present, and so on, else F). Then, by induction from the far
 /// lattice down, the field of lattice k and the coarser ones is trilinear on every cell of
 /// lattice k: on a cell with all 8 corners it is M_k; on any other it is the coarser field G,
-/// trilinear there, because M_k on the cell's faces and edges interpolates corners valued by G.
+/// trilinear there, because M_k on the cell's faces and edges interpolates corners valued by G
+/// (stored as floats: there the field is trilinear up to their rounding, 2^-24 of |G|, far below
+/// the allowance for float rounding that every check of the bound makes; such cells lie beyond
+/// the lattice's reach, at least 14 voxels (8 sqrt(3)) from the surface for the finest).
 ///
 /// Where a far cell's closed box holds no near voxel and no mid node, E is F at every voxel
 /// centre in it, and the trilinear interpolation of samples of a trilinear function is that
