@@ -39,7 +39,7 @@ namespace {
 constexpr double kFarNodesPerEdge = 128.0;
 // The largest far-field spacing, the automatic one of the deepest cube (2^ADF_MAX_LEVEL voxels);
 // requests and records go up to it too (the chain of mid lattices keeps any spacing cheap).
-constexpr int kMaxFarSpacing = int((1u << ADF_MAX_LEVEL) / 128u);
+constexpr int kMaxFarSpacing = int(double(1u << ADF_MAX_LEVEL) / kFarNodesPerEdge);
 // Voxels between the nodes of the finest mid lattice, used where the far lattice is coarser, and
 // the ratio between one mid lattice's spacing and the next coarser one's.
 constexpr int kMidSpacing = 4;
@@ -132,9 +132,8 @@ void scatterSeeds(const std::vector<openvdb::Vec3f>& seeds, const openvdb::Coord
 /// voxels from @p origin, within @p halfWidth nodes of the surface, signed by the band. Each
 /// surface point is offered to the 6^3 nodes around it, so a node within three spacings (12
 /// voxels for the finest lattice) of the surface holds its closest point; then the points are
-/// carried
-/// outwards by jump flooding (steps from the half width down to 1, and 1 again: each node takes
-/// the closest of the points its 26 neighbours at that step hold), all on the sparse lattice.
+/// carried outwards by jump flooding (steps from the half width down to 1, and 1 again: each node
+/// takes the closest of the points its 26 neighbours at that step hold), all on the sparse lattice.
 /// Carried points miss the closest one by up to m^2 / (2 d) voxels at distance d (a node holds its
 /// own closest point, not its neighbours'): 4 % of d at 12 voxels, where 4^3 offers (8 voxels) left
 /// 12 %, more than the 10 % rule allows, and superficial ADFs refined there to the voxel (1.48
