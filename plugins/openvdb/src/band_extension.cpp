@@ -18,6 +18,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <chrono>
@@ -27,6 +28,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 namespace adf::vdb {
@@ -110,6 +112,23 @@ void scatterSeeds(const std::vector<openvdb::Vec3f>& seeds, const openvdb::Coord
     }
 }
 
+/// The nodes of a sparse lattice as flat arrays, a leaf (8^3 nodes, by leaf offset) at a time:
+/// what the mid lattice's construction works on, so that a pass reads a neighbour by index
+/// instead of a tree look-up.
+struct LeafBlocks {
+    static constexpr int kDim = 8, kSize = kDim * kDim * kDim;
+    std::vector<openvdb::Coord> origins; ///< sorted; node offsets of each leaf's (0, 0, 0)
+    std::vector<openvdb::util::NodeMask<3>> active;
+    std::vector<float> dist2;           ///< squared distance to points[i], voxels^2
+    std::vector<openvdb::Vec3f> points; ///< closest surface point found, fine index space
+
+    /// The leaf with origin @p o, or -1.
+    [[nodiscard]] std::ptrdiff_t find(const openvdb::Coord& o) const {
+        const auto it = std::lower_bound(origins.begin(), origins.end(), o);
+        return it != origins.end() && *it == o ? it - origins.begin() : -1;
+    }
+};
+
 /// The mid lattice (source_field.h, rule 2): distances to the band's surface points every
 /// kMidSpacing voxels from @p origin, within midHalfWidth(s) nodes of the surface, signed by the
 /// band. Each surface point is offered to the 6^3 nodes around it, so a node within three
@@ -119,124 +138,202 @@ void scatterSeeds(const std::vector<openvdb::Vec3f>& seeds, const openvdb::Coord
 /// Carried points miss the closest one by up to m^2 / (2 d) voxels at distance d (a node holds its
 /// own closest point, not its neighbours'): 4 % of d at 12 voxels, where 4^3 offers (8 voxels) left
 /// 12 %, more than the 10 % rule allows, and superficial ADFs refined there to the voxel (1.48
-/// million cells against 0.89 million for the armadillo at 1024). @p closest receives each
-/// node's closest point (active where the lattice is), from which the far lattice starts.
+/// million cells against 0.89 million for the armadillo at 1024). @p blocks receives every node's
+/// closest point, from which the far lattice starts.
 MidLattice midLattice(const openvdb::FloatGrid& band, const std::vector<openvdb::Vec3f>& seeds,
-                      const openvdb::Coord& origin, int s, openvdb::Vec3STree::Ptr& closest) {
+                      const openvdb::Coord& origin, int s, LeafBlocks& blocks) {
     using openvdb::Coord;
-    constexpr int m = kMidSpacing;
+    using P = openvdb::Vec3f;
+    constexpr int m = kMidSpacing, kDim = LeafBlocks::kDim, kSize = LeafBlocks::kSize;
     MidLattice mid;
     mid.origin = origin;
     mid.spacing = m;
-    // Topology: the cells holding surface points, their 4^3 neighbourhood, grown to the width.
+    auto cellOf = [&](const P& p) {
+        return Coord(int(std::floor((p.x() - float(origin.x())) / float(m))),
+                     int(std::floor((p.y() - float(origin.y())) / float(m))),
+                     int(std::floor((p.z() - float(origin.z())) / float(m))));
+    };
+    // Topology: the cells holding surface points, grown to the half width and one node more.
     openvdb::MaskGrid mask;
     {
         auto acc = mask.getAccessor();
-        for (const auto& p : seeds)
-            acc.setValueOn(Coord(int(std::floor((p.x() - float(origin.x())) / float(m))),
-                                 int(std::floor((p.y() - float(origin.y())) / float(m))),
-                                 int(std::floor((p.z() - float(origin.z())) / float(m)))));
+        for (const auto& p : seeds) acc.setValueOn(cellOf(p));
     }
     openvdb::tools::dilateActiveValues(mask.tree(), midHalfWidth(s) + 1,
                                        openvdb::tools::NN_FACE_EDGE_VERTEX,
                                        openvdb::tools::IGNORE_TILES);
-    const float unknown = std::numeric_limits<float>::max();
-    openvdb::FloatTree d2(mask.tree(), unknown, openvdb::TopologyCopy());
-    closest = std::make_shared<openvdb::Vec3STree>(mask.tree(), openvdb::Vec3f(0.f),
-                                                   openvdb::TopologyCopy());
-    openvdb::Vec3STree& cp = *closest;
-    auto nodePos = [&](const Coord& c) {
-        return openvdb::Vec3f(float(origin.x() + c.x() * m), float(origin.y() + c.y() * m),
-                              float(origin.z() + c.z() * m));
-    };
-    // The writes of one thread stay in its slab, and the topology is fixed: setValueOnly never
-    // allocates, so threads on distinct nodes do not race.
-    tbb::enumerable_thread_specific<std::pair<openvdb::tree::ValueAccessor<openvdb::FloatTree>,
-                                              openvdb::tree::ValueAccessor<openvdb::Vec3STree>>>
-        accessors([&] {
-            return std::make_pair(openvdb::tree::ValueAccessor<openvdb::FloatTree>(d2),
-                                  openvdb::tree::ValueAccessor<openvdb::Vec3STree>(cp));
+    for (auto leaf = mask.tree().cbeginLeaf(); leaf; ++leaf) {
+        blocks.origins.push_back(leaf->origin());
+        blocks.active.push_back(leaf->getValueMask());
+    }
+    // The iteration order is the tree's; sort the leaves (and their masks) by origin for find().
+    {
+        std::vector<std::size_t> order(blocks.origins.size());
+        for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+            return blocks.origins[a] < blocks.origins[b];
         });
-    // The 6^3 nodes of an offer lie in at most 2^3 leaves: each leaf is looked up once and its
-    // nodes are read by offset (a per-node accessor lookup cost 3x more).
-    using DLeaf = openvdb::FloatTree::LeafNodeType;
-    constexpr int kLeaf = int(DLeaf::DIM);
-    scatterSeeds(seeds, origin, m, [&](const openvdb::Vec3f& p, const Coord& cell) {
-        auto& [dAcc, cAcc] = accessors.local();
-        const Coord lo = cell.offsetBy(-2), hi = cell.offsetBy(3);
-        for (int lz = lo.z() & ~(kLeaf - 1); lz <= hi.z(); lz += kLeaf)
-            for (int ly = lo.y() & ~(kLeaf - 1); ly <= hi.y(); ly += kLeaf)
-                for (int lx = lo.x() & ~(kLeaf - 1); lx <= hi.x(); lx += kLeaf) {
-                    DLeaf* dLeaf = dAcc.probeLeaf(Coord(lx, ly, lz));
-                    if (!dLeaf) continue;
-                    auto* cLeaf = cAcc.probeLeaf(Coord(lx, ly, lz));
-                    for (int z = std::max(lz, lo.z()); z <= std::min(lz + kLeaf - 1, hi.z()); ++z)
-                        for (int y = std::max(ly, lo.y()); y <= std::min(ly + kLeaf - 1, hi.y());
-                             ++y)
-                            for (int x = std::max(lx, lo.x());
-                                 x <= std::min(lx + kLeaf - 1, hi.x()); ++x) {
-                                const openvdb::Index i = DLeaf::coordToOffset(Coord(x, y, z));
-                                if (!dLeaf->isValueOn(i)) continue;
-                                const float e = (nodePos(Coord(x, y, z)) - p).lengthSqr();
-                                if (e < dLeaf->getValue(i))
-                                    dLeaf->setValueOnly(i, e), cLeaf->setValueOnly(i, p);
-                            }
-                }
+        std::vector<Coord> origins(order.size());
+        std::vector<openvdb::util::NodeMask<3>> active(order.size());
+        for (std::size_t i = 0; i < order.size(); ++i)
+            origins[i] = blocks.origins[order[i]], active[i] = blocks.active[order[i]];
+        blocks.origins.swap(origins), blocks.active.swap(active);
+    }
+    const std::size_t leafCount = blocks.origins.size();
+    const float unknown = std::numeric_limits<float>::max();
+    blocks.dist2.assign(leafCount * kSize, unknown);
+    blocks.points.assign(leafCount * kSize, P(0.f));
+
+    // The seeds of each leaf (the leaf of their cell), by counting sort.
+    std::vector<std::uint32_t> seedLeaf(seeds.size());
+    tbb::parallel_for(std::size_t(0), seeds.size(), [&](std::size_t i) {
+        seedLeaf[i] = std::uint32_t(blocks.find(cellOf(seeds[i]) & ~(kDim - 1)));
     });
-    // Jump flooding, double-buffered: every pass reads the last one's trees. The steps halve from
-    // the largest power of two within the half width, so that points reach every node of it.
+    std::vector<std::uint32_t> firstSeed(leafCount + 1, 0), bySeedLeaf(seeds.size());
+    for (const std::uint32_t l : seedLeaf) ++firstSeed[l + 1];
+    for (std::size_t l = 0; l < leafCount; ++l) firstSeed[l + 1] += firstSeed[l];
+    {
+        std::vector<std::uint32_t> next(firstSeed.begin(), firstSeed.end() - 1);
+        for (std::size_t i = 0; i < seeds.size(); ++i)
+            bySeedLeaf[next[seedLeaf[i]]++] = std::uint32_t(i);
+    }
+
+    // Offers, a leaf at a time: each leaf takes the offers of the seeds of its 27 neighbours (an
+    // offer's 6^3 nodes, cell - 2 to cell + 3, reach at most 3 nodes into the next leaf) and
+    // writes only its own nodes, so no two threads write the same node. Every node offered to is
+    // active: the topology is each seed's cell grown by at least 3 nodes in every direction.
+    tbb::parallel_for(std::size_t(0), leafCount, [&](std::size_t l) {
+        const Coord o = blocks.origins[l];
+        float* dist = &blocks.dist2[l * kSize];
+        constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+        std::uint32_t winner[kSize];
+        std::fill(std::begin(winner), std::end(winner), kNone);
+        for (int n = 0; n < 27; ++n) {
+            const std::ptrdiff_t from = blocks.find(
+                o.offsetBy((n % 3 - 1) * kDim, (n / 3 % 3 - 1) * kDim, (n / 9 - 1) * kDim));
+            if (from < 0) continue;
+            for (std::uint32_t e = firstSeed[std::size_t(from)];
+                 e < firstSeed[std::size_t(from) + 1]; ++e) {
+                const std::uint32_t seed = bySeedLeaf[e];
+                const P& p = seeds[seed];
+                const Coord cell = cellOf(p);
+                const Coord lo = Coord::maxComponent(cell.offsetBy(-2), o);
+                const Coord hi = Coord::minComponent(cell.offsetBy(3), o.offsetBy(kDim - 1));
+                if (lo.x() > hi.x() || lo.y() > hi.y() || lo.z() > hi.z()) continue;
+                // Squared offsets per axis: (dx^2 + dy^2) + dz^2 is lengthSqr's own sum. The rows
+                // of an x slice of the leaf within the offer are computed whole (whole rows, which
+                // vectorise); nodes beyond the offer read infinity, which is never closer.
+                constexpr float kInf = std::numeric_limits<float>::infinity();
+                float sqX[kDim], sqY[kDim * kDim], sqZ[kDim * kDim];
+                std::fill(std::begin(sqY), std::end(sqY), kInf);
+                std::fill(std::begin(sqZ), std::end(sqZ), kInf);
+                auto square = [&](int a, int c) {
+                    const float d = float(origin[a] + c * m) - p[a];
+                    return d * d;
+                };
+                for (int c = lo.x(); c <= hi.x(); ++c) sqX[c - o.x()] = square(0, c);
+                for (int c = lo.y(); c <= hi.y(); ++c)
+                    for (int z = 0; z < kDim; ++z) sqY[(c - o.y()) * kDim + z] = square(1, c);
+                for (int c = lo.z(); c <= hi.z(); ++c)
+                    for (int y = 0; y < kDim; ++y) sqZ[y * kDim + c - o.z()] = square(2, c);
+                for (int x = lo.x() - o.x(); x <= hi.x() - o.x(); ++x) {
+                    float* slice = dist + (x << 6);
+                    std::uint32_t* sliceWinner = winner + (x << 6);
+                    for (int j = (lo.y() - o.y()) * kDim; j < (hi.y() - o.y() + 1) * kDim; ++j) {
+                        const float d = (sqX[x] + sqY[j]) + sqZ[j];
+                        const std::uint32_t closer = 0u - std::uint32_t(d < slice[j]);
+                        sliceWinner[j] = (seed & closer) | (sliceWinner[j] & ~closer);
+                        slice[j] = std::min(slice[j], d);
+                    }
+                }
+            }
+        }
+        P* points = &blocks.points[l * kSize];
+        for (int i = 0; i < kSize; ++i)
+            if (winner[i] != kNone) points[i] = seeds[winner[i]];
+    });
+
+    // Jump flooding, double-buffered: every pass reads the last one's arrays. The steps halve
+    // from the largest power of two within the half width, so that points reach every node of
+    // it. A node's neighbours at a step lie in the leaves at most `reach` leaves away, looked up
+    // once per leaf. Inactive nodes keep `unknown`, so they never give a point.
     std::vector<int> steps;
     for (int step = 1; step <= midHalfWidth(s); step *= 2) steps.insert(steps.begin(), step);
     steps.push_back(1);
+    // A node nearer than 3 spacings to its point is settled: every seed not offered to it lies
+    // in a cell at least 3 spacings away along an axis (the offers reach cells - 3 to + 2 of it),
+    // so none is nearer, and the passes would keep its point; they skip it (the 0.01 voxel covers
+    // the rounding of a seed's cell).
+    const float kSettled = (3.f * m - 0.01f) * (3.f * m - 0.01f);
+    std::vector<float> dist2Old;
+    std::vector<P> pointsOld;
     for (const int step : steps) {
-        const openvdb::FloatTree d2Old(d2);
-        const openvdb::Vec3STree cpOld(cp);
-        openvdb::tree::LeafManager<openvdb::FloatTree> leaves(d2);
-        tbb::parallel_for(leaves.leafRange(), [&](const auto& range) {
-            openvdb::tree::ValueAccessor<const openvdb::FloatTree> dOld(d2Old);
-            openvdb::tree::ValueAccessor<const openvdb::Vec3STree> cOld(cpOld);
-            openvdb::tree::ValueAccessor<openvdb::Vec3STree> cNew(cp);
-            for (auto leaf = range.begin(); leaf; ++leaf)
-                for (auto it = leaf->beginValueOn(); it; ++it) {
-                    const Coord c = it.getCoord();
-                    const openvdb::Vec3f q = nodePos(c);
-                    float best = *it;
-                    openvdb::Vec3f bestCp = cOld.getValue(c);
-                    for (int n = 0; n < 27; ++n) {
-                        if (n == 13) continue;
-                        const Coord o = c.offsetBy((n % 3 - 1) * step, (n / 3 % 3 - 1) * step,
-                                                   (n / 9 - 1) * step);
-                        float other = 0.f;
-                        if (!dOld.probeValue(o, other) || other == unknown) continue;
-                        const openvdb::Vec3f p = cOld.getValue(o);
-                        const float e = (q - p).lengthSqr();
-                        if (e < best) best = e, bestCp = p;
-                    }
-                    it.setValue(best);
-                    cNew.setValueOnly(c, bestCp);
+        dist2Old = blocks.dist2;
+        pointsOld = blocks.points;
+        const int reach = (step + kDim - 1) / kDim, span = 2 * reach + 1;
+        tbb::parallel_for(std::size_t(0), leafCount, [&](std::size_t l) {
+            const Coord o = blocks.origins[l];
+            std::ptrdiff_t around[125]; // span <= 5: steps <= 16 (s <= 64)
+            for (int n = 0; n < span * span * span; ++n)
+                around[n] = blocks.find(o.offsetBy((n % span - reach) * kDim,
+                                                   (n / span % span - reach) * kDim,
+                                                   (n / (span * span) - reach) * kDim));
+            for (auto on = blocks.active[l].beginOn(); on; ++on) {
+                const int i = int(on.pos());
+                const int x = i >> 6, y = (i >> 3) & 7, z = i & 7;
+                const P q(float(origin.x() + (o.x() + x) * m), float(origin.y() + (o.y() + y) * m),
+                          float(origin.z() + (o.z() + z) * m));
+                float best = dist2Old[l * kSize + std::size_t(i)];
+                if (best < kSettled) continue;
+                P bestCp = pointsOld[l * kSize + std::size_t(i)];
+                for (int n = 0; n < 27; ++n) {
+                    if (n == 13) continue;
+                    // The neighbour's position in the leaves around, kept non-negative.
+                    const int nx = x + (n % 3 - 1) * step + reach * kDim,
+                              ny = y + (n / 3 % 3 - 1) * step + reach * kDim,
+                              nz = z + (n / 9 - 1) * step + reach * kDim;
+                    const std::ptrdiff_t a =
+                        around[(nx >> 3) + span * ((ny >> 3) + span * (nz >> 3))];
+                    if (a < 0) continue;
+                    const std::size_t j = std::size_t(a) * kSize +
+                                          std::size_t(((nx & 7) << 6) | ((ny & 7) << 3) | (nz & 7));
+                    if (dist2Old[j] == unknown) continue;
+                    const P& p = pointsOld[j];
+                    const float e = (q - p).lengthSqr();
+                    if (e < best) best = e, bestCp = p;
                 }
+                blocks.dist2[l * kSize + std::size_t(i)] = best;
+                blocks.points[l * kSize + std::size_t(i)] = bestCp;
+            }
         });
     }
-    // Values: the band's sign times the distance, world units; nodes no point reached are dropped.
+    dist2Old = {}, pointsOld = {};
+
+    // Values: the band's sign times the distance, world units; nodes no point reached are left
+    // out (inactive).
     const float vs = float(band.voxelSize()[0]);
-    mid.grid = openvdb::FloatGrid::create(std::make_shared<openvdb::FloatTree>(d2));
-    openvdb::tree::LeafManager<openvdb::FloatTree> leaves(mid.grid->tree());
+    auto tree = std::make_shared<openvdb::FloatTree>(mask.tree(), unknown, openvdb::TopologyCopy());
+    openvdb::tree::LeafManager<openvdb::FloatTree> leaves(*tree);
     tbb::parallel_for(leaves.leafRange(), [&](const auto& range) {
         auto acc = band.getConstAccessor();
-        for (auto leaf = range.begin(); leaf; ++leaf)
+        for (auto leaf = range.begin(); leaf; ++leaf) {
+            const std::size_t l = std::size_t(blocks.find(leaf->origin()));
             for (auto it = leaf->beginValueOn(); it; ++it) {
-                if (*it == unknown) {
+                const float e = blocks.dist2[l * kSize + it.pos()];
+                if (e == unknown) {
                     it.setValueOff();
                     continue;
                 }
                 const Coord c = it.getCoord();
-                const float d = vs * std::sqrt(*it);
+                const float d = vs * std::sqrt(e);
                 it.setValue(acc.getValue(Coord(origin.x() + c.x() * m, origin.y() + c.y() * m,
                                                origin.z() + c.z() * m)) < 0.f
                                 ? -d
                                 : d);
             }
+        }
     });
+    mid.grid = openvdb::FloatGrid::create(tree);
     auto xform = openvdb::math::Transform::createLinearTransform(double(vs) * m);
     xform->postTranslate(band.indexToWorld(origin));
     mid.grid->setTransform(xform);
@@ -259,13 +356,13 @@ openvdb::FloatGrid::Ptr extendFastSweeping(const openvdb::FloatGrid& band,
 /// to every node by sweeping the lattice in its 8 diagonal directions (Danielsson's vector distance
 /// transform), and the sign is the band's (signed flood fill). Unlike an eikonal solver on a coarse
 /// lattice, its error does not grow with the spacing. With a mid lattice (@p mid, its closest
-/// points @p midClosest), the far nodes it holds start from its closest points instead (every far
+/// points @p midPoints), the far nodes it holds start from its closest points instead (every far
 /// node is a mid node: s is a multiple of its spacing and both count from @p origin), which saves
 /// offering every surface point again.
 FarLattice closestPointField(const openvdb::FloatGrid& band,
                              const std::vector<openvdb::Vec3f>& seeds,
                              const openvdb::CoordBBox& farBox, const openvdb::Coord& origin, int s,
-                             const MidLattice& mid, const openvdb::Vec3STree* midClosest) {
+                             const MidLattice& mid, const LeafBlocks* midPoints) {
     using openvdb::Coord;
     using P = openvdb::Vec3f;
     const Coord dim = farBox.dim();
@@ -275,7 +372,7 @@ FarLattice closestPointField(const openvdb::FloatGrid& band,
     // polish below read neighbours without bounds checks: a padding node holds a point so far
     // away that it never wins (kNowhere; its squared distance stays above kUnknown2).
     constexpr std::size_t kPad = 2;
-    const P kNowhere(1e18f);
+    constexpr float kNowhere = 1e18f;
     constexpr float kUnknown2 = 1e30f;
     const std::size_t px = nx + 2 * kPad, py = ny + 2 * kPad, pz = nz + 2 * kPad;
     auto index = [&](std::size_t x, std::size_t y, std::size_t z) {
@@ -295,28 +392,35 @@ FarLattice closestPointField(const openvdb::FloatGrid& band,
                  float(origin.y() + (farBox.min().y() + int(y)) * s),
                  float(origin.z() + (farBox.min().z() + int(z)) * s));
     };
-    std::vector<P> closest(px * py * pz, kNowhere);
+    // The closest point of each node, one array per coordinate (so that the polish vectorises).
+    std::vector<float> cx(px * py * pz, kNowhere), cy(cx), cz(cx);
     std::vector<float> dist2(px * py * pz, std::numeric_limits<float>::max());
     auto offer = [&](std::size_t i, const P& node, const P& cp) {
         const float d2 = (node - cp).lengthSqr();
-        if (d2 < dist2[i]) dist2[i] = d2, closest[i] = cp;
+        if (d2 < dist2[i]) dist2[i] = d2, cx[i] = cp.x(), cy[i] = cp.y(), cz[i] = cp.z();
     };
 
     const float vs = float(band.voxelSize()[0]);
-    auto acc = band.getConstAccessor();
-    if (midClosest) {
+    if (midPoints) {
         // Mid nodes within three mid spacings of the surface hold their closest point, those
         // beyond one carried by jump flooding (midLattice); the far nodes among them take it.
-        const int m = mid.spacing;
-        openvdb::tree::ValueAccessor<const openvdb::Vec3STree> cpAcc(*midClosest);
-        for (auto it = mid.grid->cbeginValueOn(); it; ++it) {
-            const Coord c = it.getCoord();
-            if ((c.x() * m) % s || (c.y() * m) % s || (c.z() * m) % s) continue;
-            const Coord f = Coord(c.x() * m / s, c.y() * m / s, c.z() * m / s) - farBox.min();
-            if (const auto i = indexIfInside(f.x(), f.y(), f.z()))
-                offer(*i, nodePos(std::size_t(f.x()), std::size_t(f.y()), std::size_t(f.z())),
-                      cpAcc.getValue(c));
-        }
+        // Every far node is one mid node, so the leaves write distinct far nodes.
+        const int m = mid.spacing, r = s / m;
+        const LeafBlocks& b = *midPoints;
+        tbb::parallel_for(std::size_t(0), b.origins.size(), [&](std::size_t l) {
+            const Coord o = b.origins[l];
+            for (auto on = b.active[l].beginOn(); on; ++on) {
+                const int i = int(on.pos());
+                const Coord c = o.offsetBy(i >> 6, (i >> 3) & 7, i & 7);
+                if (c.x() % r || c.y() % r || c.z() % r) continue;
+                const std::size_t j = l * LeafBlocks::kSize + std::size_t(i);
+                if (b.dist2[j] == std::numeric_limits<float>::max()) continue;
+                const Coord f = Coord(c.x() / r, c.y() / r, c.z() / r) - farBox.min();
+                if (const auto k = indexIfInside(f.x(), f.y(), f.z()))
+                    offer(*k, nodePos(std::size_t(f.x()), std::size_t(f.y()), std::size_t(f.z())),
+                          b.points[j]);
+            }
+        });
     } else {
         // Each surface point is offered to the 4^3 nodes around it, not only the nearest: a node
         // within two spacings of the surface then holds its closest point, which the sweeps below
@@ -336,7 +440,15 @@ FarLattice closestPointField(const openvdb::FloatGrid& band,
     }
 
     // Eight diagonal sweeps, twice: each node takes the closest point of its 7 upwind neighbours.
+    // A row of nodes along x reads only itself and the rows before it in y or z (in the sweep's
+    // order), so the rows of one anti-diagonal y + z run in parallel, a wave after the other: the
+    // same result as row by row.
     const std::ptrdiff_t rowStep = std::ptrdiff_t(px), planeStep = std::ptrdiff_t(px * py);
+    if (px * py * pz > std::numeric_limits<std::uint32_t>::max())
+        throw std::logic_error("closestPointField: too many far nodes to index in 32 bits");
+    tbb::enumerable_thread_specific<std::pair<std::vector<float>, std::vector<std::uint32_t>>>
+        scratch(
+            [&] { return std::make_pair(std::vector<float>(nx), std::vector<std::uint32_t>(nx)); });
     for (int pass = 0; pass < 2; ++pass)
         for (int dir = 0; dir < 8; ++dir) {
             const int sx = dir & 1 ? -1 : 1, sy = dir & 2 ? -1 : 1, sz = dir & 4 ? -1 : 1;
@@ -344,46 +456,80 @@ FarLattice closestPointField(const openvdb::FloatGrid& band,
             for (int n = 1; n < 8; ++n)
                 upwind[n - 1] =
                     (n & 1 ? sx : 0) + (n & 2 ? sy * rowStep : 0) + (n & 4 ? sz * planeStep : 0);
-            for (std::size_t kz = 0; kz < nz; ++kz) {
+            // The 6 upwind neighbours in other rows are final before the row starts: their
+            // closest (the first of the nearest, in upwind order) is found for the whole row at
+            // once (it vectorises); then the row runs in order against its own upwind neighbour.
+            // The first of the nearest of (self, in-row neighbour) and of the 6 is the first of
+            // the nearest of all 8, as in a node-by-node sweep.
+            auto sweepRow = [&](std::size_t ky, std::size_t kz, std::vector<float>& offBest,
+                                std::vector<std::uint32_t>& offFrom) {
                 const std::size_t z = sz > 0 ? kz : nz - 1 - kz;
-                for (std::size_t ky = 0; ky < ny; ++ky) {
-                    const std::size_t y = sy > 0 ? ky : ny - 1 - ky;
-                    const std::size_t x0 = sx > 0 ? 0 : nx - 1;
-                    P node = nodePos(x0, y, z);
-                    std::ptrdiff_t i = std::ptrdiff_t(index(x0, y, z));
-                    for (std::size_t kx = 0; kx < nx; ++kx, i += sx, node.x() += float(sx * s)) {
-                        float best = dist2[std::size_t(i)];
-                        P bestCp = closest[std::size_t(i)];
-                        for (const std::ptrdiff_t u : upwind) {
-                            const P& cp = closest[std::size_t(i - u)];
-                            const float d2 = (node - cp).lengthSqr();
-                            if (d2 < best) best = d2, bestCp = cp;
-                        }
-                        dist2[std::size_t(i)] = best, closest[std::size_t(i)] = bestCp;
+                const std::size_t y = sy > 0 ? ky : ny - 1 - ky;
+                const std::size_t row = index(0, y, z);
+                const P node0 = nodePos(0, y, z);
+                float* __restrict ob = offBest.data();
+                std::uint32_t* __restrict of = offFrom.data();
+                for (std::size_t x = 0; x < nx; ++x) ob[x] = std::numeric_limits<float>::infinity();
+                for (int n = 1; n < 7; ++n) {
+                    const std::size_t r = std::size_t(std::ptrdiff_t(row) - upwind[n]);
+                    const float* __restrict X = &cx[r];
+                    const float* __restrict Y = &cy[r];
+                    const float* __restrict Z = &cz[r];
+                    for (int x = 0; x < int(nx); ++x) {
+                        const float ex = (node0.x() + float(x * s)) - X[x], ey = node0.y() - Y[x],
+                                    ez = node0.z() - Z[x];
+                        const float d2 = ex * ex + ey * ey + ez * ez;
+                        const std::uint32_t closer = 0u - std::uint32_t(d2 < ob[x]);
+                        of[x] =
+                            ((std::uint32_t(r) + std::uint32_t(x)) & closer) | (of[x] & ~closer);
+                        ob[x] = std::min(ob[x], d2);
                     }
                 }
-            }
+                const std::size_t x0 = sx > 0 ? 0 : nx - 1;
+                P node = nodePos(x0, y, z);
+                for (std::size_t kx = 0; kx < nx; ++kx, node.x() += float(sx * s)) {
+                    const std::size_t x = sx > 0 ? kx : nx - 1 - kx, c = row + x;
+                    float best = dist2[c];
+                    std::size_t from = c;
+                    const std::size_t j = std::size_t(std::ptrdiff_t(c) - upwind[0]);
+                    const float d2 = (node - P(cx[j], cy[j], cz[j])).lengthSqr();
+                    if (d2 < best) best = d2, from = j;
+                    if (offBest[x] < best) best = offBest[x], from = offFrom[x];
+                    dist2[c] = best, cx[c] = cx[from], cy[c] = cy[from], cz[c] = cz[from];
+                }
+            };
+            for (std::size_t wave = 0; wave + 1 < ny + nz; ++wave)
+                tbb::parallel_for(wave >= ny ? wave - ny + 1 : 0, std::min(nz - 1, wave) + 1,
+                                  [&](std::size_t kz) {
+                                      auto& [b, f] = scratch.local();
+                                      sweepRow(wave - kz, kz, b, f);
+                                  });
         }
 
     // Polish: the closest of the points held within two nodes (Danielsson's 7-neighbour sweeps
-    // leave errors of up to ~0.3 node spacings; a wider look-up removes most of them).
-    std::vector<std::ptrdiff_t> around;
-    for (std::ptrdiff_t dz = -2; dz <= 2; ++dz)
-        for (std::ptrdiff_t dy = -2; dy <= 2; ++dy)
-            for (std::ptrdiff_t dx = -2; dx <= 2; ++dx)
-                around.push_back(dx + dy * rowStep + dz * planeStep);
+    // leave errors of up to ~0.3 node spacings; a wider look-up removes most of them), a row at
+    // a time against each of the 125 shifted rows around it.
     std::vector<float> best(nx * ny * nz);
     tbb::parallel_for(std::size_t(0), nz, [&](std::size_t z) {
+        std::vector<float> nodeX(nx);
+        for (std::size_t x = 0; x < nx; ++x) nodeX[x] = nodePos(x, 0, 0).x();
         for (std::size_t y = 0; y < ny; ++y) {
-            P node = nodePos(0, y, z);
-            for (std::size_t x = 0; x < nx; ++x, node.x() += float(s)) {
-                const std::size_t i = index(x, y, z);
-                float b = dist2[i];
-                for (const std::ptrdiff_t a : around)
-                    b = std::min(b,
-                                 (node - closest[std::size_t(std::ptrdiff_t(i) + a)]).lengthSqr());
-                best[(z * ny + y) * nx + x] = b;
-            }
+            const P node = nodePos(0, y, z);
+            float* b = &best[(z * ny + y) * nx];
+            const std::ptrdiff_t row = std::ptrdiff_t(index(0, y, z));
+            for (std::size_t x = 0; x < nx; ++x) b[x] = dist2[std::size_t(row) + x];
+            for (std::ptrdiff_t dz = -2; dz <= 2; ++dz)
+                for (std::ptrdiff_t dy = -2; dy <= 2; ++dy)
+                    for (std::ptrdiff_t dx = -2; dx <= 2; ++dx) {
+                        const std::size_t j = std::size_t(row + dx + dy * rowStep + dz * planeStep);
+                        const float *X = &cx[j], *Y = &cy[j], *Z = &cz[j];
+                        for (std::size_t x = 0; x < nx; ++x) {
+                            // (node - point).lengthSqr(), spelt out.
+                            const float ex = nodeX[x] - X[x], ey = node.y() - Y[x],
+                                        ez = node.z() - Z[x];
+                            b[x] = std::min(b[x], ex * ex + ey * ey + ez * ez);
+                        }
+                    }
         }
     });
 
@@ -393,7 +539,8 @@ FarLattice closestPointField(const openvdb::FloatGrid& band,
     far.spacing = s;
     far.dim = dim;
     far.values.resize(nx * ny * nz);
-    for (std::size_t z = 0; z < nz; ++z)
+    tbb::parallel_for(std::size_t(0), nz, [&](std::size_t z) {
+        auto acc = band.getConstAccessor();
         for (std::size_t y = 0; y < ny; ++y)
             for (std::size_t x = 0; x < nx; ++x) {
                 const std::size_t i = (z * ny + y) * nx + x;
@@ -405,6 +552,7 @@ FarLattice closestPointField(const openvdb::FloatGrid& band,
                 const float sign = acc.getValue(f) < 0.f ? -1.f : 1.f;
                 far.values[i] = sign * vs * std::sqrt(best[i]);
             }
+    });
     return far;
 }
 
@@ -517,9 +665,10 @@ Extension extendBand(const openvdb::FloatGrid::Ptr& bandPtr, const ExtendOptions
                                int(-floorDiv(origin.y() - box.max().y(), s)),
                                int(-floorDiv(origin.z() - box.max().z(), s))));
             const std::vector<openvdb::Vec3f> seeds = surfaceSeeds(band);
-            openvdb::Vec3STree::Ptr midClosest;
-            if (s > kMidSpacing) out.mid = midLattice(band, seeds, origin, s, midClosest);
-            out.far = closestPointField(band, seeds, farBox, origin, s, out.mid, midClosest.get());
+            LeafBlocks midPoints;
+            if (s > kMidSpacing) out.mid = midLattice(band, seeds, origin, s, midPoints);
+            out.far = closestPointField(band, seeds, farBox, origin, s, out.mid,
+                                        out.mid.empty() ? nullptr : &midPoints);
         } else {
             out.nearGrid = extendFastSweeping(band, box, options.sweeps);
         }
