@@ -9,8 +9,9 @@
 ///   1. E(v) = near(v) where v is an active voxel (or lies in an active tile) of the near grid:
 ///      the source's narrow band itself, its values kept bit for bit;
 ///   2. E(v) = M(v) where every node of the mid lattice that interpolates v is present: M is the
-///      trilinear interpolation of a sparse lattice m voxels apart (m = 4) holding exact distances
-///      to the surface (OpenVDB's meshToVolume) within about s voxels of it, its sign the band's;
+///      trilinear interpolation of a sparse lattice m voxels apart (m = 4) holding distances to
+///      the band's surface points (band_extension.cpp) within about s voxels of the surface, its
+///      sign the band's;
 ///   3. E(v) = F(v) elsewhere: F is the trilinear interpolation of the far lattice, signed
 ///      distances to the band's surface points at nodes s voxels apart (s = 8 for a 1024^3 cube),
 ///      dense over the cube but at most 129^3 nodes.
