@@ -30,13 +30,13 @@ cmake -S "$root" -B "$asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DADF_SAN
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" -DADF_PLUGIN_OPENEXR=OFF -DADF_BUILD_RENDER=OFF \
     -DADF_BUILD_VIEWER=OFF -DADF_BUILD_PYTHON=OFF -DADF_BUILD_BENCHMARKS=OFF \
     -DADF_SANITIZE_OPENVDB_ALGORITHMS=OFF >/dev/null
-cmake --build "$asan" -j "$(nproc)" --target test_core_build test_core_pack test_core_io \
+cmake --build "$asan" -j "$(nproc)" --target test_core_build test_core_crack_free test_core_pack test_core_io \
     test_openvdb_mesh test_fuzz_regressions test_render_cpu adf make_cli_inputs
 supp=$root/tests/fuzz
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:exitcode=86:suppressions=$supp/ubsan.supp \
     ASAN_OPTIONS=detect_leaks=1:exitcode=86 LSAN_OPTIONS=suppressions=$supp/lsan.supp \
     ctest --test-dir "$asan" --output-on-failure -j "$(nproc)" --timeout 900 \
-    -R 'AdfFile|AdfFormat|ContentDigest|PerfectHash|VoxelBlocks|PackedQuery|BuildOptionsCheck|BuildDeep|BuildCapped|MeshIo|FuzzRegression|CpuTracer|CpuMorph|Scene|^cli\.'
+    -R 'AdfFile|AdfFormat|ContentDigest|PerfectHash|VoxelBlocks|PackedQuery|BuildOptionsCheck|BuildDeep|BuildCapped|CrackFreeLattice|CrackFreeDeterminism|CrackFree.*sphere|MeshIo|FuzzRegression|CpuTracer|CpuMorph|Scene|^cli\.'
 
 # Fuzzing: every reader of untrusted bytes (.adf, OFF/OBJ/STL/PLY, scenes, .vdb files) under
 # libFuzzer + ASan + UBSan for ADF_FUZZ_SECONDS (15) each on a copy of its seed corpus, built with

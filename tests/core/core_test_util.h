@@ -4,6 +4,8 @@
 
 #include <adf/adf.h>
 
+#include <gtest/gtest.h>
+
 #include <glm/geometric.hpp>
 
 #include <cmath>
@@ -94,6 +96,21 @@ inline BoundReport checkBound(const Adf& adf, const DistanceField& field,
 inline BoundReport checkClaimedBound(const Adf& adf, const DistanceField& field,
                                      const std::vector<Vec3>& points) {
     return checkBound(adf, field, points, adf.bound.absolute, adf.bound.relative);
+}
+
+/// The claimed bound, densely: no violation at 100,000 points uniform in the domain (seed
+/// @p seed) and 100,000 within @p spread of the surface (seed @p seed + 10), and a bound four
+/// times tighter broken somewhere near the surface (the checker can fail).
+inline void expectClaimedBoundDensely(const Adf& adf, const DistanceField& field, double spread,
+                                      std::uint32_t seed) {
+    const auto uniform = uniformPoints(adf.frame.box(), 100000, seed);
+    const auto near = nearSurfacePoints(field, adf.frame.box(), 100000, spread, seed + 10);
+    const auto ru = checkClaimedBound(adf, field, uniform);
+    const auto rn = checkClaimedBound(adf, field, near);
+    EXPECT_EQ(ru.violations, 0u) << "seed " << seed << ", uniform: " << ru.describe();
+    EXPECT_EQ(rn.violations, 0u) << "seed " << seed + 10 << ", near surface: " << rn.describe();
+    const auto lie = checkBound(adf, field, near, adf.bound.absolute / 4, adf.bound.relative / 4);
+    EXPECT_GT(lie.violations, 0u) << "a lying bound was not caught: " << lie.describe();
 }
 
 /// A field stored on a regular lattice and trilinear between nodes: what a VDB grid with

@@ -40,19 +40,7 @@ TEST_P(BoundProperty, ClaimedBoundHoldsUniformAndNearSurface) {
     EXPECT_DOUBLE_EQ(adf.bound.absolute, c.maxError);
     EXPECT_EQ(adf.bound.relative, c.mode == Mode::Superficial ? 0.1 : 0.0);
 
-    const std::uint32_t seed = 7;
-    const auto uniform = test::uniformPoints(adf.frame.box(), 100000, seed);
-    const auto near =
-        test::nearSurfacePoints(*field, adf.frame.box(), 100000, 4 * c.maxError, seed + 10);
-    const auto ru = test::checkClaimedBound(adf, *field, uniform);
-    const auto rn = test::checkClaimedBound(adf, *field, near);
-    EXPECT_EQ(ru.violations, 0u) << "seed " << seed << ", uniform: " << ru.describe();
-    EXPECT_EQ(rn.violations, 0u) << "seed " << seed + 10 << ", near surface: " << rn.describe();
-
-    // The checker can fail: a bound four times tighter than the claim is broken somewhere.
-    const auto lie =
-        test::checkBound(adf, *field, near, adf.bound.absolute / 4, adf.bound.relative / 4);
-    EXPECT_GT(lie.violations, 0u) << "a lying bound was not caught: " << lie.describe();
+    test::expectClaimedBoundDensely(adf, *field, 4 * c.maxError, 7);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, BoundProperty,

@@ -85,16 +85,7 @@ TEST_P(CrackFree, NoJumpAcrossFacesAndTheBoundStillHolds) {
     // The bound is checked again after constraining: it holds densely, as claimed.
     EXPECT_EQ(adf.bound.cappedLeaves, 0u);
     EXPECT_DOUBLE_EQ(adf.bound.absolute, c.maxError);
-    const auto uniform = test::uniformPoints(adf.frame.box(), 100000, 21);
-    const auto near = test::nearSurfacePoints(*field, adf.frame.box(), 100000, 4 * c.maxError, 22);
-    const auto ru = test::checkClaimedBound(adf, *field, uniform);
-    const auto rn = test::checkClaimedBound(adf, *field, near);
-    EXPECT_EQ(ru.violations, 0u) << "uniform: " << ru.describe();
-    EXPECT_EQ(rn.violations, 0u) << "near surface: " << rn.describe();
-    // The checker can fail: a bound four times tighter than the claim is broken somewhere.
-    const auto lie =
-        test::checkBound(adf, *field, near, adf.bound.absolute / 4, adf.bound.relative / 4);
-    EXPECT_GT(lie.violations, 0u) << "a lying bound was not caught: " << lie.describe();
+    test::expectClaimedBoundDensely(adf, *field, 4 * c.maxError, 21);
     // Constraining costs cells (larger leaves split where a constraint broke the bound) but
     // never removes any.
     EXPECT_GE(adf.cellCount, cracked.cellCount);
