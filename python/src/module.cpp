@@ -163,8 +163,7 @@ AdfPtr buildShape(const std::string& name, const std::array<double, 3>& center,
                   const std::vector<double>& size, const std::optional<std::array<double, 3>>& a,
                   const std::optional<std::array<double, 3>>& b, double margin,
                   const std::string& mode, double maxError, double relative, int maxDepth,
-                  double isovalue, int samplesPerAxis, bool crackFree,
-                  const py::object& progress) {
+                  double isovalue, int samplesPerAxis, bool crackFree, const py::object& progress) {
     auto vec = [](const std::array<double, 3>& v) { return Vec3(v[0], v[1], v[2]); };
     const std::optional<Vec3> pa = a ? std::optional<Vec3>(vec(*a)) : std::nullopt;
     const std::optional<Vec3> pb = b ? std::optional<Vec3>(vec(*b)) : std::nullopt;
