@@ -81,6 +81,12 @@ TEST_P(CrackFree, NoJumpAcrossFacesAndTheBoundStillHolds) {
     EXPECT_GT(after.junctions, 0u) << "no leaves of different sizes: nothing was tested";
     EXPECT_LE(after.largestJump, crackTolerance(adf));
     EXPECT_LE(sampledFaceJump(adf, 20000, 3), crackTolerance(adf) + 1e-8 * adf.frame.size);
+    // What `adf check` relies on: a crack-free ADF whose stored corners disagree (copies of one
+    // position in different blocks) is caught.
+    Adf broken = adf;
+    for (std::size_t i = 0; i < broken.voxels.size(); ++i)
+        broken.voxels[i] += float(1e-3 * c.maxError * double(i % 7));
+    EXPECT_GT(measureContinuity(broken).largestJump, crackTolerance(broken));
 
     // The bound is checked again after constraining: it holds densely, as claimed.
     EXPECT_EQ(adf.bound.cappedLeaves, 0u);
