@@ -340,10 +340,6 @@ void conform(Growth& g, const ProgressFn& progress) {
         Verdict verdict;
     };
     std::unordered_map<std::uint64_t, Tested> tested;
-    auto keyOf = [](const CellCoord& c) {
-        const std::uint32_t base = 1u << c.level;
-        return cellKey(base + c.x, base + c.y, base + c.z);
-    };
     for (;;) {
         const Junctions j = findJunctions(tree);
         std::vector<double> value(j.vertices.size());
@@ -400,7 +396,7 @@ void conform(Growth& g, const ProgressFn& progress) {
                     // field, so everywhere for a lattice field) plus that change is within the
                     // absolute allowance passes without a scan. The float error is rounded up.
                     const double worst = double(cell.error) * (1.0 + 1e-6) + changed[n].delta;
-                    const auto before = tested.find(keyOf(cell.coord));
+                    const auto before = tested.find(cellKey(cell.coord));
                     if (!(cell.flags & ADF_CELL_CAPPED) && worst <= g.ctx.absThreshold)
                         verdicts[n] = Verdict{true, (cell.flags & ADF_CELL_SURFACE) != 0, worst};
                     else if (before != tested.end() && before->second.corners == c)
@@ -411,7 +407,7 @@ void conform(Growth& g, const ProgressFn& progress) {
                 }
             });
         for (std::size_t n = 0; n < changed.size(); ++n) {
-            Tested& t = tested[keyOf(tree.cells[std::size_t(changed[n].cell)].coord)];
+            Tested& t = tested[cellKey(tree.cells[std::size_t(changed[n].cell)].coord)];
             for (int k = 0; k < 8; ++k)
                 t.corners[std::size_t(k)] = value[changed[n].vertex[std::size_t(k)]];
             t.verdict = verdicts[n];

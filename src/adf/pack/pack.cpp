@@ -83,11 +83,8 @@ Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn&
     for (std::size_t i = 0; i < tree.cells.size(); ++i)
         if (!tree.cells[i].isLeaf()) parents.push_back(std::uint32_t(i));
     std::vector<std::uint64_t> keys(parents.size());
-    tbb::parallel_for(std::size_t(0), parents.size(), [&](std::size_t i) {
-        const CellCoord& c = tree.cells[parents[i]].coord;
-        const std::uint32_t base = 1u << c.level;
-        keys[i] = cellKey(base + c.x, base + c.y, base + c.z);
-    });
+    tbb::parallel_for(std::size_t(0), parents.size(),
+                      [&](std::size_t i) { keys[i] = cellKey(tree.cells[parents[i]].coord); });
     const PerfectHash hash = buildPerfectHash(keys);
     adf.seed0 = hash.seed0;
     adf.seed1 = hash.seed1;

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <adf/core/types.h>
+
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -10,6 +12,12 @@ namespace adf {
 [[nodiscard]] std::uint64_t cellKey(std::uint32_t x, std::uint32_t y, std::uint32_t z);
 /// @brief The components x, y, z of an identifier made by cellKey.
 [[nodiscard]] std::array<std::uint32_t, 3> cellKeyComponents(std::uint64_t key);
+/// @brief The identifier of a cell: cellKey of S(l, p) = 2^l + its coordinates (paper section 3.2),
+/// unique over all levels.
+[[nodiscard]] inline std::uint64_t cellKey(const CellCoord& c) {
+    const std::uint32_t base = 1u << c.level;
+    return cellKey(base + c.x, base + c.y, base + c.z);
+}
 
 /// @brief A perfect spatial hash over a static set of keys (Lefebvre & Hoppe 2006, one dimension):
 /// slot(k) = (h0(k) + offsets[h1(k)]) mod m, collision-free by construction.

@@ -37,9 +37,10 @@ int runCheck(const std::vector<std::string>& args) {
               << r.text();
     if (!adf.options.crackFree) return r.passed() ? kOk : kCheckFailed;
     const Continuity c = measureContinuity(adf);
-    const bool continuous = c.largestJump <= crackTolerance(adf);
+    const double tolerance = crackTolerance(adf);
+    const bool continuous = c.largestJump <= tolerance;
     std::cout << "crack-free          largest jump " << c.largestJump << " over " << c.junctions
-              << " junctions (float rounding allows " << crackTolerance(adf)
+              << " junctions (float rounding allows " << tolerance
               << "): " << (continuous ? "PASS" : "FAIL") << '\n';
     return r.passed() && continuous ? kOk : kCheckFailed;
 }
