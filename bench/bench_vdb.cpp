@@ -10,10 +10,11 @@
 //   "band" is the narrow-band level set users hold; "extended" is the plugin's extension of it
 //   over the ADF domain, i.e. the field the ADF reproduces within its bound.
 // - BM_Rays/<mesh>@<res>/<view>/<method>/threads:<t>: one frame of W x W primary rays. Methods:
-//   adf-cpu (the project's CPU reference tracer, sphere tracing with smooth normals), adf-cpu-naive
-//   (the same with coherence off: every cell search from the root),
-//   openvdb-lsri (tools::LevelSetRayIntersector, hit point and normal), nanovdb-zc
-//   (nanovdb::ZeroCrossing, normal by central differences), all on the same camera rays.
+//   adf-cpu (the project's CPU tracer: the certified cell walk with exact hits, smooth normals and
+//   every AOV filled), adf-cpu-naive (the same with coherence off: every cell search from the
+//   root), openvdb-lsri (tools::LevelSetRayIntersector, hit point and normal), nanovdb-zc
+//   (nanovdb::ZeroCrossing, normal by central differences), all on the same camera rays. What a
+//   method builds once per volume (adf's tracer, OpenVDB's intersector) is built before the timing.
 // - BM_Frame/<mesh>@<res>/<view>/<method>/<W>x<H>: one frame of a GL sphere tracer (W x W, or
 //   each --gl-sizes), wall clock of draw and read-back, the GL timer query's median as a counter
 //   (--gl, where an OpenGL 4.5 context exists; llvmpipe here), after --gl-warmup untimed frames.
@@ -208,6 +209,11 @@ void queryBenchmark(benchmark::State& state, Setup* s, const PointSet* set, Quer
 #ifdef ADF_BENCH_HAVE_TRACE
 struct RayJob {
     Setup* s = nullptr;
+    // What each method builds once per volume, outside the timed frame: the adf tracers (their
+    // value range, sublevel boxes and empty-level table) and OpenVDB's intersector (its bounding
+    // box and accessors, copied per task).
+    std::unique_ptr<render::CpuTracer> tracer, naiveTracer;
+    std::unique_ptr<openvdb::tools::LevelSetRayIntersector<openvdb::FloatGrid>> lsri;
     render::Camera camera;
     render::TraceSetup setup;
     Vec3 eyeWorld{0.0};
@@ -221,9 +227,7 @@ struct RayJob {
 std::vector<std::unique_ptr<RayJob>> gRayJobs;
 
 TraceFrame adfTrace(RayJob& j, int w, bool coherent) {
-    render::CpuTracer tracer(j.s->adf);
-    tracer.setCoherent(coherent);
-    const render::Image img = tracer.render(j.camera, {}, w, w);
+    const render::Image img = (coherent ? j.tracer : j.naiveTracer)->render(j.camera, {}, w, w);
     TraceFrame f;
     f.hit.resize(img.pixelCount());
     f.t.resize(img.pixelCount());
@@ -244,7 +248,7 @@ TraceFrame adfNaiveFrame(RayJob& j, int w) {
 
 TraceFrame vdbFrame(RayJob& j, int w) {
     using Ray = openvdb::math::Ray<double>;
-    const openvdb::tools::LevelSetRayIntersector<openvdb::FloatGrid> proto(*j.s->in.band);
+    const auto& proto = *j.lsri;
     TraceFrame f;
     f.hit.assign(std::size_t(w) * std::size_t(w), 0);
     f.t.assign(f.hit.size(), 0.f);
@@ -566,6 +570,11 @@ void registerInput(const Options& o, const std::string& mesh, int res) {
                 render::cameraFor(render::surfaceBox(sp->adf), render::parseView(view), 1.0);
             j->setup = render::traceSetup(sp->adf, range, j->camera, {}, o.frame, o.frame, false);
             j->eyeWorld = sp->adf.frame.toWorld(j->setup.eye);
+            j->tracer = std::make_unique<render::CpuTracer>(sp->adf);
+            j->naiveTracer = std::make_unique<render::CpuTracer>(sp->adf);
+            j->naiveTracer->setCoherent(false);
+            j->lsri = std::make_unique<openvdb::tools::LevelSetRayIntersector<openvdb::FloatGrid>>(
+                *sp->in.band);
             const struct {
                 const char* name;
                 FrameFn fn;

@@ -94,13 +94,8 @@ uvec3 adf_toFixed(vec3 u) {
     return uvec3(clamp(floor(u * scale), vec3(0.0), vec3(scale - 1.0)));
 }
 
-/// The smallest cell containing unit point @p u, or the cell at the LOD cap (adf_search in
-/// layout.h). @p level is where the search starts and, on return, the level of the cell found
-/// (the next query of the ray resumes from it).
-AdfLocated adf_locate(int v, inout int level, vec3 u) {
-    uvec3 f = adf_toFixed(u);
-    uint slot;
-    adf_search(v, f.x, f.y, f.z, ADF_LEVEL_CAP, level, slot);
+/// The cell a search found (@p slot, @p level) for unit point @p u (fixed point @p f), addressed.
+AdfLocated adf_located(int v, uint slot, int level, uvec3 f, vec3 u) {
     AdfLocated r;
     r.slot = slot;
     r.level = level;
@@ -122,6 +117,16 @@ AdfLocated adf_locate(int v, inout int level, vec3 u) {
     r.stride = adf_cornerStride(l);
     r.texel = vec3(r.corner) + float(r.stride) * r.local + 0.5;
     return r;
+}
+
+/// The smallest cell containing unit point @p u, or the cell at the LOD cap (adf_search in
+/// layout.h). @p level is where the search starts and, on return, the level of the cell found
+/// (the next query of the ray resumes from it).
+AdfLocated adf_locate(int v, inout int level, vec3 u) {
+    uvec3 f = adf_toFixed(u);
+    uint slot;
+    adf_search(v, f.x, f.y, f.z, ADF_LEVEL_CAP, level, slot);
+    return adf_located(v, slot, level, f, u);
 }
 
 /// Trilinear reconstruction of the distance by the texture unit (world units).

@@ -35,8 +35,10 @@ uniform float uMorphScale;
 uniform vec3 uMorphOffset;
 uniform float uMorphDistanceScale;
 uniform float uFrameSizeB; // world side of B's root cube
-uniform vec3 uBoxMin, uBoxMax; // the union of both cubes, A's unit coordinates
 #endif
+// The ray's box, A's unit coordinates (TraceSetup::boxMin): the isovalue's sublevel box within
+// the root cube, outside which every cell is certified empty; a morph's is the union of both cubes.
+uniform vec3 uBoxMin, uBoxMax;
 
 
 #if defined(ADF_EFFECT_MORPH)
@@ -72,8 +74,26 @@ vec3 adf_volumeNormal(int v, AdfLocated c, float size) {
 #endif
 
 #if !defined(ADF_EFFECT_MORPH)
+// The walk's empty-level table (src/render/empty_space.h): per slot of the cell table, one byte,
+// four to a word: the coarsest level whose ancestor cube is certified empty, or ADF_NO_SKIP.
+layout(std430, binding = 4) readonly buffer AdfEmptyLevels { uint adfEmptyLevels[]; };
+
+/// The empty level of slot @p slot (ADF_NO_SKIP for the root, which has no slot).
+uint adf_emptyLevel(uint slot) {
+    if (slot == ADF_ROOT_SLOT) return ADF_NO_SKIP;
+#if defined(ADF_BOUNDS_CHECK)
+    if ((slot >> 2u) >= uint(adfEmptyLevels.length())) {
+        adfBoundsError = true;
+        return ADF_NO_SKIP;
+    }
+#endif
+    return (adfEmptyLevels[slot >> 2u] >> (8u * (slot & 3u))) & 255u;
+}
+
 /// The cell walk of ray_cell.h from @p tNear to @p tFar along the unit ray @p o + t @p d (the CPU's
-/// walkCells): one iteration per cell; a cell left by its exit face is followed by the cell just
+/// walkCells): one iteration per cell, the search resuming from the last cell (adf_searchNear); a
+/// cell whose parent's slot names an empty ancestor leaves that ancestor's cube in one step, any
+/// other is decided by its corners. What is left by its exit face is followed by the cell just
 /// beyond that face. True on a hit, with @p t its parameter and @p level its cell's level.
 bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float t,
                    inout int level, out int iterations) {
@@ -85,26 +105,36 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
     AdfCubic g;
     AdfBracket br;
     br.a = -1.0;
-    float n = 1.0;
+    int cubeLevel = 0;
+    uint slot = ADF_ROOT_SLOT;
     for (int it = 0; it < uMaxIterations; ++it) {
         iterations = it + 1;
-        AdfLocated cell = adf_locate(0, level, u);
-        AdfCorners c = AdfCorners(adf_corner(0, cell, 0u, 0u, 0u), adf_corner(0, cell, 1u, 0u, 0u),
-                                  adf_corner(0, cell, 0u, 1u, 0u), adf_corner(0, cell, 1u, 1u, 0u),
-                                  adf_corner(0, cell, 0u, 0u, 1u), adf_corner(0, cell, 1u, 0u, 1u),
-                                  adf_corner(0, cell, 0u, 1u, 1u), adf_corner(0, cell, 1u, 1u, 1u));
-        n = float(1u << uint(cell.level)); // cells per unit side
-        vec3 coord = vec3(adf_toFixed(u) >> uint(int(ADF_MAX_LEVEL) - cell.level));
-        // the ray in the cell is p + sigma d, sigma in cell sides
+        uvec3 f = adf_toFixed(u);
+        adf_searchNear(0, f.x, f.y, f.z, ADF_LEVEL_CAP, level, slot);
+        // the cube left in this step: the cell, or its empty ancestor
+        uint skip = adf_emptyLevel(slot);
+        cubeLevel = skip == ADF_NO_SKIP ? level : int(skip);
+        float n = float(1u << uint(cubeLevel)); // cubes per unit side
+        vec3 coord = vec3(f >> uint(int(ADF_MAX_LEVEL) - cubeLevel));
+        // the ray in the cube is p + sigma d, sigma in cube sides
         vec3 p = clamp((o + t * d) * n - coord, vec3(0.0), vec3(1.0));
         vec3 exits = vec3(adf_axisExit(p.x, d.x), adf_axisExit(p.y, d.y), adf_axisExit(p.z, d.z));
         float sExit = min(exits.x, min(exits.y, exits.z));
-        g = adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
-        if (g.a0 <= 0.0 || g.a0 <= adf_rayLipschitz(c, d.x, d.y, d.z) * sExit) {
-            br = adf_firstBracket(g, sExit);
-            if (br.a >= 0.0) break;
+        if (skip == ADF_NO_SKIP) {
+            AdfLocated cell = adf_located(0, slot, level, f, u);
+            AdfCorners c = AdfCorners(adf_corner(0, cell, 0u, 0u, 0u), adf_corner(0, cell, 1u, 0u, 0u),
+                                      adf_corner(0, cell, 0u, 1u, 0u), adf_corner(0, cell, 1u, 1u, 0u),
+                                      adf_corner(0, cell, 0u, 0u, 1u), adf_corner(0, cell, 1u, 0u, 1u),
+                                      adf_corner(0, cell, 0u, 1u, 1u), adf_corner(0, cell, 1u, 1u, 1u));
+            if (adf_minCorner(c) <= iso) {
+                g = adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
+                if (g.a0 <= 0.0 || g.a0 <= adf_rayLipschitz(c, d.x, d.y, d.z) * sExit) {
+                    br = adf_firstBracket(g, sExit);
+                    if (br.a >= 0.0) break;
+                }
+            }
         }
-        t += sExit / n;
+        t += ldexp(sExit, -cubeLevel); // sExit / n, exactly
         if (!(t < tFar)) break;
         // the next search point: the face neighbour's (ray_cell.h)
         u = o + t * d;
@@ -116,7 +146,7 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
         if (!inside) break; // left the root cube
     }
     if (br.a < 0.0) return false;
-    t += adf_refineRoot(g, br) / n;
+    t += ldexp(adf_refineRoot(g, br), -cubeLevel);
     return true;
 }
 #endif
@@ -238,7 +268,7 @@ AdfPixel adf_tracePixel(vec2 fragCoord) {
     }
     int hitLevel = cell.level;
 #else
-    if (adf_intersectBox(uEye, dir, vec3(0.0), vec3(1.0), tNear, tFar))
+    if (adf_intersectBox(uEye, dir, uBoxMin, uBoxMax, tNear, tFar))
         hit = adf_walkCells(uEye, dir, tNear, tFar, iso, t, level, iterations);
     int hitLevel = level;
     if (hit) cell = adf_locate(0, level, uEye + t * dir); // the normal at the hit point

@@ -8,6 +8,7 @@ find_package(nlohmann_json 3 CONFIG REQUIRED)
 add_library(adf_trace
     camera.cpp
     cpu_tracer.cpp
+    empty_space.cpp
     image.cpp
     reference_trace.cpp
     render_settings.cpp

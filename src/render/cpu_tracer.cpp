@@ -13,6 +13,7 @@
 
 #include "cpu_tracer.h"
 
+#include <adf/detail/trilinear.h>
 #include <adf/query/query.h>
 
 #include <adf/gpu/ray_cell.h>
@@ -86,15 +87,19 @@ Vec3 hitNormal(Query& query, const Adf& adf, const Vec3& u, bool cellNormals, co
 }
 
 /// The cell walk of ray_cell.h in scalar R (float: the shader's arithmetic; double: the
-/// reference). One iteration per cell: locate the cell of the point u, take its corners, decide it
-/// (Lipschitz test, else the cubic's first root), else step to its exit and move u across the
-/// exit face so that the next search finds the neighbour beyond it.
+/// reference), over the ray's part in the frame's box (the isovalue's sublevel box, outside which
+/// every cell is certified empty; TraceSetup::boxMin). One iteration per cell: locate the cell of
+/// the point u; if its parent's slot names an empty ancestor (@p emptyLevels, empty_space.h), that
+/// ancestor's cube is the step; else take the cell's corners and decide it (all above the
+/// isovalue, or the Lipschitz test; else the cubic's first root). Then step to the exit of what was
+/// left and move u across the exit face so that the next search finds the neighbour beyond it.
 template <typename R>
-RayHit walkCells(Query& query, const TraceSetup& s, const Vec3& origin, const Vec3& direction) {
+RayHit walkCells(Query& query, const TraceSetup& s, const std::uint8_t* emptyLevels,
+                 const Vec3& origin, const Vec3& direction) {
     using V = glm::vec<3, R>;
     RayHit r;
     double tNear = 0.0, tFar = 0.0;
-    if (!intersectUnitCube(origin, direction, tNear, tFar)) return r;
+    if (!intersectBox(origin, direction, s.boxMin, s.boxMax, tNear, tFar)) return r;
     const V o(origin), d(direction);
     const R iso = R((s.effects & kEffectOffset) ? s.isovalue : 0.0);
     const R tEnd = R(tFar);
@@ -102,37 +107,53 @@ RayHit walkCells(Query& query, const TraceSetup& s, const Vec3& origin, const Ve
     V u = o + t * d;
     for (int it = 0; it < s.maxIterations; ++it) {
         r.iterations = it + 1;
-        const Query::Cell cell = query.locate(Vec3(u));
-        float raw[8];
-        query.corners(cell, raw);
-        const gpu::AdfCorners<R> c{R(raw[0]), R(raw[1]), R(raw[2]), R(raw[3]),
-                                   R(raw[4]), R(raw[5]), R(raw[6]), R(raw[7])};
-        const R n = R(std::uint32_t(1) << cell.level); // cells per unit side
-        const V coord(R(cell.coord[0]), R(cell.coord[1]), R(cell.coord[2]));
-        const V p = glm::clamp((o + t * d) * n - coord, V(R(0)), V(R(1)));
-        // The ray in the cell is p + sigma d, sigma in cell sides: the unit direction is also the
-        // cell-local one.
+        const std::uint32_t fixed[3] = {detail::toFixed(double(u.x)), detail::toFixed(double(u.y)),
+                                        detail::toFixed(double(u.z))};
+        const Query::Cell cell = query.find(fixed);
+        // the cube left in this step: the cell, or its empty ancestor
+        int level = cell.level;
+        std::uint32_t coord[3] = {cell.coord[0], cell.coord[1], cell.coord[2]};
+        const std::uint32_t skip =
+            emptyLevels && cell.slot != ADF_ROOT_SLOT ? emptyLevels[cell.slot] : ADF_NO_SKIP;
+        if (skip != ADF_NO_SKIP) {
+            for (auto& c : coord) c >>= std::uint32_t(level) - skip;
+            level = int(skip);
+        }
+        const R n = R(std::uint32_t(1) << level); // cubes per unit side
+        const R side = R(1) / n;                  // exact: a power of two
+        const V cube{R(coord[0]), R(coord[1]), R(coord[2])};
+        const V p = glm::clamp((o + t * d) * n - cube, V(R(0)), V(R(1)));
+        // The ray in the cube is p + sigma d, sigma in cube sides: the unit direction is also the
+        // cube-local one.
         const V exits(gpu::adf_axisExit(p.x, d.x), gpu::adf_axisExit(p.y, d.y),
                       gpu::adf_axisExit(p.z, d.z));
         const R sExit = std::min(exits.x, std::min(exits.y, exits.z));
-        const gpu::AdfCubic<R> g = gpu::adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
-        if (g.a0 <= R(0) || g.a0 <= gpu::adf_rayLipschitz(c, d.x, d.y, d.z) * sExit) {
-            const gpu::AdfBracket<R> br = gpu::adf_firstBracket(g, sExit);
-            if (br.a >= R(0)) {
-                r.hit = true;
-                r.tUnit = double(t) + double(gpu::adf_refineRoot(g, br)) / double(n);
-                r.point = origin + r.tUnit * direction;
-                r.level = cell.level;
-                return r;
+        if (skip == ADF_NO_SKIP) {
+            float raw[8];
+            query.corners(cell, raw);
+            const gpu::AdfCorners<R> c{R(raw[0]), R(raw[1]), R(raw[2]), R(raw[3]),
+                                       R(raw[4]), R(raw[5]), R(raw[6]), R(raw[7])};
+            if (gpu::adf_minCorner(c) <= iso) {
+                const gpu::AdfCubic<R> g = gpu::adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
+                if (g.a0 <= R(0) || g.a0 <= gpu::adf_rayLipschitz(c, d.x, d.y, d.z) * sExit) {
+                    const gpu::AdfBracket<R> br = gpu::adf_firstBracket(g, sExit);
+                    if (br.a >= R(0)) {
+                        r.hit = true;
+                        r.tUnit = double(t) + double(gpu::adf_refineRoot(g, br)) / double(n);
+                        r.point = origin + r.tUnit * direction;
+                        r.level = cell.level;
+                        return r;
+                    }
+                }
             }
         }
-        t += sExit / n;
+        t += sExit * side;
         if (!(t < tEnd)) break;
         // The next search point: the face neighbour's (ray_cell.h).
         u = o + t * d;
         bool inside = true;
         for (int a = 0; a < 3; ++a) {
-            u[a] = gpu::adf_nextSearch(u[a], coord[a], n, d[a], exits[a] <= sExit);
+            u[a] = gpu::adf_nextSearch(u[a], cube[a], n, d[a], exits[a] <= sExit);
             inside = inside && u[a] > R(0) && u[a] < R(1);
         }
         if (!inside) break; // left the root cube
@@ -199,11 +220,13 @@ RayHit traceMorph(Query& query, Query& queryB, const Adf& adf, const Adf& adfB, 
 }
 
 RayHit traceWith(Query& query, Query* queryB, const Adf& adf, const Adf* adfB, const TraceSetup& s,
-                 TracePrecision precision, const Vec3& origin, const Vec3& direction) {
+                 const std::uint8_t* emptyLevels, TracePrecision precision, const Vec3& origin,
+                 const Vec3& direction) {
     if ((s.effects & kEffectMorph) && queryB && adfB)
         return traceMorph(query, *queryB, adf, *adfB, s, origin, direction);
-    RayHit r = precision == TracePrecision::Float ? walkCells<float>(query, s, origin, direction)
-                                                  : walkCells<double>(query, s, origin, direction);
+    RayHit r = precision == TracePrecision::Float
+                   ? walkCells<float>(query, s, emptyLevels, origin, direction)
+                   : walkCells<double>(query, s, emptyLevels, origin, direction);
     if (r.hit)
         r.normal = hitNormal(query, adf, r.point, (s.effects & kEffectCellNormals) != 0, direction);
     return r;
@@ -251,6 +274,13 @@ float ambientOcclusion(Query& query, const Adf& adf, const TraceSetup& s, double
     return gpu::adf_aoFactor(occlusion, total);
 }
 
+/// @p s with the ray's box the whole root cube (a walk that skips no empty space); morphs as
+/// they are.
+TraceSetup inCube(TraceSetup s) {
+    if (!(s.effects & kEffectMorph)) s.boxMin = Vec3(0.0), s.boxMax = Vec3(1.0);
+    return s;
+}
+
 } // namespace
 
 RayHit CpuTracer::trace(const TraceSetup& setup, const Vec3& origin, const Vec3& direction) const {
@@ -260,9 +290,18 @@ RayHit CpuTracer::trace(const TraceSetup& setup, const Vec3& origin, const Vec3&
     if (mMorph.adf) {
         Query queryB(*mMorph.adf, cap);
         queryB.setCoherent(mCoherent);
-        return traceWith(query, &queryB, *mAdf, mMorph.adf, setup, mPrecision, origin, direction);
+        return traceWith(query, &queryB, *mAdf, mMorph.adf, setup, nullptr, mPrecision, origin,
+                         direction);
     }
-    return traceWith(query, nullptr, *mAdf, nullptr, setup, mPrecision, origin, direction);
+    const auto empty = emptyLevelsFor(setup);
+    return traceWith(query, nullptr, *mAdf, nullptr, mSkipEmptySpace ? setup : inCube(setup),
+                     empty ? empty->data() : nullptr, mPrecision, origin, direction);
+}
+
+std::shared_ptr<const std::vector<std::uint8_t>>
+CpuTracer::emptyLevelsFor(const TraceSetup& setup) const {
+    if ((setup.effects & kEffectMorph) || !mSkipEmptySpace) return nullptr;
+    return mEmpty.get(mRange.subtrees, (setup.effects & kEffectOffset) ? setup.isovalue : 0.0);
 }
 
 void CpuTracer::setMorph(const Adf& b, bool fitToA) {
@@ -273,9 +312,12 @@ void CpuTracer::setMorph(const Adf& b, bool fitToA) {
 
 Image CpuTracer::render(const Camera& camera, const RenderSettings& settings, int width,
                         int height) const {
-    const TraceSetup s = traceSetup(*mAdf, mRange, camera, settings, width, height, true, mMorph);
+    TraceSetup s = traceSetup(*mAdf, mRange, camera, settings, width, height, true, mMorph);
+    if (!mSkipEmptySpace) s = inCube(s);
     Image image;
     image.resize(width, height);
+    const auto empty = emptyLevelsFor(s);
+    const std::uint8_t* emptyLevels = empty ? empty->data() : nullptr;
     const glm::vec3 toLight(s.toLight);
     tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
         const int cap = (s.effects & kEffectLod) ? s.maxLevel : -1;
@@ -289,8 +331,8 @@ Image CpuTracer::render(const Camera& camera, const RenderSettings& settings, in
         for (int y = rows.begin(); y != rows.end(); ++y)
             for (int x = 0; x < width; ++x) {
                 const Vec3 dir = glm::normalize(s.pixelDirection(x, y));
-                const RayHit r =
-                    traceWith(query, queryB.get(), *mAdf, mMorph.adf, s, mPrecision, s.eye, dir);
+                const RayHit r = traceWith(query, queryB.get(), *mAdf, mMorph.adf, s, emptyLevels,
+                                           mPrecision, s.eye, dir);
                 const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
                 image.iterations[i] = r.iterations;
                 glm::vec3 rgb(0.f);

@@ -7,6 +7,10 @@
 
 #include <adf/pack/packed_adf.h>
 
+#include <cstdint>
+#include <memory>
+#include <vector>
+
 namespace adf::render {
 
 /// @brief The scalar of the CPU tracer's per-cell arithmetic (shaders/include/adf/gpu/ray_cell.h).
@@ -54,15 +58,24 @@ public:
     void setCoherent(bool coherent) { mCoherent = coherent; }
     /// The scalar of the per-cell arithmetic (float by default).
     void setPrecision(TracePrecision precision) { mPrecision = precision; }
+    /// Skip certified empty space (empty_space.h: the sublevel box and the empty ancestors; the
+    /// default) or walk every cell of the root cube (to measure; the hits are the same).
+    void setSkipEmptySpace(bool skip) { mSkipEmptySpace = skip; }
 
     [[nodiscard]] const ValueRange& range() const { return mRange; }
     [[nodiscard]] const Adf& adf() const { return *mAdf; }
 
 private:
+    /// The walk's empty-level table for @p setup's isovalue (none for a morph).
+    [[nodiscard]] std::shared_ptr<const std::vector<std::uint8_t>>
+    emptyLevelsFor(const TraceSetup& setup) const;
+
     const Adf* mAdf;
     ValueRange mRange;
+    EmptyLevelsCache mEmpty;
     MorphInput mMorph;
     bool mCoherent = true;
+    bool mSkipEmptySpace = true;
     TracePrecision mPrecision = TracePrecision::Float;
 };
 

@@ -8,6 +8,8 @@
 
 #include <adf/core/error.h>
 
+#include <adf/gpu/ray_cell.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -104,6 +106,7 @@ void GlRenderer::setMorph(const Adf& b, bool fitToA) {
 GlRenderer::~GlRenderer() {
     releaseTargets();
     if (mComputeTarget) glDeleteTextures(1, &mComputeTarget);
+    if (mEmptyBuffer) glDeleteBuffers(1, &mEmptyBuffer);
     glDeleteVertexArrays(1, &mVao);
     glDeleteQueries(1, &mQuery);
 }
@@ -157,9 +160,10 @@ void GlRenderer::setUniforms(GLuint p, const TraceSetup& s) {
         set3f(p, "uMorphOffset", s.morph.offset);
         set1f(p, "uMorphDistanceScale", s.morph.distanceScale);
         set1f(p, "uFrameSizeB", s.frameSizeB);
-        set3f(p, "uBoxMin", s.boxMin);
-        set3f(p, "uBoxMax", s.boxMax);
     }
+    if (!(s.effects & kEffectMorph)) bindEmptyLevels(s);
+    set3f(p, "uBoxMin", s.boxMin);
+    set3f(p, "uBoxMax", s.boxMax);
     mLastEffects = s.effects;
     setFrameUniforms(p, s);
     if (s.effects & kEffectOffset) set1f(p, "uIsovalue", s.isovalue);
@@ -173,6 +177,26 @@ void GlRenderer::setUniforms(GLuint p, const TraceSetup& s) {
         set1i(p, "uAoSamples", s.aoSamples);
         set1f(p, "uAoStep", s.aoStepUnit);
     }
+}
+
+void GlRenderer::bindEmptyLevels(const TraceSetup& s) {
+    const auto levels = mEmpty.get(mRange.subtrees, (s.effects & kEffectOffset) ? s.isovalue : 0.0);
+    if (levels != mEmptyUploaded) {
+        // One byte a slot, four to a word (raycast_trace.glsl's adf_emptyLevel), padded with
+        // ADF_NO_SKIP; never empty, for GL.
+        std::vector<std::uint8_t> bytes(std::max<std::size_t>(4, (levels->size() + 3) / 4 * 4),
+                                        std::uint8_t(ADF_NO_SKIP));
+        std::copy(levels->begin(), levels->end(), bytes.begin());
+        if (!mEmptyBuffer) glGenBuffers(1, &mEmptyBuffer);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, mEmptyBuffer);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(bytes.size()), bytes.data(),
+                     GL_STATIC_DRAW);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
+        checkGl("GlRenderer: uploading the empty-level table");
+        mEmptyUploaded = levels;
+    }
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kEmptyLevelsBinding, mEmptyBuffer);
+    mLastBindings.push_back("emptyLevels");
 }
 
 void GlRenderer::drawFrame(const TraceSetup& s) {

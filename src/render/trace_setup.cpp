@@ -17,20 +17,22 @@
 namespace adf::render {
 
 ValueRange voxelRange(const Adf& adf) {
-    double lo = std::numeric_limits<double>::infinity();
-    double hi = -lo;
-    for (std::uint32_t b = 0; b < adf.blockCount; ++b)
+    float lo = std::numeric_limits<float>::infinity();
+    float hi = -lo;
+    const gpu::BlockGrid grid(adf.blockDim.data());
+    for (std::uint32_t b = 0; b < adf.blockCount; ++b) {
+        const std::size_t base = grid.origin(b);
         for (int k = 0; k < 3; ++k)
             for (int j = 0; j < 3; ++j)
                 for (int i = 0; i < 3; ++i) {
-                    const std::size_t t = adf.blockTexel(b, i, j, k);
+                    const std::size_t t = base + std::size_t(i) + j * grid.row + k * grid.slice;
                     if (t >= adf.voxels.size()) continue;
-                    const double v = adf.voxels[t];
-                    lo = std::min(lo, v);
-                    hi = std::max(hi, v);
+                    lo = std::min(lo, adf.voxels[t]);
+                    hi = std::max(hi, adf.voxels[t]);
                 }
+    }
     if (!(lo <= hi)) return {};
-    return {lo, hi};
+    return {double(lo), double(hi), sublevelBoxes(adf), subtreeMinima(adf)};
 }
 
 Vec3 TraceSetup::pixelDirection(int x, int y) const {
@@ -202,6 +204,16 @@ TraceSetup traceSetup(const Adf& adf, const ValueRange& range, const Camera& cam
     }
     s.farUnit = std::max(zMax * 1.01, 1e-6);
     s.nearUnit = std::max(zMin * 0.99, s.farUnit * 1e-5);
+    // The cell walk's rays are clipped to the isovalue's sublevel box (after the clip planes,
+    // which stay those of the cube), widened by one fixed-point step of the cell search so that
+    // rounding at its faces cannot matter. With a LOD cap the walk stops at coarser cells than
+    // the leaves the box was made of, and keeps the whole cube.
+    if (!settings.morphT && !(settings.maxLevel >= 0 && settings.maxLevel < adf.depth)) {
+        const Box box = range.sublevel.at(iso);
+        const Vec3 pad(1.0 / double(1u << ADF_MAX_LEVEL));
+        s.boxMin = glm::max(box.min - pad, Vec3(0.0));
+        s.boxMax = glm::min(box.max + pad, Vec3(1.0));
+    }
     s.effects = effectsFor(adf, settings, aovs);
     if (relative > 0.0) s.effects |= kEffectScaledStep;
     return s;

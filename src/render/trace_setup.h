@@ -1,20 +1,26 @@
 #pragma once
 
 #include "camera.h"
+#include "empty_space.h"
 #include "render_settings.h"
 
 #include <adf/pack/packed_adf.h>
 
 namespace adf::render {
 
-/// @brief The range of distances an ADF holds: the smallest and largest stored voxel, world units.
+/// @brief The distances an ADF holds: the smallest and largest stored voxel (world units), and
+/// where its reconstruction can reach each value (empty_space.h: the cell walk's empty-space
+/// skipping).
 struct ValueRange {
     double min = 0.0;
     double max = 0.0;
+    SublevelBoxes sublevel;
+    SubtreeMinima subtrees;
 };
 
 /// @brief Scan the voxel blocks in use (padding blocks excluded) for their smallest and largest
-/// values. One pass over the voxels: renderers compute it once per ADF.
+/// values, and the leaves for their smallest corners. One pass over the voxels and one over the
+/// cells: renderers compute it once per ADF.
 [[nodiscard]] ValueRange voxelRange(const Adf& adf);
 
 /// @brief Where the second ADF of a morph sits in the first one's unit cube: a point u of A's
@@ -60,7 +66,9 @@ struct TraceSetup {
     int maxLevel = 0; ///< deepest level searched (the LOD cap, or ADF_MAX_LEVEL)
     double nearUnit = 0.0, farUnit = 1.0; ///< clip planes for the depth buffer, unit-cube units
     Effects effects = 0;                  ///< the effect set of the frame
-    Vec3 boxMin{0.0}, boxMax{1.0}; ///< the ray's box, unit cube of A (morph: both cubes' union)
+    Vec3 boxMin{0.0}, boxMax{1.0}; ///< the ray's box, unit cube of A: the sublevel box of the
+                                   ///< isovalue (SublevelBoxes) within the cube; a morph: both
+                                   ///< cubes' union; with a LOD cap, the cube
     double morphT = 0.0;           ///< morph weight of B
     MorphFrame morph;              ///< where B sits (morph only)
     double frameSizeB = 1.0;       ///< world side of B's root cube (morph only)

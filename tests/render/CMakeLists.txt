@@ -8,7 +8,7 @@ target_compile_definitions(adf_render_test_util PUBLIC
     ADF_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
 
 adf_add_test(test_render_cpu LABEL cpu
-    SOURCES test_cpu_tracer.cpp test_hard_cases.cpp test_exact_hits.cpp
+    SOURCES test_cpu_tracer.cpp test_hard_cases.cpp test_exact_hits.cpp test_empty_space.cpp
     LIBS adf_render_test_util adf::trace)
 
 if(TARGET adf_render)

@@ -262,14 +262,15 @@ TEST(GlPrograms, OnlyTheEffectsInUseAreCompiledAndBound) {
     (void)r.render(cam, {}, 8, 8);
     const std::size_t before = r.programs().size();
     EXPECT_EQ(r.lastEffects(), kEffectAovs);
-    EXPECT_EQ(r.lastBindings(),
-              (std::vector<std::string>{"cells0", "offsets0", "voxels0", "normals0"}));
+    EXPECT_EQ(r.lastBindings(), (std::vector<std::string>{"cells0", "offsets0", "voxels0",
+                                                          "normals0", "emptyLevels"}));
     (void)r.render(cam, {}, 8, 8);
     EXPECT_EQ(r.programs().size(), before) << "the program of an effect set is cached";
     RenderSettings cell;
     cell.normals = NormalMode::Cell;
     (void)r.render(cam, cell, 8, 8);
-    EXPECT_EQ(r.lastBindings(), (std::vector<std::string>{"cells0", "offsets0", "voxels0"}))
+    EXPECT_EQ(r.lastBindings(),
+              (std::vector<std::string>{"cells0", "offsets0", "voxels0", "emptyLevels"}))
         << "cell normals bind no normal texture";
     EXPECT_TRUE(r.programs().contains(kEffectAovs | kEffectCellNormals));
 

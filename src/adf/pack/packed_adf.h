@@ -110,12 +110,9 @@ struct Adf {
     }
     /// The hash arrays as the shared search (layout.h, adf_search) reads them.
     [[nodiscard]] gpu::AdfHashView hashView() const {
-        return {cells.data(),
-                offsets.data(),
-                std::uint32_t(cells.size()),
-                std::uint32_t(offsets.size()),
-                seed0,
-                seed1};
+        const auto m = std::uint32_t(cells.size()), r = std::uint32_t(offsets.size());
+        return {cells.data(),           offsets.data(), m, r, seed0, seed1, gpu::Modulus(m ? m : 1),
+                gpu::Modulus(r ? r : 1)};
     }
     /// Every cell, decoded: the root, then the 8 children of each slot of the cell table, in slot
     /// then octant order.

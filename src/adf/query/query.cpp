@@ -17,67 +17,77 @@
 namespace adf {
 
 Query::Query(const Adf& adf, int maxLevel)
-    : mAdf(&adf), mMaxLevel(maxLevel < 0 ? adf.depth : std::min(maxLevel, adf.depth)) {
+    : mAdf(&adf), mView(adf.hashView()), mGrid(adf.blockDim.data()),
+      mMaxLevel(maxLevel < 0 ? adf.depth : std::min(maxLevel, adf.depth)) {
     mLevel = std::min(1, mMaxLevel);
 }
 
 Query::Cell Query::locate(const Vec3& u) {
     const std::uint32_t f[3] = {detail::toFixed(u.x), detail::toFixed(u.y), detail::toFixed(u.z)};
-    int level = mCoherent ? std::min(mLevel, mMaxLevel) : std::min(1, mMaxLevel);
-    Cell cell;
-    mProbes += gpu::adf_search(mAdf->hashView(), f[0], f[1], f[2], mMaxLevel, level, cell.slot);
-    mLevel = level;
-    cell.level = level;
-    const int shift = detail::kFixedBits - level;
-    for (int a = 0; a < 3; ++a) cell.coord[a] = f[a] >> shift;
-    cell.local = Vec3(detail::cellFraction(u.x, level, cell.coord[0]),
-                      detail::cellFraction(u.y, level, cell.coord[1]),
-                      detail::cellFraction(u.z, level, cell.coord[2]));
+    Cell cell = find(f);
+    cell.local = Vec3(detail::cellFraction(u.x, cell.level, cell.coord[0]),
+                      detail::cellFraction(u.y, cell.level, cell.coord[1]),
+                      detail::cellFraction(u.z, cell.level, cell.coord[2]));
     return cell;
 }
 
-namespace {
+Query::Cell Query::find(const std::uint32_t f[3]) {
+    Cell cell;
+    int level = mLevel;
+    cell.slot = mSlot;
+    if (mCoherent) {
+        mProbes += gpu::adf_searchNear(mView, f[0], f[1], f[2], mMaxLevel, level, cell.slot);
+    } else {
+        level = std::min(1, mMaxLevel);
+        mProbes += gpu::adf_search(mView, f[0], f[1], f[2], mMaxLevel, level, cell.slot);
+    }
+    mLevel = level;
+    mSlot = cell.slot;
+    cell.level = level;
+    const int shift = detail::kFixedBits - level;
+    for (int a = 0; a < 3; ++a) cell.coord[a] = f[a] >> shift;
+    return cell;
+}
 
-/// Texel index of corner @p k of the located cell.
-struct Corners {
-    std::size_t texel[8];
-};
-
-Corners cornerTexels(const Adf& adf, const Query::Cell& cell) {
-    PackedCell c;
-    c.level = cell.level;
-    for (int a = 0; a < 3; ++a) c.coord[a] = cell.coord[a];
-    c.block = adf.locatedBlock(cell.slot);
-    Corners out;
-    for (int k = 0; k < 8; ++k) out.texel[k] = adf.cornerTexel(c, k);
+Query::Texels Query::cornerTexels(const Cell& cell) const {
+    const auto level = std::uint32_t(cell.level);
+    const std::size_t s = gpu::adf_cornerStride(level);
+    const std::size_t base = mGrid.origin(mAdf->locatedBlock(cell.slot)) +
+                             gpu::adf_cornerOffset(level, cell.coord[0]) +
+                             gpu::adf_cornerOffset(level, cell.coord[1]) * mGrid.row +
+                             gpu::adf_cornerOffset(level, cell.coord[2]) * mGrid.slice;
+    const std::size_t step[3] = {s, s * mGrid.row, s * mGrid.slice};
+    Texels out;
+    for (int k = 0; k < 8; ++k)
+        out.index[k] = base + (k & 1 ? step[0] : 0) + (k & 2 ? step[1] : 0) + (k & 4 ? step[2] : 0);
     return out;
 }
 
-} // namespace
-
 double Query::distance(const Vec3& p) {
     const Cell cell = locate(mAdf->frame.toUnit(p));
-    const Corners t = cornerTexels(*mAdf, cell);
+    const Texels t = cornerTexels(cell);
     double c[8];
-    for (int k = 0; k < 8; ++k) c[k] = double(mAdf->voxels[t.texel[k]]);
+    for (int k = 0; k < 8; ++k) c[k] = double(mAdf->voxels[t.index[k]]);
     return detail::trilinear(c, cell.local);
 }
 
 Vec3 Query::gradient(const Vec3& p) {
     const Cell cell = locate(mAdf->frame.toUnit(p));
-    const Corners t = cornerTexels(*mAdf, cell);
+    const Texels t = cornerTexels(cell);
     double c[8];
-    for (int k = 0; k < 8; ++k) c[k] = double(mAdf->voxels[t.texel[k]]);
+    for (int k = 0; k < 8; ++k) c[k] = double(mAdf->voxels[t.index[k]]);
     return detail::trilinearGradient(c, cell.local) / mAdf->frame.cellSize(cell.level);
 }
 
 Vec3 Query::normal(const Vec3& p) {
     const Cell cell = locate(mAdf->frame.toUnit(p));
-    const Corners t = cornerTexels(*mAdf, cell);
+    const Texels t = cornerTexels(cell);
+    Vec3 corner[8];
+    for (int k = 0; k < 8; ++k) corner[k] = unpackNormal(mAdf->normals[t.index[k]]);
     Vec3 n(0.0);
     for (int a = 0; a < 3; ++a) {
         double c[8];
-        for (int k = 0; k < 8; ++k) c[k] = unpackNormal(mAdf->normals[t.texel[k]])[a];
+        for (int k = 0; k < 8; ++k) c[k] = corner[k][a];
         n[a] = detail::trilinear(c, cell.local);
     }
     const double len = glm::length(n);
@@ -85,8 +95,8 @@ Vec3 Query::normal(const Vec3& p) {
 }
 
 void Query::corners(const Cell& cell, float out[8]) const {
-    const Corners t = cornerTexels(*mAdf, cell);
-    for (int k = 0; k < 8; ++k) out[k] = mAdf->voxels[t.texel[k]];
+    const Texels t = cornerTexels(cell);
+    for (int k = 0; k < 8; ++k) out[k] = mAdf->voxels[t.index[k]];
 }
 
 Vec3 Query::texelCoord(const Cell& cell) const {

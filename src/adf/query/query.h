@@ -8,8 +8,9 @@
 namespace adf {
 
 /// @brief Reconstruction over a packed ADF (paper section 3.4), mirroring the shader: the smallest
-/// cell containing p is found by the linear search with coherence (resume from the level of the
-/// last query), then its 8 corner voxels are interpolated trilinearly. Not thread-safe (it holds
+/// cell containing p is found by the linear search with coherence (resume from the last query's
+/// cell: no probe for a leaf sibling of it, else from its level; layout.h's adf_searchNear), then
+/// its 8 corner voxels are interpolated trilinearly. Not thread-safe (it holds
 /// the coherence level): use one Query per thread.
 class Query {
 public:
@@ -27,6 +28,9 @@ public:
 
     /// The smallest cell (or the cell at the LOD cap) containing unit-cube point @p u.
     [[nodiscard]] Cell locate(const Vec3& u);
+    /// The same for the fixed point @p f (detail::toFixed of each component), without the
+    /// position in the cell (Cell::local stays 0): what a ray's walk asks.
+    [[nodiscard]] Cell find(const std::uint32_t f[3]);
     /// Signed distance at world point @p p, in world units. Points outside the domain are clamped
     /// onto its boundary.
     [[nodiscard]] double distance(const Vec3& p);
@@ -53,9 +57,18 @@ public:
     void corners(const Cell& cell, float out[8]) const;
 
 private:
+    struct Texels {
+        std::size_t index[8];
+    };
+    /// Texel index of each of the 8 corners of @p cell.
+    [[nodiscard]] Texels cornerTexels(const Cell& cell) const;
+
     const Adf* mAdf;
+    gpu::AdfHashView mView; // the hash, with its moduli
+    gpu::BlockGrid mGrid;   // the voxel blocks' tiling, with its divisors
     int mMaxLevel;
-    int mLevel = 1;
+    int mLevel = 1;                      // level of the last cell located
+    std::uint32_t mSlot = ADF_ROOT_SLOT; // and its parent's slot
     bool mCoherent = true;
     std::uint64_t mProbes = 0;
 };

@@ -47,6 +47,23 @@
 #define ADF_FN inline
 namespace adf::gpu {
 using uint = unsigned int;
+/// x mod d for a fixed d > 0 by two multiplications (Lemire, Kaser & Kurz 2019, "Faster remainder
+/// by direct computation"), exact for every 32-bit x: the CPU's integer division is the dearest
+/// step of a probe.
+struct Modulus {
+    __extension__ typedef unsigned __int128 u128;
+    uint d = 1;
+    unsigned long long magic = 0; // 2^64 / d rounded up (0 for d = 1, where every x mod d is 0)
+    Modulus() = default;
+    explicit Modulus(uint divisor) : d(divisor), magic(~0ull / divisor + 1) {}
+    uint operator()(uint x) const {
+        return uint((static_cast<u128>(magic * x) * d) >> 64);
+    }
+    /// x / d, exact for every 32-bit x likewise.
+    uint quotient(uint x) const {
+        return d == 1u ? x : uint((static_cast<u128>(magic) * x) >> 64);
+    }
+};
 #else
 #define ADF_FN
 #endif
@@ -95,19 +112,20 @@ ADF_FN uint adf_mix(uint h) {
     return h;
 }
 
+/// The two hashes of a key before they are reduced to a table's size (adf_hash0, adf_hash1).
+ADF_FN uint adf_mix0(uint keyLo, uint keyHi, uint seed) { return adf_mix(keyLo ^ adf_mix(keyHi ^ seed)); }
+ADF_FN uint adf_mix1(uint keyLo, uint keyHi, uint seed) { return adf_mix((keyLo * 0x9E3779B1u) ^ adf_mix(keyHi + seed)); }
+
 /// h0: the cell-table position before displacement, in [0, m).
-ADF_FN uint adf_hash0(uint keyLo, uint keyHi, uint seed, uint m) {
-    return adf_mix(keyLo ^ adf_mix(keyHi ^ seed)) % m;
-}
+ADF_FN uint adf_hash0(uint keyLo, uint keyHi, uint seed, uint m) { return adf_mix0(keyLo, keyHi, seed) % m; }
 
 /// h1: the offset-table entry of the key, in [0, r).
-ADF_FN uint adf_hash1(uint keyLo, uint keyHi, uint seed, uint r) {
-    return adf_mix((keyLo * 0x9E3779B1u) ^ adf_mix(keyHi + seed)) % r;
-}
+ADF_FN uint adf_hash1(uint keyLo, uint keyHi, uint seed, uint r) { return adf_mix1(keyLo, keyHi, seed) % r; }
 
 /// The perfect hash (Lefebvre & Hoppe 2006, in one dimension): h(k) = (h0(k) + offsets[h1(k)]) mod m.
-/// @p offset is offsets[adf_hash1(...)], which is < m.
-ADF_FN uint adf_slot(uint h0, uint offset, uint m) { return (h0 + offset) % m; }
+/// @p offset is offsets[adf_hash1(...)], which is < m (the .adf reader checks it), as h0 is: so
+/// the sum is < 2m and the modulo one subtraction.
+ADF_FN uint adf_slot(uint h0, uint offset, uint m) { uint s = h0 + offset; return s >= m ? s - m : s; }
 
 /// The level of a slot's cell, from AdfCell.flags.
 ADF_FN uint adf_cellLevel(uint flags) {
@@ -152,6 +170,22 @@ inline std::size_t adf_blockTexel(uint block, uint i, uint j, uint k, const uint
     return (z * (std::size_t(blockDim[1]) * ADF_BLOCK_SIDE) + y) *
                (std::size_t(blockDim[0]) * ADF_BLOCK_SIDE) + x;
 }
+/// The block tiling of adf_blockX/Y/Z with its divisions by constants (Modulus), for the CPU's
+/// per-cell reads: the linear index of a block's texel (0, 0, 0) and the strides of y and z.
+struct BlockGrid {
+    Modulus x, y;             // blockDim[0], blockDim[1]
+    std::size_t row, slice;   // texels between rows (y + 1) and slices (z + 1)
+    BlockGrid() = default;
+    explicit BlockGrid(const uint* blockDim)
+        : x(blockDim[0] ? blockDim[0] : 1u), y(blockDim[1] ? blockDim[1] : 1u),
+          row(std::size_t(blockDim[0]) * ADF_BLOCK_SIDE),
+          slice(row * std::size_t(blockDim[1]) * ADF_BLOCK_SIDE) {}
+    std::size_t origin(uint block) const {
+        const uint yz = x.quotient(block);
+        return std::size_t(x(block)) * ADF_BLOCK_SIDE + std::size_t(y(yz)) * ADF_BLOCK_SIDE * row +
+               std::size_t(y.quotient(yz)) * ADF_BLOCK_SIDE * slice;
+    }
+};
 /// Index of corner @p corner (dx | dy << 1 | dz << 2) of the level-@p level cell of coordinates
 /// @p coord whose corners are in block @p block.
 inline std::size_t adf_cornerTexel(uint block, uint level, const uint* coord, uint corner,
@@ -179,9 +213,13 @@ struct AdfHashView {
     const AdfCell* cells;
     const uint* offsets;
     uint cellCount, offsetCount, seed0, seed1;
+    Modulus cellMod, offsetMod; // of cellCount and offsetCount
 };
 #define ADF_VOLUME const AdfHashView&
 ADF_FN AdfCell adf_cellAt(ADF_VOLUME v, uint slot) { return v.cells[slot]; }
+/// x mod cellCount and x mod offsetCount, without a division (AdfHashView's Modulus).
+ADF_FN uint adf_reduceCells(ADF_VOLUME v, uint x) { return v.cellMod(x); }
+ADF_FN uint adf_reduceOffsets(ADF_VOLUME v, uint x) { return v.offsetMod(x); }
 ADF_FN uint adf_offsetAt(ADF_VOLUME v, uint i) { return v.offsets[i]; }
 ADF_FN uint adf_cellCount(ADF_VOLUME v) { return v.cellCount; }
 ADF_FN uint adf_offsetCount(ADF_VOLUME v) { return v.offsetCount; }
@@ -197,6 +235,8 @@ uint adf_cellCount(ADF_VOLUME v);
 uint adf_offsetCount(ADF_VOLUME v);
 uint adf_seed0(ADF_VOLUME v);
 uint adf_seed1(ADF_VOLUME v);
+uint adf_reduceCells(ADF_VOLUME v, uint x) { return x % adf_cellCount(v); }
+uint adf_reduceOffsets(ADF_VOLUME v, uint x) { return x % adf_offsetCount(v); }
 #endif
 
 /// Does the level-@p level cell containing fixed point (fx, fy, fz) exist and have children? Its
@@ -208,11 +248,32 @@ ADF_FN bool adf_probe(ADF_VOLUME v, uint level, uint fx, uint fy, uint fz, ADF_O
     uint base = 1u << level;
     uint x = base + (fx >> shift), y = base + (fy >> shift), z = base + (fz >> shift);
     uint lo = adf_keyLo(x, y), hi = adf_keyHi(y, z);
-    uint m = adf_cellCount(v);
-    uint h0 = adf_hash0(lo, hi, adf_seed0(v), m);
-    slot = adf_slot(h0, adf_offsetAt(v, adf_hash1(lo, hi, adf_seed1(v), adf_offsetCount(v))), m);
+    uint h0 = adf_reduceCells(v, adf_mix0(lo, hi, adf_seed0(v)));
+    uint h1 = adf_reduceOffsets(v, adf_mix1(lo, hi, adf_seed1(v)));
+    slot = adf_slot(h0, adf_offsetAt(v, h1), adf_cellCount(v));
     AdfCell c = adf_cellAt(v, slot);
     return c.keyLo == lo && c.keyHi == hi;
+}
+
+/// The descent of the search: from the level-@p level cell containing fixed point (fx, fy, fz),
+/// whose parent's slot is @p slot (ADF_ROOT_SLOT for the root, at level 0), down while the cell has children (its parent's slot says so; the root's own slot is
+/// probed) and the cap allows. @p level and @p slot become the cell found's; returns the probes.
+ADF_FN uint adf_descend(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INOUT(int) level,
+                        ADF_INOUT(uint) slot) {
+    uint probes = 0u;
+    while (level < cap) {
+        if (slot != ADF_ROOT_SLOT) {
+            uint shift = ADF_MAX_LEVEL - uint(level);
+            uint octant = adf_octant(fx >> shift, fy >> shift, fz >> shift);
+            if ((adf_childFlags(adf_cellAt(v, slot).flags, octant) & ADF_CELL_LEAF) != 0u) break;
+        }
+        uint child = 0u;
+        ++probes;
+        if (!adf_probe(v, uint(level), fx, fy, fz, child)) break;
+        slot = child;
+        ++level;
+    }
+    return probes;
 }
 
 /// The smallest cell containing fixed point (fx, fy, fz), or its ancestor at level @p cap: the
@@ -241,21 +302,24 @@ ADF_FN uint adf_search(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INO
             return probes;
         }
     }
-    // Descend while the cell has children (its parent's slot says so; the root's own slot is
-    // probed) and the cap allows.
-    while (level < cap) {
-        if (slot != ADF_ROOT_SLOT) {
-            uint shift = ADF_MAX_LEVEL - uint(level);
-            uint octant = adf_octant(fx >> shift, fy >> shift, fz >> shift);
-            if ((adf_childFlags(adf_cellAt(v, slot).flags, octant) & ADF_CELL_LEAF) != 0u) break;
-        }
-        uint child = 0u;
-        ++probes;
-        if (!adf_probe(v, uint(level), fx, fy, fz, child)) break;
-        slot = child;
-        ++level;
+    return probes + adf_descend(v, fx, fy, fz, cap, level, slot);
+}
+
+/// adf_search for a point next to the last one located (a ray's next cell): @p level and @p slot
+/// are the last cell's level and its parent's slot. When the point lies in the same parent (a
+/// sibling, every other face a ray crosses), the parent's slot already says whether its cell there
+/// is a leaf: no probe at all, or a descent from it. Elsewhere it is adf_search from @p level.
+ADF_FN uint adf_searchNear(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INOUT(int) level,
+                           ADF_INOUT(uint) slot) {
+    if (level >= 1 && level <= cap && slot != ADF_ROOT_SLOT) {
+        AdfCell c = adf_cellAt(v, slot);
+        uint shift = ADF_MAX_LEVEL - uint(level - 1), base = 1u << uint(level - 1);
+        if (adf_keyX(c.keyLo) == base + (fx >> shift) &&
+            adf_keyY(c.keyLo, c.keyHi) == base + (fy >> shift) &&
+            adf_keyZ(c.keyHi) == base + (fz >> shift))
+            return adf_descend(v, fx, fy, fz, cap, level, slot);
     }
-    return probes;
+    return adf_search(v, fx, fy, fz, cap, level, slot);
 }
 
 /// The voxel block of the cell adf_search found with @p slot.

@@ -34,6 +34,15 @@
 // are within the ADF's bound e of the true distance D, D >= g_A - e > -e and D <= g_B + e < e
 // there, so that hit is within e of the surface too.
 //
+// Empty space (src/render/empty_space.h). Two more ways to leave space without deciding its
+// cells one by one, both proved from the reconstruction alone: a leaf's trilinear function is a
+// convex combination of its corners, so no zero of g lies in a region where every cell's corners
+// all exceed the isovalue. (a) The ray is clipped to the box of the leaves that have a corner at
+// or below the isovalue (the sublevel box). (b) Per slot of the cell table the walk has the
+// coarsest level at which the slot's ancestor has every voxel below it above the isovalue
+// (ADF_NO_SKIP if none): at a cell whose parent's slot names a level, the walk leaves that
+// ancestor's whole cube in one step, reading no corner.
+//
 // Grazing rays: a hit is a point where g reaches 0 (a sign change, or a tangent touch where g'
 // = 0 and g = 0 to rounding). A ray that only comes near the surface, however close, without g
 // reaching 0 is a miss: there is no tolerance in front of the surface.
@@ -104,6 +113,12 @@ ADF_RT ADF_FN ADF_R(AdfCubic)
     return r;
 }
 
+/// The smallest corner of a cell: where it exceeds the isovalue, so does the cell's trilinear
+/// function everywhere in the cell (a convex combination of the corners), and the cell is empty.
+ADF_RT ADF_FN adf_real adf_minCorner(ADF_R(AdfCorners) c) {
+    return min(min(min(c.c0, c.c1), min(c.c2, c.c3)), min(min(c.c4, c.c5), min(c.c6, c.c7)));
+}
+
 /// g(s) by Horner's rule.
 ADF_RT ADF_FN adf_real adf_cubicAt(ADF_R(AdfCubic) g, adf_real s) {
     return g.a0 + s * (g.a1 + s * (g.a2 + s * g.a3));
@@ -121,6 +136,9 @@ ADF_RT ADF_FN adf_real adf_rayLipschitz(ADF_R(AdfCorners) c, adf_real dx, adf_re
         max(max(abs(c.c4 - c.c0), abs(c.c5 - c.c1)), max(abs(c.c6 - c.c2), abs(c.c7 - c.c3)));
     return gx * abs(dx) + gy * abs(dy) + gz * abs(dz);
 }
+
+/// No level to skip to (the walk's empty-level table; see the file's comment).
+#define ADF_NO_SKIP 255u
 
 /// Parameter s >= 0 at which the ray p + s d leaves [0, 1] along one axis (a large number when
 /// it runs parallel to it).
