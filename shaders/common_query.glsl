@@ -32,6 +32,8 @@ struct AdfVolume {
     uint offsetCount;     // r, offset-table entries
     uvec3 blockDim;       // voxel blocks along x, y, z
     vec3 invTexDim;       // 1 / (3 * blockDim), texel to texture coordinate
+    AdfDivisor cellDiv, offsetDiv;   // division by cellCount and offsetCount (layout.h)
+    AdfDivisor blockDivX, blockDivY; // by blockDim.x and blockDim.y
 };
 uniform AdfVolume uAdf[ADF_VOLUMES];
 
@@ -83,6 +85,8 @@ uint adf_offsetAt(int v, uint i) {
     return adfOffsets0[i];
 }
 
+uint adf_reduceCells(int v, uint x) { return adf_mod(uAdf[v].cellDiv, x); }
+uint adf_reduceOffsets(int v, uint x) { return adf_mod(uAdf[v].offsetDiv, x); }
 uint adf_cellCount(int v) { return uAdf[v].cellCount; }
 uint adf_offsetCount(int v) { return uAdf[v].offsetCount; }
 uint adf_seed0(int v) { return uAdf[v].seed0; }
@@ -108,9 +112,8 @@ AdfLocated adf_located(int v, uint slot, int level, uvec3 f, vec3 u) {
         block = 0u;
     }
 #endif
-    uvec3 origin = uvec3(adf_blockX(block, uAdf[v].blockDim.x),
-                         adf_blockY(block, uAdf[v].blockDim.x, uAdf[v].blockDim.y),
-                         adf_blockZ(block, uAdf[v].blockDim.x, uAdf[v].blockDim.y));
+    uvec3 origin;
+    adf_blockOrigin(block, uAdf[v].blockDivX, uAdf[v].blockDivY, origin.x, origin.y, origin.z);
     uint l = uint(level);
     r.corner = origin + uvec3(adf_cornerOffset(l, coord.x), adf_cornerOffset(l, coord.y),
                               adf_cornerOffset(l, coord.z));

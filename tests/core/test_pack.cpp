@@ -154,6 +154,38 @@ TEST(VoxelBlocks, SiblingsShareVoxelsAndCornersReadBackExactly) {
     }
 }
 
+// The searches and the block addresses divide by constants with multiplications (layout.h,
+// AdfDivisor): the same quotients and remainders as / and % for every divisor size, at the ends
+// of the 32-bit range and at random.
+TEST(Layout, DivisionByConstantsIsExact) {
+    std::mt19937 rng(5);
+    std::vector<std::uint32_t> divisors = {
+        1u,     2u,     3u,          5u,          7u,          641u,        1000u,      65535u,
+        65536u, 65537u, 0x7FFFFFFFu, 0x80000000u, 0x80000001u, 0xFFFFFFFEu, 0xFFFFFFFFu};
+    for (int i = 0; i < 200; ++i) divisors.push_back(std::uint32_t(rng()) >> (rng() % 32) | 1u);
+    for (const std::uint32_t d : divisors) {
+        const gpu::AdfDivisor q = gpu::adf_divisor(d);
+        std::vector<std::uint32_t> xs = {0u,          1u,          d - 1u,
+                                         d,           d + 1u,      0xFFFFFFFFu,
+                                         0xFFFFFFFEu, 0x80000000u, (0xFFFFFFFFu / d) * d - 1u};
+        for (int i = 0; i < 2000; ++i) xs.push_back(std::uint32_t(rng()));
+        for (const std::uint32_t x : xs) {
+            ASSERT_EQ(gpu::adf_div(q, x), x / d) << x << " / " << d;
+            ASSERT_EQ(gpu::adf_mod(q, x), x % d) << x << " % " << d;
+        }
+    }
+    // adf_blockOrigin is adf_blockX/Y/Z for every block of a tiling
+    const std::uint32_t dim[3] = {37, 11, 5};
+    const gpu::AdfDivisor bx = gpu::adf_divisor(dim[0]), by = gpu::adf_divisor(dim[1]);
+    for (std::uint32_t b = 0; b < dim[0] * dim[1] * dim[2]; ++b) {
+        std::uint32_t x = 0, y = 0, z = 0;
+        gpu::adf_blockOrigin(b, bx, by, x, y, z);
+        ASSERT_EQ(x, gpu::adf_blockX(b, dim[0]));
+        ASSERT_EQ(y, gpu::adf_blockY(b, dim[0], dim[1]));
+        ASSERT_EQ(z, gpu::adf_blockZ(b, dim[0], dim[1]));
+    }
+}
+
 TEST(PackedQuery, EqualsPointerOctreeBitForBit) {
     for (Mode mode : {Mode::Complete, Mode::Superficial}) {
         const Built b = build("torus", mode, 1e-3);

@@ -111,8 +111,14 @@ struct Adf {
     /// The hash arrays as the shared search (layout.h, adf_search) reads them.
     [[nodiscard]] gpu::AdfHashView hashView() const {
         const auto m = std::uint32_t(cells.size()), r = std::uint32_t(offsets.size());
-        return {cells.data(),           offsets.data(), m, r, seed0, seed1, gpu::Modulus(m ? m : 1),
-                gpu::Modulus(r ? r : 1)};
+        return {cells.data(),
+                offsets.data(),
+                m,
+                r,
+                seed0,
+                seed1,
+                gpu::adf_divisor(m ? m : 1),
+                gpu::adf_divisor(r ? r : 1)};
     }
     /// Every cell, decoded: the root, then the 8 children of each slot of the cell table, in slot
     /// then octant order.

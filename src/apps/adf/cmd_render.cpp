@@ -105,7 +105,8 @@ int renderSequence(const std::string& pattern, const std::string& output, const 
 } // namespace
 
 int runRender(const std::vector<std::string>& args) {
-    CLI::App app{"Ray-cast an ADF by sphere tracing (Bastos & Celes 2008, section 4) into a PNG, "
+    CLI::App app{"Ray-cast an ADF (Bastos & Celes 2008, section 4; a certified walk cell by cell "
+                 "with exact hits, empty space skipped) into a PNG, "
                  "or an EXR with colour, depth (Z), normal (N.X N.Y N.Z), cell level and "
                  "iteration channels. A camera inside the solid sees it at depth 0; an isovalue "
                  "outside the distances the ADF holds is an error.",

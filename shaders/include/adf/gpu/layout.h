@@ -47,23 +47,6 @@
 #define ADF_FN inline
 namespace adf::gpu {
 using uint = unsigned int;
-/// x mod d for a fixed d > 0 by two multiplications (Lemire, Kaser & Kurz 2019, "Faster remainder
-/// by direct computation"), exact for every 32-bit x: the CPU's integer division is the dearest
-/// step of a probe.
-struct Modulus {
-    __extension__ typedef unsigned __int128 u128;
-    uint d = 1;
-    unsigned long long magic = 0; // 2^64 / d rounded up (0 for d = 1, where every x mod d is 0)
-    Modulus() = default;
-    explicit Modulus(uint divisor) : d(divisor), magic(~0ull / divisor + 1) {}
-    uint operator()(uint x) const {
-        return uint((static_cast<u128>(magic * x) * d) >> 64);
-    }
-    /// x / d, exact for every 32-bit x likewise.
-    uint quotient(uint x) const {
-        return d == 1u ? x : uint((static_cast<u128>(magic) * x) >> 64);
-    }
-};
 #else
 #define ADF_FN
 #endif
@@ -112,6 +95,35 @@ ADF_FN uint adf_mix(uint h) {
     return h;
 }
 
+/// Division by a constant d (Granlund & Montgomery 1994, "Division by invariant integers using
+/// multiplication", figure 4.1): x / d = (t + ((x - t) >> shift1)) >> shift2 with t the high word
+/// of magic * x, exact for every 32-bit x, where magic = floor(2^32 (2^l - d) / d) + 1, l =
+/// ceil(log2 d), shift1 = min(l, 1), shift2 = max(l - 1, 0) (adf_divisor makes them). Integer
+/// division is the dearest step of a probe and of a block's address on a CPU and on a GPU alike;
+/// this is two multiplications, a subtraction, an addition and two shifts.
+struct AdfDivisor {
+    uint d, magic, shift1, shift2;
+};
+
+#ifdef __cplusplus
+ADF_FN uint adf_mulhi(uint a, uint b) { return uint((unsigned long long)a * b >> 32u); }
+/// The constants of division by @p d >= 1.
+ADF_FN AdfDivisor adf_divisor(uint d) {
+    uint l = 0u;
+    while (l < 32u && (1ull << l) < d) ++l;
+    const uint magic = uint(((1ull << 32u) * ((1ull << l) - d)) / d + 1u);
+    return {d, magic, l < 1u ? l : 1u, l > 1u ? l - 1u : 0u};
+}
+#else
+uint adf_mulhi(uint a, uint b) { uint hi, lo; umulExtended(a, b, hi, lo); return hi; }
+#endif
+
+ADF_FN uint adf_div(AdfDivisor q, uint x) {
+    uint t = adf_mulhi(q.magic, x);
+    return (t + ((x - t) >> q.shift1)) >> q.shift2;
+}
+ADF_FN uint adf_mod(AdfDivisor q, uint x) { return x - adf_div(q, x) * q.d; }
+
 /// The two hashes of a key before they are reduced to a table's size (adf_hash0, adf_hash1).
 ADF_FN uint adf_mix0(uint keyLo, uint keyHi, uint seed) { return adf_mix(keyLo ^ adf_mix(keyHi ^ seed)); }
 ADF_FN uint adf_mix1(uint keyLo, uint keyHi, uint seed) { return adf_mix((keyLo * 0x9E3779B1u) ^ adf_mix(keyHi + seed)); }
@@ -159,6 +171,20 @@ ADF_FN uint adf_blockZ(uint block, uint blockDimX, uint blockDimY) {
 ADF_FN uint adf_cornerOffset(uint level, uint coord) { return level == 0u ? 0u : (coord & 1u); }
 ADF_FN uint adf_cornerStride(uint level) { return level == 0u ? 2u : 1u; }
 
+/// adf_blockX/Y/Z at once, with the divisions by blockDimX and blockDimY (@p bx, @p by) as
+/// AdfDivisors.
+#ifdef __cplusplus
+ADF_FN void adf_blockOrigin(uint block, AdfDivisor bx, AdfDivisor by, uint& x, uint& y, uint& z) {
+#else
+void adf_blockOrigin(uint block, AdfDivisor bx, AdfDivisor by, out uint x, out uint y, out uint z) {
+#endif
+    uint yz = adf_div(bx, block);
+    x = (block - yz * bx.d) * ADF_BLOCK_SIDE;
+    uint zq = adf_div(by, yz);
+    y = (yz - zq * by.d) * ADF_BLOCK_SIDE;
+    z = zq * ADF_BLOCK_SIDE;
+}
+
 #ifdef __cplusplus
 /// Index (x fastest) of texel (i, j, k) of voxel block @p block, each in [0, ADF_BLOCK_SIDE), in a
 /// texture of blockDim[0] * blockDim[1] * blockDim[2] blocks. GLSL addresses the same texel as
@@ -170,20 +196,20 @@ inline std::size_t adf_blockTexel(uint block, uint i, uint j, uint k, const uint
     return (z * (std::size_t(blockDim[1]) * ADF_BLOCK_SIDE) + y) *
                (std::size_t(blockDim[0]) * ADF_BLOCK_SIDE) + x;
 }
-/// The block tiling of adf_blockX/Y/Z with its divisions by constants (Modulus), for the CPU's
-/// per-cell reads: the linear index of a block's texel (0, 0, 0) and the strides of y and z.
+/// The block tiling of adf_blockOrigin for the CPU's per-cell reads: the linear index of a
+/// block's texel (0, 0, 0) and the strides of y and z.
 struct BlockGrid {
-    Modulus x, y;             // blockDim[0], blockDim[1]
-    std::size_t row, slice;   // texels between rows (y + 1) and slices (z + 1)
+    AdfDivisor x{}, y{};            // by blockDim[0], blockDim[1]
+    std::size_t row = 0, slice = 0; // texels between rows (y + 1) and slices (z + 1)
     BlockGrid() = default;
     explicit BlockGrid(const uint* blockDim)
-        : x(blockDim[0] ? blockDim[0] : 1u), y(blockDim[1] ? blockDim[1] : 1u),
+        : x(adf_divisor(blockDim[0] ? blockDim[0] : 1u)), y(adf_divisor(blockDim[1] ? blockDim[1] : 1u)),
           row(std::size_t(blockDim[0]) * ADF_BLOCK_SIDE),
           slice(row * std::size_t(blockDim[1]) * ADF_BLOCK_SIDE) {}
     std::size_t origin(uint block) const {
-        const uint yz = x.quotient(block);
-        return std::size_t(x(block)) * ADF_BLOCK_SIDE + std::size_t(y(yz)) * ADF_BLOCK_SIDE * row +
-               std::size_t(y.quotient(yz)) * ADF_BLOCK_SIDE * slice;
+        uint tx = 0, ty = 0, tz = 0;
+        adf_blockOrigin(block, x, y, tx, ty, tz);
+        return std::size_t(tx) + std::size_t(ty) * row + std::size_t(tz) * slice;
     }
 };
 /// Index of corner @p corner (dx | dy << 1 | dz << 2) of the level-@p level cell of coordinates
@@ -213,13 +239,13 @@ struct AdfHashView {
     const AdfCell* cells;
     const uint* offsets;
     uint cellCount, offsetCount, seed0, seed1;
-    Modulus cellMod, offsetMod; // of cellCount and offsetCount
+    AdfDivisor cellDiv, offsetDiv; // by cellCount and offsetCount
 };
 #define ADF_VOLUME const AdfHashView&
 ADF_FN AdfCell adf_cellAt(ADF_VOLUME v, uint slot) { return v.cells[slot]; }
-/// x mod cellCount and x mod offsetCount, without a division (AdfHashView's Modulus).
-ADF_FN uint adf_reduceCells(ADF_VOLUME v, uint x) { return v.cellMod(x); }
-ADF_FN uint adf_reduceOffsets(ADF_VOLUME v, uint x) { return v.offsetMod(x); }
+/// x mod cellCount and x mod offsetCount, without a division (AdfDivisor).
+ADF_FN uint adf_reduceCells(ADF_VOLUME v, uint x) { return adf_mod(v.cellDiv, x); }
+ADF_FN uint adf_reduceOffsets(ADF_VOLUME v, uint x) { return adf_mod(v.offsetDiv, x); }
 ADF_FN uint adf_offsetAt(ADF_VOLUME v, uint i) { return v.offsets[i]; }
 ADF_FN uint adf_cellCount(ADF_VOLUME v) { return v.cellCount; }
 ADF_FN uint adf_offsetCount(ADF_VOLUME v) { return v.offsetCount; }
@@ -235,8 +261,8 @@ uint adf_cellCount(ADF_VOLUME v);
 uint adf_offsetCount(ADF_VOLUME v);
 uint adf_seed0(ADF_VOLUME v);
 uint adf_seed1(ADF_VOLUME v);
-uint adf_reduceCells(ADF_VOLUME v, uint x) { return x % adf_cellCount(v); }
-uint adf_reduceOffsets(ADF_VOLUME v, uint x) { return x % adf_offsetCount(v); }
+uint adf_reduceCells(ADF_VOLUME v, uint x);
+uint adf_reduceOffsets(ADF_VOLUME v, uint x);
 #endif
 
 /// Does the level-@p level cell containing fixed point (fx, fy, fz) exist and have children? Its
