@@ -126,12 +126,13 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
                                       adf_corner(0, cell, 0u, 1u, 0u), adf_corner(0, cell, 1u, 1u, 0u),
                                       adf_corner(0, cell, 0u, 0u, 1u), adf_corner(0, cell, 1u, 0u, 1u),
                                       adf_corner(0, cell, 0u, 1u, 1u), adf_corner(0, cell, 1u, 1u, 1u));
-            if (adf_minCorner(c) <= iso) {
+            // all corners above the isovalue: empty; else the Lipschitz test, else the cubic
+            float g0 = adf_rayStart(c, p.x, p.y, p.z, iso);
+            if (adf_minCorner(c) <= iso &&
+                (g0 <= 0.0 || g0 <= adf_rayLipschitz(c, d.x, d.y, d.z) * sExit)) {
                 g = adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
-                if (g.a0 <= 0.0 || g.a0 <= adf_rayLipschitz(c, d.x, d.y, d.z) * sExit) {
-                    br = adf_firstBracket(g, sExit);
-                    if (br.a >= 0.0) break;
-                }
+                br = adf_firstBracket(g, sExit);
+                if (br.a >= 0.0) break;
             }
         }
         t += ldexp(sExit, -cubeLevel); // sExit / n, exactly

@@ -133,17 +133,18 @@ RayHit walkCells(Query& query, const TraceSetup& s, const std::uint8_t* emptyLev
             query.corners(cell, raw);
             const gpu::AdfCorners<R> c{R(raw[0]), R(raw[1]), R(raw[2]), R(raw[3]),
                                        R(raw[4]), R(raw[5]), R(raw[6]), R(raw[7])};
-            if (gpu::adf_minCorner(c) <= iso) {
+            // all corners above the isovalue: empty; else the Lipschitz test, else the cubic
+            const R g0 = gpu::adf_rayStart(c, p.x, p.y, p.z, iso);
+            if (gpu::adf_minCorner(c) <= iso &&
+                (g0 <= R(0) || g0 <= gpu::adf_rayLipschitz(c, d.x, d.y, d.z) * sExit)) {
                 const gpu::AdfCubic<R> g = gpu::adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
-                if (g.a0 <= R(0) || g.a0 <= gpu::adf_rayLipschitz(c, d.x, d.y, d.z) * sExit) {
-                    const gpu::AdfBracket<R> br = gpu::adf_firstBracket(g, sExit);
-                    if (br.a >= R(0)) {
-                        r.hit = true;
-                        r.tUnit = double(t) + double(gpu::adf_refineRoot(g, br)) / double(n);
-                        r.point = origin + r.tUnit * direction;
-                        r.level = cell.level;
-                        return r;
-                    }
+                const gpu::AdfBracket<R> br = gpu::adf_firstBracket(g, sExit);
+                if (br.a >= R(0)) {
+                    r.hit = true;
+                    r.tUnit = double(t) + double(gpu::adf_refineRoot(g, br)) / double(n);
+                    r.point = origin + r.tUnit * direction;
+                    r.level = cell.level;
+                    return r;
                 }
             }
         }

@@ -87,9 +87,19 @@ ADF_RT struct AdfCorners { adf_real c0, c1, c2, c3, c4, c5, c6, c7; };
 /// g(s) = a0 + a1 s + a2 s^2 + a3 s^3: the cell's reconstruction minus the isovalue along a ray.
 ADF_RT struct AdfCubic { adf_real a0, a1, a2, a3; };
 
+/// g(0): the cell's trilinear value at p minus @p iso, with the lerps of the trilinear filter (x,
+/// then y, then z; bit for bit as adf::detail::trilinear before the isovalue is taken off). The
+/// walk tests it against the Lipschitz bound before it makes the whole cubic, whose a0 it is.
+ADF_RT ADF_FN adf_real adf_rayStart(ADF_R(AdfCorners) c, adf_real px, adf_real py, adf_real pz,
+                                    adf_real iso) {
+    adf_real e000 = c.c0 + (c.c1 - c.c0) * px, e100 = c.c2 + (c.c3 - c.c2) * px;
+    adf_real e010 = c.c4 + (c.c5 - c.c4) * px, e110 = c.c6 + (c.c7 - c.c6) * px;
+    adf_real y00 = e000 + (e100 - e000) * py, y10 = e010 + (e110 - e010) * py;
+    return (y00 + (y10 - y00) * pz) - iso;
+}
+
 /// The cubic of the cell with corners @p c along the ray p + s d (cell units) minus @p iso.
-/// The lerps are those of the trilinear filter (x, then y, then z), so a0 is the cell's trilinear
-/// value at p (bit for bit as adf::detail::trilinear, before the isovalue is taken off).
+/// Its a0 is adf_rayStart's.
 ADF_RT ADF_FN ADF_R(AdfCubic)
     adf_rayCubic(ADF_R(AdfCorners) c, adf_real px, adf_real py, adf_real pz, adf_real dx,
                  adf_real dy, adf_real dz, adf_real iso) {
@@ -106,7 +116,7 @@ ADF_RT ADF_FN ADF_R(AdfCubic)
     // along z: g(s) = y0 + (y1 - y0)(pz + dz s), a cubic
     adf_real k0 = y10 - y00, k1 = y11 - y01, k2 = y12 - y02;
     ADF_R(AdfCubic) r;
-    r.a0 = (y00 + k0 * pz) - iso;
+    r.a0 = adf_rayStart(c, px, py, pz, iso);
     r.a1 = y01 + k0 * dz + k1 * pz;
     r.a2 = y02 + k1 * dz + k2 * pz;
     r.a3 = k2 * dz;
