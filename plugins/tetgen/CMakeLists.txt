@@ -15,7 +15,8 @@ add_library(adf_tetgen STATIC
     src/remesh.cpp
     src/tet_io.cpp
     src/tetgen_child.cpp
-    src/tetmesh.cpp)
+    src/tetmesh.cpp
+    src/triangle_grid.cpp)
 add_library(adf::tetgen ALIAS adf_tetgen)
 target_include_directories(adf_tetgen PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -157,19 +157,27 @@ TEST(TetMesh, AutoSizeGradesWithTheOctree) {
 // mesh's own volume. The level set of a mesh at voxel h holds it to about h / 2; the chord term is
 // measured instead of bounded through a curvature: the largest |d - iso| at a boundary triangle's
 // centroid (where a flat triangle is furthest from a smooth surface through its corners), c. So
-// |dV| <= A (2 eps + tau + h / 2 + c), with 2 eps + tau for the vertices (below). On these,
-// Newton's projection leaves a few vertices off the ADF's iso-surface (where the reconstruction's
-// gradient jumps between cells and levels and a move would fold a triangle): they are held to eps +
-// tau, i.e. within 2 eps + tau of the source's surface. armadillo is not here: at 96 its ears are
-// thinner than the edges, the remeshed surface intersects itself there and TetGen refuses it (a
-// clean error; see plugins/tetgen/README.md).
-class RealMesh : public ::testing::TestWithParam<const char*> {};
+// |dV| <= A (2 eps + tau + h / 2 + c), with 2 eps + tau for the vertices (below). A vertex that the
+// projection cannot bring to the iso-surface without folding a face or making two cross (where
+// the plain reconstruction jumps between cells, or inside a feature thinner than a cell, such as
+// armadillo's claws) is moved part of the way or collapsed into a neighbour that is on it; the
+// few left are held to eps + tau, i.e. within 2 eps + tau of the source's surface. armadillo is
+// meshed from its crack-free ADF only: from the plain one at 96 the remeshed ears (thinner than a
+// voxel, against edges of 2.5) fold into knife edges and TetGen's tets there go down to 2.2
+// degrees (plugins/tetgen/README.md).
+struct RealMeshCase {
+    const char* file;
+    bool crackFree;
+};
+class RealMesh : public ::testing::TestWithParam<RealMeshCase> {};
 
 TEST_P(RealMesh, VolumeMatchesTheMesh) {
-    const std::string path = std::string(ADF_TEST_MESH_DIR) + "/" + GetParam();
+    const RealMeshCase param = GetParam();
+    const std::string path = std::string(ADF_TEST_MESH_DIR) + "/" + param.file;
     vdb::ConvertOptions options;
     options.mesh.resolution = 96;
     options.build.maxDepth = 0;
+    options.build.crackFree = param.crackFree;
     const Adf adf = vdb::convertFile(path, options).adf;
     const vdb::TriangleMesh source = vdb::readMesh(path);
     SurfaceMesh s;
@@ -190,13 +198,23 @@ TEST_P(RealMesh, VolumeMatchesTheMesh) {
         chord = std::max(chord, std::abs(query.distance(centroid) - c.report.isovalue));
     }
     const double tol = c.area * (2 * eps + tau + h / 2 + chord);
-    std::printf("  %s: volume %.6g mesh %.6g (off %.2f%%, tolerance %.2f%%)\n", GetParam(),
-                c.report.quality.volume, exact,
+    std::printf("  %s%s: volume %.6g mesh %.6g (off %.2f%%, tolerance %.2f%%)\n", param.file,
+                param.crackFree ? " (crack-free)" : "", c.report.quality.volume, exact,
                 100.0 * std::abs(c.report.quality.volume - exact) / exact, 100.0 * tol / exact);
     EXPECT_NEAR(c.report.quality.volume, exact, tol);
 }
 
-INSTANTIATE_TEST_SUITE_P(Cgal, RealMesh, ::testing::Values("fandisk.off", "knot1.off"));
+INSTANTIATE_TEST_SUITE_P(Cgal, RealMesh,
+                         ::testing::Values(RealMeshCase{"fandisk.off", false},
+                                           RealMeshCase{"knot1.off", false},
+                                           RealMeshCase{"fandisk.off", true},
+                                           RealMeshCase{"knot1.off", true},
+                                           RealMeshCase{"armadillo.off", true}),
+                         [](const ::testing::TestParamInfo<RealMeshCase>& info) {
+                             std::string name = info.param.file;
+                             name = name.substr(0, name.find('.'));
+                             return name + (info.param.crackFree ? "_crack_free" : "_plain");
+                         });
 
 /// Two overlapping cubes: each closed and manifold, together self-intersecting.
 SurfaceMesh overlappingCubes() {
