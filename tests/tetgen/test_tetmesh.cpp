@@ -163,8 +163,8 @@ TEST(TetMesh, AutoSizeGradesWithTheOctree) {
 // armadillo's claws) is moved part of the way or collapsed into a neighbour that is on it; the
 // few left are held to eps + tau, i.e. within 2 eps + tau of the source's surface. armadillo is
 // meshed from its crack-free ADF only: from the plain one at 96 the remeshed ears (thinner than a
-// voxel, against edges of 2.5) fold into knife edges and TetGen's tets there go down to 2.2
-// degrees (plugins/tetgen/README.md).
+// voxel, against edges of 2.5) fold into knife edges and TetGen's tets there go down to 0.02
+// degrees (plugins/tetgen/README.md, "Thin features").
 struct RealMeshCase {
     const char* file;
     bool crackFree;
