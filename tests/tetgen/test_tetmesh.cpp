@@ -210,10 +210,10 @@ INSTANTIATE_TEST_SUITE_P(Cgal, RealMesh,
                                            RealMeshCase{"fandisk.off", true},
                                            RealMeshCase{"knot1.off", true},
                                            RealMeshCase{"armadillo.off", true}),
-                         [](const ::testing::TestParamInfo<RealMeshCase>& info) {
-                             std::string name = info.param.file;
+                         [](const ::testing::TestParamInfo<RealMeshCase>& test) {
+                             std::string name = test.param.file;
                              name = name.substr(0, name.find('.'));
-                             return name + (info.param.crackFree ? "_crack_free" : "_plain");
+                             return name + (test.param.crackFree ? "_crack_free" : "_plain");
                          });
 
 /// Two overlapping cubes: each closed and manifold, together self-intersecting.
