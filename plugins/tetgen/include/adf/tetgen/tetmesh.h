@@ -120,8 +120,10 @@ struct TetMeshReport {
 [[nodiscard]] double projectionTolerance(const Adf& adf);
 
 /// @brief Stage 2: isotropic remeshing (split, collapse, flip, tangential smoothing) towards
-/// edges of @p edgeLength (autoSize: the local leaf's side, at least @p edgeLength), every
-/// vertex projected onto the iso-surface by Newton steps on the ADF's distance and gradient.
+/// edges of @p edgeLength (autoSize: the local leaf's side, at least @p edgeLength; shorter,
+/// down to one finest cell, where the shape or a gap is thin), every vertex projected onto the
+/// iso-surface by Newton steps on the ADF's distance and gradient. No operation makes two faces
+/// cross, so a surface free of self-intersections (as extractIsoSurface's) stays so.
 /// @return the largest |d(p) - iso| left over the vertices
 double remeshSurface(SurfaceMesh& mesh, const Adf& adf, double isovalue, double edgeLength,
                      bool autoSize, int iterations, const ProgressFn& progress = {});
