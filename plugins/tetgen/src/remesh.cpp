@@ -418,10 +418,10 @@ private:
             if (locked[e.f0] || locked[e.f1]) continue;
             if (glm::length(mP[e.a] - mP[e.b]) <= 4.0 / 3.0 * edgeTarget(e.a, e.b)) continue;
             const std::uint32_t c = opposite(e.f0, e.a, e.b), d = opposite(e.f1, e.a, e.b);
-            // The midpoint, projected unless that folds one of the four new triangles over
-            // (then the smoothing sweep projects it later, checked again).
+            // The midpoint, projected unless that folds one of the four new triangles over or
+            // makes one cross a face (then the smoothing sweep projects it later, checked again;
+            // the midpoint itself leaves the surface where it was: nothing new to cross).
             const Vec3 mid = 0.5 * (mP[e.a] + mP[e.b]);
-            // (The midpoint itself leaves the surface where it was: nothing new to cross.)
             const Vec3 onSurface = project(mQuery, mid, mIso, mTol, mMaxStep);
             const auto m = std::uint32_t(mP.size());
             const Tri made[4] = {{e.a, m, c}, {e.b, m, d}, {m, e.b, c}, {m, e.a, d}};
@@ -651,15 +651,15 @@ private:
                     moved[v] = project(q, mP[v] + 0.5 * tangential, mIso, mTol, mMaxStep);
                 }
             });
-        // Keep a move only if the faces around the vertex still face outwards (checked one vertex
-        // after the other, with the neighbours where they are by then).
+        // Keep a move only if the faces around the vertex still face outwards and cross nothing
+        // (checked one vertex after the other, with the neighbours where they are by then).
         for (std::uint32_t v = 0; v < mP.size(); ++v)
             if (mStart[v] != mStart[v + 1]) moveIfSafe(v, moved[v]);
         updateTargets(true);
     }
 
     /// The last projection of every vertex not on the surface yet, each kept only if no face
-    /// around it turns over.
+    /// around it turns over or crosses another.
     void projectRemaining() {
         buildAdjacency();
         fitGrid();
