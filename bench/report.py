@@ -650,10 +650,11 @@ def main():
     md.append("## Not measured\n")
     md.append(not_measured(a.mode, memory, frame_rows, os.path.exists(ana)) + "\n")
 
-    # ---- 8. Tetrahedral meshes and 9. crack-free reconstruction: written by hand from
-    # bench/tetmesh.py and bench/crack_free.py, which scripts/bench.sh does not run; kept as they
-    # are in the file being replaced.
-    md.extend(kept_sections(a.out, ("## 8. ", "## 9. ")))
+    # ---- 8. Tetrahedral meshes, 9. crack-free reconstruction and 10. ray casting with
+    # empty-space skipping: written by hand from bench/tetmesh.py, bench/crack_free.py and
+    # bench/rays.py, which scripts/bench.sh does not run; kept as they are in the file being
+    # replaced.
+    md.extend(kept_sections(a.out, ("## 8. ", "## 9. ", "## 10. ")))
 
     with open(a.out, "w") as f:
         f.write("\n".join(md))

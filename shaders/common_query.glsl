@@ -10,15 +10,15 @@
 #define ADF_VOLUMES 1
 #endif
 
-layout(std430, binding = 0) readonly buffer AdfCellTable0 { AdfCell adfCells0[]; };
-layout(std430, binding = 1) readonly buffer AdfOffsetTable0 { uint adfOffsets0[]; };
+layout(std430, binding = 0) restrict readonly buffer AdfCellTable0 { AdfCell adfCells0[]; };
+layout(std430, binding = 1) restrict readonly buffer AdfOffsetTable0 { uint adfOffsets0[]; };
 layout(binding = 0) uniform sampler3D adfVoxels0;
 #if !defined(ADF_EFFECT_CELL_NORMALS)
 layout(binding = 1) uniform sampler3D adfNormals0;
 #endif
 #if ADF_VOLUMES > 1
-layout(std430, binding = 2) readonly buffer AdfCellTable1 { AdfCell adfCells1[]; };
-layout(std430, binding = 3) readonly buffer AdfOffsetTable1 { uint adfOffsets1[]; };
+layout(std430, binding = 2) restrict readonly buffer AdfCellTable1 { AdfCell adfCells1[]; };
+layout(std430, binding = 3) restrict readonly buffer AdfOffsetTable1 { uint adfOffsets1[]; };
 layout(binding = 2) uniform sampler3D adfVoxels1;
 #if !defined(ADF_EFFECT_CELL_NORMALS)
 layout(binding = 3) uniform sampler3D adfNormals1;

@@ -76,7 +76,7 @@ vec3 adf_volumeNormal(int v, AdfLocated c, float size) {
 #if !defined(ADF_EFFECT_MORPH)
 // The walk's empty-level table (src/render/empty_space.h): per slot of the cell table, one byte,
 // four to a word: the coarsest level whose ancestor cube is certified empty, or ADF_NO_SKIP.
-layout(std430, binding = 4) readonly buffer AdfEmptyLevels { uint adfEmptyLevels[]; };
+layout(std430, binding = 4) restrict readonly buffer AdfEmptyLevels { uint adfEmptyLevels[]; };
 
 /// The empty level of slot @p slot (ADF_NO_SKIP for the root, which has no slot).
 uint adf_emptyLevel(uint slot) {

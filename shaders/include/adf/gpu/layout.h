@@ -291,7 +291,7 @@ ADF_FN uint adf_descend(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_IN
         if (slot != ADF_ROOT_SLOT) {
             uint shift = ADF_MAX_LEVEL - uint(level);
             uint octant = adf_octant(fx >> shift, fy >> shift, fz >> shift);
-            if ((adf_childFlags(adf_cellAt(v, slot).flags, octant) & ADF_CELL_LEAF) != 0u) break;
+            if (((adf_cellAt(v, slot).flags >> (ADF_CHILD_LEAF_SHIFT + octant)) & 1u) != 0u) break;
         }
         uint child = 0u;
         ++probes;
