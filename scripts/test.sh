@@ -36,7 +36,7 @@ supp=$root/tests/fuzz
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:exitcode=86:suppressions=$supp/ubsan.supp \
     ASAN_OPTIONS=detect_leaks=1:exitcode=86 LSAN_OPTIONS=suppressions=$supp/lsan.supp \
     ctest --test-dir "$asan" --output-on-failure -j "$(nproc)" --timeout 900 \
-    -R 'AdfFile|AdfFormat|ContentDigest|PerfectHash|VoxelBlocks|PackedQuery|BuildOptionsCheck|BuildDeep|BuildCapped|CrackFreeLattice|CrackFreeDeterminism|CrackFree.*sphere|MeshIo|FuzzRegression|CpuTracer|CpuMorph|Scene|^cli\.'
+    -R 'AdfFile|AdfFormat|ContentDigest|Layout|PerfectHash|VoxelBlocks|PackedQuery|BuildOptionsCheck|BuildDeep|BuildCapped|CrackFreeLattice|CrackFreeDeterminism|CrackFree.*sphere|MeshIo|FuzzRegression|CpuTracer|CpuMorph|EmptySpace|Scene|^cli\.'
 
 # Fuzzing: every reader of untrusted bytes (.adf, OFF/OBJ/STL/PLY, scenes, .vdb files) under
 # libFuzzer + ASan + UBSan for ADF_FUZZ_SECONDS (15) each on a copy of its seed corpus, built with

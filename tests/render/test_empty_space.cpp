@@ -13,8 +13,8 @@
 
 #include <gtest/gtest.h>
 
-#include <map>
 #include <random>
+#include <set>
 #include <tuple>
 
 using namespace adf;
@@ -31,14 +31,21 @@ std::vector<double> valuesOf(const ValueRange& range) {
     return {0.0, range.min + 0.25 * (range.max - range.min), 0.1 * range.max, range.min + 1e-6};
 }
 
-TEST(EmptySpace, SublevelBoxHoldsEveryPointAtOrBelowItsValue) {
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
+/// Calls @p check(shape, adf, range, query, v) for every test shape and value.
+template <typename Check> void forEachShapeAndValue(Check check) {
     for (const Shape shape : kShapes) {
         const Adf& adf = test::testAdf(shape);
         const ValueRange range = voxelRange(adf);
         Query query(adf);
-        for (const double v : valuesOf(range)) {
+        for (const double v : valuesOf(range)) check(shape, adf, range, query, v);
+    }
+}
+
+TEST(EmptySpace, SublevelBoxHoldsEveryPointAtOrBelowItsValue) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    forEachShapeAndValue(
+        [&](Shape shape, const Adf& adf, const ValueRange& range, Query& query, double v) {
             const Box box = range.sublevel.at(v);
             std::size_t below = 0;
             for (int i = 0; i < 100000; ++i) {
@@ -48,42 +55,36 @@ TEST(EmptySpace, SublevelBoxHoldsEveryPointAtOrBelowItsValue) {
                 ASSERT_TRUE(box.contains(p)) << "value " << v << " at (" << p.x << ", " << p.y
                                              << ", " << p.z << ") is outside its sublevel box";
             }
-            if (v == 0.0) {
-                EXPECT_GT(below, 0u);
-                // it is worth having: the surface's box is well inside the root cube (0.15-0.54
-                // of its volume for these shapes)
-                const Vec3 side = box.size();
-                std::printf("  shape %d: the isovalue's box is %.3f of the cube\n", int(shape),
-                            side.x * side.y * side.z);
-                EXPECT_LT(side.x * side.y * side.z, 0.75) << "shape " << int(shape);
-            }
-        }
-        EXPECT_TRUE(range.sublevel.at(range.min - 1.0).isEmpty());
-    }
+            if (v != 0.0) return;
+            EXPECT_GT(below, 0u);
+            // it is worth having: the surface's box is well inside the root cube (0.15-0.54 of its
+            // volume for these shapes)
+            const Vec3 side = box.size();
+            std::printf("  shape %d: the isovalue's box is %.3f of the cube\n", int(shape),
+                        side.x * side.y * side.z);
+            EXPECT_LT(side.x * side.y * side.z, 0.75) << "shape " << int(shape);
+            EXPECT_TRUE(range.sublevel.at(range.min - 1.0).isEmpty());
+        });
 }
 
 TEST(EmptySpace, SkippedCubesHoldNoPointAtOrBelowTheIsovalue) {
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    for (const Shape shape : kShapes) {
-        const Adf& adf = test::testAdf(shape);
-        const ValueRange range = voxelRange(adf);
-        Query query(adf);
-        for (const double iso : valuesOf(range)) {
+    forEachShapeAndValue(
+        [&](Shape shape, const Adf& adf, const ValueRange& range, Query& query, double iso) {
             const std::vector<std::uint8_t> levels = emptyLevels(range.subtrees, iso);
             ASSERT_EQ(levels.size(), adf.cells.size());
             // every distinct cube the table names, densely sampled
-            std::map<std::tuple<int, std::uint32_t, std::uint32_t, std::uint32_t>, int> cubes;
+            std::set<std::tuple<int, std::uint32_t, std::uint32_t, std::uint32_t>> cubes;
             for (const PackedCell& c : adf.decodeCells()) {
                 if (c.slot == ADF_ROOT_SLOT || levels[c.slot] == ADF_NO_SKIP) continue;
                 const int l = levels[c.slot];
                 ASSERT_LT(l, c.level);
                 const std::uint32_t shift = std::uint32_t(c.level - l);
-                cubes[{l, c.coord[0] >> shift, c.coord[1] >> shift, c.coord[2] >> shift}] = 0;
+                cubes.insert({l, c.coord[0] >> shift, c.coord[1] >> shift, c.coord[2] >> shift});
             }
             if (iso == 0.0) EXPECT_GT(cubes.size(), 0u) << "shape " << int(shape);
-            for (const auto& [cube, unused] : cubes) {
-                const auto [l, x, y, z] = cube;
+            for (const auto& [l, x, y, z] : cubes) {
                 const double side = 1.0 / double(1u << l);
                 for (int i = 0; i < 200; ++i) {
                     const Vec3 p((x + u(rng)) * side, (y + u(rng)) * side, (z + u(rng)) * side);
@@ -91,8 +92,7 @@ TEST(EmptySpace, SkippedCubesHoldNoPointAtOrBelowTheIsovalue) {
                         << "a skipped level-" << l << " cube holds a point at or below " << iso;
                 }
             }
-        }
-    }
+        });
 }
 
 TEST(EmptySpace, SkippingChangesNoHitAndVisitsFewerCells) {
