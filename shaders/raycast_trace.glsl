@@ -1,9 +1,11 @@
 // shaders/raycast_trace.glsl: the ray caster's per-pixel work (Bastos & Celes 2008, section 4 and
 // the appendix). One call per pixel (raycast.frag: a fragment of a full-screen triangle;
-// raycast.comp: a compute invocation): the ray enters the ADF's root cube and walks it cell by
-// cell; each cell search resumes from the last level (the paper's coherence), and each cell is
-// decided by ray_cell.h (whose opening comment proves the steps safe): left in one step when its
-// Lipschitz bound certifies it empty, else the first root of its cubic along the ray is the hit.
+// raycast.comp: a compute invocation): the ray enters the isovalue's sublevel box (uBoxMin,
+// uBoxMax; outside it every cell is certified empty) and walks it cell by cell; each cell search
+// resumes from the last cell (the paper's coherence), a cell under an empty ancestor leaves the
+// ancestor's cube in one step (adfEmptyLevels), and any other cell is decided by ray_cell.h
+// (whose opening comment proves the steps safe): left in one step when its corners or Lipschitz
+// bound certify it empty, else the first root of its cubic along the ray is the hit.
 // Hits lie on the reconstruction's zero set (minus the isovalue); a ray that leaves the cube or
 // spends the iteration cap (cells visited) is discarded. src/render/cpu_tracer.cpp is the same
 // walk on the CPU with the same per-cell arithmetic. Morph frames (two octrees) sphere-trace the

@@ -1,10 +1,11 @@
 // The CPU ray caster, the twin of shaders/raycast_trace.glsl on the same packed arrays through
 // adf::Query (the core's mirror of the shader's cell search; Bastos & Celes 2008, sections 3.4 and
-// 4). A frame walks each ray cell by cell from its entry into the root cube: the cell search
-// resumes from the level of the last query (the paper's coherence), and each cell is decided by
-// the arithmetic of shaders/include/adf/gpu/ray_cell.h, whose opening comment proves the steps
-// safe: a cell whose Lipschitz bound certifies it empty is left in one step, any other has the
-// first root of its cubic found exactly. Hits lie on the reconstruction's zero set, not a
+// 4). A frame walks each ray cell by cell through the isovalue's sublevel box (empty_space.h;
+// outside it every cell is certified empty): the cell search resumes from the last cell (the
+// paper's coherence), a cell under an empty ancestor leaves that ancestor's cube in one step, and
+// any other cell is decided by the arithmetic of shaders/include/adf/gpu/ray_cell.h, whose
+// opening comment proves the steps safe: a cell whose corners or Lipschitz bound certify it empty
+// is left in one step, any other has the first root of its cubic found exactly. Hits lie on the reconstruction's zero set, not a
 // tolerance in front of it. The arithmetic is float by default (the shader's) or double (the
 // reference the tests compare with). Morph frames (two octrees) still sphere-trace the
 // interpolated distance (paper section 5), with the hit bisected onto its zero set; see
