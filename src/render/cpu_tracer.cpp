@@ -5,12 +5,12 @@
 // paper's coherence), a cell under an empty ancestor leaves that ancestor's cube in one step, and
 // any other cell is decided by the arithmetic of shaders/include/adf/gpu/ray_cell.h, whose
 // opening comment proves the steps safe: a cell whose corners or Lipschitz bound certify it empty
-// is left in one step, any other has the first root of its cubic found exactly. Hits lie on the reconstruction's zero set, not a
-// tolerance in front of it. The arithmetic is float by default (the shader's) or double (the
-// reference the tests compare with). Morph frames (two octrees) still sphere-trace the
-// interpolated distance (paper section 5), with the hit bisected onto its zero set; see
-// traceMorph. The shading is
-// shared with the shader through shaders/include/adf/gpu/shading.h.
+// is left in one step, any other has the first root of its cubic found exactly. Hits lie on the
+// reconstruction's zero set, not a tolerance in front of it. The arithmetic is float by default
+// (the shader's) or double (the reference the tests compare with). Morph frames (two octrees) still
+// sphere-trace the interpolated distance (paper section 5), with the hit bisected onto its zero
+// set; see traceMorph. The shading is shared with the shader through
+// shaders/include/adf/gpu/shading.h.
 
 #include "cpu_tracer.h"
 
