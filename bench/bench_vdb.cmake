@@ -112,4 +112,16 @@ if(ADF_BUILD_TESTS AND TARGET adf::render)
             done
             head -1 '${gpu_out}/gpu.csv' | grep -q '^gl_renderer,gl_vendor,gl_version,input,'")
     set_tests_properties(bench_gpu_quick PROPERTIES LABELS gl TIMEOUT 120)
+
+    # bench/rays.py likewise (knot1 at 32 voxels, 32x32 frames, one run each): the table must
+    # have both views' rows with every method and the summary line.
+    set(rays_out ${CMAKE_CURRENT_BINARY_DIR}/rays_quick.md)
+    add_test(NAME bench_rays_quick
+        COMMAND bash -c "set -e
+            rm -f '${rays_out}'
+            /usr/bin/python3 '${PROJECT_SOURCE_DIR}/bench/rays.py' --bench '$<TARGET_FILE:adf_bench_vdb>' --meshes '${CMAKE_BINARY_DIR}/data/meshes' --names knot1 --res 32 --frame 32 --repeat 1 --out '${rays_out}' >/dev/null
+            for s in '| knot1@32 | front |' '| knot1@32 | iso |' 'CPU tracer: **' '; GL: **'; do
+                grep -qF \"$s\" '${rays_out}' || { echo \"rays_quick.md lacks: $s\"; exit 1; }
+            done")
+    set_tests_properties(bench_rays_quick PROPERTIES LABELS gl TIMEOUT 120)
 endif()

@@ -7,7 +7,10 @@ the least disturbed run). Writes a markdown table to --out (docs/bench/rays.md; 
 section 10 shows it).
 
     bench/rays.py --bench build/bench/adf_bench_vdb --meshes build/data/meshes \\
-        [--res 256] [--frame 512] [--repeat 5] [--no-gl]
+        [--names armadillo,fandisk,knot1,ChineseDragon-10kv] [--res 256] [--frame 512] \\
+        [--repeat 5] [--no-gl]
+
+The CTest test bench_rays_quick runs it on knot1 at 32 voxels, 32x32, so that it cannot rot.
 """
 
 import argparse
@@ -58,6 +61,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bench", default="build/bench/adf_bench_vdb")
     ap.add_argument("--meshes", default="build/data/meshes")
+    ap.add_argument("--names", default=",".join(MESHES), help="meshes of --meshes, comma-separated")
     ap.add_argument("--res", type=int, default=256)
     ap.add_argument("--frame", type=int, default=512)
     ap.add_argument("--threads", type=int, default=2)
@@ -76,7 +80,7 @@ def main():
     lines += [head, "|" + "|".join(["---"] * (head.count("|") - 1)) + "|"]
     cpu_vdb, cpu_nano, gl_dense = [], [], []
     with tempfile.TemporaryDirectory() as tmp:
-        for m in MESHES:
+        for m in a.names.split(","):
             mesh = os.path.join(a.meshes, m + ".off")
             if not os.path.exists(mesh):
                 print(f"rays.py: {mesh} is missing; skipped")
@@ -102,12 +106,15 @@ def main():
                         row += " – | – | – |"
                 lines.append(row)
     elapsed = time.monotonic() - start
+    if not cpu_vdb:
+        raise SystemExit("rays.py: no frame was measured")
 
     def span(v):
         return f"{min(v):.2f}–{max(v):.2f}×" if v else "–"
 
-    md = [f"Produced by `bench/rays.py --res {a.res} --frame {a.frame} --threads {a.threads} "
-          f"--repeat {a.repeat}{'' if a.gl else ' --no-gl'}` in {elapsed / 60:.1f} minutes "
+    names = "" if a.names == ",".join(MESHES) else f" --names {a.names}"
+    md = [f"Produced by `bench/rays.py{names} --res {a.res} --frame {a.frame} --threads "
+          f"{a.threads} --repeat {a.repeat}{'' if a.gl else ' --no-gl'}` in {elapsed / 60:.1f} minutes "
           f"({datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')}, "
           f"{platform.node()}, {os.cpu_count()} logical cores). Frames of {a.frame}² primary "
           f"rays, the fastest of {a.repeat} runs of each; *adf vs X* = X's time / adf's time "
