@@ -96,7 +96,7 @@ Vec3 hitNormal(Query& query, const Adf& adf, const Vec3& u, bool cellNormals, co
 /// left and move u across the exit face so that the next search finds the neighbour beyond it.
 template <typename R>
 RayHit walkCells(Query& query, const TraceSetup& s, const std::uint8_t* emptyLevels,
-                 const Vec3& origin, const Vec3& direction) {
+                 Query::Resume* entry, const Vec3& origin, const Vec3& direction) {
     using V = glm::vec<3, R>;
     RayHit r;
     double tNear = 0.0, tFar = 0.0;
@@ -110,7 +110,9 @@ RayHit walkCells(Query& query, const TraceSetup& s, const std::uint8_t* emptyLev
         r.iterations = it + 1;
         const std::uint32_t fixed[3] = {detail::toFixed(double(u.x)), detail::toFixed(double(u.y)),
                                         detail::toFixed(double(u.z))};
+        if (it == 0 && entry) query.resumeFrom(*entry); // the last ray's first cell
         const Query::Cell cell = query.find(fixed);
+        if (it == 0 && entry) *entry = query.resume();
         // the cube left in this step: the cell, or its empty ancestor
         int level = cell.level;
         std::uint32_t coord[3] = {cell.coord[0], cell.coord[1], cell.coord[2]};
@@ -222,13 +224,13 @@ RayHit traceMorph(Query& query, Query& queryB, const Adf& adf, const Adf& adfB, 
 }
 
 RayHit traceWith(Query& query, Query* queryB, const Adf& adf, const Adf* adfB, const TraceSetup& s,
-                 const std::uint8_t* emptyLevels, TracePrecision precision, const Vec3& origin,
-                 const Vec3& direction) {
+                 const std::uint8_t* emptyLevels, Query::Resume* entry, TracePrecision precision,
+                 const Vec3& origin, const Vec3& direction) {
     if ((s.effects & kEffectMorph) && queryB && adfB)
         return traceMorph(query, *queryB, adf, *adfB, s, origin, direction);
     RayHit r = precision == TracePrecision::Float
-                   ? walkCells<float>(query, s, emptyLevels, origin, direction)
-                   : walkCells<double>(query, s, emptyLevels, origin, direction);
+                   ? walkCells<float>(query, s, emptyLevels, entry, origin, direction)
+                   : walkCells<double>(query, s, emptyLevels, entry, origin, direction);
     if (r.hit)
         r.normal = hitNormal(query, adf, r.point, (s.effects & kEffectCellNormals) != 0, direction);
     return r;
@@ -292,12 +294,12 @@ RayHit CpuTracer::trace(const TraceSetup& setup, const Vec3& origin, const Vec3&
     if (mMorph.adf) {
         Query queryB(*mMorph.adf, cap);
         queryB.setCoherent(mCoherent);
-        return traceWith(query, &queryB, *mAdf, mMorph.adf, setup, nullptr, mPrecision, origin,
-                         direction);
+        return traceWith(query, &queryB, *mAdf, mMorph.adf, setup, nullptr, nullptr, mPrecision,
+                         origin, direction);
     }
     const auto empty = emptyLevelsFor(setup);
     return traceWith(query, nullptr, *mAdf, nullptr, mSkipEmptySpace ? setup : inCube(setup),
-                     empty ? empty->data() : nullptr, mPrecision, origin, direction);
+                     empty ? empty->data() : nullptr, nullptr, mPrecision, origin, direction);
 }
 
 std::shared_ptr<const std::vector<std::uint8_t>>
@@ -325,6 +327,7 @@ Image CpuTracer::render(const Camera& camera, const RenderSettings& settings, in
         const int cap = (s.effects & kEffectLod) ? s.maxLevel : -1;
         Query query(*mAdf, cap);
         query.setCoherent(mCoherent);
+        Query::Resume entry; // each ray's first search resumes from the last ray's first cell
         std::unique_ptr<Query> queryB;
         if (mMorph.adf) {
             queryB = std::make_unique<Query>(*mMorph.adf, cap);
@@ -334,7 +337,7 @@ Image CpuTracer::render(const Camera& camera, const RenderSettings& settings, in
             for (int x = 0; x < width; ++x) {
                 const Vec3 dir = glm::normalize(s.pixelDirection(x, y));
                 const RayHit r = traceWith(query, queryB.get(), *mAdf, mMorph.adf, s, emptyLevels,
-                                           mPrecision, s.eye, dir);
+                                           &entry, mPrecision, s.eye, dir);
                 const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
                 image.iterations[i] = r.iterations;
                 glm::vec3 rgb(0.f);

@@ -41,6 +41,16 @@ public:
     [[nodiscard]] Vec3 normal(const Vec3& p);
 
     [[nodiscard]] int lastLevel() const { return mLevel; }
+    /// Where the next search resumes (the last cell's level and its parent's slot); a ray caster
+    /// keeps the one of a ray's first cell for the next ray's, which enters nearby.
+    struct Resume {
+        int level = -1; ///< -1: none yet
+        std::uint32_t slot = ADF_ROOT_SLOT;
+    };
+    [[nodiscard]] Resume resume() const { return {mLevel, mSlot}; }
+    void resumeFrom(const Resume& r) {
+        if (r.level >= 0) mLevel = r.level, mSlot = r.slot;
+    }
     /// Hash probes made so far (for measuring coherence).
     [[nodiscard]] std::uint64_t probes() const { return mProbes; }
     /// Start every query from level 1 like the naive search (false) or from the last level.
