@@ -82,6 +82,10 @@ GpuAdf::GpuAdf(const Adf& adf) {
     mCellCount = std::uint32_t(adf.cells.size());
     mOffsetCount = std::uint32_t(adf.offsets.size());
     mBlockDim = adf.blockDim;
+    const gpu::AdfHashView view = adf.hashView();
+    mCellDiv = view.cellDiv;
+    mOffsetDiv = view.offsetDiv;
+    mBlocks = gpu::BlockGrid(adf.blockDim.data());
     mBytes = adf.totalBytes();
     try {
         checkGl("GpuAdf: uploading the ADF");
@@ -119,17 +123,16 @@ std::vector<std::string> GpuAdf::bind(GLuint program, int volume, Effects effect
     setUniform(program, u + "seed1", mSeed1);
     setUniform(program, u + "cellCount", mCellCount);
     setUniform(program, u + "offsetCount", mOffsetCount);
-    const auto setDivisor = [&](const std::string& name, std::uint32_t d) {
-        const gpu::AdfDivisor q = gpu::adf_divisor(d ? d : 1u);
+    const auto setDivisor = [&](const std::string& name, const gpu::AdfDivisor& q) {
         setUniform(program, u + name + ".d", q.d);
         setUniform(program, u + name + ".magic", q.magic);
         setUniform(program, u + name + ".shift1", q.shift1);
         setUniform(program, u + name + ".shift2", q.shift2);
     };
-    setDivisor("cellDiv", mCellCount);
-    setDivisor("offsetDiv", mOffsetCount);
-    setDivisor("blockDivX", mBlockDim[0]);
-    setDivisor("blockDivY", mBlockDim[1]);
+    setDivisor("cellDiv", mCellDiv);
+    setDivisor("offsetDiv", mOffsetDiv);
+    setDivisor("blockDivX", mBlocks.x);
+    setDivisor("blockDivY", mBlocks.y);
     GLint loc = glGetUniformLocation(program, (u + "blockDim").c_str());
     if (loc >= 0) glProgramUniform3ui(program, loc, mBlockDim[0], mBlockDim[1], mBlockDim[2]);
     loc = glGetUniformLocation(program, (u + "invTexDim").c_str());
