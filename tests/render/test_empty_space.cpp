@@ -83,7 +83,9 @@ TEST(EmptySpace, SkippedCubesHoldNoPointAtOrBelowTheIsovalue) {
                 const std::uint32_t shift = std::uint32_t(c.level - l);
                 cubes.insert({l, c.coord[0] >> shift, c.coord[1] >> shift, c.coord[2] >> shift});
             }
-            if (iso == 0.0) EXPECT_GT(cubes.size(), 0u) << "shape " << int(shape);
+            if (iso == 0.0) {
+                EXPECT_GT(cubes.size(), 0u) << "shape " << int(shape);
+            }
             for (const auto& [l, x, y, z] : cubes) {
                 const double side = 1.0 / double(1u << l);
                 for (int i = 0; i < 200; ++i) {
@@ -109,7 +111,9 @@ TEST(EmptySpace, SkippingChangesNoHitAndVisitsFewerCells) {
             double cellsA = 0.0, cellsB = 0.0;
             for (std::size_t i = 0; i < a.pixelCount(); ++i) {
                 ASSERT_EQ(a.isHit(i), b.isHit(i)) << "pixel " << i;
-                if (a.isHit(i)) EXPECT_NEAR(a.depth[i], b.depth[i], 1e-5 * adf.frame.size);
+                if (a.isHit(i)) {
+                    EXPECT_NEAR(a.depth[i], b.depth[i], 1e-5 * adf.frame.size);
+                }
                 cellsA += a.iterations[i];
                 cellsB += b.iterations[i];
             }
