@@ -218,6 +218,10 @@ struct RayJob {
     render::TraceSetup setup;
     Vec3 eyeWorld{0.0};
     std::map<std::string, TraceFrame> frames; ///< one untimed frame per method, for the hit masks
+    // each method's output, which its frames write again (made before timing, as for a renderer
+    // that draws one frame after another): the project's tracer's image, the peers' hits
+    render::Image image;
+    std::map<std::string, TraceFrame> out;
 
     [[nodiscard]] Vec3 dir(int x, int y) const {
         return glm::normalize(setup.pixelDirection(x, y));
@@ -226,8 +230,8 @@ struct RayJob {
 
 std::vector<std::unique_ptr<RayJob>> gRayJobs;
 
-TraceFrame adfTrace(RayJob& j, int w, bool coherent) {
-    const render::Image img = (coherent ? j.tracer : j.naiveTracer)->render(j.camera, {}, w, w);
+/// The hit mask and depths of a frame of the project's tracer (untimed).
+TraceFrame hitsOf(const render::Image& img) {
     TraceFrame f;
     f.hit.resize(img.pixelCount());
     f.t.resize(img.pixelCount());
@@ -238,20 +242,20 @@ TraceFrame adfTrace(RayJob& j, int w, bool coherent) {
     return f;
 }
 
-TraceFrame adfFrame(RayJob& j, int w) {
-    return adfTrace(j, w, true);
+// A frame of each method, into its output of the last frame (every pixel written): the project's
+// tracer into RayJob::image (every AOV, the colour shaded), the peers into @p out (hit and depth).
+// Making the outputs is not timed: for none of them.
+void adfFrame(RayJob& j, int w, TraceFrame&) {
+    j.tracer->render(j.camera, {}, w, w, j.image);
 }
 
-TraceFrame adfNaiveFrame(RayJob& j, int w) {
-    return adfTrace(j, w, false);
+void adfNaiveFrame(RayJob& j, int w, TraceFrame&) {
+    j.naiveTracer->render(j.camera, {}, w, w, j.image);
 }
 
-TraceFrame vdbFrame(RayJob& j, int w) {
+void vdbFrame(RayJob& j, int w, TraceFrame& f) {
     using Ray = openvdb::math::Ray<double>;
     const auto& proto = *j.lsri;
-    TraceFrame f;
-    f.hit.assign(std::size_t(w) * std::size_t(w), 0);
-    f.t.assign(f.hit.size(), 0.f);
     parallelChunks(std::size_t(w), 1, [&](std::size_t b, std::size_t e) {
         auto lsri = proto; // not thread-safe: one copy per task
         const openvdb::Vec3d eye(j.eyeWorld.x, j.eyeWorld.y, j.eyeWorld.z);
@@ -262,19 +266,17 @@ TraceFrame vdbFrame(RayJob& j, int w) {
                 openvdb::Vec3d xyz, n;
                 double t = 0;
                 const std::size_t i = y * std::size_t(w) + std::size_t(x);
-                if (lsri.intersectsWS(ray, xyz, n, t)) f.hit[i] = 1, f.t[i] = float(t);
+                const bool hit = lsri.intersectsWS(ray, xyz, n, t);
+                f.hit[i] = hit;
+                f.t[i] = hit ? float(t) : 0.f;
             }
     });
-    return f;
 }
 
-TraceFrame nanoFrame(RayJob& j, int w) {
+void nanoFrame(RayJob& j, int w, TraceFrame& f) {
     using Ray = nanovdb::Ray<float>;
     const nanovdb::FloatGrid& grid = nanoGrid(j.s->nanoBand);
     const float vs = float(grid.voxelSize()[0]);
-    TraceFrame f;
-    f.hit.assign(std::size_t(w) * std::size_t(w), 0);
-    f.t.assign(f.hit.size(), 0.f);
     parallelChunks(std::size_t(w), 1, [&](std::size_t b, std::size_t e) {
         auto acc = grid.getAccessor();
         const nanovdb::Vec3f eye(float(j.eyeWorld.x), float(j.eyeWorld.y), float(j.eyeWorld.z));
@@ -286,6 +288,8 @@ TraceFrame nanoFrame(RayJob& j, int w) {
                 nanovdb::Coord ijk;
                 float v = 0, t = 0;
                 const std::size_t i = y * std::size_t(w) + std::size_t(x);
+                f.hit[i] = 0;
+                f.t[i] = 0.f;
                 if (nanovdb::ZeroCrossing(iRay, acc, ijk, v, t)) {
                     // shading normal by central differences, as a renderer would
                     const float gx =
@@ -299,15 +303,18 @@ TraceFrame nanoFrame(RayJob& j, int w) {
                 }
             }
     });
-    return f;
 }
 
-using FrameFn = TraceFrame (*)(RayJob&, int);
+using FrameFn = void (*)(RayJob&, int, TraceFrame&);
 
 void rayBenchmark(benchmark::State& state, RayJob* j, const std::string method, FrameFn fn, int w,
                   int threads) {
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-    for (auto _ : state) benchmark::DoNotOptimize(fn(*j, w));
+    TraceFrame& out = j->out.at(method);
+    for (auto _ : state) {
+        fn(*j, w, out);
+        benchmark::ClobberMemory();
+    }
     const TraceFrame& f = j->frames.at(method);
     const TraceFrame& ref = j->frames.at("adf-cpu");
     std::uint64_t hits = 0, agree = 0, both = 0;
@@ -578,12 +585,19 @@ void registerInput(const Options& o, const std::string& mesh, int res) {
             const struct {
                 const char* name;
                 FrameFn fn;
-            } tracers[] = {{"adf-cpu", adfFrame},
-                           {"adf-cpu-naive", adfNaiveFrame},
-                           {"openvdb-lsri", vdbFrame},
-                           {"nanovdb-zc", nanoFrame}};
+                bool isAdf;
+            } tracers[] = {{"adf-cpu", adfFrame, true},
+                           {"adf-cpu-naive", adfNaiveFrame, true},
+                           {"openvdb-lsri", vdbFrame, false},
+                           {"nanovdb-zc", nanoFrame, false}};
             if (!o.glOnly)
-                for (const auto& tr : tracers) j->frames[tr.name] = tr.fn(*j, o.frame);
+                for (const auto& tr : tracers) {
+                    TraceFrame& out = j->out[tr.name];
+                    out.hit.resize(std::size_t(o.frame) * std::size_t(o.frame));
+                    out.t.resize(out.hit.size());
+                    tr.fn(*j, o.frame, out);
+                    j->frames[tr.name] = tr.isAdf ? hitsOf(j->image) : out;
+                }
             RayJob* jp = j.get();
             for (int t : o.glOnly ? std::vector<int>{} : o.threads)
                 for (const auto& tr : tracers) {

@@ -2,8 +2,9 @@
 """Ray casting speed side by side (issue 13): the CPU tracer against OpenVDB's
 LevelSetRayIntersector and NanoVDB's ZeroCrossing, and the GL ray caster against the dense 3D
 texture, on the same rays, for each bench mesh and view, from `adf_bench_vdb` (BM_Rays, BM_Frame).
-Each frame is timed --repeat times and the fastest is kept (the machines are shared: the minimum is
-the least disturbed run). Writes a markdown table to --out (docs/bench/rays.md; docs/BENCHMARKS.md
+Each frame is timed --repeat times, the repetitions of all methods interleaved in random order (so
+that a burst of load elsewhere falls on all of them alike), and the fastest is kept (the machines
+are shared: the minimum is the least disturbed run). Writes a markdown table to --out (docs/bench/rays.md; docs/BENCHMARKS.md
 section 10 shows it).
 
     bench/rays.py --bench build/bench/adf_bench_vdb --meshes build/data/meshes \\
@@ -35,6 +36,7 @@ def run(bench, mesh, a, out):
     cmd = [bench, "--mesh", mesh, "--res", str(a.res), "--frame", str(a.frame), "--threads",
            str(a.threads), "--views", a.views, "--points", "1000", "--sets", "path",
            "--benchmark_filter=" + filt, f"--benchmark_repetitions={a.repeat}",
+           "--benchmark_enable_random_interleaving=true",
            "--benchmark_out=" + out, "--benchmark_out_format=json"]
     if a.gl:
         cmd.append("--gl")

@@ -117,6 +117,7 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
         uint skip = adf_emptyLevel(slot);
         cubeLevel = skip == ADF_NO_SKIP ? level : int(skip);
         float n = float(1u << uint(cubeLevel)); // cubes per unit side
+        float side = ldexp(1.0, -cubeLevel);     // 1 / n, exactly
         vec3 coord = vec3(f >> uint(int(ADF_MAX_LEVEL) - cubeLevel));
         // the ray in the cube is p + sigma d, sigma in cube sides
         vec3 p = clamp((o + t * d) * n - coord, vec3(0.0), vec3(1.0));
@@ -137,13 +138,13 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
                 if (br.a >= 0.0) break;
             }
         }
-        t += ldexp(sExit, -cubeLevel); // sExit / n, exactly
+        t += sExit * side; // sExit / n, exactly
         if (!(t < tFar)) break;
         // the next search point: the face neighbour's (ray_cell.h)
         u = o + t * d;
         bool inside = true;
         for (int a = 0; a < 3; ++a) {
-            u[a] = adf_nextSearch(u[a], coord[a], n, d[a], exits[a] <= sExit);
+            u[a] = adf_nextSearch(u[a], coord[a], side, d[a], exits[a] <= sExit);
             inside = inside && u[a] > 0.0 && u[a] < 1.0;
         }
         if (!inside) break; // left the root cube

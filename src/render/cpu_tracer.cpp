@@ -25,6 +25,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -87,6 +88,15 @@ Vec3 hitNormal(Query& query, const Adf& adf, const Vec3& u, bool cellNormals, co
     return len > 0.0 ? n / len : -dir;
 }
 
+/// 2^-level for every level (a table: a division on the walk's critical path costs more).
+template <typename R>
+constexpr auto kUnitSide = [] {
+    std::array<R, ADF_MAX_LEVEL + 1> side{};
+    R v = R(1);
+    for (auto& s : side) s = v, v *= R(0.5);
+    return side;
+}();
+
 /// The cell walk of ray_cell.h in scalar R (float: the shader's arithmetic; double: the
 /// reference), over the ray's part in the frame's box (the isovalue's sublevel box, outside which
 /// every cell is certified empty; TraceSetup::boxMin). One iteration per cell: locate the cell of
@@ -108,8 +118,8 @@ RayHit walkCells(Query& query, const TraceSetup& s, const std::uint8_t* emptyLev
     V u = o + t * d;
     for (int it = 0; it < s.maxIterations; ++it) {
         r.iterations = it + 1;
-        const std::uint32_t fixed[3] = {detail::toFixed(double(u.x)), detail::toFixed(double(u.y)),
-                                        detail::toFixed(double(u.z))};
+        const std::uint32_t fixed[3] = {detail::toFixed(u.x), detail::toFixed(u.y),
+                                        detail::toFixed(u.z)};
         if (it == 0 && entry) query.resumeFrom(*entry); // the last ray's first cell
         const Query::Cell cell = query.find(fixed);
         if (it == 0 && entry) *entry = query.resume();
@@ -123,7 +133,7 @@ RayHit walkCells(Query& query, const TraceSetup& s, const std::uint8_t* emptyLev
             level = int(skip);
         }
         const R n = R(std::uint32_t(1) << level); // cubes per unit side
-        const R side = R(1) / n;                  // exact: a power of two
+        const R side = kUnitSide<R>[level];       // 1 / n, exactly
         const V cube{R(coord[0]), R(coord[1]), R(coord[2])};
         const V p = glm::clamp((o + t * d) * n - cube, V(R(0)), V(R(1)));
         // The ray in the cube is p + sigma d, sigma in cube sides: the unit direction is also the
@@ -157,7 +167,7 @@ RayHit walkCells(Query& query, const TraceSetup& s, const std::uint8_t* emptyLev
         u = o + t * d;
         bool inside = true;
         for (int a = 0; a < 3; ++a) {
-            u[a] = gpu::adf_nextSearch(u[a], cube[a], n, d[a], exits[a] <= sExit);
+            u[a] = gpu::adf_nextSearch(u[a], cube[a], side, d[a], exits[a] <= sExit);
             inside = inside && u[a] > R(0) && u[a] < R(1);
         }
         if (!inside) break; // left the root cube
@@ -316,10 +326,16 @@ void CpuTracer::setMorph(const Adf& b, bool fitToA) {
 
 Image CpuTracer::render(const Camera& camera, const RenderSettings& settings, int width,
                         int height) const {
+    Image image;
+    render(camera, settings, width, height, image);
+    return image;
+}
+
+void CpuTracer::render(const Camera& camera, const RenderSettings& settings, int width, int height,
+                       Image& image) const {
     TraceSetup s = traceSetup(*mAdf, mRange, camera, settings, width, height, true, mMorph);
     if (!mSkipEmptySpace) s = inCube(s);
-    Image image;
-    image.resize(width, height);
+    image.reshape(width, height);
     const auto empty = emptyLevelsFor(s);
     const std::uint8_t* emptyLevels = empty ? empty->data() : nullptr;
     const glm::vec3 toLight(s.toLight);
@@ -342,13 +358,15 @@ Image CpuTracer::render(const Camera& camera, const RenderSettings& settings, in
                 image.iterations[i] = r.iterations;
                 glm::vec3 rgb(0.f);
                 float alpha = 0.f;
+                // a miss: depth +infinity, normal 0, level -1 (Image)
+                const glm::vec3 n = r.hit ? glm::vec3(r.normal) : glm::vec3(0.f);
+                image.depth[i] =
+                    r.hit ? float(r.tUnit * s.frameSize) : std::numeric_limits<float>::infinity();
+                image.normal[3 * i + 0] = n.x;
+                image.normal[3 * i + 1] = n.y;
+                image.normal[3 * i + 2] = n.z;
+                image.level[i] = r.hit ? r.level : -1;
                 if (r.hit) {
-                    const glm::vec3 n(r.normal);
-                    image.depth[i] = float(r.tUnit * s.frameSize);
-                    image.normal[3 * i + 0] = n.x;
-                    image.normal[3 * i + 1] = n.y;
-                    image.normal[3 * i + 2] = n.z;
-                    image.level[i] = r.level;
                     const glm::vec3 base = (s.effects & kEffectLevelColor)
                                                ? gpu::adf_levelColor(r.level)
                                                : gpu::adf_baseColor();
@@ -374,7 +392,6 @@ Image CpuTracer::render(const Camera& camera, const RenderSettings& settings, in
                         std::uint8_t(std::clamp(c[k], 0.f, 1.f) * 255.f + 0.5f);
             }
     });
-    return image;
 }
 
 } // namespace adf::render

@@ -43,6 +43,11 @@ public:
     /// Render a frame with every AOV. @throw InputError as traceSetup does
     [[nodiscard]] Image render(const Camera& camera, const RenderSettings& settings, int width,
                                int height) const;
+    /// The same into @p image, whose arrays are kept when they have the frame's size already (a
+    /// viewer's or a sequence's frames reuse them: no allocation, no page faults, no clearing).
+    /// Every AOV of every pixel is written.
+    void render(const Camera& camera, const RenderSettings& settings, int width, int height,
+                Image& image) const;
 
     /// Trace one ray of a prepared frame: from unit-cube @p origin along unit @p direction.
     [[nodiscard]] RayHit trace(const TraceSetup& setup, const Vec3& origin,

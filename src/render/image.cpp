@@ -24,6 +24,17 @@ void Image::resize(int w, int h) {
     iterations.assign(n, 0);
 }
 
+void Image::reshape(int w, int h) {
+    width = w;
+    height = h;
+    const std::size_t n = pixelCount();
+    rgba.resize(n * 4);
+    depth.resize(n);
+    normal.resize(n * 3);
+    level.resize(n);
+    iterations.resize(n);
+}
+
 void writePng(const std::vector<std::uint8_t>& rgba, int width, int height,
               const std::string& path) {
     if (width <= 0 || height <= 0 || rgba.size() != std::size_t(width) * std::size_t(height) * 4)

@@ -21,6 +21,9 @@ struct Image {
 
     /// Allocate every array for @p w x @p h pixels, cleared to the miss values.
     void resize(int w, int h);
+    /// Size every array for @p w x @p h pixels, keeping what is there (no allocation when the
+    /// size is already that): for a renderer that writes every pixel.
+    void reshape(int w, int h);
     [[nodiscard]] std::size_t pixelCount() const {
         return std::size_t(width) * std::size_t(height);
     }

@@ -40,11 +40,14 @@ inline Vec3 trilinearGradient(const double c[8], const Vec3& f) {
     return {gx, gy, gz};
 }
 
-/// Unit-cube point to fixed point, clamped into the cube.
-inline std::uint32_t toFixed(double u) {
-    const double s = std::floor(u * double(std::uint32_t(1) << kFixedBits));
-    if (!(s > 0.0)) return 0; // also catches NaN
-    return s >= double(kFixedMax) ? kFixedMax : std::uint32_t(s);
+/// Unit-cube point to fixed point (floor of u 2^kFixedBits), clamped into the cube; float or
+/// double. No floor is called: the scaling by a power of two is exact, floor(s) > 0 iff s >= 1,
+/// floor(s) >= kFixedMax iff s >= kFixedMax, and in between the conversion's truncation is the
+/// floor, so float and double agree on any float u.
+template <typename R> inline std::uint32_t toFixed(R u) {
+    const R s = u * R(std::uint32_t(1) << kFixedBits);
+    if (!(s >= R(1))) return 0; // also catches NaN
+    return s >= R(kFixedMax) ? kFixedMax : std::uint32_t(s);
 }
 
 /// Fraction of unit coordinate @p u inside the level-@p level cell of coordinate @p coord.

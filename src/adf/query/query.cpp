@@ -17,9 +17,30 @@
 namespace adf {
 
 Query::Query(const Adf& adf, int maxLevel)
-    : mAdf(&adf), mView(adf.hashView()), mGrid(adf.blockDim.data()),
+    : mAdf(&adf), mCache(std::make_unique<gpu::AdfProbeCache>()), mView(adf.hashView()),
+      mGrid(adf.blockDim.data()),
       mMaxLevel(maxLevel < 0 ? adf.depth : std::min(maxLevel, adf.depth)) {
+    mView.cache = mCache.get();
     mLevel = std::min(1, mMaxLevel);
+}
+
+Query::Query(const Query& other) : Query(*other.mAdf) {
+    *this = other;
+}
+
+Query& Query::operator=(const Query& other) {
+    if (this == &other) return *this;
+    mAdf = other.mAdf;
+    *mCache = *other.mCache;
+    mView = other.mView;
+    mView.cache = mCache.get();
+    mGrid = other.mGrid;
+    mMaxLevel = other.mMaxLevel;
+    mLevel = other.mLevel;
+    mSlot = other.mSlot;
+    mCoherent = other.mCoherent;
+    mProbes = other.mProbes;
+    return *this;
 }
 
 Query::Cell Query::locate(const Vec3& u) {
@@ -31,43 +52,11 @@ Query::Cell Query::locate(const Vec3& u) {
     return cell;
 }
 
-Query::Cell Query::find(const std::uint32_t f[3]) {
-    Cell cell;
-    int level = mLevel;
-    cell.slot = mSlot;
-    if (mCoherent) {
-        mProbes += gpu::adf_searchNear(mView, f[0], f[1], f[2], mMaxLevel, level, cell.slot);
-    } else {
-        level = std::min(1, mMaxLevel);
-        mProbes += gpu::adf_search(mView, f[0], f[1], f[2], mMaxLevel, level, cell.slot);
-    }
-    mLevel = level;
-    mSlot = cell.slot;
-    cell.level = level;
-    const int shift = detail::kFixedBits - level;
-    for (int a = 0; a < 3; ++a) cell.coord[a] = f[a] >> shift;
-    return cell;
-}
-
-Query::Texels Query::cornerTexels(const Cell& cell) const {
-    const auto level = std::uint32_t(cell.level);
-    const std::size_t s = gpu::adf_cornerStride(level);
-    const std::size_t base = mGrid.origin(mAdf->locatedBlock(cell.slot)) +
-                             gpu::adf_cornerOffset(level, cell.coord[0]) +
-                             gpu::adf_cornerOffset(level, cell.coord[1]) * mGrid.row +
-                             gpu::adf_cornerOffset(level, cell.coord[2]) * mGrid.slice;
-    const std::size_t step[3] = {s, s * mGrid.row, s * mGrid.slice};
-    Texels out;
-    for (int k = 0; k < 8; ++k)
-        out.index[k] = base + (k & 1 ? step[0] : 0) + (k & 2 ? step[1] : 0) + (k & 4 ? step[2] : 0);
-    return out;
-}
-
 double Query::distance(const Vec3& p) {
     const Cell cell = locate(mAdf->frame.toUnit(p));
     const Texels t = cornerTexels(cell);
     double c[8];
-    for (int k = 0; k < 8; ++k) c[k] = double(mAdf->voxels[t.index[k]]);
+    for (int k = 0; k < 8; ++k) c[k] = double(mAdf->voxels[t[k]]);
     return detail::trilinear(c, cell.local);
 }
 
@@ -75,7 +64,7 @@ Vec3 Query::gradient(const Vec3& p) {
     const Cell cell = locate(mAdf->frame.toUnit(p));
     const Texels t = cornerTexels(cell);
     double c[8];
-    for (int k = 0; k < 8; ++k) c[k] = double(mAdf->voxels[t.index[k]]);
+    for (int k = 0; k < 8; ++k) c[k] = double(mAdf->voxels[t[k]]);
     return detail::trilinearGradient(c, cell.local) / mAdf->frame.cellSize(cell.level);
 }
 
@@ -83,7 +72,7 @@ Vec3 Query::normal(const Vec3& p) {
     const Cell cell = locate(mAdf->frame.toUnit(p));
     const Texels t = cornerTexels(cell);
     Vec3 corner[8];
-    for (int k = 0; k < 8; ++k) corner[k] = unpackNormal(mAdf->normals[t.index[k]]);
+    for (int k = 0; k < 8; ++k) corner[k] = unpackNormal(mAdf->normals[t[k]]);
     Vec3 n(0.0);
     for (int a = 0; a < 3; ++a) {
         double c[8];
@@ -92,11 +81,6 @@ Vec3 Query::normal(const Vec3& p) {
     }
     const double len = glm::length(n);
     return len > 0 ? n / len : Vec3(0, 0, 1);
-}
-
-void Query::corners(const Cell& cell, float out[8]) const {
-    const Texels t = cornerTexels(cell);
-    for (int k = 0; k < 8; ++k) out[k] = mAdf->voxels[t.index[k]];
 }
 
 Vec3 Query::texelCoord(const Cell& cell) const {

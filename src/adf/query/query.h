@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 
 namespace adf {
 
@@ -11,11 +12,14 @@ namespace adf {
 /// cell containing p is found by the linear search with coherence (resume from the last query's
 /// cell: no probe for a leaf sibling of it, else from its level; layout.h's adf_searchNear), then
 /// its 8 corner voxels are interpolated trilinearly. Not thread-safe (it holds
-/// the coherence level): use one Query per thread.
+/// the coherence level and a cache of its last hash probes, gpu::AdfProbeCache): use one Query
+/// per thread.
 class Query {
 public:
     /// @param maxLevel  LOD cap: cells below this level are ignored (-1 = none)
     explicit Query(const Adf& adf, int maxLevel = -1);
+    Query(const Query& other);
+    Query& operator=(const Query& other);
 
     /// Located cell: the cell-table slot of its parent (ADF_ROOT_SLOT for the root), which holds
     /// its block and flags; its level and the point's position inside it.
@@ -67,15 +71,20 @@ public:
     void corners(const Cell& cell, float out[8]) const;
 
 private:
+    /// The texels of a cell's 8 corners: corner k (dx | dy << 1 | dz << 2) at operator[](k).
     struct Texels {
-        std::size_t index[8];
+        std::size_t base, dx, dy, dz;
+        std::size_t operator[](int k) const {
+            return base + (k & 1 ? dx : 0) + (k & 2 ? dy : 0) + (k & 4 ? dz : 0);
+        }
     };
     /// Texel index of each of the 8 corners of @p cell.
     [[nodiscard]] Texels cornerTexels(const Cell& cell) const;
 
     const Adf* mAdf;
-    gpu::AdfHashView mView; // the hash, with its moduli
-    gpu::BlockGrid mGrid;   // the voxel blocks' tiling, with its divisors
+    std::unique_ptr<gpu::AdfProbeCache> mCache; // the probes' answers (its own: not copied)
+    gpu::AdfHashView mView;                     // the hash, with its moduli and mCache
+    gpu::BlockGrid mGrid;                       // the voxel blocks' tiling, with its divisors
     int mMaxLevel;
     int mLevel = 1;                      // level of the last cell located
     std::uint32_t mSlot = ADF_ROOT_SLOT; // and its parent's slot
@@ -90,5 +99,41 @@ enum class QueryKind { Distance, Gradient, Normal };
 /// values to @p out, Gradient and Normal 3n. Non-finite points give NaN.
 void queryBatch(const Adf& adf, QueryKind kind, const double* points, std::size_t n, double* out,
                 int maxLevel = -1);
+
+// Inline, as find and corners below: the ray casters' walk calls them once a cell.
+inline Query::Texels Query::cornerTexels(const Cell& cell) const {
+    const auto level = std::uint32_t(cell.level);
+    const std::size_t s = gpu::adf_cornerStride(level);
+    const std::size_t base = mGrid.origin(mAdf->locatedBlock(cell.slot)) +
+                             gpu::adf_cornerOffset(level, cell.coord[0]) +
+                             gpu::adf_cornerOffset(level, cell.coord[1]) * mGrid.row +
+                             gpu::adf_cornerOffset(level, cell.coord[2]) * mGrid.slice;
+    return {base, s, s * mGrid.row, s * mGrid.slice};
+}
+
+inline void Query::corners(const Cell& cell, float out[8]) const {
+    const Texels t = cornerTexels(cell);
+    const float* voxels = mAdf->voxels.data();
+    for (int k = 0; k < 8; ++k) out[k] = voxels[t[k]];
+}
+
+inline Query::Cell Query::find(const std::uint32_t f[3]) {
+    int level = mLevel;
+    std::uint32_t slot = mSlot;
+    if (mCoherent) {
+        mProbes += gpu::adf_searchNear(mView, f[0], f[1], f[2], mMaxLevel, level, slot);
+    } else {
+        level = mMaxLevel < 1 ? mMaxLevel : 1;
+        mProbes += gpu::adf_search(mView, f[0], f[1], f[2], mMaxLevel, level, slot);
+    }
+    mLevel = level;
+    mSlot = slot;
+    Cell cell;
+    cell.slot = slot;
+    cell.level = level;
+    const int shift = int(ADF_MAX_LEVEL) - level;
+    for (int a = 0; a < 3; ++a) cell.coord[a] = f[a] >> shift;
+    return cell;
+}
 
 } // namespace adf

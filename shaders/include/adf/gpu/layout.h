@@ -234,12 +234,26 @@ inline std::size_t adf_cornerTexel(uint block, uint level, const uint* coord, ui
 #ifdef __cplusplus
 #define ADF_OUT(T) T&
 #define ADF_INOUT(T) T&
-/// The hash arrays of one packed ADF as the search reads them (adf::Adf holds them).
+/// The answers of the last probes of one CPU search (adf::Query owns one; the shaders have
+/// none): a probe is two hashes, two reductions and two dependent loads, and a frame's
+/// neighbouring rays probe the same cells, so that nine probes in ten are answered here (a 256-
+/// entry direct-mapped table). An entry holds a key and what adf_probe found for it: the slot and
+/// whether the key is there (bit 31 of keyHi, which a key never sets). Zeroed it holds nothing: a
+/// key's components hold their level's base bit, so keyLo is never 0.
+struct AdfProbeCache {
+    static const uint kSize = 256u;
+    uint keyLo[kSize], keyHi[kSize], slot[kSize];
+    static uint index(uint x, uint y, uint z) { return (x ^ (y * 7u) ^ (z * 13u)) & (kSize - 1u); }
+};
+
+/// The hash arrays of one packed ADF as the search reads them (adf::Adf holds them), and the
+/// probe cache of the search that reads them, if any.
 struct AdfHashView {
     const AdfCell* cells;
     const uint* offsets;
     uint cellCount, offsetCount, seed0, seed1;
     AdfDivisor cellDiv, offsetDiv; // by cellCount and offsetCount
+    AdfProbeCache* cache = nullptr;
 };
 #define ADF_VOLUME const AdfHashView&
 ADF_FN AdfCell adf_cellAt(ADF_VOLUME v, uint slot) { return v.cells[slot]; }
@@ -274,11 +288,26 @@ ADF_FN bool adf_probe(ADF_VOLUME v, uint level, uint fx, uint fy, uint fz, ADF_O
     uint base = 1u << level;
     uint x = base + (fx >> shift), y = base + (fy >> shift), z = base + (fz >> shift);
     uint lo = adf_keyLo(x, y), hi = adf_keyHi(y, z);
+#ifdef __cplusplus
+    const uint entry = AdfProbeCache::index(x, y, z);
+    if (v.cache && v.cache->keyLo[entry] == lo && (v.cache->keyHi[entry] & 0x7FFFFFFFu) == hi) {
+        slot = v.cache->slot[entry];
+        return (v.cache->keyHi[entry] >> 31u) != 0u;
+    }
+#endif
     uint h0 = adf_reduceCells(v, adf_mix0(lo, hi, adf_seed0(v)));
     uint h1 = adf_reduceOffsets(v, adf_mix1(lo, hi, adf_seed1(v)));
     slot = adf_slot(h0, adf_offsetAt(v, h1), adf_cellCount(v));
     AdfCell c = adf_cellAt(v, slot);
-    return c.keyLo == lo && c.keyHi == hi;
+    bool found = c.keyLo == lo && c.keyHi == hi;
+#ifdef __cplusplus
+    if (v.cache) {
+        v.cache->keyLo[entry] = lo;
+        v.cache->keyHi[entry] = hi | (found ? 0x80000000u : 0u);
+        v.cache->slot[entry] = slot;
+    }
+#endif
+    return found;
 }
 
 /// The descent of the search: from the level-@p level cell containing fixed point (fx, fy, fz),

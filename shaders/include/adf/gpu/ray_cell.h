@@ -159,16 +159,17 @@ ADF_RT ADF_FN adf_real adf_axisExit(adf_real p, adf_real d) {
 }
 
 /// The next cell search's coordinate along one axis, after the ray left the cell of coordinate
-/// @p coord (of @p n cells a unit side) at the point whose coordinate is @p u: across the face
+/// @p coord (of side @p side, a power of two: 1 / side cells a unit side, so that coord * side is
+/// exact) at the point whose coordinate is @p u: across the face
 /// when the ray leaves by it (@p leaves; @p d the direction's component) by half a step of the
 /// fixed-point search (a point that far past a face lies in the cell beyond it at every level),
 /// else within the cell's span, where rounding may put the ray on a face it does not cross. So
 /// the search finds the face neighbour, and the walk never goes back. Unit-cube coordinates.
-ADF_RT ADF_FN adf_real adf_nextSearch(adf_real u, adf_real coord, adf_real n, adf_real d,
+ADF_RT ADF_FN adf_real adf_nextSearch(adf_real u, adf_real coord, adf_real side, adf_real d,
                                       bool leaves) {
     adf_real nudge = adf_real(1) / adf_real(2u << ADF_MAX_LEVEL);
-    if (!leaves) return clamp(u, coord / n, (coord + adf_real(1)) / n - nudge);
-    return d > adf_real(0) ? (coord + adf_real(1)) / n + nudge : coord / n - nudge;
+    if (!leaves) return clamp(u, coord * side, (coord + adf_real(1)) * side - nudge);
+    return d > adf_real(0) ? (coord + adf_real(1)) * side + nudge : coord * side - nudge;
 }
 
 /// A piece [a, b] of a cell's segment on which g is monotone with g(a) > 0 >= g(b) (ga, gb the
