@@ -76,20 +76,21 @@ vec3 adf_volumeNormal(int v, AdfLocated c, float size) {
 #endif
 
 #if !defined(ADF_EFFECT_MORPH)
-// The walk's empty-level table (src/render/empty_space.h): per slot of the cell table, one byte,
-// four to a word: the coarsest level whose ancestor cube is certified empty, or ADF_NO_SKIP.
+// The walk's empty-level table (src/render/empty_space.h): per slot of the cell table, 16 bits,
+// two to a word: bits 0-7 the coarsest level whose ancestor cube is certified empty, or
+// ADF_NO_SKIP; bit 8 + o: child o's corners all exceed the isovalue.
 layout(std430, binding = 4) restrict readonly buffer AdfEmptyLevels { uint adfEmptyLevels[]; };
 
-/// The empty level of slot @p slot (ADF_NO_SKIP for the root, which has no slot).
-uint adf_emptyLevel(uint slot) {
+/// The table's entry of slot @p slot (nothing to skip for the root, which has no slot).
+uint adf_emptyEntry(uint slot) {
     if (slot == ADF_ROOT_SLOT) return ADF_NO_SKIP;
 #if defined(ADF_BOUNDS_CHECK)
-    if ((slot >> 2u) >= uint(adfEmptyLevels.length())) {
+    if ((slot >> 1u) >= uint(adfEmptyLevels.length())) {
         adfBoundsError = true;
         return ADF_NO_SKIP;
     }
 #endif
-    return (adfEmptyLevels[slot >> 2u] >> (8u * (slot & 3u))) & 255u;
+    return (adfEmptyLevels[slot >> 1u] >> (16u * (slot & 1u))) & 0xFFFFu;
 }
 
 /// The cell walk of ray_cell.h from @p tNear to @p tFar along the unit ray @p o + t @p d (the CPU's
@@ -113,8 +114,14 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
         iterations = it + 1;
         uvec3 f = adf_toFixed(u);
         adf_searchNear(0, f.x, f.y, f.z, ADF_LEVEL_CAP, level, slot);
-        // the cube left in this step: the cell, or its empty ancestor
-        uint skip = adf_emptyLevel(slot);
+        // the cube left in this step: the cell, or its empty ancestor; or the cell at once when its
+        // corners all exceed the isovalue
+        uint entry = adf_emptyEntry(slot);
+        uint skip = entry & 255u;
+        uvec3 cellCoord = f >> uint(int(ADF_MAX_LEVEL) - level);
+        if (skip == ADF_NO_SKIP &&
+            ((entry >> (8u + adf_octant(cellCoord.x, cellCoord.y, cellCoord.z))) & 1u) != 0u)
+            skip = uint(level);
         cubeLevel = skip == ADF_NO_SKIP ? level : int(skip);
         float n = float(1u << uint(cubeLevel)); // cubes per unit side
         float side = ldexp(1.0, -cubeLevel);     // 1 / n, exactly

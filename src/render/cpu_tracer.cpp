@@ -105,7 +105,7 @@ constexpr auto kUnitSide = [] {
 /// isovalue, or the Lipschitz test; else the cubic's first root). Then step to the exit of what was
 /// left and move u across the exit face so that the next search finds the neighbour beyond it.
 template <typename R>
-RayHit walkCells(Query& query, const TraceSetup& s, const std::uint8_t* emptyLevels,
+RayHit walkCells(Query& query, const TraceSetup& s, const std::uint16_t* emptyLevels,
                  Query::Resume* entry, const Vec3& origin, const Vec3& direction) {
     using V = glm::vec<3, R>;
     RayHit r;
@@ -126,8 +126,13 @@ RayHit walkCells(Query& query, const TraceSetup& s, const std::uint8_t* emptyLev
         // the cube left in this step: the cell, or its empty ancestor
         int level = cell.level;
         std::uint32_t coord[3] = {cell.coord[0], cell.coord[1], cell.coord[2]};
-        const std::uint32_t skip =
-            emptyLevels && cell.slot != ADF_ROOT_SLOT ? emptyLevels[cell.slot] : ADF_NO_SKIP;
+        std::uint32_t skip = ADF_NO_SKIP;
+        if (emptyLevels && cell.slot != ADF_ROOT_SLOT) {
+            const std::uint16_t e = emptyLevels[cell.slot];
+            skip = emptyLevel(e);
+            if (skip == ADF_NO_SKIP && emptyChild(e, gpu::adf_octant(coord[0], coord[1], coord[2])))
+                skip = std::uint32_t(level); // the cell's own corners all exceed the isovalue
+        }
         if (skip != ADF_NO_SKIP) {
             for (auto& c : coord) c >>= std::uint32_t(level) - skip;
             level = int(skip);
@@ -234,7 +239,7 @@ RayHit traceMorph(Query& query, Query& queryB, const Adf& adf, const Adf& adfB, 
 }
 
 RayHit traceWith(Query& query, Query* queryB, const Adf& adf, const Adf* adfB, const TraceSetup& s,
-                 const std::uint8_t* emptyLevels, Query::Resume* entry, TracePrecision precision,
+                 const std::uint16_t* emptyLevels, Query::Resume* entry, TracePrecision precision,
                  const Vec3& origin, const Vec3& direction) {
     if ((s.effects & kEffectMorph) && queryB && adfB)
         return traceMorph(query, *queryB, adf, *adfB, s, origin, direction);
@@ -312,8 +317,7 @@ RayHit CpuTracer::trace(const TraceSetup& setup, const Vec3& origin, const Vec3&
                      empty ? empty->data() : nullptr, nullptr, mPrecision, origin, direction);
 }
 
-std::shared_ptr<const std::vector<std::uint8_t>>
-CpuTracer::emptyLevelsFor(const TraceSetup& setup) const {
+std::shared_ptr<const EmptyTable> CpuTracer::emptyLevelsFor(const TraceSetup& setup) const {
     if ((setup.effects & kEffectMorph) || !mSkipEmptySpace) return nullptr;
     return mEmpty.get(mRange.subtrees, (setup.effects & kEffectOffset) ? setup.isovalue : 0.0);
 }
@@ -337,7 +341,7 @@ void CpuTracer::render(const Camera& camera, const RenderSettings& settings, int
     if (!mSkipEmptySpace) s = inCube(s);
     image.reshape(width, height);
     const auto empty = emptyLevelsFor(s);
-    const std::uint8_t* emptyLevels = empty ? empty->data() : nullptr;
+    const std::uint16_t* emptyLevels = empty ? empty->data() : nullptr;
     const glm::vec3 toLight(s.toLight);
     tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
         const int cap = (s.effects & kEffectLod) ? s.maxLevel : -1;

@@ -72,8 +72,7 @@ public:
 
 private:
     /// The walk's empty-level table for @p setup's isovalue (none for a morph).
-    [[nodiscard]] std::shared_ptr<const std::vector<std::uint8_t>>
-    emptyLevelsFor(const TraceSetup& setup) const;
+    [[nodiscard]] std::shared_ptr<const EmptyTable> emptyLevelsFor(const TraceSetup& setup) const;
 
     const Adf* mAdf;
     ValueRange mRange;

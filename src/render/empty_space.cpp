@@ -31,6 +31,17 @@ void blockVoxels(const Adf& adf, const gpu::BlockGrid& grid, std::uint32_t block
                                std::size_t(k) * grid.slice];
 }
 
+/// The smallest of the 8 corners of child @p o among a block's 27 voxels @p v: texels (o's bits)
+/// + {0, 1}^3.
+float childMin(const float v[27], std::uint32_t o) {
+    float m = std::numeric_limits<float>::infinity();
+    for (int corner = 0; corner < 8; ++corner) {
+        const auto at = [&](int a) { return int((o >> a) & 1u) + ((corner >> a) & 1); };
+        m = std::min(m, v[(at(2) * 3 + at(1)) * 3 + at(0)]);
+    }
+    return m;
+}
+
 } // namespace
 
 SublevelBoxes sublevelBoxes(const Adf& adf) {
@@ -47,15 +58,9 @@ SublevelBoxes sublevelBoxes(const Adf& adf) {
         if ((c.keyLo | c.keyHi) == 0u) continue; // an empty slot
         float v[27];
         blockVoxels(adf, grid, c.block, v);
-        for (std::uint32_t o = 0; o < 8; ++o) {
-            if (!(gpu::adf_childFlags(c.flags, o) & ADF_CELL_LEAF)) continue;
-            float m = std::numeric_limits<float>::infinity();
-            for (int corner = 0; corner < 8; ++corner) {
-                const auto at = [&](int a) { return int((o >> a) & 1u) + ((corner >> a) & 1); };
-                m = std::min(m, v[(at(2) * 3 + at(1)) * 3 + at(0)]);
-            }
-            leaves.push_back({m, s, o});
-        }
+        for (std::uint32_t o = 0; o < 8; ++o)
+            if (gpu::adf_childFlags(c.flags, o) & ADF_CELL_LEAF)
+                leaves.push_back({childMin(v, o), s, o});
     }
     const auto boxOf = [&](const Leaf& leaf) {
         const gpu::AdfCell& c = adf.cells[leaf.slot];
@@ -105,6 +110,7 @@ SubtreeMinima subtreeMinima(const Adf& adf) {
     const auto m = std::uint32_t(adf.cells.size());
     SubtreeMinima r;
     r.min.assign(m, std::numeric_limits<float>::infinity());
+    r.childMin.assign(std::size_t(m) * 8, std::numeric_limits<float>::infinity());
     r.parent.assign(m, ADF_ROOT_SLOT);
     r.level.assign(m, 0);
     std::vector<std::vector<std::uint32_t>> levels(ADF_MAX_LEVEL + 1);
@@ -119,6 +125,7 @@ SubtreeMinima subtreeMinima(const Adf& adf) {
         float v[27];
         blockVoxels(adf, grid, c.block, v);
         r.min[s] = *std::min_element(v, v + 27);
+        for (std::uint32_t o = 0; o < 8; ++o) r.childMin[8 * std::size_t(s) + o] = childMin(v, o);
         if (level == 0) continue;
         // the parent's slot: its cell holds the point of this cell's corner 0
         const std::uint32_t base = 1u << level, shift = ADF_MAX_LEVEL - level;
@@ -136,23 +143,26 @@ SubtreeMinima subtreeMinima(const Adf& adf) {
     return r;
 }
 
-std::vector<std::uint8_t> emptyLevels(const SubtreeMinima& subtrees, double iso) {
-    std::vector<std::uint8_t> r(subtrees.min.size(), std::uint8_t(ADF_NO_SKIP));
+EmptyTable emptyLevels(const SubtreeMinima& subtrees, double iso) {
+    EmptyTable r(subtrees.min.size(), std::uint16_t(ADF_NO_SKIP));
     for (const std::uint32_t s : subtrees.byLevel) { // coarsest first: a parent before its children
         const std::uint32_t p = subtrees.parent[s];
-        const std::uint8_t above = p == ADF_ROOT_SLOT ? std::uint8_t(ADF_NO_SKIP) : r[p];
-        r[s] = above != ADF_NO_SKIP            ? above
-               : double(subtrees.min[s]) > iso ? subtrees.level[s]
-                                               : std::uint8_t(ADF_NO_SKIP);
+        const std::uint32_t above = p == ADF_ROOT_SLOT ? ADF_NO_SKIP : emptyLevel(r[p]);
+        std::uint32_t entry = above != ADF_NO_SKIP            ? above
+                              : double(subtrees.min[s]) > iso ? subtrees.level[s]
+                                                              : ADF_NO_SKIP;
+        for (std::uint32_t o = 0; o < 8; ++o)
+            if (double(subtrees.childMin[8 * std::size_t(s) + o]) > iso) entry |= 1u << (8u + o);
+        r[s] = std::uint16_t(entry);
     }
     return r;
 }
 
-std::shared_ptr<const std::vector<std::uint8_t>>
-EmptyLevelsCache::get(const SubtreeMinima& subtrees, double iso) const {
+std::shared_ptr<const EmptyTable> EmptyLevelsCache::get(const SubtreeMinima& subtrees,
+                                                        double iso) const {
     const std::lock_guard<std::mutex> lock(mMutex);
     if (!mLevels || mIso != iso) {
-        mLevels = std::make_shared<const std::vector<std::uint8_t>>(emptyLevels(subtrees, iso));
+        mLevels = std::make_shared<const EmptyTable>(emptyLevels(subtrees, iso));
         mIso = iso;
     }
     return mLevels;

@@ -31,9 +31,10 @@ struct SublevelBoxes {
 /// of every slot under it, which hold the corners of every cell inside the slot's cell (at any
 /// LOD cap too: a cell's corners are in its parent's block). Independent of the isovalue.
 struct SubtreeMinima {
-    std::vector<float> min;             ///< per slot (empty slots: +infinity)
-    std::vector<std::uint32_t> parent;  ///< per slot: its parent's slot (ADF_ROOT_SLOT: none)
-    std::vector<std::uint8_t> level;    ///< per slot: its cell's level
+    std::vector<float> min;            ///< per slot (empty slots: +infinity)
+    std::vector<float> childMin;       ///< per slot, 8: each child's smallest corner (8 s + octant)
+    std::vector<std::uint32_t> parent; ///< per slot: its parent's slot (ADF_ROOT_SLOT: none)
+    std::vector<std::uint8_t> level;   ///< per slot: its cell's level
     std::vector<std::uint32_t> byLevel; ///< the slots in use, coarsest level first
 };
 
@@ -41,24 +42,38 @@ struct SubtreeMinima {
 [[nodiscard]] SublevelBoxes sublevelBoxes(const Adf& adf);
 [[nodiscard]] SubtreeMinima subtreeMinima(const Adf& adf);
 
-/// @brief What the walk skips for isovalue @p iso, per slot: the coarsest level l at which the
-/// ancestor of the slot's cell (the slot's cell included) has its smallest voxel below it above
-/// @p iso, so that the walk at any cell whose parent is the slot leaves that whole level-l cube in
-/// one step; ADF_NO_SKIP (255) where none has. One pass over the slots, coarsest first. The
-/// shader reads the same table, four slots to a 32-bit word (slot s in bits 8 (s mod 4) up).
-[[nodiscard]] std::vector<std::uint8_t> emptyLevels(const SubtreeMinima& subtrees, double iso);
+/// @brief What the walk skips for isovalue @p iso, 16 bits a slot:
+/// - bits 0-7, the empty level: the coarsest level l at which the ancestor of the slot's cell (the
+///   slot's cell included) has its smallest voxel below it above @p iso, so that the walk at any
+///   cell whose parent is the slot leaves that whole level-l cube in one step; ADF_NO_SKIP (255)
+///   where none has;
+/// - bit 8 + o: child o's 8 corners (in the slot's block, at any LOD cap) all exceed @p iso, so
+///   that the walk leaves that cell in one step without reading them (its trilinear function is a
+///   convex combination of them).
+/// One pass over the slots, coarsest first. The shader reads the same table, two slots to a 32-bit
+/// word (slot s in bits 16 (s mod 2) up).
+using EmptyTable = std::vector<std::uint16_t>;
+[[nodiscard]] EmptyTable emptyLevels(const SubtreeMinima& subtrees, double iso);
+/// The empty level of an entry of the table.
+[[nodiscard]] inline std::uint32_t emptyLevel(std::uint16_t entry) {
+    return entry & 255u;
+}
+/// Whether child @p octant of an entry's slot is empty.
+[[nodiscard]] inline bool emptyChild(std::uint16_t entry, std::uint32_t octant) {
+    return ((entry >> (8u + octant)) & 1u) != 0u;
+}
 
 /// @brief emptyLevels for the last isovalue asked of one ADF, made once and shared (thread-safe):
 /// the ray casters ask it every frame.
 class EmptyLevelsCache {
 public:
-    [[nodiscard]] std::shared_ptr<const std::vector<std::uint8_t>>
-    get(const SubtreeMinima& subtrees, double iso) const;
+    [[nodiscard]] std::shared_ptr<const EmptyTable> get(const SubtreeMinima& subtrees,
+                                                        double iso) const;
 
 private:
     mutable std::mutex mMutex;
     mutable double mIso = 0.0;
-    mutable std::shared_ptr<const std::vector<std::uint8_t>> mLevels;
+    mutable std::shared_ptr<const EmptyTable> mLevels;
 };
 
 } // namespace adf::render

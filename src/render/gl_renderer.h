@@ -111,7 +111,7 @@ private:
     const Adf* mAdf;
     ValueRange mRange;
     EmptyLevelsCache mEmpty;
-    std::shared_ptr<const std::vector<std::uint8_t>> mEmptyUploaded; ///< what mEmptyBuffer holds
+    std::shared_ptr<const EmptyTable> mEmptyUploaded; ///< what mEmptyBuffer holds
     GLuint mEmptyBuffer = 0;
     std::unique_ptr<GpuAdf> mGpu;
     std::unique_ptr<GpuAdf> mGpuB; ///< the morph's second volume, uploaded only by setMorph
