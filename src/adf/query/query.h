@@ -100,7 +100,13 @@ enum class QueryKind { Distance, Gradient, Normal };
 void queryBatch(const Adf& adf, QueryKind kind, const double* points, std::size_t n, double* out,
                 int maxLevel = -1);
 
-// Inline, as find and corners below: the ray casters' walk calls them once a cell.
+// Inline, as find and corners below: the ray casters' walk calls them once a cell (find is
+// forced: GCC leaves it out of line, at 5% more instructions a frame).
+#if defined(__GNUC__) || defined(__clang__)
+#define ADF_QUERY_INLINE __attribute__((always_inline)) inline
+#else
+#define ADF_QUERY_INLINE inline
+#endif
 inline Query::Texels Query::cornerTexels(const Cell& cell) const {
     const auto level = std::uint32_t(cell.level);
     const std::size_t s = gpu::adf_cornerStride(level);
@@ -117,7 +123,7 @@ inline void Query::corners(const Cell& cell, float out[8]) const {
     for (int k = 0; k < 8; ++k) out[k] = voxels[t[k]];
 }
 
-inline Query::Cell Query::find(const std::uint32_t f[3]) {
+ADF_QUERY_INLINE Query::Cell Query::find(const std::uint32_t f[3]) {
     int level = mLevel;
     std::uint32_t slot = mSlot;
     if (mCoherent) {
