@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 using namespace adf;
 
 namespace {
@@ -27,7 +29,8 @@ template <typename Fn> auto onThreads(int threads, Fn&& fn) {
 
 TEST(Determinism, VdbAndMeshConversionsGiveOneDigest) {
     namespace fs = std::filesystem;
-    const fs::path dir = fs::temp_directory_path() / "adf_vdb_determinism";
+    const fs::path dir =
+        fs::temp_directory_path() / ("adf_vdb_determinism_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir / "moved");
     const std::string knot = std::string(ADF_TEST_MESH_DIR) + "/knot1.off";

@@ -17,6 +17,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 namespace adf::test {
 
 inline const std::string kMeshes = ADF_TEST_MESH_DIR;
@@ -26,8 +28,10 @@ class TempDir {
 public:
     TempDir() {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        // the process id too: two checkouts testing at once must not remove each other's files
         mPath = (std::filesystem::temp_directory_path() /
-                 ("adf_vdb_" + std::string(info->test_suite_name()) + "_" + info->name()))
+                 ("adf_vdb_" + std::to_string(::getpid()) + "_" +
+                  std::string(info->test_suite_name()) + "_" + info->name()))
                     .string();
         std::filesystem::remove_all(mPath);
         std::filesystem::create_directories(mPath);

@@ -41,7 +41,8 @@
 // or below the isovalue (the sublevel box). (b) Per slot of the cell table the walk has the
 // coarsest level at which the slot's ancestor has every voxel below it above the isovalue
 // (ADF_NO_SKIP if none): at a cell whose parent's slot names a level, the walk leaves that
-// ancestor's whole cube in one step, reading no corner.
+// ancestor's whole cube in one step, reading no corner. The slot also names its children whose
+// corners all exceed the isovalue, which the walk leaves in one step without reading them.
 //
 // Grazing rays: a hit is a point where g reaches 0 (a sign change, or a tangent touch where g'
 // = 0 and g = 0 to rounding). A ray that only comes near the surface, however close, without g
