@@ -10,6 +10,7 @@ find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
 find_library(TETGEN_LIBRARY tet REQUIRED)
 
 add_library(adf_tetgen STATIC
+    src/boundary_slivers.cpp
     src/iso_surface.cpp
     src/quality.cpp
     src/remesh.cpp

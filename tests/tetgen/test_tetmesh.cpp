@@ -64,8 +64,9 @@ Checked meshAndCheck(const Adf& adf, const TetMeshOptions& options, double devia
     c.boundary = boundarySurface(c.mesh);
     const SurfaceTopology topo = surfaceTopology(c.boundary);
     EXPECT_TRUE(topo.isClosedManifold()) << topo.problem();
-    EXPECT_EQ(c.boundary.triangles.size(), c.report.surfaceTriangles)
-        << "TetGen (-Y) should keep the remeshed surface as the boundary";
+    // TetGen (-Y) keeps the remeshed surface as the boundary; peeling flips some of its edges
+    // and takes a vertex of valence 3 (three faces for one) with each point it removes.
+    EXPECT_EQ(c.boundary.triangles.size(), c.report.surfaceTriangles - 2 * c.report.peeled.points);
     // Every boundary vertex on the ADF's iso-surface, within the projection tolerance.
     Query query(adf);
     double worst = 0.0;
@@ -231,6 +232,70 @@ SurfaceMesh overlappingCubes() {
         }
     }
     return s;
+}
+
+/// Tets on @p points, each turned positive.
+TetMesh tetsOn(std::vector<Vec3> points, std::vector<std::array<std::uint32_t, 4>> tets) {
+    TetMesh m{std::move(points), std::move(tets)};
+    for (auto& t : m.tets) {
+        const Vec3 a = m.points[t[0]];
+        if (glm::dot(m.points[t[1]] - a, glm::cross(m.points[t[2]] - a, m.points[t[3]] - a)) < 0)
+            std::swap(t[2], t[3]);
+    }
+    return m;
+}
+
+/// A flat tet (a, b, c, d) over the nearly coplanar quad a c b d (a and b 0.01 above c and d)
+/// and, below it, @p below: tets on c d and the apexes 4, 5.
+TetMesh sliverOver(std::vector<std::array<std::uint32_t, 4>> below) {
+    below.insert(below.begin(), {0, 1, 2, 3});
+    return tetsOn(
+        {{0, 0, 0.01}, {1, 1, 0.01}, {1, 0, 0}, {0, 1, 0}, {0.5, 0.5, -1}, {0.6, 0.4, -1}}, below);
+}
+
+TEST(PeelBoundarySlivers, FlatTetOnTwoBoundaryFacesFlipsTheirEdge) {
+    TetMesh m = sliverOver({{2, 3, 0, 4}, {2, 3, 1, 4}});
+    m.points.pop_back(); // apex 5 unused
+    const TetQuality before = measureQuality(m);
+    ASSERT_LT(before.minDihedral, 2.0);
+    ASSERT_TRUE(surfaceTopology(boundarySurface(m)).isClosedManifold());
+    const PeeledSlivers p = peelBoundarySlivers(m, 12.0);
+    EXPECT_EQ(p.tets, 1u);
+    EXPECT_EQ(p.points, 0u);
+    ASSERT_EQ(m.tets.size(), 2u);
+    const TetQuality after = measureQuality(m);
+    EXPECT_GT(after.minDihedral, 12.0);
+    EXPECT_NEAR(after.volume, before.volume - p.volume, 1e-15);
+    EXPECT_GT(p.volume, 0.0);
+    const SurfaceMesh boundary = boundarySurface(m);
+    EXPECT_TRUE(surfaceTopology(boundary).isClosedManifold())
+        << surfaceTopology(boundary).problem();
+    EXPECT_EQ(boundary.triangles.size(), 6u); // abc, abd became acd, bcd
+}
+
+TEST(PeelBoundarySlivers, FlatCapOfAValenceThreeVertexGoesWithIt) {
+    TetMesh m = sliverOver({{2, 3, 0, 4}}); // b = 1 is in the sliver only
+    m.points.pop_back();
+    const PeeledSlivers p = peelBoundarySlivers(m, 12.0);
+    EXPECT_EQ(p.tets, 1u);
+    EXPECT_EQ(p.points, 1u);
+    ASSERT_EQ(m.tets.size(), 1u);
+    EXPECT_EQ(m.points.size(), 4u);
+    EXPECT_TRUE(surfaceTopology(boundarySurface(m)).isClosedManifold());
+    EXPECT_GT(measureQuality(m).minVolume, 0.0);
+}
+
+TEST(PeelBoundarySlivers, KeepsASliverWhoseRemovalWouldPinchTheBoundary) {
+    // Below the sliver, two tets sharing only the edge c d: c d is on the boundary, and acd, bcd
+    // as boundary faces would give it four.
+    TetMesh m = sliverOver({{2, 3, 0, 4}, {2, 3, 1, 5}});
+    const TetMesh before = m;
+    const PeeledSlivers p = peelBoundarySlivers(m, 12.0);
+    EXPECT_EQ(p.tets, 0u);
+    EXPECT_EQ(m.tets, before.tets);
+    // Below the asked angle only: with 0 asked, nothing is peeled.
+    TetMesh flip = sliverOver({{2, 3, 0, 4}, {2, 3, 1, 4}});
+    EXPECT_EQ(peelBoundarySlivers(flip, 0.0).tets, 0u);
 }
 
 TEST(TetGenChild, SelfIntersectingSurfaceIsRejectedWithTetgensReason) {

@@ -1,6 +1,8 @@
 // What a simulation code checks of a tet mesh (volumes, dihedral angles, radius-edge ratios) and
 // of a surface (closed, 2-manifold, consistently oriented), and the boundary of a tet mesh.
 
+#include "dihedral.h"
+
 #include <adf/tetgen/tetmesh.h>
 
 #include <glm/geometric.hpp>
@@ -11,12 +13,6 @@
 #include <numeric>
 
 namespace adf::tet {
-
-namespace {
-
-constexpr double kDegrees = 180.0 / 3.14159265358979323846;
-
-} // namespace
 
 std::string SurfaceTopology::problem() const {
     const auto say = [](std::uint64_t n, const char* what) {
@@ -115,38 +111,23 @@ TetQuality measureQuality(const TetMesh& mesh) {
     q.minVolume = std::numeric_limits<double>::infinity();
     q.minDihedral = 180.0;
     q.maxDihedral = 0.0;
-    static const int kEdges[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
-                                     {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}}; // edge, opposite
     for (const auto& t : mesh.tets) {
-        const Vec3 p[4] = {mesh.points[t[0]], mesh.points[t[1]], mesh.points[t[2]],
-                           mesh.points[t[3]]};
+        const std::array<Vec3, 4> p = {mesh.points[t[0]], mesh.points[t[1]], mesh.points[t[2]],
+                                       mesh.points[t[3]]};
         const Vec3 b = p[1] - p[0], c = p[2] - p[0], d = p[3] - p[0];
         const double det = glm::dot(b, glm::cross(c, d));
         const double volume = det / 6.0;
         q.volume += volume;
         q.minVolume = std::min(q.minVolume, volume);
-        // Face normals pointing away from the opposite vertex.
-        Vec3 n[4];
-        for (int v = 0; v < 4; ++v) {
-            const Vec3& x = p[(v + 1) % 4];
-            const Vec3& y = p[(v + 2) % 4];
-            const Vec3& z = p[(v + 3) % 4];
-            n[v] = glm::cross(y - x, z - x);
-            if (glm::dot(n[v], p[v] - x) > 0) n[v] = -n[v];
-        }
-        double shortest = std::numeric_limits<double>::infinity();
-        for (const auto& e : kEdges) {
-            shortest = std::min(shortest, glm::length(p[e[0]] - p[e[1]]));
-            // The dihedral angle at edge (e0, e1) is between the faces opposite e2 and e3.
-            const double ln = glm::length(n[e[2]]) * glm::length(n[e[3]]);
-            const double cosine =
-                ln > 0 ? std::clamp(glm::dot(n[e[2]], n[e[3]]) / ln, -1.0, 1.0) : 1.0;
-            const double angle = 180.0 - std::acos(cosine) * kDegrees;
+        for (const double angle : dihedralAngles(p)) {
             q.minDihedral = std::min(q.minDihedral, angle);
             q.maxDihedral = std::max(q.maxDihedral, angle);
             ++q.dihedralHistogram[std::min<std::size_t>(17,
                                                         std::size_t(std::max(0.0, angle) / 10))];
         }
+        double shortest = std::numeric_limits<double>::infinity();
+        for (const auto& e : kTetEdges)
+            shortest = std::min(shortest, glm::length(p[e[0]] - p[e[1]]));
         // Circumcentre relative to p0: (|b|^2 c x d + |c|^2 d x b + |d|^2 b x c) / (2 det).
         const Vec3 centre = (glm::dot(b, b) * glm::cross(c, d) + glm::dot(c, c) * glm::cross(d, b) +
                              glm::dot(d, d) * glm::cross(b, c)) /

@@ -1,6 +1,7 @@
 // The pipeline of tetmesh(): options checked once, then surface (iso_surface.cpp), remeshing
-// (remesh.cpp), the closed-manifold check, TetGen (tetgen_child.cpp) and the quality measures
-// (quality.cpp); and the report, as text and as JSON.
+// (remesh.cpp), the closed-manifold check, TetGen (tetgen_child.cpp), the boundary slivers peeled
+// (boundary_slivers.cpp) and the quality measures (quality.cpp); and the report, as text and as
+// JSON.
 
 #include <adf/tetgen/tetmesh.h>
 
@@ -94,8 +95,9 @@ TetMesh tetmeshSurface(const SurfaceMesh& surface, const TetMeshOptions& options
     if (progress) progress("tetgen", 0.0);
     TetMesh mesh = tetrahedralize(surface, r.switches, options.timeLimitSeconds);
     if (progress) progress("tetgen", 1.0);
-    r.tetgenSeconds = secondsSince(t);
     if (mesh.tets.empty()) throw InputError("TetGen made no tetrahedra of the surface");
+    r.peeled = peelBoundarySlivers(mesh, options.minDihedral);
+    r.tetgenSeconds = secondsSince(t); // (the peeling with it: milliseconds)
     r.quality = measureQuality(mesh);
     r.totalSeconds = r.extractSeconds + r.remeshSeconds + r.tetgenSeconds;
     return mesh;
@@ -129,7 +131,8 @@ std::string reportJson(const TetMeshReport& r) {
       << ", \"max_deviation\": " << r.maxSurfaceDeviation
       << ", \"projection_tolerance\": " << r.projectionTolerance
       << ", \"bound\": " << r.surfaceBound << "}, \"switches\": \"" << r.switches
-      << "\", \"timings\": {\"extract\": " << r.extractSeconds
+      << "\", \"peeled\": {\"tets\": " << r.peeled.tets << ", \"points\": " << r.peeled.points
+      << ", \"volume\": " << r.peeled.volume << "}, \"timings\": {\"extract\": " << r.extractSeconds
       << ", \"remesh\": " << r.remeshSeconds << ", \"tetgen\": " << r.tetgenSeconds
       << ", \"total\": " << r.totalSeconds << "}}\n";
     return o.str();
@@ -155,8 +158,13 @@ std::string reportText(const TetMeshReport& r) {
           << "deviation    |d - iso| <= " << r.maxSurfaceDeviation << " at every surface vertex "
           << "(aimed at " << r.projectionTolerance << "), so within " << r.surfaceBound
           << " of the true surface\n";
-    o << "tetgen       -" << r.switches << "\n"
-      << "time         extract " << r.extractSeconds << " s, remesh " << r.remeshSeconds
+    o << "tetgen       -" << r.switches << "\n";
+    if (r.peeled.tets > 0)
+        o << "peeled       " << r.peeled.tets
+          << " boundary tets below the asked dihedral angle (TetGen keeps the surface and cannot "
+             "split them): volume "
+          << r.peeled.volume << ", " << r.peeled.points << " boundary points with them\n";
+    o << "time         extract " << r.extractSeconds << " s, remesh " << r.remeshSeconds
       << " s, tetgen " << r.tetgenSeconds << " s, total " << r.totalSeconds << " s\n";
     return o.str();
 }

@@ -92,6 +92,21 @@ struct TetQuality {
 /// @brief Volume enclosed by a closed outward-facing surface (divergence theorem).
 [[nodiscard]] double enclosedVolume(const SurfaceMesh& mesh);
 
+/// @brief What peelBoundarySlivers() removed.
+struct PeeledSlivers {
+    std::uint64_t tets = 0;   ///< tets removed
+    std::uint64_t points = 0; ///< boundary points that went with them (two faces fewer each)
+    double volume = 0.0;      ///< their volume
+};
+
+/// @brief Removes the tets below @p minDihedral degrees that have two or three faces on the
+/// boundary, where the boundary then stays a closed 2-manifold: two faces abc, abd become acd,
+/// bcd (an edge flip on the same vertices); three faces around a vertex become the fourth and the
+/// vertex goes. TetGen keeps the surface (-Y) and cannot split such a tet (all four corners on
+/// it); its removal keeps every boundary vertex one of the surface's and changes the volume by
+/// its own. Repeated on the tets it exposes; deterministic.
+PeeledSlivers peelBoundarySlivers(TetMesh& mesh, double minDihedral);
+
 /// @brief What tetmesh() did, stage by stage.
 struct TetMeshReport {
     double isovalue = 0.0;
@@ -105,6 +120,7 @@ struct TetMeshReport {
     std::uint64_t extractedTriangles = 0, surfaceTriangles = 0, surfacePoints = 0;
     double surfaceMinAngle = 0.0; ///< smallest triangle angle of the remeshed surface, degrees
     std::string switches;         ///< TetGen's switches
+    PeeledSlivers peeled;         ///< boundary slivers removed after TetGen
     TetQuality quality;
     double extractSeconds = 0.0, remeshSeconds = 0.0, tetgenSeconds = 0.0, totalSeconds = 0.0;
 };
@@ -129,7 +145,8 @@ double remeshSurface(SurfaceMesh& mesh, const Adf& adf, double isovalue, double 
                      bool autoSize, int iterations, const ProgressFn& progress = {});
 
 /// @brief Stage 3: TetGen on a closed surface, in a child process (fork) with a time limit.
-/// The boundary is kept (-Y): the tet mesh's boundary is @p surface.
+/// The boundary is kept (-Y): the tet mesh's boundary is @p surface (tetmeshSurface() then peels
+/// the boundary slivers, peelBoundarySlivers()).
 /// @throw InputError naming what TetGen rejected (a self-intersection, a tiny feature);
 ///        std::runtime_error if TetGen crashed, ran out of time or memory
 [[nodiscard]] TetMesh tetrahedralize(const SurfaceMesh& surface, const std::string& switches,
@@ -143,9 +160,11 @@ double remeshSurface(SurfaceMesh& mesh, const Adf& adf, double isovalue, double 
 [[nodiscard]] SurfaceMesh tetSurface(const Adf& adf, const TetMeshOptions& options,
                                      TetMeshReport& report, const ProgressFn& progress = {});
 
-/// @brief Stage 3 and the quality measures of a closed 2-manifold @p surface (tetSurface's, or a
-/// mesh made elsewhere, meshed as it is); fills the rest of @p report (edgeLength, if set, sizes
-/// the tets). @throw InputError if @p surface is not a closed 2-manifold; as tetrahedralize()
+/// @brief Stage 3, the boundary slivers below the asked minimum dihedral peeled
+/// (peelBoundarySlivers()), and the quality measures of a closed 2-manifold @p surface
+/// (tetSurface's, or a mesh made elsewhere, meshed as it is); fills the rest of @p report
+/// (edgeLength, if set, sizes the tets). @throw InputError if @p surface is not a closed
+/// 2-manifold; as tetrahedralize()
 [[nodiscard]] TetMesh tetmeshSurface(const SurfaceMesh& surface, const TetMeshOptions& options,
                                      TetMeshReport& report, const ProgressFn& progress = {});
 
