@@ -162,10 +162,11 @@ TEST(TetMesh, AutoSizeGradesWithTheOctree) {
 // projection cannot bring to the iso-surface without folding a face or making two cross (where
 // the plain reconstruction jumps between cells, or inside a feature thinner than a cell, such as
 // armadillo's claws) is moved part of the way or collapsed into a neighbour that is on it; the
-// few left are held to eps + tau, i.e. within 2 eps + tau of the source's surface. armadillo is
-// meshed from its crack-free ADF only: from the plain one at 96 the remeshed ears (thinner than a
-// voxel, against edges of 2.5) fold into knife edges and TetGen's tets there go down to 0.02
-// degrees (plugins/tetgen/README.md, "Thin features").
+// few left are held to eps + tau, i.e. within 2 eps + tau of the source's surface; so are the
+// vertices moved off a pinch of the iso-surface (by at most eps / 2: armadillo's plain ADF, whose
+// ears are thinner than a voxel, against edges of 2.5), and the boundary slivers peeled after
+// TetGen keep every boundary vertex one of the surface's (plugins/tetgen/README.md, "Thin
+// features").
 struct RealMeshCase {
     const char* file;
     bool crackFree;
@@ -205,17 +206,16 @@ TEST_P(RealMesh, VolumeMatchesTheMesh) {
     EXPECT_NEAR(c.report.quality.volume, exact, tol);
 }
 
-INSTANTIATE_TEST_SUITE_P(Cgal, RealMesh,
-                         ::testing::Values(RealMeshCase{"fandisk.off", false},
-                                           RealMeshCase{"knot1.off", false},
-                                           RealMeshCase{"fandisk.off", true},
-                                           RealMeshCase{"knot1.off", true},
-                                           RealMeshCase{"armadillo.off", true}),
-                         [](const ::testing::TestParamInfo<RealMeshCase>& test) {
-                             std::string name = test.param.file;
-                             name = name.substr(0, name.find('.'));
-                             return name + (test.param.crackFree ? "_crack_free" : "_plain");
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Cgal, RealMesh,
+    ::testing::Values(RealMeshCase{"fandisk.off", false}, RealMeshCase{"knot1.off", false},
+                      RealMeshCase{"fandisk.off", true}, RealMeshCase{"knot1.off", true},
+                      RealMeshCase{"armadillo.off", false}, RealMeshCase{"armadillo.off", true}),
+    [](const ::testing::TestParamInfo<RealMeshCase>& test) {
+        std::string name = test.param.file;
+        name = name.substr(0, name.find('.'));
+        return name + (test.param.crackFree ? "_crack_free" : "_plain");
+    });
 
 /// Two overlapping cubes: each closed and manifold, together self-intersecting.
 SurfaceMesh overlappingCubes() {

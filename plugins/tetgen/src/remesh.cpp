@@ -28,7 +28,10 @@
 //   - a vertex the projection cannot place is moved as far towards the surface as it can, and
 //     then collapsed into a neighbour that is on it (held only to its faces' turn: inside a
 //     feature thinner than a cell the gradient at a face's centroid says nothing of its side),
-//   - edges of triangles with an angle below 25 degrees are flipped where that makes it larger.
+//   - edges of triangles with an angle below 25 degrees are flipped where that makes it larger,
+//   - where the iso-surface pinches (the two sides of a sheet meet), an edge running across the
+//     edge that joins its opposite vertices is moved outwards, off the iso-surface by at most half
+//     the ADF's bound, until the tet of the four is no sliver (openPinches).
 // The caller reports the largest |d - iso| left.
 //
 // Each sweep works on adjacency built at its start; an operation locks what it changed (the faces
@@ -36,6 +39,7 @@
 // the same sweep that would touch a locked element waits for the next sweep. All of it is serial
 // or reduced in a fixed order, so the result does not depend on the number of threads.
 
+#include "dihedral.h"
 #include "triangle_grid.h"
 
 #include <adf/tetgen/tetmesh.h>
@@ -76,6 +80,8 @@ constexpr double kGrading = 0.5;
 constexpr double kNoFeature = std::numeric_limits<double>::infinity();
 /// Triangles with a smaller angle (degrees) get their edges flipped where that makes it larger.
 constexpr double kBadAngle = 25.0;
+/// A pinch is opened until the tet across it has dihedral angles of at least this (degrees).
+constexpr double kPinch = 10.0;
 
 /// Newton projection onto {d = iso}; bisection along the gradient where Newton does not settle.
 Vec3 project(Query& q, Vec3 p, double iso, double tol, double maxStep) {
@@ -170,6 +176,7 @@ public:
         }
         for (int r = 0; r < 4 && flipSweep(FlipAim::Angles) > 0; ++r) {
         }
+        openPinches();
         compact();
     }
 
@@ -618,6 +625,58 @@ private:
             ++count;
         }
         return count;
+    }
+
+    /// Smallest dihedral angle of the tet (a, b, c, d), degrees.
+    static double smallestDihedral(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+        const auto angles = dihedralAngles({a, b, c, d});
+        return *std::min_element(angles.begin(), angles.end());
+    }
+
+    /// Where the iso-surface pinches (a sheet thinner than a cell whose sides meet: armadillo's
+    /// ears), an edge ab can run across another, cd, that joins its two opposite vertices, both
+    /// on the surface and nearly crossing: every tet mesh keeping both edges then has a flat tet
+    /// between them (0.02 degrees), and TetGen, which keeps the surface, cannot remove it. Moves
+    /// a and b outwards, off the iso-surface by the least of 1/16, 1/8, ..., 1/2 of the ADF's
+    /// bound that makes the tet abcd reach kPinch, where no face then turns over or crosses
+    /// another. Returns how many edges moved.
+    int openPinches() {
+        buildAdjacency();
+        fitGrid();
+        std::vector<char> locked(mP.size(), 0);
+        const double most = 0.5 * mAdf.bound.absolute;
+        int count = 0;
+        for (const Edge& e : mEdges) {
+            const std::uint32_t a = e.a, b = e.b;
+            const std::uint32_t c = opposite(e.f0, a, b), d = opposite(e.f1, a, b);
+            if (locked[a] || locked[b] || locked[c] || locked[d]) continue;
+            if (smallestDihedral(mP[a], mP[b], mP[c], mP[d]) >= kPinch) continue;
+            const std::vector<std::uint32_t> rc = ring(c);
+            if (!std::binary_search(rc.begin(), rc.end(), d)) continue;
+            const Vec3 n = glm::normalize(triangleNormal(mP[a], mP[b], mP[c]) +
+                                          triangleNormal(mP[b], mP[a], mP[d]));
+            for (double delta = most / 8.0; delta <= most; delta *= 2.0) {
+                const Vec3 pa = mP[a] + delta * n, pb = mP[b] + delta * n;
+                if (smallestDihedral(pa, pb, mP[c], mP[d]) < kPinch) continue;
+                const Vec3 fromA = mP[a];
+                if (!facesTurnLittle(a, pa, ~0u, ~0u) || !moveCrossesNothing(a, pa)) break;
+                place(a, pa);
+                if (!facesTurnLittle(b, pb, ~0u, ~0u) || !moveCrossesNothing(b, pb)) {
+                    place(a, fromA);
+                    break;
+                }
+                place(b, pb);
+                for (const std::uint32_t v : {a, b})
+                    for (std::uint32_t x : ring(v)) locked[x] = 1;
+                ++count;
+                break;
+            }
+        }
+        return count;
+    }
+    void place(std::uint32_t v, const Vec3& to) {
+        mP[v] = to;
+        for (std::uint32_t i = mStart[v]; i < mStart[v + 1]; ++i) regrid(mFaces[i]);
     }
 
     /// Moves vertex @p v to @p to if its faces then still face outwards and cross nothing.

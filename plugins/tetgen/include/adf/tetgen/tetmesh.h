@@ -138,8 +138,11 @@ struct TetMeshReport {
 /// @brief Stage 2: isotropic remeshing (split, collapse, flip, tangential smoothing) towards
 /// edges of @p edgeLength (autoSize: the local leaf's side, at least @p edgeLength; shorter,
 /// down to one finest cell, where the shape or a gap is thin), every vertex projected onto the
-/// iso-surface by Newton steps on the ADF's distance and gradient. No operation makes two faces
-/// cross, so a surface free of self-intersections (as extractIsoSurface's) stays so.
+/// iso-surface by Newton steps on the ADF's distance and gradient (but for the few that cannot be
+/// placed without folding a face, and those moved off a pinch of the iso-surface, where two
+/// sides of a sheet meet, by at most half the ADF's bound: the deviation returned counts them). No
+/// operation makes two faces cross, so a surface free of self-intersections (as
+/// extractIsoSurface's) stays so.
 /// @return the largest |d(p) - iso| left over the vertices
 double remeshSurface(SurfaceMesh& mesh, const Adf& adf, double isovalue, double edgeLength,
                      bool autoSize, int iterations, const ProgressFn& progress = {});
