@@ -83,9 +83,11 @@ Checked meshAndCheck(const Adf& adf, const TetMeshOptions& options, double devia
     ::testing::Test::RecordProperty("min_dihedral", std::to_string(q.minDihedral));
     ::testing::Test::RecordProperty("max_dihedral", std::to_string(q.maxDihedral));
     ::testing::Test::RecordProperty("tets", std::to_string(q.tets));
-    std::printf("  %llu tets, dihedral %.2f..%.2f deg, radius-edge %.3f, surface angle %.2f deg\n",
+    std::printf("  %llu tets, dihedral %.2f..%.2f deg, radius-edge %.3f, surface angle %.2f deg, "
+                "%llu peeled (%llu points)\n",
                 (unsigned long long)q.tets, q.minDihedral, q.maxDihedral, q.maxRadiusEdge,
-                c.report.surfaceMinAngle);
+                c.report.surfaceMinAngle, (unsigned long long)c.report.peeled.tets,
+                (unsigned long long)c.report.peeled.points);
     return c;
 }
 

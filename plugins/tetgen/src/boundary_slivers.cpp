@@ -102,19 +102,27 @@ void compact(TetMesh& mesh, const Around& around) {
 } // namespace
 
 PeeledSlivers peelBoundarySlivers(TetMesh& mesh, double minDihedral) {
-    std::vector<double> worst(mesh.tets.size());
+    std::vector<char> below(mesh.tets.size());
     tbb::parallel_for(std::size_t(0), mesh.tets.size(), [&](std::size_t t) {
-        const auto angles = dihedralAngles(corners(mesh, std::uint32_t(t)));
-        worst[t] = *std::min_element(angles.begin(), angles.end());
+        below[t] = hasDihedralBelow(corners(mesh, std::uint32_t(t)), minDihedral);
     });
     std::vector<std::uint32_t> slivers;
+    std::vector<double> worst;
     for (std::uint32_t t = 0; t < mesh.tets.size(); ++t)
-        if (worst[t] < minDihedral) slivers.push_back(t);
+        if (below[t]) {
+            const auto angles = dihedralAngles(corners(mesh, t));
+            slivers.push_back(t);
+            worst.push_back(*std::min_element(angles.begin(), angles.end()));
+        }
     PeeledSlivers peeled;
     if (slivers.empty()) return peeled;
-    std::sort(slivers.begin(), slivers.end(), [&](std::uint32_t x, std::uint32_t y) {
+    std::vector<std::size_t> order(slivers.size());
+    std::iota(order.begin(), order.end(), std::size_t(0));
+    std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
         return worst[x] != worst[y] ? worst[x] < worst[y] : x < y;
     });
+    for (std::size_t& i : order) i = slivers[i];
+    slivers.assign(order.begin(), order.end());
     Around around(mesh, slivers);
     for (bool changed = true; changed;) {
         changed = false;

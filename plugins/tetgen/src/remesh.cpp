@@ -653,8 +653,10 @@ private:
             if (smallestDihedral(mP[a], mP[b], mP[c], mP[d]) >= kPinch) continue;
             const std::vector<std::uint32_t> rc = ring(c);
             if (!std::binary_search(rc.begin(), rc.end(), d)) continue;
-            const Vec3 n = glm::normalize(triangleNormal(mP[a], mP[b], mP[c]) +
-                                          triangleNormal(mP[b], mP[a], mP[d]));
+            const Vec3 sum =
+                triangleNormal(mP[a], mP[b], mP[c]) + triangleNormal(mP[b], mP[a], mP[d]);
+            if (!(glm::length(sum) > 0.0)) continue;
+            const Vec3 n = glm::normalize(sum);
             for (double delta = most / 8.0; delta <= most; delta *= 2.0) {
                 const Vec3 pa = mP[a] + delta * n, pb = mP[b] + delta * n;
                 if (smallestDihedral(pa, pb, mP[c], mP[d]) < kPinch) continue;
@@ -674,6 +676,8 @@ private:
         }
         return count;
     }
+
+    /// Moves vertex @p v to @p to, its faces with it in the grid.
     void place(std::uint32_t v, const Vec3& to) {
         mP[v] = to;
         for (std::uint32_t i = mStart[v]; i < mStart[v + 1]; ++i) regrid(mFaces[i]);
@@ -681,9 +685,7 @@ private:
 
     /// Moves vertex @p v to @p to if its faces then still face outwards and cross nothing.
     void moveIfSafe(std::uint32_t v, const Vec3& to) {
-        if (!facesStayOutward(v, to, ~0u, ~0u) || !moveCrossesNothing(v, to)) return;
-        mP[v] = to;
-        for (std::uint32_t i = mStart[v]; i < mStart[v + 1]; ++i) regrid(mFaces[i]);
+        if (facesStayOutward(v, to, ~0u, ~0u) && moveCrossesNothing(v, to)) place(v, to);
     }
 
     void smoothSweep() {
