@@ -93,7 +93,8 @@ def tetmesh(
             ``"auto"``: surface edges as long as the octree's leaves (1 to 8 times
             ``edge_length``), tets growing inside.
         radius_edge: TetGen -q, largest circumradius / shortest edge (>= 1).
-        min_dihedral: TetGen -q, smallest dihedral angle asked for, degrees (0..30).
+        min_dihedral: TetGen -q, smallest dihedral angle asked for, degrees (0..30); tets below
+            it with two or three faces on the surface are peeled off afterwards.
         max_dihedral: TetGen -o/, largest dihedral angle the optimisation works towards,
             degrees (90..179).
         max_volume: TetGen -a, largest tet volume (None: a regular tet of ``edge_length`` with

@@ -104,7 +104,8 @@ int runTetmesh(const std::vector<std::string>& args) {
                    "TetGen -q: largest circumradius / shortest edge")
         ->capture_default_str();
     app.add_option("--min-dihedral", options.minDihedral,
-                   "TetGen -q: smallest dihedral angle asked for, degrees")
+                   "TetGen -q: smallest dihedral angle asked for, degrees (tets below it with two "
+                   "or three faces on the surface, which TetGen keeps, are peeled off)")
         ->capture_default_str();
     app.add_option("--max-dihedral", options.maxDihedral,
                    "TetGen -o/: largest dihedral angle the optimisation works towards, degrees")

@@ -186,7 +186,7 @@ void writeTetMesh(const TetMesh& mesh, const std::string& path);
 
 /// @brief The report as one JSON object (keys: tets, points, boundary_triangles, volume,
 /// min_volume, min_dihedral, max_dihedral, max_radius_edge, dihedral_histogram, isovalue,
-/// edge_length, sample_spacing, surface {...}, switches, timings {...}).
+/// edge_length, sample_spacing, surface {...}, switches, peeled {...}, timings {...}).
 [[nodiscard]] std::string reportJson(const TetMeshReport& report);
 /// @brief The same for people.
 [[nodiscard]] std::string reportText(const TetMeshReport& report);
