@@ -97,9 +97,11 @@ uint adf_emptyEntry(uint slot) {
 /// walkCells): one iteration per cell, the search resuming from the last cell (adf_searchNear); a
 /// cell whose parent's slot names an empty ancestor leaves that ancestor's cube in one step, any
 /// other is decided by its corners. What is left by its exit face is followed by the cell just
-/// beyond that face. True on a hit, with @p t its parameter and @p level its cell's level.
+/// beyond that face. True on a hit, with @p t its parameter, @p level its cell's level and
+/// @p hitSlot, @p hitFixed the slot and the search point that found the cell (for its normal: the
+/// hit point is in the cell only to rounding).
 bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float t,
-                   inout int level, out int iterations) {
+                   inout int level, out int iterations, out uint hitSlot, out uvec3 hitFixed) {
     t = max(tNear, 0.0);
     iterations = 0;
     vec3 u = o + t * d;
@@ -110,6 +112,8 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
     br.a = -1.0;
     int cubeLevel = 0;
     uint slot = ADF_ROOT_SLOT;
+    hitSlot = ADF_ROOT_SLOT;
+    hitFixed = uvec3(0u);
     for (int it = 0; it < uMaxIterations; ++it) {
         iterations = it + 1;
         uvec3 f = adf_toFixed(u);
@@ -142,7 +146,11 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
                 (g0 <= 0.0 || g0 <= adf_rayLipschitz(c, d.x, d.y, d.z) * sExit)) {
                 g = adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
                 br = adf_firstBracket(g, sExit);
-                if (br.a >= 0.0) break;
+                if (br.a >= 0.0) {
+                    hitSlot = slot;
+                    hitFixed = f;
+                    break;
+                }
             }
         }
         t += sExit * side; // sExit / n, exactly
@@ -279,10 +287,12 @@ AdfPixel adf_tracePixel(vec2 fragCoord) {
     }
     int hitLevel = cell.level;
 #else
+    uint hitSlot;
+    uvec3 hitFixed;
     if (adf_intersectBox(uEye, dir, uBoxMin, uBoxMax, tNear, tFar))
-        hit = adf_walkCells(uEye, dir, tNear, tFar, iso, t, level, iterations);
+        hit = adf_walkCells(uEye, dir, tNear, tFar, iso, t, level, iterations, hitSlot, hitFixed);
     int hitLevel = level;
-    if (hit) cell = adf_locate(0, level, uEye + t * dir); // the normal at the hit point
+    if (hit) cell = adf_located(0, hitSlot, level, hitFixed, uEye + t * dir); // the hit cell's normal
 #endif
 
     vec3 rgb = vec3(0.0);

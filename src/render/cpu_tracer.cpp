@@ -81,9 +81,10 @@ Vec3 volumeNormal(Query& query, const Adf& adf, const Vec3& inside, bool cellNor
     return cellNormals ? query.gradient(world) : query.normal(world);
 }
 
-/// The shading normal of volume A at unit point @p u (a hit), unit length; -dir if it vanishes.
-Vec3 hitNormal(Query& query, const Adf& adf, const Vec3& u, bool cellNormals, const Vec3& dir) {
-    const Vec3 n = volumeNormal(query, adf, u, cellNormals);
+/// The shading normal at a hit in @p cell (located, Cell::local set), unit length; -dir if it
+/// vanishes. The shader takes it from the same cell (raycast_trace.glsl).
+Vec3 hitNormal(const Query& query, const Query::Cell& cell, bool cellNormals, const Vec3& dir) {
+    const Vec3 n = cellNormals ? query.gradient(cell) : query.normal(cell);
     const double len = glm::length(n);
     return len > 0.0 ? n / len : -dir;
 }
@@ -162,6 +163,12 @@ RayHit walkCells(Query& query, const TraceSetup& s, const std::uint16_t* emptyLe
                     r.tUnit = double(t) + double(gpu::adf_refineRoot(g, br)) / double(n);
                     r.point = origin + r.tUnit * direction;
                     r.level = cell.level;
+                    // the normal in the hit cell (the point is in it, to rounding: clamped)
+                    Query::Cell at = cell;
+                    for (int a = 0; a < 3; ++a)
+                        at.local[a] = detail::cellFraction(r.point[a], cell.level, cell.coord[a]);
+                    r.normal =
+                        hitNormal(query, at, (s.effects & kEffectCellNormals) != 0, direction);
                     return r;
                 }
             }
@@ -243,12 +250,9 @@ RayHit traceWith(Query& query, Query* queryB, const Adf& adf, const Adf* adfB, c
                  const Vec3& origin, const Vec3& direction) {
     if ((s.effects & kEffectMorph) && queryB && adfB)
         return traceMorph(query, *queryB, adf, *adfB, s, origin, direction);
-    RayHit r = precision == TracePrecision::Float
-                   ? walkCells<float>(query, s, emptyLevels, entry, origin, direction)
-                   : walkCells<double>(query, s, emptyLevels, entry, origin, direction);
-    if (r.hit)
-        r.normal = hitNormal(query, adf, r.point, (s.effects & kEffectCellNormals) != 0, direction);
-    return r;
+    return precision == TracePrecision::Float
+               ? walkCells<float>(query, s, emptyLevels, entry, origin, direction)
+               : walkCells<double>(query, s, emptyLevels, entry, origin, direction);
 }
 
 /// Distance minus the isovalue at unit point @p u, unit-cube units; outside the cube, the

@@ -61,7 +61,10 @@ double Query::distance(const Vec3& p) {
 }
 
 Vec3 Query::gradient(const Vec3& p) {
-    const Cell cell = locate(mAdf->frame.toUnit(p));
+    return gradient(locate(mAdf->frame.toUnit(p)));
+}
+
+Vec3 Query::gradient(const Cell& cell) const {
     const Texels t = cornerTexels(cell);
     double c[8];
     for (int k = 0; k < 8; ++k) c[k] = double(mAdf->voxels[t[k]]);
@@ -69,7 +72,10 @@ Vec3 Query::gradient(const Vec3& p) {
 }
 
 Vec3 Query::normal(const Vec3& p) {
-    const Cell cell = locate(mAdf->frame.toUnit(p));
+    return normal(locate(mAdf->frame.toUnit(p)));
+}
+
+Vec3 Query::normal(const Cell& cell) const {
     const Texels t = cornerTexels(cell);
     Vec3 corner[8];
     for (int k = 0; k < 8; ++k) corner[k] = unpackNormal(mAdf->normals[t[k]]);

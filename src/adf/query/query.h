@@ -43,6 +43,10 @@ public:
     /// Smooth unit normal at @p p from the normal texture (paper section 4.3): the cell's 8
     /// corner normals, decoded, interpolated trilinearly and normalised.
     [[nodiscard]] Vec3 normal(const Vec3& p);
+    /// The same two at Cell::local of a cell already located (a ray caster's hit cell, whose
+    /// search is done): the gradient in world units, the normal unit.
+    [[nodiscard]] Vec3 gradient(const Cell& cell) const;
+    [[nodiscard]] Vec3 normal(const Cell& cell) const;
 
     [[nodiscard]] int lastLevel() const { return mLevel; }
     /// Where the next search resumes (the last cell's level and its parent's slot); a ray caster
@@ -82,7 +86,7 @@ private:
     [[nodiscard]] Texels cornerTexels(const Cell& cell) const;
 
     const Adf* mAdf;
-    std::unique_ptr<gpu::AdfProbeCache> mCache; // the probes' answers (its own: not copied)
+    std::unique_ptr<gpu::AdfProbeCache> mCache; // the probes' answers (a copy gets its own)
     gpu::AdfHashView mView;                     // the hash, with its moduli and mCache
     gpu::BlockGrid mGrid;                       // the voxel blocks' tiling, with its divisors
     int mMaxLevel;
