@@ -120,12 +120,9 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
         adf_searchNear(0, f.x, f.y, f.z, ADF_LEVEL_CAP, level, slot);
         // the cube left in this step: the cell, or its empty ancestor; or the cell at once when its
         // corners all exceed the isovalue
-        uint entry = adf_emptyEntry(slot);
-        uint skip = entry & 255u;
         uvec3 cellCoord = f >> uint(int(ADF_MAX_LEVEL) - level);
-        if (skip == ADF_NO_SKIP &&
-            ((entry >> (8u + adf_octant(cellCoord.x, cellCoord.y, cellCoord.z))) & 1u) != 0u)
-            skip = uint(level);
+        uint skip = adf_skipLevel(adf_emptyEntry(slot),
+                                  adf_octant(cellCoord.x, cellCoord.y, cellCoord.z), uint(level));
         cubeLevel = skip == ADF_NO_SKIP ? level : int(skip);
         float n = float(1u << uint(cubeLevel)); // cubes per unit side
         float side = ldexp(1.0, -cubeLevel);     // 1 / n, exactly

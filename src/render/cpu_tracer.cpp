@@ -128,12 +128,10 @@ RayHit walkCells(Query& query, const TraceSetup& s, const std::uint16_t* emptyLe
         int level = cell.level;
         std::uint32_t coord[3] = {cell.coord[0], cell.coord[1], cell.coord[2]};
         std::uint32_t skip = ADF_NO_SKIP;
-        if (emptyLevels && cell.slot != ADF_ROOT_SLOT) {
-            const std::uint16_t e = emptyLevels[cell.slot];
-            skip = emptyLevel(e);
-            if (skip == ADF_NO_SKIP && emptyChild(e, gpu::adf_octant(coord[0], coord[1], coord[2])))
-                skip = std::uint32_t(level); // the cell's own corners all exceed the isovalue
-        }
+        if (emptyLevels && cell.slot != ADF_ROOT_SLOT)
+            skip = gpu::adf_skipLevel(emptyLevels[cell.slot],
+                                      gpu::adf_octant(coord[0], coord[1], coord[2]),
+                                      std::uint32_t(level));
         if (skip != ADF_NO_SKIP) {
             for (auto& c : coord) c >>= std::uint32_t(level) - skip;
             level = int(skip);

@@ -147,7 +147,7 @@ EmptyTable emptyLevels(const SubtreeMinima& subtrees, double iso) {
     EmptyTable r(subtrees.min.size(), std::uint16_t(ADF_NO_SKIP));
     for (const std::uint32_t s : subtrees.byLevel) { // coarsest first: a parent before its children
         const std::uint32_t p = subtrees.parent[s];
-        const std::uint32_t above = p == ADF_ROOT_SLOT ? ADF_NO_SKIP : emptyLevel(r[p]);
+        const std::uint32_t above = p == ADF_ROOT_SLOT ? ADF_NO_SKIP : gpu::adf_emptyLevel(r[p]);
         std::uint32_t entry = above != ADF_NO_SKIP            ? above
                               : double(subtrees.min[s]) > iso ? subtrees.level[s]
                                                               : ADF_NO_SKIP;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <adf/gpu/ray_cell.h>
 #include <adf/pack/packed_adf.h>
 
 #include <cstdint>
@@ -54,14 +55,8 @@ struct SubtreeMinima {
 /// word (slot s in bits 16 (s mod 2) up).
 using EmptyTable = std::vector<std::uint16_t>;
 [[nodiscard]] EmptyTable emptyLevels(const SubtreeMinima& subtrees, double iso);
-/// The empty level of an entry of the table.
-[[nodiscard]] inline std::uint32_t emptyLevel(std::uint16_t entry) {
-    return entry & 255u;
-}
-/// Whether child @p octant of an entry's slot is empty.
-[[nodiscard]] inline bool emptyChild(std::uint16_t entry, std::uint32_t octant) {
-    return ((entry >> (8u + octant)) & 1u) != 0u;
-}
+/// (An entry is read by gpu::adf_emptyLevel, adf_emptyChild and adf_skipLevel of ray_cell.h, for
+/// the CPU walk and the shader alike.)
 
 /// @brief emptyLevels for the last isovalue asked of one ADF, made once and shared (thread-safe):
 /// the ray casters ask it every frame.

@@ -70,42 +70,43 @@ TEST(EmptySpace, SublevelBoxHoldsEveryPointAtOrBelowItsValue) {
 TEST(EmptySpace, SkippedCubesHoldNoPointAtOrBelowTheIsovalue) {
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    forEachShapeAndValue([&](Shape shape, const Adf& adf, const ValueRange& range, Query& query,
-                             double iso) {
-        const EmptyTable levels = emptyLevels(range.subtrees, iso);
-        ASSERT_EQ(levels.size(), adf.cells.size());
-        // every distinct cube the table names (empty ancestors, and leaves whose corners all
-        // exceed the isovalue; a cell with children is left whole only at an LOD cap, where
-        // the reconstruction is its corners'), densely sampled
-        std::set<std::tuple<int, std::uint32_t, std::uint32_t, std::uint32_t>> cubes;
-        std::size_t ancestors = 0, cells = 0;
-        for (const PackedCell& c : adf.decodeCells()) {
-            if (c.slot == ADF_ROOT_SLOT) continue;
-            const std::uint16_t e = levels[c.slot];
-            if (c.isLeaf() && emptyChild(e, gpu::adf_octant(c.coord[0], c.coord[1], c.coord[2]))) {
-                cubes.insert({c.level, c.coord[0], c.coord[1], c.coord[2]});
-                ++cells;
+    forEachShapeAndValue(
+        [&](Shape shape, const Adf& adf, const ValueRange& range, Query& query, double iso) {
+            const EmptyTable levels = emptyLevels(range.subtrees, iso);
+            ASSERT_EQ(levels.size(), adf.cells.size());
+            // every distinct cube the table names (empty ancestors, and leaves whose corners all
+            // exceed the isovalue; a cell with children is left whole only at an LOD cap, where
+            // the reconstruction is its corners'), densely sampled
+            std::set<std::tuple<int, std::uint32_t, std::uint32_t, std::uint32_t>> cubes;
+            std::size_t ancestors = 0, cells = 0;
+            for (const PackedCell& c : adf.decodeCells()) {
+                if (c.slot == ADF_ROOT_SLOT) continue;
+                const std::uint16_t e = levels[c.slot];
+                if (c.isLeaf() &&
+                    gpu::adf_emptyChild(e, gpu::adf_octant(c.coord[0], c.coord[1], c.coord[2]))) {
+                    cubes.insert({c.level, c.coord[0], c.coord[1], c.coord[2]});
+                    ++cells;
+                }
+                if (gpu::adf_emptyLevel(e) == ADF_NO_SKIP) continue;
+                const int l = int(gpu::adf_emptyLevel(e));
+                ASSERT_LT(l, c.level);
+                const std::uint32_t shift = std::uint32_t(c.level - l);
+                cubes.insert({l, c.coord[0] >> shift, c.coord[1] >> shift, c.coord[2] >> shift});
+                ++ancestors;
             }
-            if (emptyLevel(e) == ADF_NO_SKIP) continue;
-            const int l = int(emptyLevel(e));
-            ASSERT_LT(l, c.level);
-            const std::uint32_t shift = std::uint32_t(c.level - l);
-            cubes.insert({l, c.coord[0] >> shift, c.coord[1] >> shift, c.coord[2] >> shift});
-            ++ancestors;
-        }
-        if (iso == 0.0) {
-            EXPECT_GT(ancestors, 0u) << "shape " << int(shape);
-            EXPECT_GT(cells, 0u) << "shape " << int(shape);
-        }
-        for (const auto& [l, x, y, z] : cubes) {
-            const double side = 1.0 / double(1u << l);
-            for (int i = 0; i < 200; ++i) {
-                const Vec3 p((x + u(rng)) * side, (y + u(rng)) * side, (z + u(rng)) * side);
-                ASSERT_GT(query.distance(adf.frame.toWorld(p)), iso)
-                    << "a skipped level-" << l << " cube holds a point at or below " << iso;
+            if (iso == 0.0) {
+                EXPECT_GT(ancestors, 0u) << "shape " << int(shape);
+                EXPECT_GT(cells, 0u) << "shape " << int(shape);
             }
-        }
-    });
+            for (const auto& [l, x, y, z] : cubes) {
+                const double side = 1.0 / double(1u << l);
+                for (int i = 0; i < 200; ++i) {
+                    const Vec3 p((x + u(rng)) * side, (y + u(rng)) * side, (z + u(rng)) * side);
+                    ASSERT_GT(query.distance(adf.frame.toWorld(p)), iso)
+                        << "a skipped level-" << l << " cube holds a point at or below " << iso;
+                }
+            }
+        });
 }
 
 TEST(EmptySpace, SkippingChangesNoHitAndVisitsFewerCells) {

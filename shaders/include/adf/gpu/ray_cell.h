@@ -151,6 +151,20 @@ ADF_RT ADF_FN adf_real adf_rayLipschitz(ADF_R(AdfCorners) c, adf_real dx, adf_re
 /// No level to skip to (the walk's empty-level table; see the file's comment).
 #define ADF_NO_SKIP 255u
 
+/// An entry of the walk's empty-level table (src/render/empty_space.h, 16 bits a slot): its empty
+/// level (bits 0-7, ADF_NO_SKIP for none) and whether child @p octant's corners all exceed the
+/// isovalue (bit 8 + octant).
+ADF_FN uint adf_emptyLevel(uint entry) { return entry & 255u; }
+ADF_FN bool adf_emptyChild(uint entry, uint octant) { return ((entry >> (8u + octant)) & 1u) != 0u; }
+
+/// The level of the cube the walk leaves in one step at the level-@p level cell that is child
+/// @p octant of a slot whose entry is @p entry: the empty ancestor's, or the cell's own when its
+/// corners all exceed the isovalue; ADF_NO_SKIP when the cell must be decided by its corners.
+ADF_FN uint adf_skipLevel(uint entry, uint octant, uint level) {
+    uint skip = adf_emptyLevel(entry);
+    return skip == ADF_NO_SKIP && adf_emptyChild(entry, octant) ? level : skip;
+}
+
 /// Parameter s >= 0 at which the ray p + s d leaves [0, 1] along one axis (a large number when
 /// it runs parallel to it).
 ADF_RT ADF_FN adf_real adf_axisExit(adf_real p, adf_real d) {
