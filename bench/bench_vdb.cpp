@@ -397,24 +397,25 @@ NanoField nanoField(const NanoHandle& h, const Frame& frame) {
     return f;
 }
 
-/// One GL frame, timed: its image and the GL timer query's milliseconds.
-using GlFrameFn = std::function<std::pair<render::Image, double>()>;
+/// One GL frame, timed: rendered into the image (whose arrays each frame reuses) and the GL timer
+/// query's milliseconds returned.
+using GlFrameFn = std::function<double(render::Image&)>;
 
 // Manual time = wall-clock time of a whole frame (draw, then read-back of its targets, which
 // waits for the frame like glFinish): llvmpipe's GL_TIME_ELAPSED covers only part of its work,
-// so the timer query is a counter. adf-gl reads back every AOV (32 bytes a pixel), the peers
-// colour, depth and iterations (12 bytes a pixel).
+// so the timer query is a counter. Each method's image is made before timing and rewritten by
+// every frame (as the CPU methods' outputs). adf-gl reads back every AOV (32 bytes a pixel), the
+// peers colour, depth and iterations (12 bytes a pixel).
 void glBenchmark(benchmark::State& state, const GlJob* j, const std::string method, GlFrameFn frame,
                  std::uint64_t bytes, int warmup) {
-    render::Image img = frame().first; // shader JIT and upload, untimed
-    for (int i = 1; i < warmup; ++i) img = frame().first;
+    render::Image img;
+    for (int i = 0; i < std::max(warmup, 1); ++i) (void)frame(img); // shader JIT and upload
     std::vector<double> gpu, wall;
     for (auto _ : state) {
         const auto t0 = Clock::now();
-        auto [image, gpuMs] = frame();
+        const double gpuMs = frame(img);
         wall.push_back(secondsSince(t0));
         state.SetIterationTime(wall.back());
-        img = std::move(image);
         gpu.push_back(gpuMs);
     }
     const render::Image& ref = j->adf;
@@ -486,17 +487,17 @@ void registerGl(Setup* sp, const render::Camera& camera, const std::string& view
     };
     add(
         "adf-gl",
-        [r, jp, w, h] {
-            render::Image img = r->render(jp->camera, {}, w, h);
-            return std::make_pair(std::move(img), r->lastGpuMilliseconds());
+        [r, jp, w, h](render::Image& img) {
+            r->render(jp->camera, {}, w, h, img);
+            return r->lastGpuMilliseconds();
         },
         jp->adfBytes);
     for (const auto& [name, peer] : peers)
         add(
             name,
-            [peer, jp] {
-                render::Image img = peer->render(jp->setup);
-                return std::make_pair(std::move(img), peer->lastGpuMilliseconds());
+            [peer, jp](render::Image& img) {
+                peer->render(jp->setup, img);
+                return peer->lastGpuMilliseconds();
             },
             peer->bytes());
 }

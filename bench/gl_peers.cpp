@@ -8,6 +8,8 @@
 
 #include "gl_peers.h"
 
+#include <algorithm>
+
 #include <adf/core/error.h>
 #include <render/gl_context.h>
 #include <render/gl_renderer.h>
@@ -191,6 +193,12 @@ void GlPeerTracer::ensureTargets(int width, int height) {
 }
 
 render::Image GlPeerTracer::render(const render::TraceSetup& s) {
+    render::Image image;
+    render(s, image);
+    return image;
+}
+
+void GlPeerTracer::render(const render::TraceSetup& s, render::Image& image) {
     ensureTargets(s.width, s.height);
     glBindFramebuffer(GL_FRAMEBUFFER, mFbo);
     const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
@@ -204,21 +212,20 @@ render::Image GlPeerTracer::render(const render::TraceSetup& s) {
     if (mBuffer) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, mBuffer);
     mLastGpuMs = render::detail::drawFullScreenTimed(mVao, mQuery);
 
-    render::Image image;
-    image.resize(s.width, s.height);
+    image.reshape(s.width, s.height);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     render::detail::readTarget(GL_COLOR_ATTACHMENT0, GL_RGBA, GL_UNSIGNED_BYTE, s.width, s.height,
-                               4, image.rgba);
+                               4, image.rgba.data(), mReadScratch);
     render::detail::readTarget(GL_COLOR_ATTACHMENT1, GL_RED, GL_FLOAT, s.width, s.height, 1,
-                               image.depth);
+                               image.depth.data(), mReadScratch);
     render::detail::readTarget(GL_COLOR_ATTACHMENT2, GL_RED_INTEGER, GL_INT, s.width, s.height, 1,
-                               image.iterations);
+                               image.iterations.data(), mReadScratch);
     for (std::size_t i = 0; i < image.pixelCount(); ++i)
         image.level[i] = image.depth[i] < std::numeric_limits<float>::infinity() ? 0 : -1;
+    std::fill(image.normal.begin(), image.normal.end(), 0.f);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glUseProgram(0);
     render::checkGl("GlPeerTracer: drawing and reading the frame back");
-    return image;
 }
 
 } // namespace adf::bench

@@ -74,6 +74,9 @@ public:
     /// (Image::level 0 on a hit, -1 on a miss); the normal stays zero.
     /// @throw GpuError on GL failures
     [[nodiscard]] render::Image render(const render::TraceSetup& setup);
+    /// The same into @p image, whose arrays are kept when they have the frame's size already (as
+    /// GlRenderer's render into an image: frames of a benchmark allocate nothing).
+    void render(const render::TraceSetup& setup, render::Image& image);
 
     /// GPU time of the last frame's draw from a GL_TIME_ELAPSED timer query, milliseconds (on
     /// llvmpipe it covers only part of the work; see GlRenderer::lastGpuMilliseconds).
@@ -88,6 +91,7 @@ private:
     void release(); ///< every GL object (the destructor, or a constructor that fails)
 
     GLuint mProgram = 0, mTexture = 0, mBuffer = 0, mVao = 0, mQuery = 0;
+    std::vector<unsigned char> mReadScratch; ///< render::detail::readTarget's rows
     GLuint mFbo = 0, mColor = 0, mDepth = 0, mIterations = 0;
     int mTargetWidth = 0, mTargetHeight = 0;
     std::uint64_t mBytes = 0;

@@ -34,6 +34,7 @@ struct AdfVolume {
     vec3 invTexDim;       // 1 / (3 * blockDim), texel to texture coordinate
     AdfDivisor cellDiv, offsetDiv;   // division by cellCount and offsetCount (layout.h)
     AdfDivisor blockDivX, blockDivY; // by blockDim.x and blockDim.y
+    uint rootLeaf;        // 1: the root has no children
 };
 uniform AdfVolume uAdf[ADF_VOLUMES];
 
@@ -91,6 +92,7 @@ uint adf_cellCount(int v) { return uAdf[v].cellCount; }
 uint adf_offsetCount(int v) { return uAdf[v].offsetCount; }
 uint adf_seed0(int v) { return uAdf[v].seed0; }
 uint adf_seed1(int v) { return uAdf[v].seed1; }
+bool adf_rootLeaf(int v) { return uAdf[v].rootLeaf != 0u; }
 
 /// Unit-cube point to ADF_MAX_LEVEL-bit fixed point, clamped into the cube (detail::toFixed).
 uvec3 adf_toFixed(vec3 u) {

@@ -94,12 +94,18 @@ uint adf_emptyEntry(uint slot) {
 }
 
 /// The cell walk of ray_cell.h from @p tNear to @p tFar along the unit ray @p o + t @p d (the CPU's
-/// walkCells): one iteration per cell, the search resuming from the last cell (adf_searchNear); a
-/// cell whose parent's slot names an empty ancestor leaves that ancestor's cube in one step, any
-/// other is decided by its corners. What is left by its exit face is followed by the cell just
-/// beyond that face. True on a hit, with @p t its parameter, @p level its cell's level and
-/// @p hitSlot, @p hitFixed the slot and the search point that found the cell (for its normal: the
-/// hit point is in the cell only to rounding).
+/// walkCells, cell for cell): one step per cell, the search resuming from the last cell
+/// (adf_searchNear); a cell whose parent's slot names an empty ancestor leaves that ancestor's cube
+/// in one step, any other is decided by its corners. What is left by its exit face is followed by
+/// the cell just beyond that face. True on a hit, with @p t its parameter, @p level its cell's
+/// level and @p hitSlot, @p hitFixed the slot and the search point that found the cell (for its
+/// normal: the hit point is in the cell only to rounding).
+///
+/// The loops are nested for SIMD: the inner one leaves the cells the empty-level table certifies
+/// and stops at a cell to decide by its corners, which the outer one decides. Where the lanes of a
+/// group run both sides of a branch (Mesa's llvmpipe runs every branch; a GPU's lanes wait for
+/// each other), the corners and the cubic then cost once per cell that needs them, not once per
+/// cell: most cells a ray crosses are left by the table (5 in 6 on the bench meshes).
 bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float t,
                    inout int level, out int iterations, out uint hitSlot, out uvec3 hitFixed) {
     t = max(tNear, 0.0);
@@ -110,56 +116,79 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
     AdfCubic g;
     AdfBracket br;
     br.a = -1.0;
-    int cubeLevel = 0;
     uint slot = ADF_ROOT_SLOT;
     hitSlot = ADF_ROOT_SLOT;
     hitFixed = uvec3(0u);
-    for (int it = 0; it < uMaxIterations; ++it) {
-        iterations = it + 1;
-        uvec3 f = adf_toFixed(u);
-        adf_searchNear(0, f.x, f.y, f.z, ADF_LEVEL_CAP, level, slot);
-        // the cube left in this step: the cell, or its empty ancestor; or the cell at once when its
-        // corners all exceed the isovalue
-        uvec3 cellCoord = f >> uint(int(ADF_MAX_LEVEL) - level);
-        uint skip = adf_skipLevel(adf_emptyEntry(slot),
-                                  adf_octant(cellCoord.x, cellCoord.y, cellCoord.z), uint(level));
-        cubeLevel = skip == ADF_NO_SKIP ? level : int(skip);
-        float n = float(1u << uint(cubeLevel)); // cubes per unit side
-        float side = ldexp(1.0, -cubeLevel);     // 1 / n, exactly
-        vec3 coord = vec3(f >> uint(int(ADF_MAX_LEVEL) - cubeLevel));
-        // the ray in the cube is p + sigma d, sigma in cube sides
-        vec3 p = clamp((o + t * d) * n - coord, vec3(0.0), vec3(1.0));
-        vec3 exits = vec3(adf_axisExit(p.x, d.x), adf_axisExit(p.y, d.y), adf_axisExit(p.z, d.z));
-        float sExit = min(exits.x, min(exits.y, exits.z));
-        if (skip == ADF_NO_SKIP) {
-            AdfLocated cell = adf_located(0, slot, level, f, u);
-            AdfCorners c = AdfCorners(adf_corner(0, cell, 0u, 0u, 0u), adf_corner(0, cell, 1u, 0u, 0u),
-                                      adf_corner(0, cell, 0u, 1u, 0u), adf_corner(0, cell, 1u, 1u, 0u),
-                                      adf_corner(0, cell, 0u, 0u, 1u), adf_corner(0, cell, 1u, 0u, 1u),
-                                      adf_corner(0, cell, 0u, 1u, 1u), adf_corner(0, cell, 1u, 1u, 1u));
-            // all corners above the isovalue: empty; else the Lipschitz test, else the cubic
-            float g0 = adf_rayStart(c, p.x, p.y, p.z, iso);
-            if (adf_minCorner(c) <= iso &&
-                (g0 <= 0.0 || g0 <= adf_rayLipschitz(c, d.x, d.y, d.z) * sExit)) {
-                g = adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
-                br = adf_firstBracket(g, sExit);
-                if (br.a >= 0.0) {
-                    hitSlot = slot;
-                    hitFixed = f;
+    // the cube of the last step: its level, coordinates, side, the ray's point in it (cube units)
+    // and where the ray leaves it
+    int cubeLevel = 0;
+    vec3 coord = vec3(0.0), p = vec3(0.0), exits = vec3(0.0);
+    float side = 1.0, sExit = 0.0;
+    uvec3 f = uvec3(0u);
+    bool leave = false; // the last cube was decided empty: leave it before the next search
+    bool gone = false;  // the ray left the box or the root cube, or spent the iteration cap
+    while (!gone) {
+        for (;;) {
+            if (leave) {
+                t += sExit * side; // sExit / n, exactly
+                if (!(t < tFar)) {
+                    gone = true;
+                    break;
+                }
+                // the next search point: the face neighbour's (ray_cell.h)
+                u = o + t * d;
+                bool inside = true;
+                for (int a = 0; a < 3; ++a) {
+                    u[a] = adf_nextSearch(u[a], coord[a], side, d[a], exits[a] <= sExit);
+                    inside = inside && u[a] > 0.0 && u[a] < 1.0;
+                }
+                if (!inside) { // left the root cube
+                    gone = true;
                     break;
                 }
             }
+            if (iterations >= uMaxIterations) {
+                gone = true;
+                break;
+            }
+            ++iterations;
+            uvec3 last = f;
+            f = adf_toFixed(u);
+            adf_searchNear(0, f.x, f.y, f.z, last.x, last.y, last.z, ADF_LEVEL_CAP, level, slot);
+            // the cube left in this step: the cell, or its empty ancestor; or the cell at once when
+            // its corners all exceed the isovalue
+            uvec3 cellCoord = f >> uint(int(ADF_MAX_LEVEL) - level);
+            uint skip = adf_skipLevel(adf_emptyEntry(slot),
+                                      adf_octant(cellCoord.x, cellCoord.y, cellCoord.z), uint(level));
+            cubeLevel = skip == ADF_NO_SKIP ? level : int(skip);
+            float n = float(1u << uint(cubeLevel)); // cubes per unit side
+            side = ldexp(1.0, -cubeLevel);           // 1 / n, exactly
+            coord = vec3(f >> uint(int(ADF_MAX_LEVEL) - cubeLevel));
+            // the ray in the cube is p + sigma d, sigma in cube sides
+            p = clamp((o + t * d) * n - coord, vec3(0.0), vec3(1.0));
+            exits = vec3(adf_axisExit(p.x, d.x), adf_axisExit(p.y, d.y), adf_axisExit(p.z, d.z));
+            sExit = min(exits.x, min(exits.y, exits.z));
+            leave = true;
+            if (skip == ADF_NO_SKIP) break; // a cell to decide by its corners
         }
-        t += sExit * side; // sExit / n, exactly
-        if (!(t < tFar)) break;
-        // the next search point: the face neighbour's (ray_cell.h)
-        u = o + t * d;
-        bool inside = true;
-        for (int a = 0; a < 3; ++a) {
-            u[a] = adf_nextSearch(u[a], coord[a], side, d[a], exits[a] <= sExit);
-            inside = inside && u[a] > 0.0 && u[a] < 1.0;
+        if (gone) break;
+        AdfLocated cell = adf_located(0, slot, level, f, u);
+        AdfCorners c = AdfCorners(adf_corner(0, cell, 0u, 0u, 0u), adf_corner(0, cell, 1u, 0u, 0u),
+                                  adf_corner(0, cell, 0u, 1u, 0u), adf_corner(0, cell, 1u, 1u, 0u),
+                                  adf_corner(0, cell, 0u, 0u, 1u), adf_corner(0, cell, 1u, 0u, 1u),
+                                  adf_corner(0, cell, 0u, 1u, 1u), adf_corner(0, cell, 1u, 1u, 1u));
+        // all corners above the isovalue: empty; else the Lipschitz test, else the cubic
+        float g0 = adf_rayStart(c, p.x, p.y, p.z, iso);
+        if (adf_minCorner(c) <= iso &&
+            (g0 <= 0.0 || g0 <= adf_rayLipschitz(c, d.x, d.y, d.z) * sExit)) {
+            g = adf_rayCubic(c, p.x, p.y, p.z, d.x, d.y, d.z, iso);
+            br = adf_firstBracket(g, sExit);
+            if (br.a >= 0.0) {
+                hitSlot = slot;
+                hitFixed = f;
+                break;
+            }
         }
-        if (!inside) break; // left the root cube
     }
     if (br.a < 0.0) return false;
     t += ldexp(adf_refineRoot(g, br), -cubeLevel);

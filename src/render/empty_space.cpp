@@ -132,7 +132,7 @@ SubtreeMinima subtreeMinima(const Adf& adf) {
         std::uint32_t parent = ADF_ROOT_SLOT;
         if (gpu::adf_probe(view, level - 1, (gpu::adf_keyX(c.keyLo) - base) << shift,
                            (gpu::adf_keyY(c.keyLo, c.keyHi) - base) << shift,
-                           (gpu::adf_keyZ(c.keyHi) - base) << shift, parent))
+                           (gpu::adf_keyZ(c.keyHi) - base) << shift, false, parent))
             r.parent[s] = parent;
     }
     for (const auto& slots : levels) r.byLevel.insert(r.byLevel.end(), slots.begin(), slots.end());

@@ -219,6 +219,13 @@ void GlRenderer::drawFrame(const TraceSetup& s) {
 
 Image GlRenderer::render(const Camera& camera, const RenderSettings& settings, int width,
                          int height) {
+    Image image;
+    render(camera, settings, width, height, image);
+    return image;
+}
+
+void GlRenderer::render(const Camera& camera, const RenderSettings& settings, int width, int height,
+                        Image& image) {
     const TraceSetup s = traceSetup(*mAdf, mRange, camera, settings, width, height, true, mMorph);
     ensureTargets(width, height);
     glBindFramebuffer(GL_FRAMEBUFFER, mFbo);
@@ -236,23 +243,23 @@ Image GlRenderer::render(const Camera& camera, const RenderSettings& settings, i
     glClearBufferfv(GL_DEPTH, 0, &one);
     drawFrame(s);
 
-    Image image;
-    image.resize(width, height);
+    // Each AOV straight into its array: the normal's xyz of its RGBA target, the level and the
+    // iterations from the two channels of the info target.
+    image.reshape(width, height);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    readTarget(GL_COLOR_ATTACHMENT0, GL_RGBA, GL_UNSIGNED_BYTE, width, height, 4, image.rgba);
-    readTarget(GL_COLOR_ATTACHMENT1, GL_RED, GL_FLOAT, width, height, 1, image.depth);
-    std::vector<float> normal4;
-    readTarget(GL_COLOR_ATTACHMENT2, GL_RGBA, GL_FLOAT, width, height, 4, normal4);
-    std::vector<std::int32_t> info2;
-    readTarget(GL_COLOR_ATTACHMENT3, GL_RG_INTEGER, GL_INT, width, height, 2, info2);
-    for (std::size_t i = 0; i < image.pixelCount(); ++i) {
-        for (std::size_t k = 0; k < 3; ++k) image.normal[3 * i + k] = normal4[4 * i + k];
-        image.level[i] = info2[2 * i];
-        image.iterations[i] = info2[2 * i + 1];
-    }
+    auto& scratch = mReadScratch;
+    readTarget(GL_COLOR_ATTACHMENT0, GL_RGBA, GL_UNSIGNED_BYTE, width, height, 4, image.rgba.data(),
+               scratch);
+    readTarget(GL_COLOR_ATTACHMENT1, GL_RED, GL_FLOAT, width, height, 1, image.depth.data(),
+               scratch);
+    readTarget(GL_COLOR_ATTACHMENT2, GL_RGB, GL_FLOAT, width, height, 3, image.normal.data(),
+               scratch);
+    readTarget(GL_COLOR_ATTACHMENT3, GL_RED_INTEGER, GL_INT, width, height, 1, image.level.data(),
+               scratch);
+    readTarget(GL_COLOR_ATTACHMENT3, GL_GREEN_INTEGER, GL_INT, width, height, 1,
+               image.iterations.data(), scratch);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     checkGl("GlRenderer: reading the frame back");
-    return image;
 }
 
 Image GlRenderer::renderCompute(const Camera& camera, const RenderSettings& settings, int width,

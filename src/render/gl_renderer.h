@@ -24,18 +24,20 @@ namespace detail {
 [[nodiscard]] GLuint makeTarget(GLenum format, int width, int height);
 
 /// Read @p attachment of the bound framebuffer (@p channels values of @p type a pixel) into
-/// @p out with row 0 at the top, as Image holds it (GL's row 0 is the bottom one).
+/// @p out (width * height * channels values) with row 0 at the top, as Image holds it (GL's row 0
+/// is the bottom one). @p scratch receives the rows as GL returns them; a caller that keeps it
+/// (a renderer's frames) allocates nothing once it has grown.
 template <typename T>
 void readTarget(GLenum attachment, GLenum format, GLenum type, int width, int height, int channels,
-                std::vector<T>& out) {
-    std::vector<T> raw(std::size_t(width) * std::size_t(height) * std::size_t(channels));
+                T* out, std::vector<unsigned char>& scratch) {
+    const std::size_t row = std::size_t(width) * std::size_t(channels) * sizeof(T);
+    scratch.resize(row * std::size_t(height));
     glReadBuffer(attachment);
-    glReadPixels(0, 0, width, height, format, type, raw.data());
-    const std::size_t row = std::size_t(width) * std::size_t(channels);
-    out.resize(raw.size());
+    glReadPixels(0, 0, width, height, format, type, scratch.data());
+    auto* bytes = reinterpret_cast<unsigned char*>(out);
     for (int y = 0; y < height; ++y)
-        std::memcpy(out.data() + std::size_t(height - 1 - y) * row,
-                    raw.data() + std::size_t(y) * row, row * sizeof(T));
+        std::memcpy(bytes + std::size_t(height - 1 - y) * row,
+                    scratch.data() + std::size_t(y) * row, row);
 }
 /// Draw the full-screen triangle of @p vao with the bound program and framebuffer, timed by the
 /// GL_TIME_ELAPSED query @p query; returns that time in milliseconds (waits for it).
@@ -66,6 +68,11 @@ public:
     /// @throw InputError as traceSetup does; GpuError on GL failures
     [[nodiscard]] Image render(const Camera& camera, const RenderSettings& settings, int width,
                                int height);
+    /// The same into @p image, whose arrays are kept when they have the frame's size already (a
+    /// sequence's frames reuse them: the read-back allocates nothing). Every AOV of every pixel
+    /// is written.
+    void render(const Camera& camera, const RenderSettings& settings, int width, int height,
+                Image& image);
 
     /// Render the colour only with the compute variant of the ray caster (raycast.comp, 8x8
     /// tiles), to measure it against the fragment program; lastWallMilliseconds() times it.
@@ -124,6 +131,7 @@ private:
     int mComputeWidth = 0, mComputeHeight = 0;
     double mLastGpuMs = 0.0;
     double mLastWallMs = 0.0;
+    std::vector<unsigned char> mReadScratch; ///< readTarget's rows, kept across frames
     std::vector<std::string> mLastBindings;
     Effects mLastEffects = 0;
 };

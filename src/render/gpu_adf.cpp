@@ -81,6 +81,7 @@ GpuAdf::GpuAdf(const Adf& adf) {
     mSeed1 = adf.seed1;
     mCellCount = std::uint32_t(adf.cells.size());
     mOffsetCount = std::uint32_t(adf.offsets.size());
+    mRootLeaf = (adf.rootFlags & ADF_CELL_LEAF) != 0;
     mBlockDim = adf.blockDim;
     const gpu::AdfHashView view = adf.hashView();
     mCellDiv = view.cellDiv;
@@ -123,6 +124,7 @@ std::vector<std::string> GpuAdf::bind(GLuint program, int volume, Effects effect
     setUniform(program, u + "seed1", mSeed1);
     setUniform(program, u + "cellCount", mCellCount);
     setUniform(program, u + "offsetCount", mOffsetCount);
+    setUniform(program, u + "rootLeaf", mRootLeaf ? 1u : 0u);
     const auto setDivisor = [&](const std::string& name, const gpu::AdfDivisor& q) {
         setUniform(program, u + name + ".d", q.d);
         setUniform(program, u + name + ".magic", q.magic);

@@ -224,6 +224,37 @@ TEST(PackedQuery, CoherenceGivesSameAnswersWithFewerProbes) {
     EXPECT_LT(coherent.probes(), naive.probes());
 }
 
+// The coherent search (layout.h's adf_searchNear: a sibling told by the bits the points share, an
+// ascent otherwise, a descent whose probes trust the parent's flags) finds the cell the search
+// from the top finds, slot included, for steps to neighbours as a ray makes them and for jumps
+// anywhere; so does an ADF whose root is a leaf, which has no slot to probe.
+TEST(PackedQuery, CoherentSearchFindsTheSameCellAsTheSearchFromTheTop) {
+    std::vector<Built> adfs;
+    adfs.push_back(build("torus", Mode::Superficial, 1e-3));
+    adfs.push_back(build("sphere", Mode::Complete, 1e-3, 7));
+    adfs.push_back(build("sphere", Mode::Complete, 1.19)); // the root alone meets the bound
+    ASSERT_NE(adfs.back().adf.rootFlags & ADF_CELL_LEAF, 0u);
+    ASSERT_EQ(adfs.front().adf.rootFlags & ADF_CELL_LEAF, 0u);
+    for (const Built& b : adfs) {
+        Query coherent(b.adf), naive(b.adf);
+        naive.setCoherent(false);
+        std::mt19937 rng(29);
+        std::uniform_real_distribution<double> u(0.0, 1.0), step(-0.004, 0.004);
+        Vec3 p(0.5);
+        for (int i = 0; i < 40000; ++i) {
+            if (i % 100 == 0)
+                p = Vec3(u(rng), u(rng), u(rng)); // a jump
+            else
+                p = glm::clamp(p + Vec3(step(rng), step(rng), step(rng)), Vec3(0.0), Vec3(1.0));
+            const Query::Cell c = coherent.locate(p), n = naive.locate(p);
+            ASSERT_EQ(c.level, n.level) << i;
+            ASSERT_EQ(c.slot, n.slot) << i;
+            for (int a = 0; a < 3; ++a) ASSERT_EQ(c.coord[a], n.coord[a]) << i;
+        }
+        EXPECT_LE(coherent.probes(), naive.probes());
+    }
+}
+
 TEST(PackedQuery, GradientMatchesFiniteDifferencesInsideCells) {
     const Built b = build("sphere", Mode::Complete, 1e-3);
     Query q(b.adf);

@@ -21,12 +21,29 @@
 namespace adf::test {
 
 /// Small ADFs for the render tests, each built on first use and kept.
-enum class Shape { SphereComplete, SphereSuperficial, BoxComplete, Torus, Deep, Far };
+enum class Shape { SphereComplete, SphereSuperficial, BoxComplete, Torus, Deep, Far, RootOnly };
 
 inline const Vec3& farCenter() {
     static const Vec3 c(1.0e5, -2.0e5, 5.0e4);
     return c;
 }
+
+/// The half-space below a tilted plane through the origin, in the box [-1, 1]^3: an exact distance
+/// that is linear, so that the root alone reconstructs it (Shape::RootOnly: an ADF whose root is
+/// a leaf, with no slot in its cell table).
+class TiltedPlane final : public DistanceField {
+public:
+    Box bounds() const override { return {Vec3(-1.0), Vec3(1.0)}; }
+    std::string describe() const override { return "tilted plane"; }
+    std::unique_ptr<FieldSampler> sampler() const override {
+        struct S final : FieldSampler {
+            double distance(const Vec3& p) override {
+                return glm::dot(p, glm::normalize(Vec3(0.3, 0.2, 1.0)));
+            }
+        };
+        return std::make_unique<S>();
+    }
+};
 
 inline const Adf& testAdf(Shape shape) {
     static std::map<Shape, std::unique_ptr<Adf>> cache;
@@ -59,6 +76,9 @@ inline const Adf& testAdf(Shape shape) {
         break;
     case Shape::Far:
         field = makeSphere(farCenter(), 1.0, 0.3);
+        break;
+    case Shape::RootOnly:
+        field = std::make_unique<TiltedPlane>();
         break;
     }
     slot = std::make_unique<Adf>(buildAdf(*field, o));

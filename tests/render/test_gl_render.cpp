@@ -106,6 +106,7 @@ std::vector<Case> agreementCases() {
          })},
         {"far_sphere", Shape::Far, View::Front, {}},
         {"deep_sphere", Shape::Deep, View::Front, {}},
+        {"root_only", Shape::RootOnly, View::Iso, {}},
     };
 }
 
@@ -123,6 +124,9 @@ TEST(GlContext, OffscreenContextIsOpenGl45) {
 TEST(GlVsCpu, HitMasksDepthsAndShadingAgree) {
     for (const Case& c : agreementCases()) {
         const Adf& adf = test::testAdf(c.shape);
+        if (c.shape == Shape::RootOnly) {
+            ASSERT_NE(adf.rootFlags & ADF_CELL_LEAF, 0u) << "the root is not a leaf";
+        }
         const Camera cam = cameraFor(surfaceBox(adf), c.view);
         const int size = 96;
         const Image gl = renderer(c.shape).render(cam, c.settings, size, size);
@@ -520,4 +524,11 @@ TEST(GlEffects, SoftShadowsAndOcclusionAgreeWithTheCpuTracer) {
     for (std::size_t i = 0; i < gl.pixelCount(); ++i)
         if (gl.isHit(i) && int(without.rgba[4 * i]) - int(gl.rgba[4 * i]) > 20) ++darker;
     EXPECT_GT(darker, 100) << "the effects darken the torus";
+    // the effects' queries resume from the root of an ADF whose root is a leaf
+    const Adf& plane = test::testAdf(Shape::RootOnly);
+    const Camera planeCam = cameraFor(surfaceBox(plane), View::Iso);
+    const Agreement p = compare(renderer(Shape::RootOnly).render(planeCam, s, 64, 64),
+                                CpuTracer(plane).render(planeCam, s, 64, 64), 1e-4);
+    EXPECT_GE(p.maskAgree, 0.999);
+    EXPECT_GE(p.colorWithin, 0.98) << "max colour difference " << p.maxColorDiff;
 }

@@ -118,7 +118,8 @@ struct Adf {
                 seed0,
                 seed1,
                 gpu::adf_divisor(m ? m : 1),
-                gpu::adf_divisor(r ? r : 1)};
+                gpu::adf_divisor(r ? r : 1),
+                (rootFlags & ADF_CELL_LEAF) != 0};
     }
     /// Every cell, decoded: the root, then the 8 children of each slot of the cell table, in slot
     /// then octant order.

@@ -38,6 +38,7 @@ Query& Query::operator=(const Query& other) {
     mMaxLevel = other.mMaxLevel;
     mLevel = other.mLevel;
     mSlot = other.mSlot;
+    for (int a = 0; a < 3; ++a) mFixed[a] = other.mFixed[a];
     mCoherent = other.mCoherent;
     mProbes = other.mProbes;
     return *this;

@@ -54,10 +54,16 @@ public:
     struct Resume {
         int level = -1; ///< -1: none yet
         std::uint32_t slot = ADF_ROOT_SLOT;
+        std::uint32_t fixed[3] = {0, 0, 0}; ///< the point searched
     };
-    [[nodiscard]] Resume resume() const { return {mLevel, mSlot}; }
+    [[nodiscard]] Resume resume() const {
+        return {mLevel, mSlot, {mFixed[0], mFixed[1], mFixed[2]}};
+    }
     void resumeFrom(const Resume& r) {
-        if (r.level >= 0) mLevel = r.level, mSlot = r.slot;
+        if (r.level < 0) return;
+        mLevel = r.level;
+        mSlot = r.slot;
+        for (int a = 0; a < 3; ++a) mFixed[a] = r.fixed[a];
     }
     /// Hash probes made so far (for measuring coherence).
     [[nodiscard]] std::uint64_t probes() const { return mProbes; }
@@ -92,6 +98,7 @@ private:
     int mMaxLevel;
     int mLevel = 1;                      // level of the last cell located
     std::uint32_t mSlot = ADF_ROOT_SLOT; // and its parent's slot
+    std::uint32_t mFixed[3] = {0, 0, 0}; // the point searched (fixed point)
     bool mCoherent = true;
     std::uint64_t mProbes = 0;
 };
@@ -131,13 +138,15 @@ ADF_QUERY_INLINE Query::Cell Query::find(const std::uint32_t f[3]) {
     int level = mLevel;
     std::uint32_t slot = mSlot;
     if (mCoherent) {
-        mProbes += gpu::adf_searchNear(mView, f[0], f[1], f[2], mMaxLevel, level, slot);
+        mProbes += gpu::adf_searchNear(mView, f[0], f[1], f[2], mFixed[0], mFixed[1], mFixed[2],
+                                       mMaxLevel, level, slot);
     } else {
         level = mMaxLevel < 1 ? mMaxLevel : 1;
         mProbes += gpu::adf_search(mView, f[0], f[1], f[2], mMaxLevel, level, slot);
     }
     mLevel = level;
     mSlot = slot;
+    for (int a = 0; a < 3; ++a) mFixed[a] = f[a];
     Cell cell;
     cell.slot = slot;
     cell.level = level;

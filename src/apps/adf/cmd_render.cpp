@@ -249,10 +249,12 @@ int runRender(const std::vector<std::string>& args) {
     const auto start = std::chrono::steady_clock::now();
     double gpuMs = 0.0, frameMs = 0.0;
     std::size_t hits = 0, pixels = 0;
+    // One image for every frame: renderOne rewrites it (no allocation after the first frame).
+    render::Image image;
     const auto renderAll = [&](auto&& renderOne) {
         for (int f = 0; f < count; ++f) {
             if (frames > 1) settings.morphT = double(f) / double(frames - 1);
-            const render::Image image = renderOne();
+            renderOne();
             writeImage(image, outputOf(f), exr);
             for (std::size_t i = 0; i < image.pixelCount(); ++i) hits += image.isHit(i) ? 1 : 0;
             pixels += image.pixelCount();
@@ -267,12 +269,12 @@ int runRender(const std::vector<std::string>& args) {
             render::GlRenderer renderer(adf);
             if (adfB) renderer.setMorph(*adfB, scene.fitMorph);
             renderAll([&] {
-                render::Image image = compute
-                                          ? renderer.renderCompute(camera, settings, width, height)
-                                          : renderer.render(camera, settings, width, height);
+                if (compute)
+                    image = renderer.renderCompute(camera, settings, width, height);
+                else
+                    renderer.render(camera, settings, width, height, image);
                 gpuMs = renderer.lastGpuMilliseconds();
                 frameMs = renderer.lastWallMilliseconds();
-                return image;
             });
         } catch (const GpuError& e) {
             endProgress();
@@ -286,7 +288,7 @@ int runRender(const std::vector<std::string>& args) {
     } else {
         render::CpuTracer tracer(adf);
         if (adfB) tracer.setMorph(*adfB, scene.fitMorph);
-        renderAll([&] { return tracer.render(camera, settings, width, height); });
+        renderAll([&] { tracer.render(camera, settings, width, height, image); });
     }
     endProgress();
     const double ms =

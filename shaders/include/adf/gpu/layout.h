@@ -45,10 +45,17 @@
 #ifdef __cplusplus
 #include <cstddef>
 #define ADF_FN inline
+// inlined even where the compiler would not (the cell search of the ray casters' inner loop)
+#if defined(__GNUC__)
+#define ADF_FN_INLINE __attribute__((always_inline)) inline
+#else
+#define ADF_FN_INLINE inline
+#endif
 namespace adf::gpu {
 using uint = unsigned int;
 #else
 #define ADF_FN
+#define ADF_FN_INLINE
 #endif
 
 #define ADF_FORMAT_VERSION 4u   // the .adf version written; bump on any change to its bytes
@@ -229,6 +236,7 @@ inline std::size_t adf_cornerTexel(uint block, uint level, const uint* coord, ui
 //   AdfCell adf_cellAt(ADF_VOLUME v, uint slot)   uint adf_offsetAt(ADF_VOLUME v, uint i)
 //   uint adf_cellCount(ADF_VOLUME v)              uint adf_offsetCount(ADF_VOLUME v)
 //   uint adf_seed0(ADF_VOLUME v)                  uint adf_seed1(ADF_VOLUME v)
+//   bool adf_rootLeaf(ADF_VOLUME v)               (the root has no children)
 // C++ gets them from AdfHashView below; GLSL declares them here and common_query.glsl defines them
 // over its buffers and uniforms.
 #ifdef __cplusplus
@@ -253,6 +261,7 @@ struct AdfHashView {
     const uint* offsets;
     uint cellCount, offsetCount, seed0, seed1;
     AdfDivisor cellDiv, offsetDiv; // by cellCount and offsetCount
+    bool rootLeaf = false;         // the root has no children (adf::Adf::rootFlags)
     AdfProbeCache* cache = nullptr;
 };
 #define ADF_VOLUME const AdfHashView&
@@ -265,6 +274,7 @@ ADF_FN uint adf_cellCount(ADF_VOLUME v) { return v.cellCount; }
 ADF_FN uint adf_offsetCount(ADF_VOLUME v) { return v.offsetCount; }
 ADF_FN uint adf_seed0(ADF_VOLUME v) { return v.seed0; }
 ADF_FN uint adf_seed1(ADF_VOLUME v) { return v.seed1; }
+ADF_FN bool adf_rootLeaf(ADF_VOLUME v) { return v.rootLeaf; }
 #else
 #define ADF_OUT(T) out T
 #define ADF_INOUT(T) inout T
@@ -275,15 +285,20 @@ uint adf_cellCount(ADF_VOLUME v);
 uint adf_offsetCount(ADF_VOLUME v);
 uint adf_seed0(ADF_VOLUME v);
 uint adf_seed1(ADF_VOLUME v);
+bool adf_rootLeaf(ADF_VOLUME v);
 uint adf_reduceCells(ADF_VOLUME v, uint x);
 uint adf_reduceOffsets(ADF_VOLUME v, uint x);
 #endif
 
 /// Does the level-@p level cell containing fixed point (fx, fy, fz) exist and have children? Its
 /// slot goes to @p slot. One probe of the perfect hash (paper section 3.3), then the identifier
-/// check, which is exact: the slot holds the whole identifier. The fixed point has ADF_MAX_LEVEL
-/// bits a component (the unit cube scaled by 2^ADF_MAX_LEVEL).
-ADF_FN bool adf_probe(ADF_VOLUME v, uint level, uint fx, uint fy, uint fz, ADF_OUT(uint) slot) {
+/// check, which is exact: the slot holds the whole identifier. With @p known the answer is known
+/// to be yes (its parent's flags say so, and every ADF the search reads is so: the packer makes
+/// it, and the .adf reader refuses a file where a cell marked as having children has no slot,
+/// validateCells in adf_file.cpp): the slot alone, with no identifier check and no cell read. The
+/// fixed point has ADF_MAX_LEVEL bits a component (the unit cube scaled by 2^ADF_MAX_LEVEL).
+ADF_FN bool adf_probe(ADF_VOLUME v, uint level, uint fx, uint fy, uint fz, bool known,
+                      ADF_OUT(uint) slot) {
     uint shift = ADF_MAX_LEVEL - level;
     uint base = 1u << level;
     uint x = base + (fx >> shift), y = base + (fy >> shift), z = base + (fz >> shift);
@@ -298,8 +313,11 @@ ADF_FN bool adf_probe(ADF_VOLUME v, uint level, uint fx, uint fy, uint fz, ADF_O
     uint h0 = adf_reduceCells(v, adf_mix0(lo, hi, adf_seed0(v)));
     uint h1 = adf_reduceOffsets(v, adf_mix1(lo, hi, adf_seed1(v)));
     slot = adf_slot(h0, adf_offsetAt(v, h1), adf_cellCount(v));
-    AdfCell c = adf_cellAt(v, slot);
-    bool found = c.keyLo == lo && c.keyHi == hi;
+    bool found = known;
+    if (!known) {
+        AdfCell c = adf_cellAt(v, slot);
+        found = c.keyLo == lo && c.keyHi == hi;
+    }
 #ifdef __cplusplus
     if (v.cache) {
         v.cache->keyLo[entry] = lo;
@@ -311,70 +329,78 @@ ADF_FN bool adf_probe(ADF_VOLUME v, uint level, uint fx, uint fy, uint fz, ADF_O
 }
 
 /// The descent of the search: from the level-@p level cell containing fixed point (fx, fy, fz),
-/// whose parent's slot is @p slot (ADF_ROOT_SLOT for the root, at level 0), down while the cell has children (its parent's slot says so; the root's own slot is
-/// probed) and the cap allows. @p level and @p slot become the cell found's; returns the probes.
+/// whose parent's slot is @p slot (ADF_ROOT_SLOT for the root, at level 0), down while the cell
+/// has children (its parent's slot says so, the ADF's root flags for the root) and the cap allows;
+/// each level down is one probe with no identifier check (adf_probe's `known`). @p level and
+/// @p slot become the cell found's; returns the probes.
 ADF_FN uint adf_descend(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INOUT(int) level,
                         ADF_INOUT(uint) slot) {
     uint probes = 0u;
     while (level < cap) {
-        if (slot != ADF_ROOT_SLOT) {
-            uint shift = ADF_MAX_LEVEL - uint(level);
-            uint octant = adf_octant(fx >> shift, fy >> shift, fz >> shift);
-            if (((adf_cellAt(v, slot).flags >> (ADF_CHILD_LEAF_SHIFT + octant)) & 1u) != 0u) break;
-        }
-        uint child = 0u;
+        uint shift = ADF_MAX_LEVEL - uint(level);
+        uint octant = adf_octant(fx >> shift, fy >> shift, fz >> shift);
+        bool leaf = slot == ADF_ROOT_SLOT ? adf_rootLeaf(v)
+                    : ((adf_cellAt(v, slot).flags >> (ADF_CHILD_LEAF_SHIFT + octant)) & 1u) != 0u;
+        if (leaf) break;
         ++probes;
-        if (!adf_probe(v, uint(level), fx, fy, fz, child)) break;
-        slot = child;
+        adf_probe(v, uint(level), fx, fy, fz, true, slot); // it has children: its slot
         ++level;
     }
     return probes;
 }
 
+/// The first half of the search: from the level-@p level cell containing fixed point (fx, fy,
+/// fz), @p level clamped to [0, @p cap], up to the first cell that exists (its parent has a slot)
+/// or the root. @p level and @p slot become that cell's level and its parent's slot (ADF_ROOT_SLOT
+/// for the root); the probes made are added to @p probes. True when the cell at the start level
+/// exists, so that adf_descend must finish the search; false when the cell reached is above it,
+/// a leaf (the cell below it does not exist): the search is done.
+ADF_FN bool adf_ascend(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INOUT(int) level,
+                       ADF_OUT(uint) slot, ADF_INOUT(uint) probes) {
+    level = level < 0 ? 0 : (level > cap ? cap : level);
+    slot = ADF_ROOT_SLOT;
+    bool start = true;
+    while (level > 0) {
+        ++probes;
+        if (adf_probe(v, uint(level - 1), fx, fy, fz, false, slot)) return start;
+        slot = ADF_ROOT_SLOT;
+        --level;
+        start = false;
+    }
+    return start;
+}
+
 /// The smallest cell containing fixed point (fx, fy, fz), or its ancestor at level @p cap: the
-/// linear search with coherence of the paper's appendix. @p level is where the search starts and,
-/// on return, the level of the cell found (the next query of a ray resumes from it). @p slot gets
-/// the slot of the cell's parent, which holds the cell's block and flags, or ADF_ROOT_SLOT for the
-/// root (adf_locatedBlock). Returns the number of hash probes made: one when the cell is where the
-/// last one was, one more for each level moved.
+/// linear search with coherence of the paper's appendix, up (adf_ascend) and then, when the start
+/// cell exists, down (adf_descend). @p level is where the search starts and, on return, the level
+/// of the cell found (the next query of a ray resumes from it). @p slot gets the slot of the cell's
+/// parent, which holds the cell's block and flags, or ADF_ROOT_SLOT for the root
+/// (adf_locatedBlock). Returns the number of hash probes made: one when the cell is where the last
+/// one was, one more for each level moved.
 ADF_FN uint adf_search(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INOUT(int) level,
                        ADF_OUT(uint) slot) {
-    level = level < 0 ? 0 : (level > cap ? cap : level);
     uint probes = 0u;
-    slot = ADF_ROOT_SLOT;
-    if (level > 0) {
-        ++probes;
-        if (!adf_probe(v, uint(level - 1), fx, fy, fz, slot)) {
-            // Ascend: the cell at `level` does not exist. The first parent found upwards holds the
-            // smallest cell containing the point, a leaf (its child at `level` does not exist).
-            --level;
-            while (level > 0) {
-                ++probes;
-                if (adf_probe(v, uint(level - 1), fx, fy, fz, slot)) return probes;
-                --level;
-            }
-            slot = ADF_ROOT_SLOT;
-            return probes;
-        }
-    }
-    return probes + adf_descend(v, fx, fy, fz, cap, level, slot);
+    if (adf_ascend(v, fx, fy, fz, cap, level, slot, probes))
+        probes += adf_descend(v, fx, fy, fz, cap, level, slot);
+    return probes;
 }
 
 /// adf_search for a point next to the last one located (a ray's next cell): @p level and @p slot
-/// are the last cell's level and its parent's slot. When the point lies in the same parent (a
-/// sibling, every other face a ray crosses), the parent's slot already says whether its cell there
-/// is a leaf: no probe at all, or a descent from it. Elsewhere it is adf_search from @p level.
-ADF_FN uint adf_searchNear(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INOUT(int) level,
-                           ADF_INOUT(uint) slot) {
-    if (level >= 1 && level <= cap && slot != ADF_ROOT_SLOT) {
-        AdfCell c = adf_cellAt(v, slot);
-        uint shift = ADF_MAX_LEVEL - uint(level - 1), base = 1u << uint(level - 1);
-        if (adf_keyX(c.keyLo) == base + (fx >> shift) &&
-            adf_keyY(c.keyLo, c.keyHi) == base + (fy >> shift) &&
-            adf_keyZ(c.keyHi) == base + (fz >> shift))
-            return adf_descend(v, fx, fy, fz, cap, level, slot);
-    }
-    return adf_search(v, fx, fy, fz, cap, level, slot);
+/// are the last cell's level and its parent's slot, (lx, ly, lz) the last point searched. When
+/// the point lies in the same parent (a sibling, every other face a ray crosses; the two points
+/// agree in the bits above the parent's level), the parent's slot already says whether its cell
+/// there is a leaf: no probe at all, or a descent from it. Elsewhere it is adf_search from
+/// @p level. Nothing is read to know that it is a sibling, and the code has one ascent and one
+/// descent, not a copy of each for either case: a SIMD shader compiler that runs both sides of
+/// every branch and reads a buffer lane by lane (Mesa's llvmpipe) pays for each read and loop once.
+ADF_FN_INLINE uint adf_searchNear(ADF_VOLUME v, uint fx, uint fy, uint fz, uint lx, uint ly,
+                                  uint lz, int cap, ADF_INOUT(int) level, ADF_INOUT(uint) slot) {
+    bool sibling = level >= 1 && level <= cap && slot != ADF_ROOT_SLOT &&
+                   (((fx ^ lx) | (fy ^ ly) | (fz ^ lz)) >> (ADF_MAX_LEVEL - uint(level - 1))) == 0u;
+    uint probes = 0u;
+    if (sibling || adf_ascend(v, fx, fy, fz, cap, level, slot, probes))
+        probes += adf_descend(v, fx, fy, fz, cap, level, slot);
+    return probes;
 }
 
 /// The voxel block of the cell adf_search found with @p slot.
