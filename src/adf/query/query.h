@@ -49,8 +49,9 @@ public:
     [[nodiscard]] Vec3 normal(const Cell& cell) const;
 
     [[nodiscard]] int lastLevel() const { return mLevel; }
-    /// Where the next search resumes (the last cell's level and its parent's slot); a ray caster
-    /// keeps the one of a ray's first cell for the next ray's, which enters nearby.
+    /// Where the next search resumes (the last cell's level, its parent's slot and the point
+    /// searched, whose bits tell whether the next point is in the same parent); a ray caster keeps
+    /// the one of a ray's first cell for the next ray's, which enters nearby.
     struct Resume {
         int level = -1; ///< -1: none yet
         std::uint32_t slot = ADF_ROOT_SLOT;
