@@ -154,8 +154,12 @@ ADF_RT ADF_FN adf_real adf_rayLipschitz(ADF_R(AdfCorners) c, adf_real dx, adf_re
 /// An entry of the walk's empty-level table (src/render/empty_space.h, 16 bits a slot): its empty
 /// level (bits 0-7, ADF_NO_SKIP for none) and whether child @p octant's corners all exceed the
 /// isovalue (bit 8 + octant).
-ADF_FN uint adf_emptyLevel(uint entry) { return entry & 255u; }
-ADF_FN bool adf_emptyChild(uint entry, uint octant) { return ((entry >> (8u + octant)) & 1u) != 0u; }
+ADF_FN uint adf_emptyLevel(uint entry) {
+    return entry & 255u;
+}
+ADF_FN bool adf_emptyChild(uint entry, uint octant) {
+    return ((entry >> (8u + octant)) & 1u) != 0u;
+}
 
 /// The level of the cube the walk leaves in one step at the level-@p level cell that is child
 /// @p octant of a slot whose entry is @p entry: the empty ancestor's, or the cell's own when its
