@@ -37,6 +37,14 @@ struct AdfVolume {
     uint rootLeaf;        // 1: the root has no children
 };
 uniform AdfVolume uAdf[ADF_VOLUMES];
+/// uAdf as values of one invocation, copied by adf_beginVolumes() before any search: the search's
+/// loops read them, and a uniform read in a loop is a gather a read on llvmpipe (adfFrame,
+/// common_ray.glsl, says why).
+AdfVolume adfVol[ADF_VOLUMES];
+
+void adf_beginVolumes() {
+    for (int v = 0; v < ADF_VOLUMES; ++v) adfVol[v] = uAdf[v];
+}
 
 #if defined(ADF_EFFECT_LOD)
 uniform int uAdfMaxLevel; // LOD cap (paper Fig. 8): cells below this level are ignored
@@ -62,7 +70,7 @@ bool adfBoundsError = false; // set by any out-of-range read; the pixel then dra
 // The accessors of the shared search (layout.h): volume v's buffers and uniforms.
 AdfCell adf_cellAt(int v, uint slot) {
 #if defined(ADF_BOUNDS_CHECK)
-    if (slot >= uAdf[v].cellCount) {
+    if (slot >= adfVol[v].cellCount) {
         adfBoundsError = true;
         return AdfCell(0u, 0u, 0u, 0xFFu); // every child a leaf: the search stops
     }
@@ -75,7 +83,7 @@ AdfCell adf_cellAt(int v, uint slot) {
 
 uint adf_offsetAt(int v, uint i) {
 #if defined(ADF_BOUNDS_CHECK)
-    if (i >= uAdf[v].offsetCount) {
+    if (i >= adfVol[v].offsetCount) {
         adfBoundsError = true;
         return 0u;
     }
@@ -86,13 +94,13 @@ uint adf_offsetAt(int v, uint i) {
     return adfOffsets0[i];
 }
 
-uint adf_reduceCells(int v, uint x) { return adf_mod(uAdf[v].cellDiv, x); }
-uint adf_reduceOffsets(int v, uint x) { return adf_mod(uAdf[v].offsetDiv, x); }
-uint adf_cellCount(int v) { return uAdf[v].cellCount; }
-uint adf_offsetCount(int v) { return uAdf[v].offsetCount; }
-uint adf_seed0(int v) { return uAdf[v].seed0; }
-uint adf_seed1(int v) { return uAdf[v].seed1; }
-bool adf_rootLeaf(int v) { return uAdf[v].rootLeaf != 0u; }
+uint adf_reduceCells(int v, uint x) { return adf_mod(adfVol[v].cellDiv, x); }
+uint adf_reduceOffsets(int v, uint x) { return adf_mod(adfVol[v].offsetDiv, x); }
+uint adf_cellCount(int v) { return adfVol[v].cellCount; }
+uint adf_offsetCount(int v) { return adfVol[v].offsetCount; }
+uint adf_seed0(int v) { return adfVol[v].seed0; }
+uint adf_seed1(int v) { return adfVol[v].seed1; }
+bool adf_rootLeaf(int v) { return adfVol[v].rootLeaf != 0u; }
 
 /// Unit-cube point to ADF_MAX_LEVEL-bit fixed point, clamped into the cube (detail::toFixed).
 uvec3 adf_toFixed(vec3 u) {
@@ -109,13 +117,13 @@ AdfLocated adf_located(int v, uint slot, int level, uvec3 f, vec3 u) {
     r.local = clamp(u * float(1u << uint(level)) - vec3(coord), vec3(0.0), vec3(1.0));
     uint block = adf_locatedBlock(v, slot);
 #if defined(ADF_BOUNDS_CHECK)
-    if (block >= uAdf[v].blockDim.x * uAdf[v].blockDim.y * uAdf[v].blockDim.z) {
+    if (block >= adfVol[v].blockDim.x * adfVol[v].blockDim.y * adfVol[v].blockDim.z) {
         adfBoundsError = true;
         block = 0u;
     }
 #endif
     uvec3 origin;
-    adf_blockOrigin(block, uAdf[v].blockDivX, uAdf[v].blockDivY, origin.x, origin.y, origin.z);
+    adf_blockOrigin(block, adfVol[v].blockDivX, adfVol[v].blockDivY, origin.x, origin.y, origin.z);
     uint l = uint(level);
     r.corner = origin + uvec3(adf_cornerOffset(l, coord.x), adf_cornerOffset(l, coord.y),
                               adf_cornerOffset(l, coord.z));
@@ -137,9 +145,9 @@ AdfLocated adf_locate(int v, inout int level, vec3 u) {
 /// Trilinear reconstruction of the distance by the texture unit (world units).
 float adf_distance(int v, AdfLocated c) {
 #if ADF_VOLUMES > 1
-    if (v == 1) return texture(adfVoxels1, c.texel * uAdf[1].invTexDim).r;
+    if (v == 1) return texture(adfVoxels1, c.texel * adfVol[1].invTexDim).r;
 #endif
-    return texture(adfVoxels0, c.texel * uAdf[0].invTexDim).r;
+    return texture(adfVoxels0, c.texel * adfVol[0].invTexDim).r;
 }
 
 /// The voxel at corner (@p dx, @p dy, @p dz) of the located cell, world units (Query::corners).

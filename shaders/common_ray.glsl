@@ -17,11 +17,39 @@ uniform float uInvFrameSize; // 1 / world side of the root cube
 uniform float uFrameSize;  // world side of the root cube
 uniform int uMaxIterations;
 
+/// The frame's uniforms as values of one invocation, copied member by member by adf_beginFrame()
+/// before anything reads them; every tracer reads them from here. Mesa's llvmpipe reads a uniform
+/// in a fragment shader as a gather, one load a lane, where the code reads it, and the GLSL
+/// compiler forwards a plain copy of a uniform back to those reads, into the loops of the walk,
+/// the shadow rays and sphere tracing; a struct written member by member is not forwarded. On
+/// llvmpipe this is about a fifth of the ray caster's shader instructions (bench/rays.py); on a GPU
+/// it changes nothing, and it never changes the image.
+struct AdfFrame {
+    vec3 eye, forward, right, up, toLight;
+    vec2 resolution;
+    float tolerance, invFrameSize, frameSize;
+    int maxIterations;
+};
+AdfFrame adfFrame;
+
+void adf_beginFrame() {
+    adfFrame.eye = uEye;
+    adfFrame.forward = uForward;
+    adfFrame.right = uRight;
+    adfFrame.up = uUp;
+    adfFrame.toLight = uToLight;
+    adfFrame.resolution = uResolution;
+    adfFrame.tolerance = uTolerance;
+    adfFrame.invFrameSize = uInvFrameSize;
+    adfFrame.frameSize = uFrameSize;
+    adfFrame.maxIterations = uMaxIterations;
+}
+
 /// Unit direction of the ray through the pixel whose centre is @p fragCoord (window
 /// coordinates, y up; TraceSetup::pixelDirection on the CPU).
 vec3 adf_rayDirection(vec2 fragCoord) {
-    vec2 ndc = fragCoord / uResolution * 2.0 - 1.0;
-    return normalize(uForward + ndc.x * uRight + ndc.y * uUp);
+    vec2 ndc = fragCoord / adfFrame.resolution * 2.0 - 1.0;
+    return normalize(adfFrame.forward + ndc.x * adfFrame.right + ndc.y * adfFrame.up);
 }
 
 /// Entry and exit of the ray with a box; false if it misses (the CPU's intersectBox).

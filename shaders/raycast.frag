@@ -14,7 +14,7 @@ void main() {
     outColor = px.color;
     gl_FragDepth = px.windowDepth;
 #if defined(ADF_EFFECT_AOVS)
-    outDepth = px.hit ? px.t * uFrameSize : uintBitsToFloat(0x7F800000u);
+    outDepth = px.hit ? px.t * adfFrame.frameSize : uintBitsToFloat(0x7F800000u);
     outNormal = vec4(px.normal, 0.0);
     outInfo = ivec2(px.level, px.iterations);
 #endif

@@ -38,10 +38,67 @@ uniform vec3 uMorphOffset;
 uniform float uMorphDistanceScale;
 uniform float uFrameSizeB; // world side of B's root cube
 #endif
+#if defined(ADF_EFFECT_SOFT_SHADOWS)
+uniform float uShadowSoftness; // the penumbra's k
+uniform float uShadowStart;    // the shadow ray's start off the surface, unit-cube units
+#endif
+#if defined(ADF_EFFECT_AO)
+uniform int uAoSamples;  // heights sampled along the normal
+uniform float uAoStep;   // between heights, unit-cube units
+#endif
 // The ray's box, A's unit coordinates (TraceSetup::boxMin): the isovalue's sublevel box within
 // the root cube, outside which every cell is certified empty; a morph's is the union of both cubes.
 uniform vec3 uBoxMin, uBoxMax;
 
+/// The uniforms above as values of one invocation, copied by adf_beginTrace() before anything
+/// reads them, as adfFrame holds the frame's (common_ray.glsl says why: loops read them).
+struct AdfTrace {
+    vec3 boxMin, boxMax;
+#if defined(ADF_EFFECT_OFFSET)
+    float isovalue;
+#endif
+#if defined(ADF_EFFECT_MORPH) && defined(ADF_EFFECT_SCALED_STEP)
+    float stepScale;
+#endif
+#if defined(ADF_EFFECT_MORPH)
+    float morphT, morphScale, morphDistanceScale, frameSizeB;
+    vec3 morphOffset;
+#endif
+#if defined(ADF_EFFECT_SOFT_SHADOWS)
+    float shadowSoftness, shadowStart;
+#endif
+#if defined(ADF_EFFECT_AO)
+    int aoSamples;
+    float aoStep;
+#endif
+};
+AdfTrace adfTrace;
+
+void adf_beginTrace() {
+    adfTrace.boxMin = uBoxMin;
+    adfTrace.boxMax = uBoxMax;
+#if defined(ADF_EFFECT_OFFSET)
+    adfTrace.isovalue = uIsovalue;
+#endif
+#if defined(ADF_EFFECT_MORPH) && defined(ADF_EFFECT_SCALED_STEP)
+    adfTrace.stepScale = uStepScale;
+#endif
+#if defined(ADF_EFFECT_MORPH)
+    adfTrace.morphT = uMorphT;
+    adfTrace.morphScale = uMorphScale;
+    adfTrace.morphDistanceScale = uMorphDistanceScale;
+    adfTrace.frameSizeB = uFrameSizeB;
+    adfTrace.morphOffset = uMorphOffset;
+#endif
+#if defined(ADF_EFFECT_SOFT_SHADOWS)
+    adfTrace.shadowSoftness = uShadowSoftness;
+    adfTrace.shadowStart = uShadowStart;
+#endif
+#if defined(ADF_EFFECT_AO)
+    adfTrace.aoSamples = uAoSamples;
+    adfTrace.aoStep = uAoStep;
+#endif
+}
 
 #if defined(ADF_EFFECT_MORPH)
 /// Distance of volume @p v at unit point @p u of its cube, world units; outside the cube, the
@@ -56,10 +113,12 @@ float adf_volumeDistance(int v, inout int level, vec3 u, float size, out AdfLoca
 /// located go to @p cell and @p cellB.
 float adf_morphDistance(float t, vec3 dir, float iso, inout int level, inout int levelB,
                         out AdfLocated cell, out AdfLocated cellB) {
-    vec3 p = uEye + t * dir;
-    float dA = adf_volumeDistance(0, level, p, uFrameSize, cell);
-    float dB = adf_volumeDistance(1, levelB, p * uMorphScale + uMorphOffset, uFrameSizeB, cellB);
-    return ((1.0 - uMorphT) * dA + uMorphT * uMorphDistanceScale * dB - iso) * uInvFrameSize;
+    vec3 p = adfFrame.eye + t * dir;
+    float dA = adf_volumeDistance(0, level, p, adfFrame.frameSize, cell);
+    vec3 pB = p * adfTrace.morphScale + adfTrace.morphOffset;
+    float dB = adf_volumeDistance(1, levelB, pB, adfTrace.frameSizeB, cellB);
+    float w = adfTrace.morphT; // B's weight
+    return ((1.0 - w) * dA + w * adfTrace.morphDistanceScale * dB - iso) * adfFrame.invFrameSize;
 }
 
 /// World-space normal of volume @p v, as adf::Query gives it: the unit smooth normal, or the
@@ -147,7 +206,7 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
                     break;
                 }
             }
-            if (iterations >= uMaxIterations) {
+            if (iterations >= adfFrame.maxIterations) {
                 gone = true;
                 break;
             }
@@ -202,44 +261,38 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
 float adf_unitDistance(inout int level, vec3 u, float iso) {
     vec3 inside = clamp(u, vec3(0.0), vec3(1.0));
     AdfLocated c = adf_locate(0, level, inside);
-    return (adf_distance(0, c) - iso) * uInvFrameSize + length(u - inside);
+    return (adf_distance(0, c) - iso) * adfFrame.invFrameSize + length(u - inside);
 }
 #endif
 
 #if defined(ADF_EFFECT_SOFT_SHADOWS)
-uniform float uShadowSoftness; // the penumbra's k
-uniform float uShadowStart;    // the shadow ray's start off the surface, unit-cube units
-
 /// Light fraction at hit @p p with viewer-facing normal @p n (the CPU's softShadow): a ray
 /// sphere-traced from just off the surface towards the light, shaded by the penumbra term.
 float adf_softShadow(vec3 p, vec3 n, float iso) {
-    vec3 o = p + uShadowStart * n;
+    vec3 o = p + adfTrace.shadowStart * n;
     float tNear, tFar;
-    if (!adf_intersectBox(o, uToLight, vec3(0.0), vec3(1.0), tNear, tFar)) return 1.0;
+    if (!adf_intersectBox(o, adfFrame.toLight, vec3(0.0), vec3(1.0), tNear, tFar)) return 1.0;
     float shade = 1.0;
     float t = 0.0;
     int level = 1;
-    for (int it = 0; it < uMaxIterations && t < tFar; ++it) {
-        float d = adf_unitDistance(level, o + t * uToLight, iso);
-        if (d < uTolerance) return 0.0;
-        shade = adf_penumbra(shade, uShadowSoftness, d, t + uShadowStart);
-        t += max(d, uTolerance);
+    for (int it = 0; it < adfFrame.maxIterations && t < tFar; ++it) {
+        float d = adf_unitDistance(level, o + t * adfFrame.toLight, iso);
+        if (d < adfFrame.tolerance) return 0.0;
+        shade = adf_penumbra(shade, adfTrace.shadowSoftness, d, t + adfTrace.shadowStart);
+        t += max(d, adfFrame.tolerance);
     }
     return clamp(shade, 0.0, 1.0);
 }
 #endif
 
 #if defined(ADF_EFFECT_AO)
-uniform int uAoSamples;  // heights sampled along the normal
-uniform float uAoStep;   // between heights, unit-cube units
-
 /// Ambient fraction at hit @p p with viewer-facing normal @p n (the CPU's ambientOcclusion).
 float adf_ambientOcclusion(vec3 p, vec3 n, float iso) {
     float occlusion = 0.0, total = 0.0;
-    float radius = uAoStep * float(uAoSamples);
+    float radius = adfTrace.aoStep * float(adfTrace.aoSamples);
     int level = 1;
-    for (int i = 1; i <= uAoSamples; ++i) {
-        float h = radius * adf_aoHeight(i, uAoSamples);
+    for (int i = 1; i <= adfTrace.aoSamples; ++i) {
+        float h = radius * adf_aoHeight(i, adfTrace.aoSamples);
         float d = adf_unitDistance(level, p + h * n, iso);
         occlusion += adf_aoWeight(i) * max(h - d, 0.0);
         total += adf_aoWeight(i) * h;
@@ -262,9 +315,12 @@ struct AdfPixel {
 
 /// Trace the ray through the pixel whose centre is @p fragCoord (window coordinates, y up).
 AdfPixel adf_tracePixel(vec2 fragCoord) {
+    adf_beginFrame();
+    adf_beginVolumes();
+    adf_beginTrace();
     vec3 dir = adf_rayDirection(fragCoord);
 #if defined(ADF_EFFECT_OFFSET)
-    float iso = uIsovalue;
+    float iso = adfTrace.isovalue;
 #else
     float iso = 0.0;
 #endif
@@ -276,18 +332,18 @@ AdfPixel adf_tracePixel(vec2 fragCoord) {
     float tNear, tFar;
 #if defined(ADF_EFFECT_MORPH)
 #if defined(ADF_EFFECT_SCALED_STEP)
-    float stepScale = uStepScale;
+    float stepScale = adfTrace.stepScale;
 #else
     float stepScale = 1.0;
 #endif
     int levelB = 1;
     AdfLocated cellB;
-    if (adf_intersectBox(uEye, dir, uBoxMin, uBoxMax, tNear, tFar)) {
+    if (adf_intersectBox(adfFrame.eye, dir, adfTrace.boxMin, adfTrace.boxMax, tNear, tFar)) {
         // sphere tracing, probing by the distance plus half a tolerance near the surface, and
         // the last step bisected once f reaches the isovalue (the CPU's traceMorph)
         t = max(tNear, 0.0);
         float tOutside = -1.0; // the last t with f > iso
-        for (int it = 0; it < uMaxIterations; ++it) {
+        for (int it = 0; it < adfFrame.maxIterations; ++it) {
             float d = adf_morphDistance(t, dir, iso, level, levelB, cell, cellB);
             iterations = it + 1;
             if (d <= 0.0) {
@@ -307,7 +363,7 @@ AdfPixel adf_tracePixel(vec2 fragCoord) {
                 break;
             }
             tOutside = t;
-            t += d < uTolerance ? d + 0.5 * uTolerance : stepScale * d;
+            t += d < adfFrame.tolerance ? d + 0.5 * adfFrame.tolerance : stepScale * d;
             if (t > tFar) break;
         }
     }
@@ -315,10 +371,12 @@ AdfPixel adf_tracePixel(vec2 fragCoord) {
 #else
     uint hitSlot;
     uvec3 hitFixed;
-    if (adf_intersectBox(uEye, dir, uBoxMin, uBoxMax, tNear, tFar))
-        hit = adf_walkCells(uEye, dir, tNear, tFar, iso, t, level, iterations, hitSlot, hitFixed);
+    if (adf_intersectBox(adfFrame.eye, dir, adfTrace.boxMin, adfTrace.boxMax, tNear, tFar))
+        hit = adf_walkCells(adfFrame.eye, dir, tNear, tFar, iso, t, level, iterations, hitSlot,
+                            hitFixed);
     int hitLevel = level;
-    if (hit) cell = adf_located(0, hitSlot, level, hitFixed, uEye + t * dir); // the hit cell's normal
+    if (hit) // the hit cell, for its normal
+        cell = adf_located(0, hitSlot, level, hitFixed, adfFrame.eye + t * dir);
 #endif
 
     vec3 rgb = vec3(0.0);
@@ -326,9 +384,9 @@ AdfPixel adf_tracePixel(vec2 fragCoord) {
     vec3 n = vec3(0.0);
     if (hit) {
 #if defined(ADF_EFFECT_MORPH)
-        n = (1.0 - uMorphT) * adf_volumeNormal(0, cell, uFrameSize) +
-            uMorphT * adf_volumeNormal(1, cellB, uFrameSizeB);
-        if (uMorphT >= 0.5) hitLevel = cellB.level;
+        n = (1.0 - adfTrace.morphT) * adf_volumeNormal(0, cell, adfFrame.frameSize) +
+            adfTrace.morphT * adf_volumeNormal(1, cellB, adfTrace.frameSizeB);
+        if (adfTrace.morphT >= 0.5) hitLevel = cellB.level;
 #else
         n = adf_normal(0, cell);
 #endif
@@ -342,7 +400,7 @@ AdfPixel adf_tracePixel(vec2 fragCoord) {
         float shadow = 1.0, ao = 1.0;
 #if defined(ADF_EFFECT_SOFT_SHADOWS) || defined(ADF_EFFECT_AO)
         vec3 facing = dot(n, dir) > 0.0 ? -n : n;
-        vec3 pHit = uEye + t * dir;
+        vec3 pHit = adfFrame.eye + t * dir;
 #endif
 #if defined(ADF_EFFECT_SOFT_SHADOWS)
         shadow = adf_softShadow(pHit, facing, iso);
@@ -350,11 +408,11 @@ AdfPixel adf_tracePixel(vec2 fragCoord) {
 #if defined(ADF_EFFECT_AO)
         ao = adf_ambientOcclusion(pHit, facing, iso);
 #endif
-        rgb = adf_phongLit(base, n, -dir, uToLight, shadow, ao);
+        rgb = adf_phongLit(base, n, -dir, adfFrame.toLight, shadow, ao);
         alpha = 1.0;
     }
 #if defined(ADF_EFFECT_ITERATION_COLOR)
-    rgb = adf_heatColor(float(iterations) / float(uMaxIterations));
+    rgb = adf_heatColor(float(iterations) / float(adfFrame.maxIterations));
     alpha = 1.0;
 #endif
 #if defined(ADF_BOUNDS_CHECK)
@@ -373,7 +431,8 @@ AdfPixel adf_tracePixel(vec2 fragCoord) {
     px.color = vec4(rgb, alpha);
     px.windowDepth = 1.0;
     if (hit) {
-        float zEye = max(t * dot(dir, uForward), uNear); // a hit at the eye sits on the near plane
+        // a hit at the eye sits on the near plane
+        float zEye = max(t * dot(dir, adfFrame.forward), uNear);
         float ndcZ = (uFar + uNear) / (uFar - uNear) - 2.0 * uFar * uNear / ((uFar - uNear) * zEye);
         px.windowDepth = clamp(0.5 * ndcZ + 0.5, 0.0, 1.0);
     }

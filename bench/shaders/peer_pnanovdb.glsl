@@ -10,8 +10,16 @@ uniform float uIndexScale; // index units per unit-cube unit (root side / voxel 
 
 pnanovdb_buf_t peerBuf;
 pnanovdb_readaccessor_t peerAccessor;
+// the uniforms as values of the invocation, read in the tracing loop (adfFrame, common_ray.glsl)
+struct PeerIndex {
+    vec3 offset;
+    float scale;
+};
+PeerIndex peerIndex;
 
 void peer_begin() {
+    peerIndex.offset = uIndexOffset;
+    peerIndex.scale = uIndexScale;
     peerBuf = pnanovdb_buf_t(0u);
     pnanovdb_grid_handle_t grid;
     grid.address.byte_offset = 0u;
@@ -26,7 +34,7 @@ float peer_voxel(ivec3 ijk) {
 }
 
 float peer_distance(vec3 u) {
-    vec3 x = u * uIndexScale + uIndexOffset; // voxel centres at integer index coordinates
+    vec3 x = u * peerIndex.scale + peerIndex.offset; // voxel centres at integer index coordinates
     vec3 lo = floor(x);
     vec3 f = x - lo;
     ivec3 c = ivec3(lo);

@@ -16,18 +16,19 @@ layout(location = 1) out float outDepth; // world distance from the eye; +inf on
 layout(location = 2) out int outIterations;
 
 void main() {
+    adf_beginFrame();
     vec3 dir = adf_rayDirection(gl_FragCoord.xy);
     peer_begin();
     bool hit = false;
     int iterations = 0;
     float t = 0.0;
     float tNear, tFar;
-    if (adf_intersectBox(uEye, dir, vec3(0.0), vec3(1.0), tNear, tFar)) {
+    if (adf_intersectBox(adfFrame.eye, dir, vec3(0.0), vec3(1.0), tNear, tFar)) {
         t = max(tNear, 0.0);
-        for (int it = 0; it < uMaxIterations; ++it) {
-            float d = peer_distance(uEye + t * dir) * uInvFrameSize;
+        for (int it = 0; it < adfFrame.maxIterations; ++it) {
+            float d = peer_distance(adfFrame.eye + t * dir) * adfFrame.invFrameSize;
             iterations = it + 1;
-            if (d < uTolerance) {
+            if (d < adfFrame.tolerance) {
                 hit = true;
                 break;
             }
@@ -41,13 +42,13 @@ void main() {
         outDepth = uintBitsToFloat(0x7F800000u);
         return;
     }
-    vec3 p = uEye + t * dir;
+    vec3 p = adfFrame.eye + t * dir;
     vec3 hx = vec3(uNormalStep, 0.0, 0.0), hy = hx.yxz, hz = hx.yzx;
     vec3 n = vec3(peer_distance(p + hx) - peer_distance(p - hx),
                   peer_distance(p + hy) - peer_distance(p - hy),
                   peer_distance(p + hz) - peer_distance(p - hz));
     float len = length(n);
     n = len > 0.0 ? n / len : -dir;
-    outColor = vec4(adf_phong(adf_baseColor(), n, -dir, uToLight), 1.0);
-    outDepth = t * uFrameSize;
+    outColor = vec4(adf_phong(adf_baseColor(), n, -dir, adfFrame.toLight), 1.0);
+    outDepth = t * adfFrame.frameSize;
 }

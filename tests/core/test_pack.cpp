@@ -4,6 +4,7 @@
 #include "core_test_util.h"
 
 #include <adf/adf.h>
+#include <adf/detail/trilinear.h>
 #include <adf/pack/normals.h>
 
 #include <gtest/gtest.h>
@@ -224,10 +225,40 @@ TEST(PackedQuery, CoherenceGivesSameAnswersWithFewerProbes) {
     EXPECT_LT(coherent.probes(), naive.probes());
 }
 
-// The coherent search (layout.h's adf_searchNear: a sibling told by the bits the points share, an
-// ascent otherwise, a descent whose probes trust the parent's flags) finds the cell the search
-// from the top finds, slot included, for steps to neighbours as a ray makes them and for jumps
-// anywhere; so does an ADF whose root is a leaf, which has no slot to probe.
+/// The cell containing unit point @p u found the plain way, apart from layout.h's search: from the
+/// root down, each level's slot probed by the perfect hash with its identifier checked.
+Query::Cell cellFromTheRoot(const Adf& adf, const Vec3& u) {
+    const std::uint32_t f[3] = {detail::toFixed(u.x), detail::toFixed(u.y), detail::toFixed(u.z)};
+    Query::Cell c;
+    c.slot = ADF_ROOT_SLOT;
+    for (;;) {
+        const std::uint32_t shift = ADF_MAX_LEVEL - std::uint32_t(c.level);
+        for (int a = 0; a < 3; ++a) c.coord[a] = f[a] >> shift;
+        const bool leaf =
+            c.slot == ADF_ROOT_SLOT
+                ? (adf.rootFlags & ADF_CELL_LEAF) != 0
+                : (gpu::adf_childFlags(adf.cells[c.slot].flags,
+                                       gpu::adf_octant(c.coord[0], c.coord[1], c.coord[2])) &
+                   ADF_CELL_LEAF) != 0;
+        if (leaf) return c;
+        const std::uint32_t base = 1u << std::uint32_t(c.level);
+        const std::uint32_t x = base + c.coord[0], y = base + c.coord[1], z = base + c.coord[2];
+        const std::uint32_t lo = gpu::adf_keyLo(x, y), hi = gpu::adf_keyHi(y, z);
+        const std::uint32_t m = std::uint32_t(adf.cells.size());
+        const std::uint32_t r = std::uint32_t(adf.offsets.size());
+        c.slot = gpu::adf_slot(gpu::adf_hash0(lo, hi, adf.seed0, m),
+                               adf.offsets[gpu::adf_hash1(lo, hi, adf.seed1, r)], m);
+        EXPECT_EQ(adf.cells[c.slot].keyLo, lo);
+        EXPECT_EQ(adf.cells[c.slot].keyHi, hi);
+        ++c.level;
+    }
+}
+
+// The coherent search (layout.h's adf_searchNear: a sibling told by the bits the points share,
+// one loop of one probe a level, down without identifier reads) finds the cell that the search
+// from level 1 finds, and the cell found from the root the plain way (cellFromTheRoot), slot
+// included, for steps to neighbours as a ray makes them and for jumps anywhere; so does an ADF
+// whose root is a leaf, which has no slot to probe.
 TEST(PackedQuery, CoherentSearchFindsTheSameCellAsTheSearchFromTheTop) {
     std::vector<Built> adfs;
     adfs.push_back(build("torus", Mode::Superficial, 1e-3));
@@ -247,9 +278,15 @@ TEST(PackedQuery, CoherentSearchFindsTheSameCellAsTheSearchFromTheTop) {
             else
                 p = glm::clamp(p + Vec3(step(rng), step(rng), step(rng)), Vec3(0.0), Vec3(1.0));
             const Query::Cell c = coherent.locate(p), n = naive.locate(p);
+            const Query::Cell r = cellFromTheRoot(b.adf, p);
             ASSERT_EQ(c.level, n.level) << i;
             ASSERT_EQ(c.slot, n.slot) << i;
-            for (int a = 0; a < 3; ++a) ASSERT_EQ(c.coord[a], n.coord[a]) << i;
+            ASSERT_EQ(c.level, r.level) << i;
+            ASSERT_EQ(c.slot, r.slot) << i;
+            for (int a = 0; a < 3; ++a) {
+                ASSERT_EQ(c.coord[a], n.coord[a]) << i;
+                ASSERT_EQ(c.coord[a], r.coord[a]) << i;
+            }
         }
         EXPECT_LE(coherent.probes(), naive.probes());
     }

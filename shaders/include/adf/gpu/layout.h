@@ -328,79 +328,76 @@ ADF_FN bool adf_probe(ADF_VOLUME v, uint level, uint fx, uint fy, uint fz, bool 
     return found;
 }
 
-/// The descent of the search: from the level-@p level cell containing fixed point (fx, fy, fz),
-/// whose parent's slot is @p slot (ADF_ROOT_SLOT for the root, at level 0), down while the cell
-/// has children (its parent's slot says so, the ADF's root flags for the root) and the cap allows;
-/// each level down is one probe with no identifier check (adf_probe's `known`). @p level and
-/// @p slot become the cell found's; returns the probes.
-ADF_FN uint adf_descend(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INOUT(int) level,
-                        ADF_INOUT(uint) slot) {
+/// The linear search with coherence (paper appendix): the smallest cell containing fixed point
+/// (fx, fy, fz), or its ancestor at level @p cap, searched from the cell of level @p level
+/// (clamped to [0, @p cap]) that contains it. One loop, one probe a step: each step probes the
+/// parent of the cell at @p level; no parent there, up a level; else the cell is the one sought
+/// when the search came up to it (the cell below it does not exist, so it is a leaf), when it is
+/// at @p cap, or when its parent's flags say it is a leaf (the ADF's root flags for the root);
+/// else down a level. Down, the parent is known to exist, so its probe reads no identifier
+/// (adf_probe's `known`). With @p sibling, @p slot already holds the parent's slot and the first
+/// step makes no probe (adf_searchNear). @p level becomes the cell's level and @p slot its
+/// parent's slot, which holds the cell's block and flags (ADF_ROOT_SLOT for the root:
+/// adf_locatedBlock). Returns the probes made: one when the cell is where the search started (none
+/// for a sibling), one more for each level moved.
+///
+/// One loop, not an ascent and then a descent: a SIMD compiler whose lanes run in lockstep runs
+/// every branch of a group of lanes and every loop at least once (Mesa's llvmpipe; a GPU's lanes
+/// wait for each other alike), so that two loops cost two hashes and two cell reads a search where
+/// this costs one. On llvmpipe that is 8-10% of a frame (docs/BENCHMARKS.md section 10).
+ADF_FN_INLINE uint adf_searchFrom(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, bool sibling,
+                                  ADF_INOUT(int) level, ADF_INOUT(uint) slot) {
+    level = level < 0 ? 0 : (level > cap ? cap : level);
     uint probes = 0u;
-    while (level < cap) {
+    bool up = false, down = false; // the way the search has gone
+    for (;;) {
+        if (level == 0) { // the root, which has no parent
+            slot = ADF_ROOT_SLOT;
+            if (adf_rootLeaf(v) || cap == 0) break;
+            level = 1;
+            down = true;
+            continue;
+        }
+        bool exists = true;
+        if (!sibling) {
+            ++probes;
+            exists = adf_probe(v, uint(level - 1), fx, fy, fz, down, slot);
+        }
+        sibling = false;
+        if (!exists) {
+            --level;
+            up = true;
+            continue;
+        }
+        if (up || level >= cap) break; // found, and no flags to read
         uint shift = ADF_MAX_LEVEL - uint(level);
         uint octant = adf_octant(fx >> shift, fy >> shift, fz >> shift);
-        bool leaf = slot == ADF_ROOT_SLOT ? adf_rootLeaf(v)
-                    : ((adf_cellAt(v, slot).flags >> (ADF_CHILD_LEAF_SHIFT + octant)) & 1u) != 0u;
-        if (leaf) break;
-        ++probes;
-        adf_probe(v, uint(level), fx, fy, fz, true, slot); // it has children: its slot
+        if (((adf_cellAt(v, slot).flags >> (ADF_CHILD_LEAF_SHIFT + octant)) & 1u) != 0u) break;
         ++level;
+        down = true;
     }
     return probes;
 }
 
-/// The first half of the search: from the level-@p level cell containing fixed point (fx, fy,
-/// fz), @p level clamped to [0, @p cap], up to the first cell that exists (its parent has a slot)
-/// or the root. @p level and @p slot become that cell's level and its parent's slot (ADF_ROOT_SLOT
-/// for the root); the probes made are added to @p probes. True when the cell at the start level
-/// exists, so that adf_descend must finish the search; false when the cell reached is above it,
-/// a leaf (the cell below it does not exist): the search is done.
-ADF_FN bool adf_ascend(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INOUT(int) level,
-                       ADF_OUT(uint) slot, ADF_INOUT(uint) probes) {
-    level = level < 0 ? 0 : (level > cap ? cap : level);
-    slot = ADF_ROOT_SLOT;
-    bool start = true;
-    while (level > 0) {
-        ++probes;
-        if (adf_probe(v, uint(level - 1), fx, fy, fz, false, slot)) return start;
-        slot = ADF_ROOT_SLOT;
-        --level;
-        start = false;
-    }
-    return start;
-}
-
-/// The smallest cell containing fixed point (fx, fy, fz), or its ancestor at level @p cap: the
-/// linear search with coherence of the paper's appendix, up (adf_ascend) and then, when the start
-/// cell exists, down (adf_descend). @p level is where the search starts and, on return, the level
-/// of the cell found (the next query of a ray resumes from it). @p slot gets the slot of the cell's
-/// parent, which holds the cell's block and flags, or ADF_ROOT_SLOT for the root
-/// (adf_locatedBlock). Returns the number of hash probes made: one when the cell is where the last
-/// one was, one more for each level moved.
+/// adf_searchFrom with nothing known: the search of a point from the level-@p level cell
+/// containing it (the next query of a ray resumes from the last one's level).
 ADF_FN uint adf_search(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INOUT(int) level,
                        ADF_OUT(uint) slot) {
-    uint probes = 0u;
-    if (adf_ascend(v, fx, fy, fz, cap, level, slot, probes))
-        probes += adf_descend(v, fx, fy, fz, cap, level, slot);
-    return probes;
+    slot = ADF_ROOT_SLOT;
+    return adf_searchFrom(v, fx, fy, fz, cap, false, level, slot);
 }
 
 /// adf_search for a point next to the last one located (a ray's next cell): @p level and @p slot
 /// are the last cell's level and its parent's slot, (lx, ly, lz) the last point searched. When
 /// the point lies in the same parent (a sibling, every other face a ray crosses; the two points
 /// agree in the bits above the parent's level), the parent's slot already says whether its cell
-/// there is a leaf: no probe at all, or a descent from it. Elsewhere it is adf_search from
-/// @p level. Nothing is read to know that it is a sibling, and the code has one ascent and one
-/// descent, not a copy of each for either case: a SIMD shader compiler that runs both sides of
-/// every branch and reads a buffer lane by lane (Mesa's llvmpipe) pays for each read and loop once.
+/// there is a leaf: no probe at all, or probes down from it only. Nothing is read to know that it
+/// is a sibling.
 ADF_FN_INLINE uint adf_searchNear(ADF_VOLUME v, uint fx, uint fy, uint fz, uint lx, uint ly,
                                   uint lz, int cap, ADF_INOUT(int) level, ADF_INOUT(uint) slot) {
     bool sibling = level >= 1 && level <= cap && slot != ADF_ROOT_SLOT &&
                    (((fx ^ lx) | (fy ^ ly) | (fz ^ lz)) >> (ADF_MAX_LEVEL - uint(level - 1))) == 0u;
-    uint probes = 0u;
-    if (sibling || adf_ascend(v, fx, fy, fz, cap, level, slot, probes))
-        probes += adf_descend(v, fx, fy, fz, cap, level, slot);
-    return probes;
+    return adf_searchFrom(v, fx, fy, fz, cap, sibling, level, slot);
 }
 
 /// The voxel block of the cell adf_search found with @p slot.
