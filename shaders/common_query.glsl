@@ -37,21 +37,30 @@ struct AdfVolume {
     uint rootLeaf;        // 1: the root has no children
 };
 uniform AdfVolume uAdf[ADF_VOLUMES];
-/// uAdf as values of one invocation, copied by adf_beginVolumes() before any search: the search's
-/// loops read them, and a uniform read in a loop is a gather a read on llvmpipe (adfFrame,
-/// common_ray.glsl, says why).
-AdfVolume adfVol[ADF_VOLUMES];
-
-void adf_beginVolumes() {
-    for (int v = 0; v < ADF_VOLUMES; ++v) adfVol[v] = uAdf[v];
-}
-
 #if defined(ADF_EFFECT_LOD)
 uniform int uAdfMaxLevel; // LOD cap (paper Fig. 8): cells below this level are ignored
-#define ADF_LEVEL_CAP uAdfMaxLevel
+#endif
+
+/// uAdf (and the LOD cap) as values of one invocation, copied by adf_beginVolumes() before any
+/// search: the search's loops read them, and on llvmpipe a uniform is gathered lane by lane at
+/// every read (adfFrame, common_ray.glsl, says why).
+AdfVolume adfVol[ADF_VOLUMES];
+#if defined(ADF_EFFECT_LOD)
+struct AdfLod {
+    int maxLevel;
+};
+AdfLod adfLod;
+#define ADF_LEVEL_CAP adfLod.maxLevel
 #else
 #define ADF_LEVEL_CAP int(ADF_MAX_LEVEL)
 #endif
+
+void adf_beginVolumes() {
+    for (int v = 0; v < ADF_VOLUMES; ++v) adfVol[v] = uAdf[v];
+#if defined(ADF_EFFECT_LOD)
+    adfLod.maxLevel = uAdfMaxLevel;
+#endif
+}
 
 /// A located cell: its slot, level, position inside it and its texel coordinate.
 struct AdfLocated {
