@@ -10,7 +10,11 @@ layout(location = 3) out ivec2 outInfo;   // x: cell level (-1 miss), y: iterati
 
 void main() {
     AdfPixel px = adf_tracePixel(gl_FragCoord.xy);
-    if (!px.write) discard;
+#if !defined(ADF_EFFECT_AOVS)
+    if (!px.write) discard; // the caller's framebuffer shows through a miss
+#endif
+    // Offscreen (AOVs) a miss is written too: colour 0, depth +inf, normal 0, level -1 and the
+    // iterations it took, so the targets need no clearing.
     outColor = px.color;
     gl_FragDepth = px.windowDepth;
 #if defined(ADF_EFFECT_AOVS)

@@ -207,8 +207,15 @@ void GlRenderer::drawFrame(const TraceSetup& s) {
     setUniforms(p, s);
     glViewport(0, 0, s.width, s.height);
     glDisable(GL_BLEND);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LEQUAL); // misses drawn in the iteration heat map sit at depth 1
+    // Into the caller's framebuffer the frame is depth-tested (misses drawn in the iteration heat
+    // map sit at depth 1); offscreen (AOVs) every pixel is written once and nothing is there to
+    // test against.
+    if (s.effects & kEffectAovs) {
+        glDisable(GL_DEPTH_TEST);
+    } else {
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_LEQUAL);
+    }
     const auto start = std::chrono::steady_clock::now();
     mLastGpuMs = detail::drawFullScreenTimed(mVao, mQuery);
     glFinish();
@@ -232,16 +239,7 @@ void GlRenderer::render(const Camera& camera, const RenderSettings& settings, in
     const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
                               GL_COLOR_ATTACHMENT3};
     glDrawBuffers(4, buffers);
-    const float zero[4] = {0.f, 0.f, 0.f, 0.f};
-    const float inf[4] = {std::numeric_limits<float>::infinity(), 0.f, 0.f, 0.f};
-    const GLint info[4] = {-1, 0, 0, 0};
-    glClearBufferfv(GL_COLOR, 0, zero);
-    glClearBufferfv(GL_COLOR, 1, inf);
-    glClearBufferfv(GL_COLOR, 2, zero);
-    glClearBufferiv(GL_COLOR, 3, info);
-    const float one = 1.f;
-    glClearBufferfv(GL_DEPTH, 0, &one);
-    drawFrame(s);
+    drawFrame(s); // writes every pixel of every target, misses included: nothing to clear
 
     // Each AOV straight into its array: the normal's xyz of its RGBA target, the level and the
     // iterations from the two channels of the info target.

@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 
 using namespace adf;
@@ -164,6 +165,33 @@ TEST(GlVsCpu, IterationHeatMapCoversMissesToo) {
         EXPECT_LE(std::abs(gl.iterations[i] - cpu.iterations[i]), 4) << "pixel " << i;
     }
     EXPECT_GE(double(same) / double(gl.pixelCount()), 0.95);
+}
+
+// An offscreen frame writes every pixel of every AOV, misses included (the renderer clears
+// nothing), so a frame into a reused image leaves nothing of the last one: after a frame of the
+// torus, a frame looking away from it is all misses, each with the miss values of Image and the
+// iterations the CPU tracer counts for it.
+TEST(GlRenderer, EveryPixelIsWrittenSoAFrameKeepsNothingOfTheLast) {
+    const Adf& adf = test::testAdf(Shape::Torus);
+    GlRenderer& r = renderer(Shape::Torus);
+    const Camera front = cameraFor(surfaceBox(adf), View::Front);
+    Image img;
+    r.render(front, {}, 48, 48, img);
+    std::size_t hits = 0;
+    for (std::size_t i = 0; i < img.pixelCount(); ++i) hits += img.isHit(i);
+    ASSERT_GT(hits, img.pixelCount() / 10);
+    Camera away = front;
+    away.target = front.eye + (front.eye - front.target); // the torus is behind the eye
+    r.render(away, {}, 48, 48, img);
+    const Image cpu = CpuTracer(adf).render(away, {}, 48, 48);
+    for (std::size_t i = 0; i < img.pixelCount(); ++i) {
+        ASSERT_FALSE(img.isHit(i)) << "pixel " << i;
+        ASSERT_EQ(img.level[i], -1) << "pixel " << i;
+        ASSERT_EQ(img.depth[i], std::numeric_limits<float>::infinity()) << "pixel " << i;
+        for (int c = 0; c < 3; ++c) ASSERT_EQ(img.normal[3 * i + std::size_t(c)], 0.f) << i;
+        for (int c = 0; c < 4; ++c) ASSERT_EQ(img.rgba[4 * i + std::size_t(c)], 0) << i;
+        ASSERT_EQ(img.iterations[i], cpu.iterations[i]) << "pixel " << i;
+    }
 }
 
 TEST(GlGolden, EffectsMatchTheirGoldenImages) {
