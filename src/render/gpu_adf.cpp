@@ -81,9 +81,9 @@ GpuAdf::GpuAdf(const Adf& adf) {
     mSeed1 = adf.seed1;
     mCellCount = std::uint32_t(adf.cells.size());
     mOffsetCount = std::uint32_t(adf.offsets.size());
-    mRootLeaf = (adf.rootFlags & ADF_CELL_LEAF) != 0;
     mBlockDim = adf.blockDim;
     const gpu::AdfHashView view = adf.hashView();
+    mRootLeaf = view.rootLeaf;
     mCellDiv = view.cellDiv;
     mOffsetDiv = view.offsetDiv;
     mBlocks = gpu::BlockGrid(adf.blockDim.data());

@@ -39,7 +39,7 @@ public:
 private:
     GLuint mVoxels = 0, mNormals = 0, mCells = 0, mOffsets = 0;
     std::uint32_t mSeed0 = 0, mSeed1 = 0, mCellCount = 0, mOffsetCount = 0;
-    bool mRootLeaf = false; // the root has no children
+    bool mRootLeaf = false; // the root has no children (Adf::hashView's)
     std::array<std::uint32_t, 3> mBlockDim{0, 0, 0};
     gpu::AdfDivisor mCellDiv{}, mOffsetDiv{}; // Adf::hashView's, made once
     gpu::BlockGrid mBlocks;                   // the divisions by blockDim[0] and blockDim[1]
