@@ -35,12 +35,6 @@ Vec3 safeNormalize(const Vec3& g) {
 
 } // namespace
 
-Vec3 unpackNormal(std::uint16_t bits) {
-    float x = 0.f, y = 0.f, z = 0.f;
-    gpu::adf_octNormal(gpu::adf_snorm8(bits), gpu::adf_snorm8(std::uint32_t(bits) >> 8), x, y, z);
-    return glm::normalize(Vec3(x, y, z));
-}
-
 std::uint16_t packNormal(const Vec3& n) {
     const double l1 = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
     if (!(l1 > 0.0) || !std::isfinite(l1)) return packNormal(Vec3(0, 0, 1));

@@ -3,7 +3,11 @@
 #include <adf/build/octree.h>
 #include <adf/core/progress.h>
 #include <adf/field/distance_field.h>
+#include <adf/gpu/layout.h>
 
+#include <glm/vec3.hpp>
+
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -26,8 +30,19 @@ struct BlockNormals {
 /// exact coordinates, the one whose direction is nearest @p n (Cigolle et al. 2014, "precise").
 /// A zero or non-finite @p n encodes +z.
 [[nodiscard]] std::uint16_t packNormal(const Vec3& n);
-/// @brief Decode a 16-bit octahedral normal to a unit vector, in the float arithmetic of the
-/// shaders (layout.h, adf_octNormal), normalised in double.
-[[nodiscard]] Vec3 unpackNormal(std::uint16_t bits);
+/// @brief Decode a 16-bit octahedral normal to a unit vector in the float arithmetic of the
+/// shaders (layout.h's adf_octNormal, normalised as common_query.glsl's adf_cornerNormal). Inline:
+/// a smooth normal decodes 8 of them (Query::normal, at every hit of the CPU tracer).
+[[nodiscard]] inline glm::vec3 decodeNormal(std::uint16_t bits) {
+    glm::vec3 n;
+    gpu::adf_octNormal(gpu::adf_snorm8(bits), gpu::adf_snorm8(std::uint32_t(bits) >> 8), n.x, n.y,
+                       n.z);
+    return n / std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z); // the length is >= 1/sqrt(3)
+}
+/// @brief decodeNormal in double, of unit length to double precision.
+[[nodiscard]] inline Vec3 unpackNormal(std::uint16_t bits) {
+    const Vec3 n(decodeNormal(bits));
+    return n / std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
+}
 
 } // namespace adf

@@ -77,15 +77,15 @@ Vec3 Query::normal(const Vec3& p) {
 }
 
 Vec3 Query::normal(const Cell& cell) const {
+    // in float, as the shader's adf_smoothNormal: the corners are 8-bit octahedral codes
     const Texels t = cornerTexels(cell);
-    Vec3 corner[8];
-    for (int k = 0; k < 8; ++k) corner[k] = unpackNormal(mAdf->normals[t[k]]);
-    Vec3 n(0.0);
-    for (int a = 0; a < 3; ++a) {
-        double c[8];
-        for (int k = 0; k < 8; ++k) c[k] = corner[k][a];
-        n[a] = detail::trilinear(c, cell.local);
-    }
+    glm::vec3 c[8];
+    for (int k = 0; k < 8; ++k) c[k] = decodeNormal(mAdf->normals[t[k]]);
+    const glm::vec3 f(cell.local);
+    const auto lerp = [](const glm::vec3& a, const glm::vec3& b, float s) { return a + (b - a) * s; };
+    const glm::vec3 y0 = lerp(lerp(c[0], c[1], f.x), lerp(c[2], c[3], f.x), f.y);
+    const glm::vec3 y1 = lerp(lerp(c[4], c[5], f.x), lerp(c[6], c[7], f.x), f.y);
+    const Vec3 n(lerp(y0, y1, f.z));
     const double len = glm::length(n);
     return len > 0 ? n / len : Vec3(0, 0, 1);
 }
