@@ -4,7 +4,13 @@
 // selects one and is always a literal, so every array index is constant.
 //
 // Bindings: cell table of volume v in SSBO 2v, its offset table in SSBO 2v + 1, its voxel texture
-// on unit 2v, its normal texture (smooth normals only) on unit 2v + 1.
+// on unit 2v, its normal texture (smooth normals only) on unit 2v + 1. The two textures are 2D
+// arrays, a layer a texel plane z of layout.h's block tiling (GpuAdf): the corners of a cell of
+// level >= 1 are 2 x 2 x 2 adjacent texels, which 2 calls of textureGather read (4 for the two
+// channels of the normals), where texelFetch would take 8 (16); textureGather takes no 3D
+// texture. On Mesa's llvmpipe that is 9-13% of a frame. The root's corners are 2 texels apart;
+// only programs with ADF_EFFECT_ROOT_CELLS read them, by texelFetch (a lane's `if` costs every
+// lane its code on a SIMD machine, so the others carry none).
 
 #ifndef ADF_VOLUMES
 #define ADF_VOLUMES 1
@@ -12,16 +18,16 @@
 
 layout(std430, binding = 0) restrict readonly buffer AdfCellTable0 { AdfCell adfCells0[]; };
 layout(std430, binding = 1) restrict readonly buffer AdfOffsetTable0 { uint adfOffsets0[]; };
-layout(binding = 0) uniform sampler3D adfVoxels0;
+layout(binding = 0) uniform sampler2DArray adfVoxels0;
 #if !defined(ADF_EFFECT_CELL_NORMALS)
-layout(binding = 1) uniform sampler3D adfNormals0;
+layout(binding = 1) uniform sampler2DArray adfNormals0;
 #endif
 #if ADF_VOLUMES > 1
 layout(std430, binding = 2) restrict readonly buffer AdfCellTable1 { AdfCell adfCells1[]; };
 layout(std430, binding = 3) restrict readonly buffer AdfOffsetTable1 { uint adfOffsets1[]; };
-layout(binding = 2) uniform sampler3D adfVoxels1;
+layout(binding = 2) uniform sampler2DArray adfVoxels1;
 #if !defined(ADF_EFFECT_CELL_NORMALS)
-layout(binding = 3) uniform sampler3D adfNormals1;
+layout(binding = 3) uniform sampler2DArray adfNormals1;
 #endif
 #endif
 
@@ -68,7 +74,7 @@ struct AdfLocated {
     int level;
     vec3 local;   // position in the cell, each component in [0, 1]
     vec3 texel;   // unnormalised texel coordinate of the point (GL_LINEAR: centres at +0.5)
-    uvec3 corner; // texel of the cell's corner (0, 0, 0) in the voxel texture
+    uvec3 corner; // texel of the cell's corner (0, 0, 0) in the voxel texture (z: the layer)
     uint stride;  // texels between the cell's two corners along an axis (2 for the root, else 1)
 };
 
@@ -137,6 +143,9 @@ AdfLocated adf_located(int v, uint slot, int level, uvec3 f, vec3 u) {
     r.corner = origin + uvec3(adf_cornerOffset(l, coord.x), adf_cornerOffset(l, coord.y),
                               adf_cornerOffset(l, coord.z));
     r.stride = adf_cornerStride(l);
+#if defined(ADF_BOUNDS_CHECK) && !defined(ADF_EFFECT_ROOT_CELLS)
+    if (level == 0) adfBoundsError = true; // its corners would be read as adjacent texels
+#endif
     r.texel = vec3(r.corner) + float(r.stride) * r.local + 0.5;
     return r;
 }
@@ -151,12 +160,31 @@ AdfLocated adf_locate(int v, inout int level, vec3 u) {
     return adf_located(v, slot, level, f, u);
 }
 
-/// Trilinear reconstruction of the distance by the texture unit (world units).
+/// Trilinear reconstruction of the distance by the texture unit (world units): its bilinear
+/// filter in the two layers on either side of the point, mixed along z (a 2D array texture filters
+/// within a layer), as a 3D texture's GL_LINEAR filter.
 float adf_distance(int v, AdfLocated c) {
+    vec2 xy = c.texel.xy * adfVol[v].invTexDim.xy;
+    float z = c.texel.z - 0.5, z0 = floor(z);
+    float d0, d1;
 #if ADF_VOLUMES > 1
-    if (v == 1) return texture(adfVoxels1, c.texel * adfVol[1].invTexDim).r;
+    if (v == 1) {
+        d0 = texture(adfVoxels1, vec3(xy, z0)).r;
+        d1 = texture(adfVoxels1, vec3(xy, z0 + 1.0)).r;
+    } else
 #endif
-    return texture(adfVoxels0, c.texel * adfVol[0].invTexDim).r;
+    {
+        d0 = texture(adfVoxels0, vec3(xy, z0)).r;
+        d1 = texture(adfVoxels0, vec3(xy, z0 + 1.0)).r;
+    }
+    return mix(d0, d1, z - z0);
+}
+
+/// Where textureGather reads texels x..x+1, y..y+1 of layer z + @p dz, for the texel @p t =
+/// (x, y, z): the point the four share, half a texel from each centre. Gathered texels come in the
+/// order (x, y + 1), (x + 1, y + 1), (x + 1, y), (x, y): corners 2, 3, 1, 0 of a cell.
+vec3 adf_gatherPoint(int v, uvec3 t, uint dz) {
+    return vec3((vec2(t.xy) + 1.0) * adfVol[v].invTexDim.xy, float(t.z + dz));
 }
 
 /// The voxel at corner (@p dx, @p dy, @p dz) of the located cell, world units (Query::corners).
@@ -168,47 +196,95 @@ float adf_corner(int v, AdfLocated c, uint dx, uint dy, uint dz) {
     return texelFetch(adfVoxels0, t, 0).r;
 }
 
-#if !defined(ADF_EFFECT_CELL_NORMALS)
-/// The unit normal of corner (dx, dy, dz) of a located cell, decoded from its octahedral texel.
-vec3 adf_cornerNormal(int v, AdfLocated c, uint dx, uint dy, uint dz) {
-    ivec3 t = ivec3(c.corner + c.stride * uvec3(dx, dy, dz));
-    vec2 uv;
+/// The 8 corner values of the located cell (world units, Query::corners): two gathers, one a
+/// layer; the root's by texelFetch (ADF_EFFECT_ROOT_CELLS).
+AdfCorners adf_cellCorners(int v, AdfLocated c) {
+    vec3 q0 = adf_gatherPoint(v, c.corner, 0u), q1 = adf_gatherPoint(v, c.corner, 1u);
+    vec4 a, b;
 #if ADF_VOLUMES > 1
-    if (v == 1)
-        uv = texelFetch(adfNormals1, t, 0).rg;
-    else
+    if (v == 1) {
+        a = textureGather(adfVoxels1, q0);
+        b = textureGather(adfVoxels1, q1);
+    } else
 #endif
-        uv = texelFetch(adfNormals0, t, 0).rg;
+    {
+        a = textureGather(adfVoxels0, q0);
+        b = textureGather(adfVoxels0, q1);
+    }
+    AdfCorners r = AdfCorners(a.w, a.z, a.x, a.y, b.w, b.z, b.x, b.y);
+#if defined(ADF_EFFECT_ROOT_CELLS)
+    if (c.stride != 1u)
+        r = AdfCorners(adf_corner(v, c, 0u, 0u, 0u), adf_corner(v, c, 1u, 0u, 0u),
+                       adf_corner(v, c, 0u, 1u, 0u), adf_corner(v, c, 1u, 1u, 0u),
+                       adf_corner(v, c, 0u, 0u, 1u), adf_corner(v, c, 1u, 0u, 1u),
+                       adf_corner(v, c, 0u, 1u, 1u), adf_corner(v, c, 1u, 1u, 1u));
+#endif
+    return r;
+}
+
+#if !defined(ADF_EFFECT_CELL_NORMALS)
+/// The unit normal of octahedral coordinates (@p u, @p w) (layout.h's adf_octNormal).
+vec3 adf_octUnit(float u, float w) {
     vec3 n;
-    adf_octNormal(uv.x, uv.y, n.x, n.y, n.z);
+    adf_octNormal(u, w, n.x, n.y, n.z);
     return normalize(n);
 }
 
 /// Smooth normal (paper section 4.3): the cell's 8 corner normals interpolated trilinearly, not
-/// normalised (as adf::Query::normal before its normalisation).
+/// normalised (as adf::Query::normal before its normalisation). Four gathers, one a channel and
+/// layer; the root's corners by texelFetch (ADF_EFFECT_ROOT_CELLS).
 vec3 adf_smoothNormal(int v, AdfLocated c) {
+    vec3 q0 = adf_gatherPoint(v, c.corner, 0u), q1 = adf_gatherPoint(v, c.corner, 1u);
+    vec4 u0, w0, u1, w1; // the two octahedral coordinates of the corners of each layer
+#if ADF_VOLUMES > 1
+    if (v == 1) {
+        u0 = textureGather(adfNormals1, q0, 0);
+        w0 = textureGather(adfNormals1, q0, 1);
+        u1 = textureGather(adfNormals1, q1, 0);
+        w1 = textureGather(adfNormals1, q1, 1);
+    } else
+#endif
+    {
+        u0 = textureGather(adfNormals0, q0, 0);
+        w0 = textureGather(adfNormals0, q0, 1);
+        u1 = textureGather(adfNormals0, q1, 0);
+        w1 = textureGather(adfNormals0, q1, 1);
+    }
+    vec3 n[8] = vec3[8](adf_octUnit(u0.w, w0.w), adf_octUnit(u0.z, w0.z), adf_octUnit(u0.x, w0.x),
+                        adf_octUnit(u0.y, w0.y), adf_octUnit(u1.w, w1.w), adf_octUnit(u1.z, w1.z),
+                        adf_octUnit(u1.x, w1.x), adf_octUnit(u1.y, w1.y));
+#if defined(ADF_EFFECT_ROOT_CELLS)
+    if (c.stride != 1u) {
+        for (uint k = 0u; k < 8u; ++k) {
+            ivec3 t = ivec3(c.corner + c.stride * uvec3(k & 1u, (k >> 1u) & 1u, k >> 2u));
+            vec2 uv;
+#if ADF_VOLUMES > 1
+            if (v == 1)
+                uv = texelFetch(adfNormals1, t, 0).rg;
+            else
+#endif
+                uv = texelFetch(adfNormals0, t, 0).rg;
+            n[k] = adf_octUnit(uv.x, uv.y);
+        }
+    }
+#endif
     vec3 f = c.local;
-    vec3 x00 = mix(adf_cornerNormal(v, c, 0u, 0u, 0u), adf_cornerNormal(v, c, 1u, 0u, 0u), f.x);
-    vec3 x10 = mix(adf_cornerNormal(v, c, 0u, 1u, 0u), adf_cornerNormal(v, c, 1u, 1u, 0u), f.x);
-    vec3 x01 = mix(adf_cornerNormal(v, c, 0u, 0u, 1u), adf_cornerNormal(v, c, 1u, 0u, 1u), f.x);
-    vec3 x11 = mix(adf_cornerNormal(v, c, 0u, 1u, 1u), adf_cornerNormal(v, c, 1u, 1u, 1u), f.x);
-    return mix(mix(x00, x10, f.y), mix(x01, x11, f.y), f.z);
+    vec3 y0 = mix(mix(n[0], n[1], f.x), mix(n[2], n[3], f.x), f.y);
+    vec3 y1 = mix(mix(n[4], n[5], f.x), mix(n[6], n[7], f.x), f.y);
+    return mix(y0, y1, f.z);
 }
 #else
 /// Gradient of the cell's own trilinear reconstruction (C1 seams included), in the cell's
 /// fraction coordinates: proportional to the world gradient since cells are cubes.
 vec3 adf_cellGradient(int v, AdfLocated c) {
-    float c0 = adf_corner(v, c, 0u, 0u, 0u), c1 = adf_corner(v, c, 1u, 0u, 0u);
-    float c2 = adf_corner(v, c, 0u, 1u, 0u), c3 = adf_corner(v, c, 1u, 1u, 0u);
-    float c4 = adf_corner(v, c, 0u, 0u, 1u), c5 = adf_corner(v, c, 1u, 0u, 1u);
-    float c6 = adf_corner(v, c, 0u, 1u, 1u), c7 = adf_corner(v, c, 1u, 1u, 1u);
+    AdfCorners k = adf_cellCorners(v, c);
     vec3 f = c.local;
-    float gx = ((c1 - c0) * (1.0 - f.y) + (c3 - c2) * f.y) * (1.0 - f.z) +
-               ((c5 - c4) * (1.0 - f.y) + (c7 - c6) * f.y) * f.z;
-    float gy = ((c2 - c0) * (1.0 - f.x) + (c3 - c1) * f.x) * (1.0 - f.z) +
-               ((c6 - c4) * (1.0 - f.x) + (c7 - c5) * f.x) * f.z;
-    float gz = ((c4 - c0) * (1.0 - f.x) + (c5 - c1) * f.x) * (1.0 - f.y) +
-               ((c6 - c2) * (1.0 - f.x) + (c7 - c3) * f.x) * f.y;
+    float gx = ((k.c1 - k.c0) * (1.0 - f.y) + (k.c3 - k.c2) * f.y) * (1.0 - f.z) +
+               ((k.c5 - k.c4) * (1.0 - f.y) + (k.c7 - k.c6) * f.y) * f.z;
+    float gy = ((k.c2 - k.c0) * (1.0 - f.x) + (k.c3 - k.c1) * f.x) * (1.0 - f.z) +
+               ((k.c6 - k.c4) * (1.0 - f.x) + (k.c7 - k.c5) * f.x) * f.z;
+    float gz = ((k.c4 - k.c0) * (1.0 - f.x) + (k.c5 - k.c1) * f.x) * (1.0 - f.y) +
+               ((k.c6 - k.c2) * (1.0 - f.x) + (k.c7 - k.c3) * f.x) * f.y;
     return vec3(gx, gy, gz);
 }
 #endif

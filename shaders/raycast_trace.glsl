@@ -18,7 +18,8 @@
 // ADF_EFFECT_LEVEL_COLOR, ADF_EFFECT_ITERATION_COLOR, ADF_EFFECT_CELL_NORMALS,
 // ADF_EFFECT_SCALED_STEP (morphs of superficial ADFs), ADF_EFFECT_AOVS, ADF_EFFECT_MORPH,
 // ADF_EFFECT_SOFT_SHADOWS and ADF_EFFECT_AO (soft shadows and ambient occlusion, by distance
-// queries from the hit, the CPU's softShadow and ambientOcclusion), and
+// queries from the hit, the CPU's softShadow and ambientOcclusion), ADF_EFFECT_ROOT_CELLS (a
+// search may stop at the root, whose corners common_query.glsl then reads 2 texels apart), and
 // ADF_BOUNDS_CHECK (every buffer read range-checked; a pixel whose ray read out of range draws
 // magenta). A disabled effect has no code and no uniform.
 
@@ -232,10 +233,7 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
         }
         if (gone) break;
         AdfLocated cell = adf_located(0, slot, level, f, u);
-        AdfCorners c = AdfCorners(adf_corner(0, cell, 0u, 0u, 0u), adf_corner(0, cell, 1u, 0u, 0u),
-                                  adf_corner(0, cell, 0u, 1u, 0u), adf_corner(0, cell, 1u, 1u, 0u),
-                                  adf_corner(0, cell, 0u, 0u, 1u), adf_corner(0, cell, 1u, 0u, 1u),
-                                  adf_corner(0, cell, 0u, 1u, 1u), adf_corner(0, cell, 1u, 1u, 1u));
+        AdfCorners c = adf_cellCorners(0, cell);
         // all corners above the isovalue: empty; else the Lipschitz test, else the cubic
         float g0 = adf_rayStart(c, p.x, p.y, p.z, iso);
         if (adf_minCorner(c) <= iso &&

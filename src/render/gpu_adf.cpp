@@ -13,22 +13,24 @@ namespace adf::render {
 
 namespace {
 
-GLuint makeTexture3D(GLenum internalFormat, GLenum format, GLenum type, const void* data,
-                     const std::array<std::uint32_t, 3>& dim) {
+/// A texture of the block tiling (layout.h), uploaded as a 2D array of dim[2] layers of dim[0] x
+/// dim[1] texels: the same memory as a 3D texture, but textureGather, which reads the 4 texels of a
+/// bilinear footprint in one call, takes 2D arrays and not 3D textures (common_query.glsl).
+GLuint makeLayeredTexture(GLenum internalFormat, GLenum format, GLenum type, const void* data,
+                          const std::array<std::uint32_t, 3>& dim) {
     GLuint tex = 0;
     glGenTextures(1, &tex);
-    glBindTexture(GL_TEXTURE_3D, tex);
-    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_BASE_LEVEL, 0);
-    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAX_LEVEL, 0);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_BASE_LEVEL, 0);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, 0);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1); // rows of 2-byte normals need not fill words
-    glTexImage3D(GL_TEXTURE_3D, 0, GLint(internalFormat), GLsizei(dim[0]), GLsizei(dim[1]),
+    glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GLint(internalFormat), GLsizei(dim[0]), GLsizei(dim[1]),
                  GLsizei(dim[2]), 0, format, type, data);
-    glBindTexture(GL_TEXTURE_3D, 0);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
     return tex;
 }
 
@@ -58,23 +60,25 @@ GpuAdf::GpuAdf(const Adf& adf) {
         throw InputError("GpuAdf: voxel or normal texture size does not match the block dims");
     while (glGetError() != GL_NO_ERROR) {
     }
-    GLint max3d = 0;
-    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
-    for (int a = 0; a < 3; ++a)
-        if (dim[std::size_t(a)] > std::uint32_t(max3d))
-            throw GpuError("GpuAdf: the voxel texture is " + std::to_string(dim[0]) + "x" +
-                           std::to_string(dim[1]) + "x" + std::to_string(dim[2]) +
-                           " texels; this GPU allows " + std::to_string(max3d) + " a side");
+    GLint maxSide = 0, maxLayers = 0;
+    glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSide);
+    glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &maxLayers);
+    if (dim[0] > std::uint32_t(maxSide) || dim[1] > std::uint32_t(maxSide) ||
+        dim[2] > std::uint32_t(maxLayers))
+        throw GpuError("GpuAdf: the voxel texture is " + std::to_string(dim[0]) + "x" +
+                       std::to_string(dim[1]) + "x" + std::to_string(dim[2]) +
+                       " texels; this GPU allows layers of " + std::to_string(maxSide) + "x" +
+                       std::to_string(maxSide) + " and " + std::to_string(maxLayers) + " of them");
     GLint64 maxBlock = 0;
     glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &maxBlock);
     if (GLint64(adf.cellBytes()) > maxBlock || GLint64(adf.hashBytes()) > maxBlock)
         throw GpuError("GpuAdf: the cell table is " + std::to_string(adf.cellBytes()) +
                        " bytes; this GPU allows shader storage blocks of " +
                        std::to_string(maxBlock));
-    mVoxels = makeTexture3D(GL_R32F, GL_RED, GL_FLOAT, adf.voxels.data(), dim);
-    // Octahedral normals (layout.h): two signed bytes a texel, read with texelFetch and decoded
-    // per corner, never filtered.
-    mNormals = makeTexture3D(GL_RG8_SNORM, GL_RG, GL_BYTE, adf.normals.data(), dim);
+    mVoxels = makeLayeredTexture(GL_R32F, GL_RED, GL_FLOAT, adf.voxels.data(), dim);
+    // Octahedral normals (layout.h): two signed bytes a texel, gathered and decoded per corner,
+    // never filtered.
+    mNormals = makeLayeredTexture(GL_RG8_SNORM, GL_RG, GL_BYTE, adf.normals.data(), dim);
     mCells = makeBuffer(adf.cells.data(), adf.cellBytes());
     mOffsets = makeBuffer(adf.offsets.data(), adf.hashBytes());
     mSeed0 = adf.seed0;

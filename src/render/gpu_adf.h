@@ -13,14 +13,16 @@
 
 namespace adf::render {
 
-/// @brief A packed ADF on the GPU (paper section 3): the voxel texture as a one-channel float 3D
-/// texture with GL_LINEAR filtering (the texture unit does the trilinear reconstruction), the
-/// normal texture in the same texel layout as GL_RGB10_A2, and the cell and offset tables of the
-/// perfect hash as shader storage buffers, all in the layout of shaders/include/adf/gpu/layout.h.
+/// @brief A packed ADF on the GPU (paper section 3): the voxel texture as a one-channel float
+/// texture with GL_LINEAR filtering, the normal texture in the same texel layout as GL_RG8_SNORM
+/// (octahedral), both 2D array textures of a layer a texel plane z (the shader gathers a cell's
+/// corners 4 at a time), and the cell and offset tables of the perfect hash as shader storage
+/// buffers, all in the layout of shaders/include/adf/gpu/layout.h.
 /// @note Needs a current context; destroy it while that context is still current.
 class GpuAdf {
 public:
-    /// Upload @p adf. @throw GpuError if a texture side exceeds GL_MAX_3D_TEXTURE_SIZE, a table
+    /// Upload @p adf. @throw GpuError if a texture exceeds GL_MAX_TEXTURE_SIZE a layer side or
+    /// GL_MAX_ARRAY_TEXTURE_LAYERS layers, a table
     /// exceeds GL_MAX_SHADER_STORAGE_BLOCK_SIZE, or the upload fails (out of memory)
     explicit GpuAdf(const Adf& adf);
     ~GpuAdf();

@@ -27,6 +27,7 @@ constexpr EffectInfo kEffects[] = {
     {kEffectBoundsCheck, "bounds-check", "ADF_BOUNDS_CHECK"},
     {kEffectSoftShadows, "soft-shadows", "ADF_EFFECT_SOFT_SHADOWS"},
     {kEffectAo, "ambient-occlusion", "ADF_EFFECT_AO"},
+    {kEffectRootCells, "root-cells", "ADF_EFFECT_ROOT_CELLS"},
 };
 
 /// "a, b or c"

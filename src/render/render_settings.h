@@ -92,6 +92,11 @@ enum Effect : std::uint32_t {
                                      ///< whose ray read out of range draws magenta (debugging)
     kEffectSoftShadows = 1u << 9, ///< ADF_EFFECT_SOFT_SHADOWS: a shadow ray per hit (SoftShadows)
     kEffectAo = 1u << 10,         ///< ADF_EFFECT_AO: ambient occlusion (AmbientOcclusion)
+    kEffectRootCells = 1u << 11,  ///< ADF_EFFECT_ROOT_CELLS: a search may stop at the root (a LOD
+                                  ///< cap of 0, a root with no children, a morph's second ADF),
+                                  ///< whose corners lie 2 texels apart; else the GL ray caster
+                                  ///< reads every cell's corners as adjacent texels (set by
+                                  ///< effectsFor; the CPU tracer needs no such bit)
 };
 
 /// @brief A set of Effect bits.

@@ -45,7 +45,10 @@ Effects effectsFor(const Adf& adf, const RenderSettings& settings, bool aovs) {
     Effects e = 0;
     const double iso = settings.isovalue.value_or(adf.options.isovalue);
     if (iso != 0.0) e |= kEffectOffset;
-    if (settings.maxLevel >= 0 && settings.maxLevel < adf.depth) e |= kEffectLod;
+    const bool lod = settings.maxLevel >= 0 && settings.maxLevel < adf.depth;
+    if (lod) e |= kEffectLod;
+    if ((lod && settings.maxLevel == 0) || (adf.rootFlags & ADF_CELL_LEAF) || settings.morphT)
+        e |= kEffectRootCells;
     if (settings.color == ColorMode::Level) e |= kEffectLevelColor;
     if (settings.color == ColorMode::Iterations) e |= kEffectIterationColor;
     if (settings.normals == NormalMode::Cell) e |= kEffectCellNormals;

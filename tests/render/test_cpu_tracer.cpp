@@ -429,7 +429,8 @@ TEST(Scene, ParsesVolumesCameraAndOnlyTheEffectsNamed) {
     EXPECT_EQ(*m.settings.morphT, 0.25);
     EXPECT_TRUE(m.fitMorph);
     EXPECT_EQ(m.morphFrames, 8);
-    EXPECT_EQ(effectsFor(adf, m.settings, false), kEffectMorph);
+    // the second ADF's search may stop at its root (render_settings.h)
+    EXPECT_EQ(effectsFor(adf, m.settings, false), kEffectMorph | kEffectRootCells);
 }
 
 TEST(Scene, BadScenesNameTheKeyOrFile) {

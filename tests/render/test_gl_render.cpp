@@ -146,6 +146,61 @@ TEST(GlVsCpu, HitMasksDepthsAndShadingAgree) {
     }
 }
 
+/// The unit sphere at the origin in the box [-1.3, 2.3]^3, off its centre, so that the root's
+/// corners differ and its trilinear function has a zero set of its own.
+class OffCentreSphere final : public DistanceField {
+public:
+    Box bounds() const override { return {Vec3(-1.3), Vec3(2.3)}; }
+    std::string describe() const override { return "off-centre sphere"; }
+    std::unique_ptr<FieldSampler> sampler() const override { return mSphere->sampler(); }
+
+private:
+    std::unique_ptr<DistanceField> mSphere = makeSphere(Vec3(0.0), 1.0, 0.3);
+};
+
+// With a LOD cap of 0 every search stops at the root, whose corners lie 2 texels apart in block 0
+// (layout.h), so the program reads them by texelFetch (ADF_EFFECT_ROOT_CELLS) where it gathers
+// the adjacent corners of every other cell; read as adjacent texels, they would be the root's
+// trilinear function at its corner and midpoints, a zero set elsewhere. Isovalue halfway between
+// the smallest and the largest root corner, so that the root cell alone draws a surface.
+TEST(GlVsCpu, ALodCapOfZeroReadsTheRootsOwnCorners) {
+    BuildOptions o;
+    o.mode = Mode::Complete;
+    o.maxDepth = 4;
+    o.samplesPerAxis = 3;
+    const Adf adf = buildAdf(OffCentreSphere(), o);
+    ASSERT_GT(adf.depth, 0);
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (int k = 0; k < 3; k += 2)
+        for (int j = 0; j < 3; j += 2)
+            for (int i = 0; i < 3; i += 2) {
+                lo = std::min(lo, adf.voxels[adf.blockTexel(0, i, j, k)]);
+                hi = std::max(hi, adf.voxels[adf.blockTexel(0, i, j, k)]);
+            }
+    ASSERT_GT(hi - lo, 1.0f);
+    RenderSettings s;
+    s.maxLevel = 0;
+    s.isovalue = 0.5 * (double(lo) + double(hi));
+    ASSERT_NE(effectsFor(adf, s, true) & kEffectRootCells, 0u);
+    const Camera cam = cameraFor(adf.frame.box(), View::Iso);
+    context();
+    GlRenderer gl(adf);
+    const Image g = gl.render(cam, s, 64, 64);
+    const Image c = CpuTracer(adf).render(cam, s, 64, 64);
+    const TraceSetup setup = traceSetup(adf, voxelRange(adf), cam, s, 64, 64, true);
+    const Agreement a = compare(g, c, 1e-4 * setup.frameSize);
+    EXPECT_GT(a.commonHits, g.pixelCount() / 10);
+    EXPECT_GE(a.maskAgree, 0.995);
+    EXPECT_GE(a.depthOk, 0.995) << "max depth difference " << a.maxDepthDiff;
+    EXPECT_GE(a.colorWithin, 0.99) << "the root's smooth normals (max difference "
+                                   << a.maxColorDiff << ")";
+    for (std::size_t i = 0; i < g.pixelCount(); ++i) {
+        if (g.isHit(i)) {
+            ASSERT_EQ(g.level[i], 0) << "pixel " << i;
+        }
+    }
+}
+
 // The heat map counts cells visited. Where a ray passes a cell edge or corner to rounding, one
 // tracer may take a zero-length step through a neighbour that the other does not (the GPU's
 // float arithmetic fuses and rounds differently), so counts may differ by a few; colours follow.
