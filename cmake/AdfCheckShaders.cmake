@@ -3,7 +3,7 @@
 # the source-string numbers.
 #   -DVALIDATOR=<glslangValidator> -DSTAGE=frag|vert -DDEFINES=<A;B;...> -DOUTPUT=<assembled file>
 #   -DFILES=<a;b;...> (absolute paths, in order) -DNAMES=<a;b;...> -DSTAMP=<file touched on success>
-set(src "#version 450 core\n")
+set(src "#version 450 core\n#extension GL_ARB_gpu_shader_int64 : enable\n")
 foreach(d ${DEFINES}) # NAME or NAME=VALUE
     if(d MATCHES "^([^=]+)=(.*)$")
         string(APPEND src "#define ${CMAKE_MATCH_1} ${CMAKE_MATCH_2}\n")

@@ -16,14 +16,33 @@
 #define ADF_VOLUMES 1
 #endif
 
-layout(std430, binding = 0) restrict readonly buffer AdfCellTable0 { AdfCell adfCells0[]; };
+// The cell table's slots are layout.h's AdfCell. With GL_ARB_gpu_shader_int64 (Mesa's llvmpipe
+// and the current desktop drivers; the preamble of shader_sources.cpp enables it where it exists)
+// the identifier's two words are read as one 64-bit value: llvmpipe loads a buffer lane by lane
+// and value by value, so that a probe's identifier costs one pass over the lanes, not two (3% of a
+// frame). ADF_NO_INT64 forces the two words (the build checks that variant too).
+#if defined(GL_ARB_gpu_shader_int64) && !defined(ADF_NO_INT64)
+struct AdfCellSlot {
+    uint64_t key; // keyLo | keyHi << 32
+    uint block, flags;
+};
+AdfCell adf_unpackSlot(AdfCellSlot s) {
+    uvec2 key = unpackUint2x32(s.key);
+    return AdfCell(key.x, key.y, s.block, s.flags);
+}
+#else
+#define AdfCellSlot AdfCell
+AdfCell adf_unpackSlot(AdfCell s) { return s; }
+#endif
+
+layout(std430, binding = 0) restrict readonly buffer AdfCellTable0 { AdfCellSlot adfCells0[]; };
 layout(std430, binding = 1) restrict readonly buffer AdfOffsetTable0 { uint adfOffsets0[]; };
 layout(binding = 0) uniform sampler2DArray adfVoxels0;
 #if !defined(ADF_EFFECT_CELL_NORMALS)
 layout(binding = 1) uniform sampler2DArray adfNormals0;
 #endif
 #if ADF_VOLUMES > 1
-layout(std430, binding = 2) restrict readonly buffer AdfCellTable1 { AdfCell adfCells1[]; };
+layout(std430, binding = 2) restrict readonly buffer AdfCellTable1 { AdfCellSlot adfCells1[]; };
 layout(std430, binding = 3) restrict readonly buffer AdfOffsetTable1 { uint adfOffsets1[]; };
 layout(binding = 2) uniform sampler2DArray adfVoxels1;
 #if !defined(ADF_EFFECT_CELL_NORMALS)
@@ -91,9 +110,9 @@ AdfCell adf_cellAt(int v, uint slot) {
     }
 #endif
 #if ADF_VOLUMES > 1
-    if (v == 1) return adfCells1[slot];
+    if (v == 1) return adf_unpackSlot(adfCells1[slot]);
 #endif
-    return adfCells0[slot];
+    return adf_unpackSlot(adfCells0[slot]);
 }
 
 uint adf_offsetAt(int v, uint i) {

@@ -23,7 +23,9 @@ const char* shaderText(const std::string& name) {
 ShaderSource assembleShaderParts(const std::vector<ShaderPart>& parts, const std::string& defines) {
     ShaderSource s;
     s.files.push_back("<preamble>");
-    s.text = "#version 450 core\n" + defines;
+    // 64-bit integers where the driver has them (common_query.glsl reads identifiers with them);
+    // `enable` leaves a driver without them a warning, and the shader its 32-bit reads
+    s.text = "#version 450 core\n#extension GL_ARB_gpu_shader_int64 : enable\n" + defines;
     for (const auto& part : parts) {
         // "#line L N": N is the source-string number; Mesa reports 0 whatever N says, so the line
         // also carries it (file N starts at line N * kLinesPerFile + 1). mapShaderLog undoes both.

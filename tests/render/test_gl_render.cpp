@@ -389,16 +389,28 @@ TEST(GlPrograms, OnlyTheEffectsInUseAreCompiledAndBound) {
     EXPECT_NE(glGetUniformLocation(p0, "adfNormals0"), -1);
 }
 
+// The shader's slot is layout.h's AdfCell: where the driver has 64-bit integers (llvmpipe does;
+// common_query.glsl), the identifier's two words as one little-endian 64-bit key.
 TEST(GlPrograms, CellStructMatchesTheSharedLayout) {
     const GLuint p = renderer(Shape::Torus).programs().program(0);
     const GLenum props[] = {GL_OFFSET, GL_TOP_LEVEL_ARRAY_STRIDE};
-    const struct {
+    const bool key64 =
+        glGetProgramResourceIndex(p, GL_BUFFER_VARIABLE, "adfCells0[0].key") != GL_INVALID_INDEX;
+    EXPECT_TRUE(key64 || !epoxy_has_gl_extension("GL_ARB_gpu_shader_int64"))
+        << "the driver has 64-bit integers, the shader does not read them";
+    static_assert(offsetof(gpu::AdfCell, keyHi) == offsetof(gpu::AdfCell, keyLo) + 4);
+    struct Member {
         const char* name;
         std::size_t offset;
-    } members[] = {{"adfCells0[0].keyLo", offsetof(gpu::AdfCell, keyLo)},
-                   {"adfCells0[0].keyHi", offsetof(gpu::AdfCell, keyHi)},
-                   {"adfCells0[0].block", offsetof(gpu::AdfCell, block)},
-                   {"adfCells0[0].flags", offsetof(gpu::AdfCell, flags)}};
+    };
+    std::vector<Member> members = {{"adfCells0[0].block", offsetof(gpu::AdfCell, block)},
+                                   {"adfCells0[0].flags", offsetof(gpu::AdfCell, flags)}};
+    if (key64) {
+        members.push_back({"adfCells0[0].key", offsetof(gpu::AdfCell, keyLo)});
+    } else {
+        members.push_back({"adfCells0[0].keyLo", offsetof(gpu::AdfCell, keyLo)});
+        members.push_back({"adfCells0[0].keyHi", offsetof(gpu::AdfCell, keyHi)});
+    }
     for (const auto& m : members) {
         const GLuint index = glGetProgramResourceIndex(p, GL_BUFFER_VARIABLE, m.name);
         ASSERT_NE(index, GL_INVALID_INDEX) << m.name;
