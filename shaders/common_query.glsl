@@ -174,8 +174,8 @@ AdfLocated adf_located(int v, uint slot, int level, uvec3 f, vec3 u) {
 /// (the next query of the ray resumes from it).
 AdfLocated adf_locate(int v, inout int level, vec3 u) {
     uvec3 f = adf_toFixed(u);
-    uint slot;
-    adf_search(v, f.x, f.y, f.z, ADF_LEVEL_CAP, level, slot);
+    uint slot, flags;
+    adf_search(v, f.x, f.y, f.z, ADF_LEVEL_CAP, level, slot, flags);
     return adf_located(v, slot, level, f, u);
 }
 

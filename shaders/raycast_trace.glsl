@@ -3,7 +3,7 @@
 // raycast.comp: a compute invocation): the ray enters the isovalue's sublevel box (uBoxMin,
 // uBoxMax; outside it every cell is certified empty) and walks it cell by cell; each cell search
 // resumes from the last cell (the paper's coherence), a cell under an empty ancestor leaves the
-// ancestor's cube in one step (adfEmptyLevels), and any other cell is decided by ray_cell.h
+// ancestor's cube in one step (its slot's empty-space entry), and any other cell is decided by ray_cell.h
 // (whose opening comment proves the steps safe): left in one step when its corners or Lipschitz
 // bound certify it empty, else the first root of its cubic along the ray is the hit.
 // Hits lie on the reconstruction's zero set (minus the isovalue); a ray that leaves the cube or
@@ -136,21 +136,12 @@ vec3 adf_volumeNormal(int v, AdfLocated c, float size) {
 #endif
 
 #if !defined(ADF_EFFECT_MORPH)
-// The walk's empty-level table (src/render/empty_space.h): per slot of the cell table, 16 bits,
-// two to a word: bits 0-7 the coarsest level whose ancestor cube is certified empty, or
-// ADF_NO_SKIP; bit 8 + o: child o's corners all exceed the isovalue.
-layout(std430, binding = 4) restrict readonly buffer AdfEmptyLevels { uint adfEmptyLevels[]; };
-
-/// The table's entry of slot @p slot (nothing to skip for the root, which has no slot).
-uint adf_emptyEntry(uint slot) {
-    if (slot == ADF_ROOT_SLOT) return ADF_NO_SKIP;
-#if defined(ADF_BOUNDS_CHECK)
-    if ((slot >> 1u) >= uint(adfEmptyLevels.length())) {
-        adfBoundsError = true;
-        return ADF_NO_SKIP;
-    }
-#endif
-    return (adfEmptyLevels[slot >> 1u] >> (16u * (slot & 1u))) & 0xFFFFu;
+/// The walk's empty-space entry (src/render/empty_space.h) of a slot whose flags the search read
+/// (GpuAdf::setEmptyLevels put it in bits 8-23, layout.h's ADF_GPU_EMPTY_SHIFT): bits 0-7 the
+/// coarsest level whose ancestor cube is certified empty, or ADF_NO_SKIP; bit 8 + o: child o's
+/// corners all exceed the isovalue. Nothing to skip for the root, which has no slot.
+uint adf_emptyEntry(uint slot, uint flags) {
+    return slot == ADF_ROOT_SLOT ? ADF_NO_SKIP : (flags >> ADF_GPU_EMPTY_SHIFT) & 0xFFFFu;
 }
 
 /// The cell walk of ray_cell.h from @p tNear to @p tFar along the unit ray @p o + t @p d (the CPU's
@@ -214,11 +205,13 @@ bool adf_walkCells(vec3 o, vec3 d, float tNear, float tFar, float iso, out float
             ++iterations;
             uvec3 last = f;
             f = adf_toFixed(u);
-            adf_searchNear(0, f.x, f.y, f.z, last.x, last.y, last.z, ADF_LEVEL_CAP, level, slot);
+            uint flags;
+            adf_searchNear(0, f.x, f.y, f.z, last.x, last.y, last.z, ADF_LEVEL_CAP, level, slot,
+                           flags);
             // the cube left in this step: the cell, or its empty ancestor; or the cell at once when
             // its corners all exceed the isovalue
             uvec3 cellCoord = f >> uint(int(ADF_MAX_LEVEL) - level);
-            uint skip = adf_skipLevel(adf_emptyEntry(slot),
+            uint skip = adf_skipLevel(adf_emptyEntry(slot, flags),
                                       adf_octant(cellCoord.x, cellCoord.y, cellCoord.z), uint(level));
             cubeLevel = skip == ADF_NO_SKIP ? level : int(skip);
             float n = float(1u << uint(cubeLevel)); // cubes per unit side

@@ -105,7 +105,6 @@ void GlRenderer::setMorph(const Adf& b, bool fitToA) {
 GlRenderer::~GlRenderer() {
     releaseTargets();
     if (mComputeTarget) glDeleteTextures(1, &mComputeTarget);
-    if (mEmptyBuffer) glDeleteBuffers(1, &mEmptyBuffer);
     glDeleteVertexArrays(1, &mVao);
     glDeleteQueries(1, &mQuery);
 }
@@ -181,23 +180,9 @@ void GlRenderer::setUniforms(GLuint p, const TraceSetup& s) {
 void GlRenderer::bindEmptyLevels(const TraceSetup& s) {
     const auto levels = mEmpty.get(mRange.subtrees, (s.effects & kEffectOffset) ? s.isovalue : 0.0);
     if (levels != mEmptyUploaded) {
-        // 16 bits a slot, two to a word, the first in the low half (raycast_trace.glsl's
-        // adf_emptyEntry), padded with ADF_NO_SKIP; never empty, for GL.
-        std::vector<std::uint32_t> words(std::max<std::size_t>(1, (levels->size() + 1) / 2),
-                                         ADF_NO_SKIP | (ADF_NO_SKIP << 16u));
-        for (std::size_t i = 0; i < levels->size(); ++i)
-            words[i / 2] = (words[i / 2] & ~(0xFFFFu << (16u * (i & 1u)))) |
-                           (std::uint32_t((*levels)[i]) << (16u * (i & 1u)));
-        const auto* bytes = reinterpret_cast<const std::uint8_t*>(words.data());
-        const std::size_t size = words.size() * sizeof(std::uint32_t);
-        if (!mEmptyBuffer) glGenBuffers(1, &mEmptyBuffer);
-        glBindBuffer(GL_SHADER_STORAGE_BUFFER, mEmptyBuffer);
-        glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(size), bytes, GL_STATIC_DRAW);
-        glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
-        checkGl("GlRenderer: uploading the empty-level table");
+        mGpu->setEmptyLevels(*mAdf, *levels);
         mEmptyUploaded = levels;
     }
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kEmptyLevelsBinding, mEmptyBuffer);
     mLastBindings.push_back("emptyLevels");
 }
 

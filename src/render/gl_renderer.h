@@ -107,19 +107,16 @@ public:
 private:
     void drawFrame(const TraceSetup& setup);
     void setUniforms(GLuint program, const TraceSetup& setup);
-    /// The cell walk's empty-level table for the frame's isovalue (uploaded when it changes) at
-    /// SSBO binding kEmptyLevelsBinding.
+    /// The cell walk's empty-space entries for the frame's isovalue, in the GPU's cell table
+    /// (GpuAdf::setEmptyLevels; uploaded when they change).
     void bindEmptyLevels(const TraceSetup& setup);
-    static constexpr GLuint kEmptyLevelsBinding =
-        4; // after the cell and offset tables of 2 volumes
     void ensureTargets(int width, int height);
     void releaseTargets();
 
     const Adf* mAdf;
     ValueRange mRange;
     EmptyLevelsCache mEmpty;
-    std::shared_ptr<const EmptyTable> mEmptyUploaded; ///< what mEmptyBuffer holds
-    GLuint mEmptyBuffer = 0;
+    std::shared_ptr<const EmptyTable> mEmptyUploaded; ///< what the GPU's cell table holds
     std::unique_ptr<GpuAdf> mGpu;
     std::unique_ptr<GpuAdf> mGpuB; ///< the morph's second volume, uploaded only by setMorph
     MorphInput mMorph;

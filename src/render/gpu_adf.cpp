@@ -103,6 +103,18 @@ GpuAdf::GpuAdf(const Adf& adf) {
     }
 }
 
+void GpuAdf::setEmptyLevels(const Adf& adf, const std::vector<std::uint16_t>& entries) {
+    if (entries.size() != adf.cells.size() || adf.cells.size() != mCellCount)
+        throw InputError("GpuAdf::setEmptyLevels: " + std::to_string(entries.size()) +
+                         " entries for " + std::to_string(mCellCount) + " slots");
+    constexpr std::uint32_t kMask = 0xFFFFu << ADF_GPU_EMPTY_SHIFT;
+    std::vector<gpu::AdfCell> cells(adf.cells);
+    for (std::size_t i = 0; i < cells.size(); ++i)
+        cells[i].flags = (cells[i].flags & ~kMask) | (std::uint32_t(entries[i]) << ADF_GPU_EMPTY_SHIFT);
+    glNamedBufferSubData(mCells, 0, GLsizeiptr(adf.cellBytes()), cells.data());
+    checkGl("GpuAdf: uploading the empty-space entries");
+}
+
 GpuAdf::~GpuAdf() {
     glDeleteTextures(1, &mVoxels);
     glDeleteTextures(1, &mNormals);

@@ -137,13 +137,13 @@ inline void Query::corners(const Cell& cell, float out[8]) const {
 
 ADF_QUERY_INLINE Query::Cell Query::find(const std::uint32_t f[3]) {
     int level = mLevel;
-    std::uint32_t slot = mSlot;
+    std::uint32_t slot = mSlot, flags = 0; // the flags are the GPU walk's; unused, not read
     if (mCoherent) {
         mProbes += gpu::adf_searchNear(mView, f[0], f[1], f[2], mFixed[0], mFixed[1], mFixed[2],
-                                       mMaxLevel, level, slot);
+                                       mMaxLevel, level, slot, flags);
     } else {
         level = mMaxLevel < 1 ? mMaxLevel : 1;
-        mProbes += gpu::adf_search(mView, f[0], f[1], f[2], mMaxLevel, level, slot);
+        mProbes += gpu::adf_search(mView, f[0], f[1], f[2], mMaxLevel, level, slot, flags);
     }
     mLevel = level;
     mSlot = slot;

@@ -74,6 +74,11 @@ using uint = unsigned int;
 #define ADF_CHILD_CAPPED_SHIFT 16u  // bits 16-23: child o is a capped leaf
 #define ADF_CELL_LEVEL_SHIFT 24u    // bits 24-28: the level of the slot's cell (its children's - 1)
 #define ADF_CELL_LEVEL_MASK 31u
+// On the GPU (GpuAdf::setEmptyLevels) bits 8-23 of a slot's flags hold instead the cell walk's
+// empty-space entry of the slot for the frame's isovalue (empty_space.h, ray_cell.h's
+// adf_emptyLevel), which the search hands over with the leaf bits (adf_searchFrom's flags): no
+// shader reads the surface and capped bits.
+#define ADF_GPU_EMPTY_SHIFT 8u
 #define ADF_ROOT_SLOT 0xFFFFFFFFu   // where adf_search finds the root: it has no slot, its block is 0
 
 /// One slot of the cell table: a cell that has children. std430: 16 bytes, scalar members only.
@@ -336,23 +341,28 @@ ADF_FN bool adf_probe(ADF_VOLUME v, uint level, uint fx, uint fy, uint fz, bool 
 /// at @p cap, or when its parent's flags say it is a leaf (the ADF's root flags for the root);
 /// else down a level. Down, the parent is known to exist, so its probe reads no identifier
 /// (adf_probe's `known`). With @p sibling, @p slot already holds the parent's slot and the first
-/// step makes no probe (adf_searchNear). @p level becomes the cell's level and @p slot its
-/// parent's slot, which holds the cell's block and flags (ADF_ROOT_SLOT for the root:
-/// adf_locatedBlock). Returns the probes made: one when the cell is where the search started (none
-/// for a sibling), one more for each level moved.
+/// step makes no probe (adf_searchNear). @p level becomes the cell's level, @p slot its parent's
+/// slot, which holds the cell's block and flags (ADF_ROOT_SLOT for the root: adf_locatedBlock),
+/// and @p flags that slot's flags (0 for the root), read once in the step that found the slot
+/// (the GPU walk takes its empty-space entry from them: ADF_GPU_EMPTY_SHIFT). Returns the probes
+/// made: one when the cell is where the search started (none for a sibling), one more for each
+/// level moved.
 ///
 /// One loop, not an ascent and then a descent: a SIMD compiler whose lanes run in lockstep runs
 /// every branch of a group of lanes and every loop at least once (Mesa's llvmpipe; a GPU's lanes
 /// wait for each other alike), so that two loops cost two hashes and two cell reads a search where
 /// this costs one. On llvmpipe that is 8-10% of a frame (docs/BENCHMARKS.md section 10).
 ADF_FN_INLINE uint adf_searchFrom(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, bool sibling,
-                                  ADF_INOUT(int) level, ADF_INOUT(uint) slot) {
+                                  ADF_INOUT(int) level, ADF_INOUT(uint) slot,
+                                  ADF_OUT(uint) flags) {
     level = level < 0 ? 0 : (level > cap ? cap : level);
     uint probes = 0u;
     bool up = false, down = false; // the way the search has gone
+    flags = 0u;
     for (;;) {
         if (level == 0) { // the root, which has no parent
             slot = ADF_ROOT_SLOT;
+            flags = 0u;
             if (adf_rootLeaf(v) || cap == 0) break;
             level = 1;
             down = true;
@@ -369,10 +379,11 @@ ADF_FN_INLINE uint adf_searchFrom(ADF_VOLUME v, uint fx, uint fy, uint fz, int c
             up = true;
             continue;
         }
-        if (up || level >= cap) break; // found, and no flags to read
+        flags = adf_cellAt(v, slot).flags;
+        if (up || level >= cap) break; // found
         uint shift = ADF_MAX_LEVEL - uint(level);
         uint octant = adf_octant(fx >> shift, fy >> shift, fz >> shift);
-        if (((adf_cellAt(v, slot).flags >> (ADF_CHILD_LEAF_SHIFT + octant)) & 1u) != 0u) break;
+        if (((flags >> (ADF_CHILD_LEAF_SHIFT + octant)) & 1u) != 0u) break;
         ++level;
         down = true;
     }
@@ -382,9 +393,9 @@ ADF_FN_INLINE uint adf_searchFrom(ADF_VOLUME v, uint fx, uint fy, uint fz, int c
 /// adf_searchFrom with nothing known: the search of a point from the level-@p level cell
 /// containing it (the next query of a ray resumes from the last one's level).
 ADF_FN uint adf_search(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INOUT(int) level,
-                       ADF_OUT(uint) slot) {
+                       ADF_OUT(uint) slot, ADF_OUT(uint) flags) {
     slot = ADF_ROOT_SLOT;
-    return adf_searchFrom(v, fx, fy, fz, cap, false, level, slot);
+    return adf_searchFrom(v, fx, fy, fz, cap, false, level, slot, flags);
 }
 
 /// adf_search for a point next to the last one located (a ray's next cell): @p level and @p slot
@@ -394,10 +405,11 @@ ADF_FN uint adf_search(ADF_VOLUME v, uint fx, uint fy, uint fz, int cap, ADF_INO
 /// there is a leaf: no probe at all, or probes down from it only. Nothing is read to know that it
 /// is a sibling.
 ADF_FN_INLINE uint adf_searchNear(ADF_VOLUME v, uint fx, uint fy, uint fz, uint lx, uint ly,
-                                  uint lz, int cap, ADF_INOUT(int) level, ADF_INOUT(uint) slot) {
+                                  uint lz, int cap, ADF_INOUT(int) level, ADF_INOUT(uint) slot,
+                                  ADF_OUT(uint) flags) {
     bool sibling = level >= 1 && level <= cap && slot != ADF_ROOT_SLOT &&
                    (((fx ^ lx) | (fy ^ ly) | (fz ^ lz)) >> (ADF_MAX_LEVEL - uint(level - 1))) == 0u;
-    return adf_searchFrom(v, fx, fy, fz, cap, sibling, level, slot);
+    return adf_searchFrom(v, fx, fy, fz, cap, sibling, level, slot, flags);
 }
 
 /// The voxel block of the cell adf_search found with @p slot.
