@@ -17,7 +17,8 @@
 //                but the root's, an eighth of the cells, and a search still needs one probe a
 //                level (adf_search).
 //   offsets[r]   uint, the offset table of the perfect spatial hash.
-//   voxels       float, a 3D texture of texDim = 3 * blockDim texels, x fastest. Every group of 8
+//   voxels       float, a 3D texture of texDim = 3 * blockDim texels, x fastest (on the GPU a 2D
+//                array texture of texDim[2] layers, the same memory: GpuAdf). Every group of 8
 //                sibling cells stores its 27 shared corner samples as one 3x3x3 block; block 0
 //                holds the root cell, whose 2x2x2 corners are stretched over a 3x3x3 block (the
 //                middle texels are the root's own trilinear interpolation, so hardware filtering
