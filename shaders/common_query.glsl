@@ -1,14 +1,15 @@
 // shaders/common_query.glsl: the cell search and reconstruction over a packed ADF (Bastos & Celes
 // 2008, section 3.4 and the appendix), the GLSL side of adf::Query (src/adf/query/query.cpp): the
-// search itself is layout.h's adf_search, over the accessors defined here. Needs layout.h before it. Up to ADF_VOLUMES ADFs can be bound at once (2 when morphing); `v`
-// selects one and is always a literal, so every array index is constant.
+// search itself is layout.h's adf_search, over the accessors defined here. Needs layout.h and
+// ray_cell.h before it. Up to ADF_VOLUMES ADFs can be bound at once (2 when morphing); `v` selects
+// one and is always a literal, so every array index is constant.
 //
 // Bindings: cell table of volume v in SSBO 2v, its offset table in SSBO 2v + 1, its voxel texture
 // on unit 2v, its normal texture (smooth normals only) on unit 2v + 1. The two textures are 2D
 // arrays, a layer a texel plane z of layout.h's block tiling (GpuAdf): the corners of a cell of
 // level >= 1 are 2 x 2 x 2 adjacent texels, which 2 calls of textureGather read (4 for the two
 // channels of the normals), where texelFetch would take 8 (16); textureGather takes no 3D
-// texture. On Mesa's llvmpipe that is 9-13% of a frame. The root's corners are 2 texels apart;
+// texture. On Mesa's llvmpipe that is 7-13% of a frame. The root's corners are 2 texels apart;
 // only programs with ADF_EFFECT_ROOT_CELLS read them, by texelFetch (a lane's `if` costs every
 // lane its code on a SIMD machine, so the others carry none).
 

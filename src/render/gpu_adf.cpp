@@ -1,11 +1,13 @@
-// Upload of a packed ADF (Bastos & Celes 2008, section 3): textures and hash tables exactly as
-// packed by the core, nothing re-laid out, so the shader reads what adf::Query reads.
+// Upload of a packed ADF (Bastos & Celes 2008, section 3): textures and hash tables as packed by
+// the core, nothing re-laid out, so the shader reads what adf::Query reads; only bits 8-23 of the
+// cell table's flags hold the walk's empty-space entries on the GPU (setEmptyLevels).
 
 #include "gpu_adf.h"
 
 #include "gl_context.h"
 
 #include <adf/core/error.h>
+#include <adf/gpu/ray_cell.h>
 
 #include <string>
 
@@ -32,6 +34,16 @@ GLuint makeLayeredTexture(GLenum internalFormat, GLenum format, GLenum type, con
                  GLsizei(dim[2]), 0, format, type, data);
     glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
     return tex;
+}
+
+/// @p adf's cell table with the empty-space entry @p entry(i) in bits 8-23 of slot i's flags.
+template <typename Entry> std::vector<gpu::AdfCell> cellsWithEntries(const Adf& adf, Entry entry) {
+    constexpr std::uint32_t kMask = 0xFFFFu << ADF_GPU_EMPTY_SHIFT;
+    std::vector<gpu::AdfCell> cells(adf.cells);
+    for (std::size_t i = 0; i < cells.size(); ++i)
+        cells[i].flags =
+            (cells[i].flags & ~kMask) | (std::uint32_t(entry(i)) << ADF_GPU_EMPTY_SHIFT);
+    return cells;
 }
 
 GLuint makeBuffer(const void* data, std::size_t bytes) {
@@ -79,7 +91,10 @@ GpuAdf::GpuAdf(const Adf& adf) {
     // Octahedral normals (layout.h): two signed bytes a texel, gathered and decoded per corner,
     // never filtered.
     mNormals = makeLayeredTexture(GL_RG8_SNORM, GL_RG, GL_BYTE, adf.normals.data(), dim);
-    mCells = makeBuffer(adf.cells.data(), adf.cellBytes());
+    // Until setEmptyLevels says otherwise, every slot has nothing to skip: a walk is then right,
+    // only slower.
+    mCells = makeBuffer(cellsWithEntries(adf, [](std::size_t) { return ADF_NO_SKIP; }).data(),
+                        adf.cellBytes());
     mOffsets = makeBuffer(adf.offsets.data(), adf.hashBytes());
     mSeed0 = adf.seed0;
     mSeed1 = adf.seed1;
@@ -107,10 +122,7 @@ void GpuAdf::setEmptyLevels(const Adf& adf, const std::vector<std::uint16_t>& en
     if (entries.size() != adf.cells.size() || adf.cells.size() != mCellCount)
         throw InputError("GpuAdf::setEmptyLevels: " + std::to_string(entries.size()) +
                          " entries for " + std::to_string(mCellCount) + " slots");
-    constexpr std::uint32_t kMask = 0xFFFFu << ADF_GPU_EMPTY_SHIFT;
-    std::vector<gpu::AdfCell> cells(adf.cells);
-    for (std::size_t i = 0; i < cells.size(); ++i)
-        cells[i].flags = (cells[i].flags & ~kMask) | (std::uint32_t(entries[i]) << ADF_GPU_EMPTY_SHIFT);
+    const auto cells = cellsWithEntries(adf, [&](std::size_t i) { return entries[i]; });
     glNamedBufferSubData(mCells, 0, GLsizeiptr(adf.cellBytes()), cells.data());
     checkGl("GpuAdf: uploading the empty-space entries");
 }

@@ -192,8 +192,8 @@ TEST(GlVsCpu, ALodCapOfZeroReadsTheRootsOwnCorners) {
     EXPECT_GT(a.commonHits, g.pixelCount() / 10);
     EXPECT_GE(a.maskAgree, 0.995);
     EXPECT_GE(a.depthOk, 0.995) << "max depth difference " << a.maxDepthDiff;
-    EXPECT_GE(a.colorWithin, 0.99) << "the root's smooth normals (max difference "
-                                   << a.maxColorDiff << ")";
+    EXPECT_GE(a.colorWithin, 0.99)
+        << "the root's smooth normals (max difference " << a.maxColorDiff << ")";
     for (std::size_t i = 0; i < g.pixelCount(); ++i) {
         if (g.isHit(i)) {
             ASSERT_EQ(g.level[i], 0) << "pixel " << i;

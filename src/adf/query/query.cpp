@@ -82,7 +82,9 @@ Vec3 Query::normal(const Cell& cell) const {
     glm::vec3 c[8];
     for (int k = 0; k < 8; ++k) c[k] = decodeNormal(mAdf->normals[t[k]]);
     const glm::vec3 f(cell.local);
-    const auto lerp = [](const glm::vec3& a, const glm::vec3& b, float s) { return a + (b - a) * s; };
+    const auto lerp = [](const glm::vec3& a, const glm::vec3& b, float s) {
+        return a + (b - a) * s;
+    };
     const glm::vec3 y0 = lerp(lerp(c[0], c[1], f.x), lerp(c[2], c[3], f.x), f.y);
     const glm::vec3 y1 = lerp(lerp(c[4], c[5], f.x), lerp(c[6], c[7], f.x), f.y);
     const Vec3 n(lerp(y0, y1, f.z));
