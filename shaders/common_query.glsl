@@ -207,14 +207,22 @@ vec3 adf_gatherPoint(int v, uvec3 t, uint dz) {
     return vec3((vec2(t.xy) + 1.0) * adfVol[v].invTexDim.xy, float(t.z + dz));
 }
 
-/// The voxel at corner (@p dx, @p dy, @p dz) of the located cell, world units (Query::corners).
-float adf_corner(int v, AdfLocated c, uint dx, uint dy, uint dz) {
-    ivec3 t = ivec3(c.corner + c.stride * uvec3(dx, dy, dz));
+#if defined(ADF_EFFECT_ROOT_CELLS)
+/// The texel of corner @p k (dx | dy << 1 | dz << 2) of a located cell, its stride apart: what
+/// the programs that may stop at the root read by texelFetch where the others gather.
+ivec3 adf_cornerTexel(AdfLocated c, uint k) {
+    return ivec3(c.corner + c.stride * uvec3(k & 1u, (k >> 1u) & 1u, k >> 2u));
+}
+
+/// The voxel at corner @p k of the located cell, world units (Query::corners).
+float adf_corner(int v, AdfLocated c, uint k) {
+    ivec3 t = adf_cornerTexel(c, k);
 #if ADF_VOLUMES > 1
     if (v == 1) return texelFetch(adfVoxels1, t, 0).r;
 #endif
     return texelFetch(adfVoxels0, t, 0).r;
 }
+#endif
 
 /// The 8 corner values of the located cell (world units, Query::corners): two gathers, one a
 /// layer; the root's by texelFetch (ADF_EFFECT_ROOT_CELLS).
@@ -234,10 +242,9 @@ AdfCorners adf_cellCorners(int v, AdfLocated c) {
     AdfCorners r = AdfCorners(a.w, a.z, a.x, a.y, b.w, b.z, b.x, b.y);
 #if defined(ADF_EFFECT_ROOT_CELLS)
     if (c.stride != 1u)
-        r = AdfCorners(adf_corner(v, c, 0u, 0u, 0u), adf_corner(v, c, 1u, 0u, 0u),
-                       adf_corner(v, c, 0u, 1u, 0u), adf_corner(v, c, 1u, 1u, 0u),
-                       adf_corner(v, c, 0u, 0u, 1u), adf_corner(v, c, 1u, 0u, 1u),
-                       adf_corner(v, c, 0u, 1u, 1u), adf_corner(v, c, 1u, 1u, 1u));
+        r = AdfCorners(adf_corner(v, c, 0u), adf_corner(v, c, 1u), adf_corner(v, c, 2u),
+                       adf_corner(v, c, 3u), adf_corner(v, c, 4u), adf_corner(v, c, 5u),
+                       adf_corner(v, c, 6u), adf_corner(v, c, 7u));
 #endif
     return r;
 }
@@ -276,7 +283,7 @@ vec3 adf_smoothNormal(int v, AdfLocated c) {
 #if defined(ADF_EFFECT_ROOT_CELLS)
     if (c.stride != 1u) {
         for (uint k = 0u; k < 8u; ++k) {
-            ivec3 t = ivec3(c.corner + c.stride * uvec3(k & 1u, (k >> 1u) & 1u, k >> 2u));
+            ivec3 t = adf_cornerTexel(c, k);
             vec2 uv;
 #if ADF_VOLUMES > 1
             if (v == 1)
