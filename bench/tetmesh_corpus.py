@@ -226,7 +226,8 @@ def main() -> None:
     sys.path.insert(0, os.path.join(os.path.abspath(args.build), "python"))
     import adf
 
-    # The default conversion is not crack-free; adf.tetmesh warns of it for TetGen's remesher.
+    # The default conversion is crack-free; should a build of this script's ADFs not be,
+    # adf.tetmesh warns of it for TetGen's remesher, and the table reports what it gives.
     warnings.filterwarnings("ignore", message=".*not crack-free", category=RuntimeWarning)
     meshes = os.path.join(os.path.abspath(args.build), "data", "meshes")
     rows = []

@@ -490,7 +490,7 @@ def shape(
     max_depth: Optional[int] = None,
     isovalue: float = 0.0,
     samples_per_axis: int = 9,
-    crack_free: bool = False,
+    crack_free: bool = True,
     progress: Optional[ProgressCallback] = None,
 ) -> Field:
     """Build the ADF of an analytic shape (exact signed distance) top-down.
@@ -513,7 +513,8 @@ def shape(
         samples_per_axis: check points per cell side (odd, 3..65): analytic fields have no
             lattice, so the bound is an estimate checked at these points (see ``bound_exact``).
         crack_free: constrain T-junctions so the distance is continuous across every face
-            between cells of different sizes (see :attr:`Field.crack_free`); costs cells.
+            between cells of different sizes (see :attr:`Field.crack_free`); False gives the
+            paper's reconstruction, which jumps across those faces by up to the bound.
         progress: ``progress(stage, fraction)`` callback, or None.
 
     Raises:
@@ -583,7 +584,7 @@ def convert(
     voxel_size: Optional[float] = None,
     extend: str = "fast-sweeping",
     far_spacing: int = 0,
-    crack_free: bool = False,
+    crack_free: bool = True,
     threads: Optional[int] = None,
     progress: Optional[ProgressCallback] = None,
 ) -> Field:
@@ -612,7 +613,8 @@ def convert(
             [1, 8192] (1 sweeps every voxel of the cube; 0 = automatic: at least 2, at most 128
             nodes along the cube's edge). See plugins/openvdb/README.md.
         crack_free: constrain T-junctions so the distance is continuous across every face
-            between cells of different sizes (``adf convert --crack-free``); costs cells.
+            between cells of different sizes (the default; ``adf convert --no-crack-free`` is
+            False: the paper's reconstruction, which jumps across those faces by up to the bound).
         threads: at most this many threads for the conversion (None = every core this process
             may use); :func:`adf.distributed.convert_frames` shares a machine's cores this way.
             The result does not depend on it (see :attr:`Field.content_digest`).

@@ -88,8 +88,8 @@ def tetmesh(
         mesher: ``"stuffing"``: isosurface stuffing on a uniform BCC lattice, every dihedral
             angle proven to lie in [10.7, 164.8] degrees (``report["angle_bound"]``);
             ``"tetgen"``: the iso-surface remeshed and tetrahedralized by TetGen with Delaunay
-            refinement, fewer tets and no proven bound. For TetGen build the field with
-            ``crack_free=True``: a plain field's iso-surface jumps where cells of different
+            refinement, fewer tets and no proven bound. For TetGen keep the field
+            crack-free (the default): a plain field's iso-surface jumps where cells of different
             sizes meet, which the remesher cannot always follow (a ``RuntimeWarning`` says so).
         isovalue: the iso-surface, world units (None: the field's build isovalue).
         edge_length: target edge length, world units (stuffing: the lattice spacing, its longest

@@ -113,7 +113,7 @@ def test_bad_input(sphere, mesh, tmp_path):
 
 
 def test_a_field_with_cracks_is_meshed_by_tetgen_with_a_warning():
-    plain = adf.shape("sphere", radius=0.4, max_depth=4)
+    plain = adf.shape("sphere", radius=0.4, max_depth=4, crack_free=False)
     assert not plain.crack_free
     with pytest.warns(RuntimeWarning, match="not crack-free"):
         points, tets = adf.tetmesh(plain, mesher="tetgen", edge_length=0.1)

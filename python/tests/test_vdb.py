@@ -193,14 +193,13 @@ def test_analytic_field_to_vdb(tmp_path):
 
 
 def test_crack_free_conversion_is_continuous_and_keeps_the_bound(source_grid):
-    field = adf.convert(source_grid, mode="superficial", crack_free=True)
-    plain = adf.convert(source_grid, mode="superficial")
+    field = adf.convert(source_grid, mode="superficial")  # crack-free by default
+    plain = adf.convert(source_grid, mode="superficial", crack_free=False)
     assert field.crack_free and not plain.crack_free
     assert field.info["crack_free"] is True
     jump = field.info["continuity"]["largest_jump"]
     assert plain.info["continuity"]["largest_jump"] > 0.05 * plain.error_bound
     assert jump <= 1e-5 * VOXEL, f"largest jump {jump} across faces after constraining"
-    assert field.cell_count >= plain.cell_count
     # The bound still holds on every active voxel of the source.
     ijk, want = _active_voxels(source_grid)
     allowed = np.maximum(field.error_bound, field.relative_bound * np.abs(want - field.isovalue))

@@ -60,12 +60,14 @@ convert_mesh)
     run 0 export knot.adf knot.vdb; expect_out "'knot1'"
     run 0 convert knot.vdb knot2.adf --mode complete; expect_out "complete"
     run 0 check knot2.adf --against knot.vdb --points 20000 --seed 5; expect_out "PASS"
-    run 0 info knot.adf; expect_out "not crack-free: largest jump"
-    run 0 convert knot.vdb knot3.adf --crack-free
-    expect_out "crack-free: T-junctions constrained at build"
-    run 0 info knot3.adf --json; expect_out '"crack_free": true'; expect_out '"largest_jump"'
-    run 0 check knot3.adf --against knot.vdb --points 20000 --seed 6; expect_out "PASS"
+    # Crack-free by default; --no-crack-free gives the paper's reconstruction, with its jumps.
+    run 0 info knot.adf; expect_out "crack-free: T-junctions constrained at build"
+    run 0 info knot.adf --json; expect_out '"crack_free": true'; expect_out '"largest_jump"'
+    run 0 check knot.adf --against knot.vdb --points 20000 --seed 6; expect_out "PASS"
     expect_out "crack-free          largest jump"
+    run 0 convert knot.vdb knot3.adf --no-crack-free
+    run 0 info knot3.adf; expect_out "not crack-free: largest jump"
+    run 0 info knot3.adf --json; expect_out '"crack_free": false'
     # mesh to level set only
     run 0 convert "$MESHES/fandisk.off" fandisk.vdb --resolution 20; expect_out "wrote"
     run 0 convert fandisk.vdb fandisk.adf --extend exact; expect_out "exact"
@@ -338,13 +340,13 @@ frames_render)
 tetmesh)
     # Stuffing (the default) meshes a plain ADF with its bound and no warning; TetGen's remesher
     # warns about one, not about a crack-free one.
-    run 0 build sphere -o p.adf --max-depth 5
+    run 0 build sphere -o p.adf --max-depth 5 --no-crack-free
     run 0 tetmesh p.adf p.vtu; expect_out "proven in [10.7, 164.8]"; expect_out "wrote"
     grep -q warning err.txt && fail "stuffing warned about a plain ADF"
     run 0 tetmesh p.adf p.vtu --mesher tetgen; expect_err "p.adf is not crack-free"
     expect_out "tetgen       -"
     rm -f p.adf p.vtu
-    run 0 build sphere -o s.adf --max-depth 5 --crack-free
+    run 0 build sphere -o s.adf --max-depth 5
     run 0 tetmesh s.adf s.vtu; expect_out "tets"; expect_out "dihedral"; expect_out "wrote"
     run 0 tetmesh s.adf s.vtu --mesher tetgen
     grep -q warning err.txt && fail "a crack-free ADF was warned about"
@@ -364,7 +366,7 @@ tetmesh)
     expect_only s.adf s.vtu s.msh s.mesh s.node s.ele f.0001.adf f.0002.adf t.0001.vtu t.0002.vtu
     ;;
 tetmesh_errors)
-    run 0 build sphere -o s.adf --max-depth 4 --crack-free
+    run 0 build sphere -o s.adf --max-depth 4
     run 2 tetmesh missing.adf out.vtu; expect_err "no such file"
     run 2 tetmesh s.adf out.xyz; expect_err "unknown output format"; expect_one_line_err
     run 1 tetmesh s.adf out.vtu --size magic; expect_err "--size must be edge or auto"

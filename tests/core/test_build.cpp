@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <string>
+#include <vector>
 
 using namespace adf;
 using ::testing::HasSubstr;
@@ -185,20 +187,32 @@ TEST(BuildOptionsCheck, BadOptionsAreRejectedWithTheirName) {
 
 TEST(BuildProgress, ReportsEveryLevelInOrder) {
     const auto field = makeShape("sphere");
-    BuildOptions options;
-    options.maxDepth = 6;
-    std::vector<double> seen;
-    const Octree tree = buildOctree(*field, options, [&](const char* stage, double f) {
-        EXPECT_STREQ(stage, "subdivide");
-        seen.push_back(f);
-    });
-    // One report as each level is done, the root's first: level l at (l + 1) / (maxDepth + 1).
-    ASSERT_GE(tree.depth, 3) << "too shallow a tree to tell a skipped level";
-    ASSERT_EQ(seen.size(), std::size_t(tree.depth) + 1)
-        << "one report per level, levels 0.." << tree.depth;
-    for (std::size_t l = 0; l < seen.size(); ++l)
-        EXPECT_DOUBLE_EQ(seen[l], double(l + 1) / double(tree.options.maxDepth + 1))
-            << "report " << l << " is not level " << l << "'s";
+    for (const bool crackFree : {false, true}) {
+        BuildOptions options;
+        options.maxDepth = 6;
+        options.crackFree = crackFree;
+        std::vector<double> seen;
+        std::vector<std::string> after; // stages reported after the descent
+        const Octree tree = buildOctree(*field, options, [&](const char* stage, double f) {
+            if (std::string(stage) == "subdivide" && after.empty())
+                seen.push_back(f);
+            else
+                after.push_back(std::string(stage) + " " + std::to_string(f));
+        });
+        // One report as each level is done, the root's first: level l at (l + 1) /
+        // (maxDepth + 1); then, crack-free, one when the repair of leaves at max depth is done.
+        ASSERT_GE(tree.depth, 3) << "too shallow a tree to tell a skipped level";
+        ASSERT_EQ(seen.size(), std::size_t(tree.depth) + 1)
+            << "one report per level, levels 0.." << tree.depth;
+        for (std::size_t l = 0; l < seen.size(); ++l)
+            EXPECT_DOUBLE_EQ(seen[l], double(l + 1) / double(tree.options.maxDepth + 1))
+                << "report " << l << " is not level " << l << "'s";
+        const bool repaired = tree.bound.how.find("hang on were split") != std::string::npos;
+        EXPECT_EQ(after, repaired ? std::vector<std::string>{"crack-free 1.000000"}
+                                  : std::vector<std::string>{})
+            << (crackFree ? "crack-free" : "plain");
+        EXPECT_EQ(repaired, crackFree) << "the sphere at depth 6 has leaves to repair";
+    }
 }
 
 } // namespace

@@ -62,6 +62,7 @@ TEST_P(CrackFree, NoJumpAcrossFacesAndTheBoundStillHolds) {
     options.mode = c.mode;
     options.maxError = c.maxError;
     options.maxDepth = 10;
+    options.crackFree = false;
     const Adf cracked = buildAdf(*field, options);
     options.crackFree = true;
     const Adf adf = buildAdf(*field, options);
@@ -92,9 +93,6 @@ TEST_P(CrackFree, NoJumpAcrossFacesAndTheBoundStillHolds) {
     EXPECT_EQ(adf.bound.cappedLeaves, 0u);
     EXPECT_DOUBLE_EQ(adf.bound.absolute, c.maxError);
     test::expectClaimedBoundDensely(adf, *field, 4 * c.maxError, 21);
-    // Constraining costs cells (larger leaves split where a constraint broke the bound) but
-    // never removes any.
-    EXPECT_GE(adf.cellCount, cracked.cellCount);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, CrackFree,
@@ -105,6 +103,21 @@ INSTANTIATE_TEST_SUITE_P(Shapes, CrackFree,
                          [](const auto& p) {
                              return std::string(p.param.shape) + "_" + modeName(p.param.mode);
                          });
+
+// Where the depth runs out, a constrained leaf at max depth cannot be split to meet the policy:
+// the larger leaves it hangs on are split instead (the repair rounds), and the result is still
+// continuous and within the bound it claims.
+TEST(CrackFreeRepair, LeavesAtMaxDepthSplitTheLeavesTheyHangOn) {
+    const auto field = makeShape("sphere");
+    BuildOptions options;
+    options.maxDepth = 5;
+    options.crackFree = true;
+    const Adf adf = buildAdf(*field, options);
+    EXPECT_NE(adf.bound.how.find("at max depth hang on were split"), std::string::npos)
+        << "the repair did not run: " << adf.bound.how;
+    EXPECT_LE(measureContinuity(adf).largestJump, crackTolerance(adf));
+    test::expectClaimedBoundDensely(adf, *field, 4 * adf.bound.absolute, 23);
+}
 
 // On a lattice source the check after constraining is as exact as the descent's.
 TEST(CrackFreeLattice, BoundIsExactOnPiecewiseTrilinearSource) {

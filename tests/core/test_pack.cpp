@@ -27,13 +27,14 @@ struct Built {
     Adf adf;
 };
 
-Built build(const char* shape, Mode mode, double maxError, int depth = 9) {
+Built build(const char* shape, Mode mode, double maxError, int depth = 9, bool crackFree = true) {
     Built b;
     b.field = makeShape(shape);
     BuildOptions o;
     o.mode = mode;
     o.maxError = maxError;
     o.maxDepth = depth;
+    o.crackFree = crackFree;
     b.tree = buildOctree(*b.field, o);
     b.adf = packOctree(b.tree, *b.field);
     return b;
@@ -118,7 +119,9 @@ TEST(PerfectHash, BuildsForManyKeySetSizes) {
 }
 
 TEST(VoxelBlocks, SiblingsShareVoxelsAndCornersReadBackExactly) {
-    const Built b = build("box", Mode::Superficial, 1e-3);
+    // The paper's reconstruction, whose texels are the field's samples (a crack-free one's
+    // T-junctions hold interpolations instead: test_crack_free.cpp).
+    const Built b = build("box", Mode::Superficial, 1e-3, 9, false);
     const Adf& adf = b.adf;
     EXPECT_LT(adf.replicationRatio(), 8.0);
     std::uint64_t leaves = 0;

@@ -35,6 +35,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 #include <unordered_map>
@@ -72,19 +73,6 @@ struct Context {
     double lipschitz;    ///< bound of |grad d|, for the surface test
 };
 
-/// Corner values of a cell, read from the block that holds them.
-void cornersOf(const Octree& tree, const OctreeCell& cell, double c[8]) {
-    const Block& b = tree.blocks[std::size_t(cell.block)];
-    const int o = cell.coord.level == 0 ? 0 : cell.coord.octant();
-    const int scale = cell.coord.level == 0 ? 2 : 1;
-    const int ox = o & 1, oy = (o >> 1) & 1, oz = (o >> 2) & 1;
-    for (int k = 0; k < 8; ++k) {
-        const int dx = k & 1, dy = (k >> 1) & 1, dz = (k >> 2) & 1;
-        c[k] =
-            double(b[std::size_t(blockIndex(ox + scale * dx, oy + scale * dy, oz + scale * dz))]);
-    }
-}
-
 /// Result of testing one cell.
 struct Verdict {
     bool pass = false;
@@ -110,17 +98,20 @@ Verdict testCell(const Context& ctx, FieldSampler& sampler, const CellCoord& coo
     }
     const bool relativeApplies = superficial && !v.surface;
     double minAbs = INFINITY;
-    bool failed = false;
+    bool failed = false;              // the cell misses max(absolute, relative * min |d - iso|)
+    bool pointwise = relativeApplies; // every node so far within relative * its own |d - iso|
 
     auto check = [&](double f, const Vec3& frac) {
         const double e = std::abs(detail::trilinear(c, frac) - f);
-        minAbs = std::min(minAbs, std::abs(f - opt.isovalue));
+        const double far = std::abs(f - opt.isovalue);
+        minAbs = std::min(minAbs, far);
         v.error = std::max(v.error, e);
         const double allowed = relativeApplies
                                    ? std::max(ctx.absThreshold, ctx.relThreshold * minAbs)
                                    : ctx.absThreshold;
-        if (!(e <= allowed)) failed = true; // NaN fails too
-        return !failed || measureAll;       // keep scanning?
+        if (!(e <= allowed)) failed = true;                    // NaN fails too
+        if (!(e <= ctx.relThreshold * far)) pointwise = false; // and here
+        return !(failed && !pointwise) || measureAll;          // keep scanning?
     };
 
     if (ctx.lattice.present) {
@@ -175,7 +166,7 @@ done:
     if (!failed && relativeApplies &&
         !(v.error <= std::max(ctx.absThreshold, ctx.relThreshold * minAbs)))
         failed = true;
-    v.pass = !failed;
+    v.pass = !failed || pointwise;
     return v;
 }
 
@@ -230,6 +221,102 @@ void guardMemory(const Octree& tree, std::uint64_t splits, int level, double bud
 
 using Samplers = tbb::enumerable_thread_specific<std::unique_ptr<FieldSampler>>;
 
+/// Corner values of @p cell from @p blocks (the builder's own or the constrained copy).
+void cornersOf(const std::vector<Block>& blocks, const OctreeCell& cell, double c[8]) {
+    const Block& b = blocks[std::size_t(cell.block)];
+    const int o = cell.coord.level == 0 ? 0 : cell.coord.octant();
+    const int scale = cell.coord.level == 0 ? 2 : 1;
+    const int ox = o & 1, oy = (o >> 1) & 1, oz = (o >> 2) & 1;
+    for (int k = 0; k < 8; ++k) {
+        const int dx = k & 1, dy = (k >> 1) & 1, dz = (k >> 2) & 1;
+        c[k] =
+            double(b[std::size_t(blockIndex(ox + scale * dx, oy + scale * dy, oz + scale * dz))]);
+    }
+}
+
+/// The cell that covers level-@p level cell (@p x, @p y, @p z) of the tree as it is: that cell, or
+/// the leaf above it.
+std::int32_t coveringCell(const Octree& tree, std::uint32_t x, std::uint32_t y, std::uint32_t z,
+                          int level) {
+    std::int32_t index = 0;
+    for (int l = 0; l < level && !tree.cells[std::size_t(index)].isLeaf(); ++l) {
+        const int shift = level - l - 1;
+        index = tree.cells[std::size_t(index)].firstChild +
+                int(((x >> shift) & 1u) | (((y >> shift) & 1u) << 1) | (((z >> shift) & 1u) << 2));
+    }
+    return index;
+}
+
+/// Constrain the T-junctions of the block of @p cell, a cell that splits, in @p block (its 27
+/// samples of the field). The descent decides the tree level by level, so when a cell at level l
+/// splits, every leaf of level l or coarser is known, and those are the only leaves a sample of
+/// its block can hang on (a vertex of the level-l grid is never inside a face of a finer cell).
+/// A sample on the cell's boundary that lies inside a face or an edge of the coarsest leaf
+/// around it takes that leaf's trilinear interpolation of its own (constrained) corners: the rule
+/// of junctions.h, so every block holding the sample gives it the same value and the
+/// reconstruction is continuous across every face. Ties between leaves of one level are broken by
+/// index; they share the face or edge the sample lies on and interpolate the same corners there.
+void constrainBlock(const Octree& tree, const std::vector<Block>& fitted, const OctreeCell& cell,
+                    Block& block) {
+    const int level = cell.coord.level;
+    const std::uint32_t side = 1u << level;
+    // The 26 neighbours at this level (-1: outside the domain), and whether each is a leaf.
+    std::int32_t around[27];
+    for (int n = 0; n < 27; ++n) {
+        const int d[3] = {n % 3 - 1, (n / 3) % 3 - 1, n / 9 - 1};
+        const std::int64_t x = std::int64_t(cell.coord.x) + d[0],
+                           y = std::int64_t(cell.coord.y) + d[1],
+                           z = std::int64_t(cell.coord.z) + d[2];
+        around[n] = -1;
+        if (n == 13 || x < 0 || y < 0 || z < 0 || x >= side || y >= side || z >= side) continue;
+        const std::int32_t c =
+            coveringCell(tree, std::uint32_t(x), std::uint32_t(y), std::uint32_t(z), level);
+        const OctreeCell& covering = tree.cells[std::size_t(c)];
+        if (covering.coord.level < level || (covering.flags & ADF_CELL_LEAF)) around[n] = c;
+    }
+    for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j)
+            for (int i = 0; i < 3; ++i) {
+                const int p[3] = {i, j, k};
+                int ones = 0;
+                for (int a = 0; a < 3; ++a) ones += p[a] == 1;
+                if (ones == 0 || ones == 3) continue; // the cell's corners and centre
+                // The neighbours that touch the sample: along each axis, the cell's own column
+                // and, where the sample is on a side, the one beyond it.
+                std::int32_t best = -1;
+                for (int n = 0; n < 27; ++n) {
+                    if (around[n] < 0) continue;
+                    const int d[3] = {n % 3 - 1, (n / 3) % 3 - 1, n / 9 - 1};
+                    bool touches = true;
+                    for (int a = 0; a < 3; ++a)
+                        touches = touches && (d[a] == 0 || d[a] == p[a] - 1);
+                    if (!touches) continue;
+                    const OctreeCell& c = tree.cells[std::size_t(around[n])];
+                    if (best < 0 || c.coord.level < tree.cells[std::size_t(best)].coord.level ||
+                        (c.coord.level == tree.cells[std::size_t(best)].coord.level &&
+                         around[n] < best))
+                        best = around[n];
+                }
+                if (best < 0) continue;
+                const OctreeCell& leaf = tree.cells[std::size_t(best)];
+                // The sample's position in units of the child level, and its fraction in the leaf.
+                const int shift = level + 1 - leaf.coord.level;
+                const std::uint32_t leafSide = 1u << shift;
+                const std::uint32_t q[3] = {2 * cell.coord.x + std::uint32_t(i),
+                                            2 * cell.coord.y + std::uint32_t(j),
+                                            2 * cell.coord.z + std::uint32_t(k)};
+                const std::uint32_t lo[3] = {leaf.coord.x << shift, leaf.coord.y << shift,
+                                             leaf.coord.z << shift};
+                if (q[0] % leafSide == 0 && q[1] % leafSide == 0 && q[2] % leafSide == 0)
+                    continue; // a corner of the leaf: no T-junction
+                double c[8];
+                cornersOf(fitted, leaf, c);
+                const Vec3 f(double(q[0] - lo[0]) / leafSide, double(q[1] - lo[1]) / leafSide,
+                             double(q[2] - lo[2]) / leafSide);
+                block[std::size_t(blockIndex(i, j, k))] = float(detail::trilinear(c, f));
+            }
+}
+
 /// The subdivision loop, shared by the first descent and the crack-free rounds.
 struct Growth {
     Octree& tree;
@@ -238,10 +325,24 @@ struct Growth {
     double memoryBudget;      ///< what this process may still allocate (0: unknown)
     double cappedError = 0.0; ///< largest error of a leaf at max depth that missed the policy
     std::uint64_t capped = 0; ///< such leaves
+    /// Crack-free descent: the blocks as the cells below them were tested, T-junctions
+    /// constrained (constrainBlock); empty otherwise.
+    std::vector<Block> fitted;
+    /// Crack-free descent: leaves at max depth that pass with their samples but not with their
+    /// constrained corners; conform() splits the leaves they hang on.
+    std::vector<std::int32_t> blocked;
+
+    /// The blocks the cells' corners are read from.
+    [[nodiscard]] const std::vector<Block>& corners() const {
+        return fitted.empty() ? tree.blocks : fitted;
+    }
 
     /// Test the cells of @p frontier (split them untested if @p split) and grow the tree below
-    /// those that fail, a generation at a time, until every new cell is a leaf.
-    void grow(std::vector<std::int32_t> frontier, bool split, const ProgressFn& progress) {
+    /// those that fail, a generation at a time, until every new cell is a leaf. With @p constrain
+    /// (the crack-free descent, which must grow level by level from the root), the blocks of the
+    /// cells that split are constrained as they are made.
+    void grow(std::vector<std::int32_t> frontier, bool split, bool constrain,
+              const ProgressFn& progress) {
         const BuildOptions& opt = *ctx.options;
         while (!frontier.empty()) {
             const std::size_t count = frontier.size();
@@ -250,19 +351,32 @@ struct Growth {
                 level = std::max(level, tree.cells[std::size_t(i)].coord.level);
             std::vector<Verdict> verdicts(count);
             std::vector<Block> newBlocks(count);
+            std::vector<char> isBlocked(constrain ? count : 0, 0);
             tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 64), [&](const auto& r) {
                 auto& s = *samplers.local();
                 for (std::size_t n = r.begin(); n != r.end(); ++n) {
                     const OctreeCell& cell = tree.cells[std::size_t(frontier[n])];
                     const bool atCap = cell.coord.level >= opt.maxDepth;
                     double c[8];
-                    cornersOf(tree, cell, c);
+                    cornersOf(corners(), cell, c);
                     if (split)
                         verdicts[n].surface = (cell.flags & ADF_CELL_SURFACE) != 0;
                     else
                         verdicts[n] = testCell(ctx, s, cell.coord, c, atCap);
+                    double own[8]; // the field's samples at the corners
+                    cornersOf(tree.blocks, cell, own);
+                    if (constrain && atCap && !verdicts[n].pass && !std::equal(c, c + 8, own)) {
+                        // Constrained corners made a leaf that cannot split miss the policy:
+                        // keep the verdict of its own samples, and let conform() split the
+                        // leaves its corners hang on.
+                        const Verdict plain = testCell(ctx, s, cell.coord, own, true);
+                        if (plain.pass || plain.error < verdicts[n].error) {
+                            verdicts[n] = plain;
+                            isBlocked[n] = 1;
+                        }
+                    }
                     if (!verdicts[n].pass && !atCap)
-                        sampleBlock(ctx, s, cell.coord, c, newBlocks[n]);
+                        sampleBlock(ctx, s, cell.coord, own, newBlocks[n]);
                 }
             });
             std::uint64_t splits = 0;
@@ -270,7 +384,6 @@ struct Growth {
                 splits += !verdicts[n].pass &&
                           tree.cells[std::size_t(frontier[n])].coord.level < opt.maxDepth;
             guardMemory(tree, splits, level, memoryBudget);
-            std::vector<std::int32_t> next;
             for (std::size_t n = 0; n < count; ++n) {
                 OctreeCell& cell = tree.cells[std::size_t(frontier[n])];
                 const Verdict& v = verdicts[n];
@@ -284,10 +397,33 @@ struct Growth {
                         cappedError = std::max(cappedError, v.error / ctx.safety);
                         ++capped;
                     }
-                    continue;
+                    if (constrain && isBlocked[n]) blocked.push_back(frontier[n]);
                 }
+            }
+            // The children are tested with the corners their parent was tested with, and, in
+            // the descent, with the T-junctions of its block constrained.
+            std::vector<Block> newFitted;
+            if (!fitted.empty()) {
+                newFitted.resize(count);
+                tbb::parallel_for(std::size_t(0), count, [&](std::size_t n) {
+                    const OctreeCell& cell = tree.cells[std::size_t(frontier[n])];
+                    if (cell.flags & ADF_CELL_LEAF) return;
+                    double c[8];
+                    cornersOf(fitted, cell, c);
+                    newFitted[n] = newBlocks[n];
+                    for (int k = 0; k < 8; ++k)
+                        newFitted[n][std::size_t(blockIndex(2 * (k & 1), 2 * ((k >> 1) & 1),
+                                                            2 * ((k >> 2) & 1)))] = float(c[k]);
+                    if (constrain) constrainBlock(tree, fitted, cell, newFitted[n]);
+                });
+            }
+            std::vector<std::int32_t> next;
+            for (std::size_t n = 0; n < count; ++n) {
+                OctreeCell& cell = tree.cells[std::size_t(frontier[n])];
+                if (cell.flags & ADF_CELL_LEAF) continue;
                 const auto block = std::int32_t(tree.blocks.size());
                 tree.blocks.push_back(newBlocks[n]);
+                if (!fitted.empty()) fitted.push_back(newFitted[n]);
                 cell.firstChild = std::int32_t(tree.cells.size());
                 const CellCoord coord = cell.coord; // the push_backs below may move `cell`
                 for (int o = 0; o < 8; ++o) {
@@ -321,25 +457,25 @@ void orderLevelByLevel(Octree& tree) {
     tree.cells.swap(out);
 }
 
-/// Crack-free reconstruction. A leaf corner that lies on a face or an edge of a larger leaf (a
-/// T-junction) takes that leaf's trilinear interpolation, coarsest leaves first (junctions.h), so
-/// the reconstruction is continuous across every face. A constrained leaf reconstructs other
-/// values than the ones it was accepted with, so it is tested again, exactly as in the descent;
-/// where it now misses the policy, the larger leaves it hangs on are split (their children are
-/// tested as usual) and the round starts again. Every round splits leaves above max depth, so the
-/// rounds end; at worst the neighbourhood is refined to the constrained leaf's level, where it has
-/// no T-junction left. The blocks are written only once every constrained leaf passes, so the
-/// samples of a split leaf are still the field's.
+/// Crack-free reconstruction, the repair after the constrained descent. The descent gives every
+/// T-junction its coarser leaf's interpolation as the blocks are made (constrainBlock), so each
+/// cell is tested once, with the corners it keeps. What it cannot fix is a leaf at max depth that
+/// a constraint makes miss the policy (Growth::blocked): only splitting the leaf it hangs on
+/// helps there. conform() does that and keeps the invariant: every leaf has passed with the
+/// corners it has now (or, capped at max depth, is no worse than with its own samples).
+///
+/// Each round gives every T-junction the trilinear interpolation of the coarsest leaf it lies on,
+/// coarsest leaves first (junctions.h), from the field's samples in tree.blocks. A leaf whose
+/// corners differ from those it was tested with (Growth::fitted) is tested again, exactly as in
+/// the descent; where it now misses the policy, the larger leaves it hangs on are split (their
+/// children are tested as usual) and the round starts again. Every round splits leaves above
+/// max depth, so the rounds end; at worst the neighbourhood is refined to the constrained leaf's
+/// level, where it has no T-junction left.
 void conform(Growth& g, const ProgressFn& progress) {
     Octree& tree = g.tree;
     const BuildOptions& opt = *g.ctx.options;
-    // Verdicts of the rounds before, by cell: a leaf whose constrained corners did not change
-    // since it was tested keeps its verdict.
-    struct Tested {
-        std::array<double, 8> corners;
-        Verdict verdict;
-    };
-    std::unordered_map<std::uint64_t, Tested> tested;
+    std::vector<char> forced(tree.cells.size(), 0);
+    for (const std::int32_t b : g.blocked) forced[std::size_t(b)] = 1;
     for (;;) {
         const Junctions j = findJunctions(tree);
         std::vector<double> value(j.vertices.size());
@@ -352,20 +488,21 @@ void conform(Growth& g, const ProgressFn& progress) {
         for (const auto& group : j.byLevel)
             for (const auto& h : group) host[h.vertex] = h.leaf;
 
-        // Leaves with a constrained corner, tested again with their new corners.
+        // Leaves whose corners changed since they were tested, and the blocked ones.
         struct Changed {
-            std::int32_t cell;
-            std::array<std::uint32_t, 8> vertex; ///< the vertices of its corners
-            std::uint8_t moved;                  ///< bit k: corner k was constrained
-            double delta;                        ///< the largest change of a corner
+            std::int32_t cell = -1;
+            std::array<std::uint32_t, 8> vertex{}; ///< the vertices of its corners
+            double delta = 0.0;                    ///< the largest change of a corner
+            bool moved = false;
         };
-        std::vector<Changed> all(tree.cells.size(), Changed{-1, {}, 0, 0.0});
+        std::vector<Changed> all(tree.cells.size());
         tbb::parallel_for(std::size_t(1), tree.cells.size(), [&](std::size_t i) {
             const OctreeCell& cell = tree.cells[i];
             if (!cell.isLeaf()) return;
             const int o = cell.coord.octant();
             Changed& c = all[i];
             c.cell = std::int32_t(i);
+            c.moved = forced[i] != 0;
             for (int k = 0; k < 8; ++k) {
                 const std::size_t t =
                     std::size_t(cell.block) * 27 +
@@ -373,8 +510,8 @@ void conform(Growth& g, const ProgressFn& progress) {
                                            ((o >> 2) & 1) + ((k >> 2) & 1)));
                 c.vertex[std::size_t(k)] = j.texelVertex[t];
                 const double delta =
-                    std::abs(value[j.texelVertex[t]] - double(tree.blocks[t / 27][t % 27]));
-                if (delta != 0.0) c.moved |= std::uint8_t(1u << k);
+                    std::abs(value[j.texelVertex[t]] - double(g.fitted[t / 27][t % 27]));
+                c.moved = c.moved || delta != 0.0;
                 c.delta = std::max(c.delta, delta);
             }
         });
@@ -382,67 +519,69 @@ void conform(Growth& g, const ProgressFn& progress) {
         for (const Changed& c : all)
             if (c.moved) changed.push_back(c);
         std::vector<Verdict> verdicts(changed.size());
+        std::vector<char> fails(changed.size(), 0);
         tbb::parallel_for(
             tbb::blocked_range<std::size_t>(0, changed.size(), 64), [&](const auto& r) {
                 auto& s = *g.samplers.local();
                 for (std::size_t n = r.begin(); n != r.end(); ++n) {
                     const OctreeCell& cell = tree.cells[std::size_t(changed[n].cell)];
-                    std::array<double, 8> c;
-                    for (int k = 0; k < 8; ++k)
-                        c[std::size_t(k)] = value[changed[n].vertex[std::size_t(k)]];
-                    // The new reconstruction differs from the one accepted by the trilinear
+                    const bool atCap = cell.coord.level >= opt.maxDepth;
+                    double c[8];
+                    for (int k = 0; k < 8; ++k) c[k] = value[changed[n].vertex[std::size_t(k)]];
+                    // The new reconstruction differs from the one tested by the trilinear
                     // interpolation of the corners' changes, so by at most the largest change:
                     // a leaf whose measured error (its maximum over the nodes that define the
                     // field, so everywhere for a lattice field) plus that change is within the
                     // absolute allowance passes without a scan. The float error is rounded up.
                     const double worst = double(cell.error) * (1.0 + 1e-6) + changed[n].delta;
-                    const auto before = tested.find(cellKey(cell.coord));
-                    if (!(cell.flags & ADF_CELL_CAPPED) && worst <= g.ctx.absThreshold)
+                    if (!(cell.flags & ADF_CELL_CAPPED) && !forced[std::size_t(changed[n].cell)] &&
+                        worst <= g.ctx.absThreshold) {
                         verdicts[n] = Verdict{true, (cell.flags & ADF_CELL_SURFACE) != 0, worst};
-                    else if (before != tested.end() && before->second.corners == c)
-                        verdicts[n] = before->second.verdict;
-                    else
-                        verdicts[n] = testCell(g.ctx, s, cell.coord, c.data(),
-                                               cell.coord.level >= opt.maxDepth);
+                        continue;
+                    }
+                    verdicts[n] = testCell(g.ctx, s, cell.coord, c, atCap);
+                    if (verdicts[n].pass) continue;
+                    if (!atCap) {
+                        fails[n] = 1;
+                        continue;
+                    }
+                    // A leaf at max depth cannot be split: it fails only if constraining made it
+                    // worse than its own samples.
+                    double own[8];
+                    cornersOf(tree.blocks, cell, own);
+                    fails[n] = verdicts[n].error > testCell(g.ctx, s, cell.coord, own, true).error;
                 }
             });
-        for (std::size_t n = 0; n < changed.size(); ++n) {
-            Tested& t = tested[cellKey(tree.cells[std::size_t(changed[n].cell)].coord)];
-            for (int k = 0; k < 8; ++k)
-                t.corners[std::size_t(k)] = value[changed[n].vertex[std::size_t(k)]];
-            t.verdict = verdicts[n];
-        }
-        // A leaf at max depth cannot be split: it fails only if constraining made it worse.
         std::vector<std::int32_t> split;
         for (std::size_t n = 0; n < changed.size(); ++n) {
-            const OctreeCell& cell = tree.cells[std::size_t(changed[n].cell)];
-            const bool fails = cell.coord.level >= opt.maxDepth
-                                   ? !verdicts[n].pass && verdicts[n].error > double(cell.error)
-                                   : !verdicts[n].pass;
-            if (!fails) continue;
+            if (!fails[n]) continue;
             for (int k = 0; k < 8; ++k) {
-                const std::int32_t h = host[changed[n].vertex[std::size_t(k)]];
-                if ((changed[n].moved >> k & 1) && h >= 0) split.push_back(h);
+                const std::uint32_t v = changed[n].vertex[std::size_t(k)];
+                if (host[v] >= 0) split.push_back(host[v]);
             }
         }
-        if (split.empty()) { // every constrained leaf passes: write the constrained values
-            tbb::parallel_for(std::size_t(1), tree.blocks.size(), [&](std::size_t b) {
-                for (std::size_t s = 0; s < 27; ++s)
-                    tree.blocks[b][s] = float(value[j.texelVertex[b * 27 + s]]);
-            });
-            for (std::size_t n = 0; n < changed.size(); ++n) {
-                OctreeCell& cell = tree.cells[std::size_t(changed[n].cell)];
-                cell.error = std::max(cell.error, float(verdicts[n].error));
-                if (cell.flags & ADF_CELL_CAPPED)
-                    g.cappedError = std::max(g.cappedError, verdicts[n].error / g.ctx.safety);
-            }
+        // Every leaf tested now holds these corners.
+        tbb::parallel_for(std::size_t(1), tree.blocks.size(), [&](std::size_t b) {
+            for (std::size_t s = 0; s < 27; ++s)
+                g.fitted[b][s] = float(value[j.texelVertex[b * 27 + s]]);
+        });
+        for (std::size_t n = 0; n < changed.size(); ++n) {
+            OctreeCell& cell = tree.cells[std::size_t(changed[n].cell)];
+            cell.error = float(verdicts[n].error);
+            if (cell.flags & ADF_CELL_CAPPED)
+                g.cappedError = std::max(g.cappedError, verdicts[n].error / g.ctx.safety);
+        }
+        if (split.empty()) { // every leaf passes with its corners: they are the ADF's
+            tree.blocks.swap(g.fitted);
+            g.fitted.clear();
             if (progress) progress("crack-free", 1.0);
             return;
         }
         std::sort(split.begin(), split.end());
         split.erase(std::unique(split.begin(), split.end()), split.end());
-        g.grow(split, true, {});
+        g.grow(split, true, false, {});
         orderLevelByLevel(tree);
+        forced.assign(tree.cells.size(), 0);
     }
 }
 
@@ -580,9 +719,17 @@ Octree buildOctree(const DistanceField& field, const BuildOptions& options,
         tree.cells.push_back(OctreeCell{});
     }
 
-    Growth growth{tree, ctx, samplers, double(availableMemoryBytes())};
-    growth.grow({0}, false, progress);
-    if (opt.crackFree) conform(growth, progress);
+    Growth growth{tree, ctx, samplers, double(availableMemoryBytes()), 0.0, 0, {}, {}};
+    if (opt.crackFree) growth.fitted = tree.blocks;
+    growth.grow({0}, false, opt.crackFree, progress);
+    if (opt.crackFree) {
+        if (growth.blocked.empty()) {
+            tree.blocks.swap(growth.fitted);
+            growth.fitted.clear();
+        } else {
+            conform(growth, progress);
+        }
+    }
 
     ErrorBound& bound = tree.bound;
     bound.absolute = std::max(opt.maxError, growth.cappedError);
@@ -597,7 +744,11 @@ Octree buildOctree(const DistanceField& field, const BuildOptions& options,
         how << "estimate: checked at " << opt.samplesPerAxis
             << "^3 points per cell, accepted below " << opt.sampleSafety << " x the bound";
     if (opt.crackFree)
-        how << "; T-junctions constrained to the coarser leaf (crack-free) and checked again";
+        how << "; crack-free: every T-junction takes its coarser leaf's interpolation as the tree "
+               "grows, and every leaf is checked with the corners it keeps";
+    if (!growth.blocked.empty())
+        how << "; the larger leaves that " << growth.blocked.size()
+            << " constrained leaves at max depth hang on were split";
     if (growth.capped)
         how << "; " << growth.capped << " leaves at max depth " << opt.maxDepth
             << " missed the policy and raise the absolute bound to " << num(bound.absolute);

@@ -33,8 +33,11 @@ namespace adf {
 /// - complete: |error| <= maxError everywhere in the cell;
 /// - superficial: a cell that may meet the iso-surface (|d(centre) - iso| <= L * half diagonal)
 ///   is held to maxError; any other cell is kept as a leaf only if its error is below
-///   relative * min |d - iso| over its check points (the paper's 10% rule, taken over all the
-///   cell's check points, a superset of its children's corners).
+///   max(maxError, relative * min |d - iso|) over its check points (the paper's 10% rule, taken
+///   over all the cell's check points, a superset of its children's corners), or below
+///   relative * |d - iso| at each check point (the same rule point by point). Either gives
+///   |error(p)| <= max(maxError, relative * |d(p) - iso|) at every point p of the cell: d - iso
+///   keeps its sign in the cell, and error and d are trilinear between check points.
 ///
 /// The error is checked, for fields with a lattice, at the lattice nodes that define the field in
 /// the cell (FieldSampler::forEachDefiningNode: every node, or the corners of larger boxes on
@@ -46,11 +49,14 @@ namespace adf {
 /// that still miss the policy are kept; their measured error raises ErrorBound::absolute so that
 /// the bound reported is the one that holds.
 ///
-/// With crackFree, the paper's C0 cracks are removed afterwards: every leaf corner that lies on a
-/// face or an edge of a larger leaf takes that leaf's interpolation, so the reconstruction is
-/// continuous across every face (up to float rounding); every leaf so constrained is tested again
-/// as in the descent, and where the constraint breaks the policy the larger leaf is split, until
-/// none does. The bound reported then holds for the constrained reconstruction.
+/// With crackFree (the default), the paper's C0 cracks are removed as the tree grows: the descent
+/// goes level by level, so when a cell splits every larger leaf is known, and each sample of its
+/// block that lies on a face or an edge of a larger leaf (a T-junction) takes that leaf's
+/// interpolation. The reconstruction is then continuous across every face (up to float
+/// rounding), and every cell is tested with the corners it keeps, so the bound reported holds for
+/// the constrained reconstruction. Invariant: every leaf passes the policy with its constrained
+/// corners. A leaf at max depth that cannot (it cannot split) has the larger leaves it hangs on
+/// split instead, in rounds that test again what changed, until none is left.
 ///
 /// Runs in parallel (TBB). @p progress is called after each level.
 /// @throw InputError on out-of-range options (the message names the option) or a bad field

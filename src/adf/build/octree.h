@@ -62,8 +62,9 @@ struct BuildOptions {
     int samplesPerAxis = 9;    ///< fields without a lattice: check points per cell side (odd, >= 3)
     double sampleSafety = 0.9; ///< fields without a lattice: accept a cell when the sampled
                                ///< error is below sampleSafety * bound (margin between samples)
-    bool crackFree = false;    ///< constrain T-junctions so the reconstruction is continuous
-                               ///< across every face (buildOctree), checking the bound again
+    bool crackFree = true;     ///< constrain T-junctions so the reconstruction is continuous across
+                               ///< every face (buildOctree); false: the paper's reconstruction,
+                           ///< which jumps by up to the bound where leaves of different sizes meet
 };
 
 /// @brief A full octree (every cell has 0 or 8 children) and its voxel blocks.

@@ -30,7 +30,9 @@ int runBuild(const std::vector<std::string>& args) {
     app.add_option("--samples", options.samplesPerAxis, "check points per cell side (odd)")
         ->capture_default_str();
     app.add_flag("--crack-free,!--no-crack-free", options.crackFree,
-                 "constrain T-junctions so the distance is continuous across every face")
+                 "constrain T-junctions so the distance is continuous across every face; "
+                 "--no-crack-free: the paper's reconstruction, which jumps by up to the bound "
+                 "where cells of different sizes meet")
         ->capture_default_str();
     app.add_flag("--json", json, "print the statistics as JSON");
     if (const int code = parse(app, args); code >= 0) return code;

@@ -152,7 +152,9 @@ int runConvert(const std::vector<std::string>& args) {
                    "every voxel; 0 = automatic: at least 2, at most 128 nodes along the cube)")
         ->capture_default_str();
     app.add_flag("--crack-free,!--no-crack-free", options.build.crackFree,
-                 "constrain T-junctions so the distance is continuous across every face")
+                 "constrain T-junctions so the distance is continuous across every face; "
+                 "--no-crack-free: the paper's reconstruction, which jumps by up to the bound "
+                 "where cells of different sizes meet")
         ->capture_default_str();
     std::string codec = "float";
     vdb::NanoOptions nano;

@@ -48,8 +48,8 @@ tet::TetMeshReport tetmeshOne(const std::string& in, const std::string& out,
         if (!adf.options.crackFree)
             std::cerr << "adf tetmesh: warning: " << in
                       << " is not crack-free: its iso-surface jumps where cells of different sizes "
-                         "meet, which the remesher cannot always follow; convert with "
-                         "--crack-free for the best tets\n";
+                         "meet, which the remesher cannot always follow; convert without "
+                         "--no-crack-free for the best tets\n";
         surface = tet::tetSurface(adf, options, report, progress);
     }
     // Before TetGen runs, so that a surface TetGen rejects can be looked at.
