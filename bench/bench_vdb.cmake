@@ -125,3 +125,7 @@ if(ADF_BUILD_TESTS AND TARGET adf::render)
             done")
     set_tests_properties(bench_rays_quick PROPERTIES LABELS gl TIMEOUT 120)
 endif()
+
+# adf mesh against OpenVDB's volumeToMesh on the same level set (bench/mesh_extract.py).
+add_executable(adf_mesh_extract mesh_extract.cpp)
+target_link_libraries(adf_mesh_extract PRIVATE adf::core OpenVDB::openvdb TBB::tbb adf_warnings)

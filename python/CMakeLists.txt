@@ -78,6 +78,9 @@ install(FILES ${ADF_PYTHON_FILES} DESTINATION ${ADF_PYTHON_INSTALL_DIR}/adf COMP
 if(ADF_BUILD_TESTS)
     enable_testing() # the top level enables testing after adding this folder
     set(env "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "MPLBACKEND=Agg" "PYTHONDONTWRITEBYTECODE=1")
+    if(TARGET adf) # test_mesh.py compares Field.to_mesh with `adf mesh`
+        list(APPEND env "ADF_PROGRAM=$<TARGET_FILE:adf>")
+    endif()
     # Run from the build's python folder so `import adf` finds the built package, never python/adf.
     add_test(NAME python_pytest
         COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider

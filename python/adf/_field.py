@@ -203,6 +203,38 @@ class Field:
         """
         return self._batch("normal", "Field.normal", points, max_level)
 
+    def to_mesh(
+        self, isovalue: Optional[float] = None, adaptivity: float = 0.0
+    ) -> Tuple[np.ndarray, np.ndarray]:
+        """The iso-surface as a closed, consistently oriented 2-manifold triangle mesh.
+
+        The mesh ``adf mesh`` writes: dual contouring on the lattice of the field's finest cells,
+        vertices merged up the octree as ``adaptivity`` allows, sharp edges kept where the
+        gradients show one. Every edge belongs to exactly two triangles, triangles face outward
+        (counter-clockwise seen from where the distance is above the isovalue), and every vertex
+        ``v`` has ``abs(query(v) - isovalue)`` at most a hundredth of the finest cell's side
+        (where the reconstruction of an ADF that is not crack-free jumps across the isovalue, a
+        vertex may sit on the jump instead).
+
+        Args:
+            isovalue: the iso-surface, world units (None: the field's build isovalue).
+            adaptivity: in [0, 1], as OpenVDB's ``volumeToMesh``: 0 a vertex per crossed finest
+                cell; 1 the coarsest mesh whose vertices' tangent planes stay within the field's
+                error bound of the surface they replace.
+
+        Returns:
+            ``(vertices, triangles)``: an ``(N, 3)`` float64 array of world positions and an
+            ``(M, 3)`` int64 array of indices into it.
+
+        Raises:
+            ValueError: if ``adaptivity`` is outside [0, 1], or the iso-surface is not closed
+                inside the domain or does not exist.
+        """
+        where = "Field.to_mesh"
+        iso = float("nan") if isovalue is None else number(isovalue, "isovalue", where)
+        points, triangles, _ = self._impl.contour(iso, number(adaptivity, "adaptivity", where))
+        return points, triangles
+
     def _query_one(self, x: float, y: float, z: float, max_level: Optional[int] = None) -> float:
         """Distance at one point through a fresh ``adf::Query`` (the non-batched C++ path)."""
         level = check_max_level(max_level, "Field._query_one")

@@ -15,6 +15,7 @@
 #include <adf/adf.h>
 
 #include <adf/gpu/layout.h>
+#include <adf/mesh/contour.h>
 
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
@@ -183,6 +184,39 @@ AdfPtr buildShape(const std::string& name, const std::array<double, 3>& center,
 }
 
 /// The analytic field's exact distance at @p points (for tests and examples).
+/// The iso-surface as (points (N, 3) float64, triangles (M, 3) int64, report dict).
+py::tuple contourPy(const Adf& adf, double isovalue, double adaptivity) {
+    ContourOptions options;
+    options.isovalue = isovalue;
+    options.adaptivity = adaptivity;
+    ContourReport r;
+    TriangleMesh mesh;
+    {
+        py::gil_scoped_release release;
+        mesh = contourAdf(adf, options, &r);
+    }
+    py::array_t<double> points(std::vector<py::ssize_t>{py::ssize_t(mesh.points.size()), 3});
+    py::array_t<std::int64_t> triangles(
+        std::vector<py::ssize_t>{py::ssize_t(mesh.triangles.size()), 3});
+    auto p = points.mutable_unchecked<2>();
+    for (py::ssize_t i = 0; i < p.shape(0); ++i)
+        for (py::ssize_t a = 0; a < 3; ++a) p(i, a) = mesh.points[std::size_t(i)][int(a)];
+    auto t = triangles.mutable_unchecked<2>();
+    for (py::ssize_t i = 0; i < t.shape(0); ++i)
+        for (py::ssize_t k = 0; k < 3; ++k)
+            t(i, k) = mesh.triangles[std::size_t(i)][std::size_t(k)];
+    py::dict report;
+    report["isovalue"] = r.isovalue;
+    report["lattice_level"] = r.latticeLevel;
+    report["spacing"] = r.spacing;
+    report["tolerance"] = r.tolerance;
+    report["max_residual"] = r.maxResidual;
+    report["jump_vertices"] = r.jumpVertices;
+    report["split_vertices"] = r.splitClusters;
+    report["seconds"] = r.seconds;
+    return py::make_tuple(points, triangles, report);
+}
+
 py::array shapeDistance(const std::string& name, const std::array<double, 3>& center,
                         const std::vector<double>& size,
                         const std::optional<std::array<double, 3>>& a,
@@ -310,6 +344,7 @@ PYBIND11_MODULE(_adf, m) {
         .def("set_source_file", [](Adf& a, const std::string& file) { a.source.file = file; })
         .def("query_batch", &queryBatchPy, py::arg("kind"), py::arg("points").noconvert(),
              py::arg("max_level"))
+        .def("contour", &contourPy, py::arg("isovalue"), py::arg("adaptivity"))
         .def("query_one", &queryOne, py::arg("kind"), py::arg("x"), py::arg("y"), py::arg("z"),
              py::arg("max_level"))
         .def(

@@ -8,6 +8,8 @@ add_library(adf_core
     io/atomic_file.cpp
     io/frame_sequence.cpp
     io/legacy_format.cpp
+    mesh/contour.cpp
+    mesh/detail/iso_grid.cpp
     mesh/mesh_io.cpp
     mesh/triangle_mesh.cpp
     pack/normals.cpp

@@ -17,7 +17,7 @@ set_tests_properties(cli.inputs_vdb PROPERTIES FIXTURES_SETUP cli_inputs FIXTURE
 
 set(_cases help usage convert_mesh convert_vdb depth15 open_mesh bad_input corrupt_vdb same_file
         check_fails export_errors export_nvdb output_formats digest frames_patterns frames_skip
-        frames_errors)
+        frames_errors mesh)
 if(TARGET adf_render) # `adf render` of a sequence, on the CPU and through OpenGL
     list(APPEND _cases frames_render)
 endif()

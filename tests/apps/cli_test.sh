@@ -335,6 +335,34 @@ frames_render)
     expect_only f.0001.adf f.0002.adf f.0003.adf img.0001.png img.0002.png img.0003.png gl.2.png \
         gl.3.png m.00.png m.01.png
     ;;
+mesh)
+    # The iso-surface in every mesh format, read back as a closed mesh; frames; refusals.
+    run 0 build box -o b.adf --max-depth 5 --crack-free
+    for f in obj ply stl off; do
+        run 0 mesh b.adf "b.$f"; expect_out "closed 2-manifold"; expect_out "wrote        b.$f"
+        [ -s "b.$f" ] || fail "b.$f is empty"
+        run 0 convert "b.$f" r.adf --resolution 16 # read back: closed, or convert warns
+        grep -q "may be wrong" err.txt && fail "b.$f read back is not closed"
+    done
+    run 0 mesh b.adf c.obj --adaptivity 1 --isovalue 0.01; expect_out "isovalue     0.01"
+    [ "$(grep -c '^f ' c.obj)" -lt "$(grep -c '^f ' b.obj)" ] || fail "adaptivity 1 merged nothing"
+    cp b.adf f.0001.adf; cp b.adf f.0002.adf
+    run 0 mesh 'f.####.adf' 'm.$F4.ply'; expect_out "2 frames: 2 written"
+    run 0 mesh 'f.####.adf' 'm.$F4.ply'; expect_out "2 up to date"
+    run 2 mesh b.adf b.xyz; expect_err "unknown output format '.xyz'"; expect_one_line_err
+    run 2 mesh 'f.####.adf' 'm.$F4.xyz'; expect_err "unknown output format"; expect_one_line_err
+    run 2 mesh b.adf x.obj --adaptivity 1.5; expect_err "--adaptivity must be in [0, 1], got 1.5"
+    expect_one_line_err
+    run 2 mesh b.adf x.obj --adaptivity -1; expect_err "--adaptivity must be in [0, 1]"
+    run 2 mesh b.adf x.obj --isovalue nan; expect_err "--isovalue must be a finite number"
+    run 2 mesh b.adf x.obj --isovalue 50; expect_err "not closed inside the domain"
+    expect_one_line_err
+    run 2 mesh missing.adf x.obj; expect_err "no such file"
+    head -c 100 b.adf >cut.adf
+    run 2 mesh cut.adf x.obj; expect_err "cut.adf"
+    expect_only b.adf b.obj b.ply b.stl b.off c.obj r.adf f.0001.adf f.0002.adf m.0001.ply \
+        m.0002.ply cut.adf
+    ;;
 tetmesh)
     # Stuffing (the default) meshes a plain ADF with its bound and no warning; TetGen's remesher
     # warns about one, not about a crack-free one.

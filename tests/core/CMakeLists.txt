@@ -13,3 +13,4 @@ target_compile_definitions(test_core_io PRIVATE ADF_TEST_DATA_DIR="${PROJECT_SOU
 add_executable(make_golden_adf ${PROJECT_SOURCE_DIR}/tests/data/make_golden_adf.cpp)
 target_link_libraries(make_golden_adf PRIVATE adf::core adf_warnings)
 target_compile_definitions(make_golden_adf PRIVATE ADF_GOLDEN_EXTENSION)
+adf_add_test(test_core_contour LABEL cpu SOURCES test_contour.cpp LIBS adf::core)

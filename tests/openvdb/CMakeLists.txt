@@ -19,3 +19,7 @@ if(TARGET adf::trace)
         LIBS adf::openvdb adf::trace)
     target_compile_definitions(test_openvdb_trace PRIVATE ADF_TEST_MESH_DIR="${ADF_TEST_MESH_DIR}")
 endif()
+
+# adf mesh's contouring on a real CAD mesh's ADF (fandisk): manifold, volume, sharp edges.
+adf_add_test(test_openvdb_contour LABEL cpu SOURCES test_contour_mesh.cpp LIBS adf::openvdb)
+target_compile_definitions(test_openvdb_contour PRIVATE ADF_TEST_MESH_DIR="${ADF_TEST_MESH_DIR}")

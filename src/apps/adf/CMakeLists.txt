@@ -7,7 +7,8 @@ add_executable(adf
     commands.cpp
     frames.cpp
     cmd_build.cpp
-    cmd_info.cpp)
+    cmd_info.cpp
+    cmd_mesh.cpp)
 target_include_directories(adf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CLI11_INCLUDE_DIR})
 target_link_libraries(adf PRIVATE adf::core adf_warnings adf_sanitize)
 install(TARGETS adf RUNTIME DESTINATION bin)

@@ -7,6 +7,7 @@ namespace adf::cli {
 
 int runBuild(const std::vector<std::string>& args);
 int runInfo(const std::vector<std::string>& args);
+int runMesh(const std::vector<std::string>& args);
 #ifdef ADF_HAVE_RENDER
 int runRender(const std::vector<std::string>& args);
 #endif
@@ -24,6 +25,8 @@ const std::vector<Command>& commands() {
         {"build", "build an ADF of an analytic shape (sphere, box, torus, plate, capsule)",
          runBuild},
         {"info", "print what an .adf file holds: cells per level, bytes, bound, timings", runInfo},
+        {"mesh", "extract an ADF's iso-surface as a closed triangle mesh: .obj .ply .stl .off",
+         runMesh},
 #ifdef ADF_HAVE_RENDER // cmd_render.cpp (src/render)
         {"render", "ray-cast an ADF into a PNG or EXR image (OpenGL or CPU)", runRender},
 #endif

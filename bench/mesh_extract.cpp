@@ -1,0 +1,123 @@
+// Surface meshes of one level set: `adf mesh`'s contourAdf on the ADF of it against OpenVDB's
+// volumeToMesh on the level set itself, in one process. For each method and adaptivity: triangles
+// (volumeToMesh's quads count as two), vertices, the median wall time of several runs (both
+// spread over every core by TBB), whether the mesh is a closed 2-manifold, and its distance to
+// the source's own zero iso-surface: |phi| sampled trilinearly from the source grid at every
+// vertex and every triangle's centroid, max and mean, in voxels.
+//
+// Usage: adf_mesh_extract SOURCE.vdb FIELD.adf [RUNS] ; prints one JSON object per line.
+
+#include <adf/adf.h>
+#include <adf/mesh/contour.h>
+
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Interpolation.h>
+#include <openvdb/tools/VolumeToMesh.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace {
+
+double medianSeconds(int runs, const std::function<void()>& f) {
+    std::vector<double> t;
+    for (int i = 0; i < runs; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        f();
+        t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(t.begin(), t.end());
+    return t[t.size() / 2];
+}
+
+struct Deviation {
+    double max = 0.0, mean = 0.0; ///< voxels
+};
+
+/// |phi| of the source at @p mesh's vertices and centroids, trilinear, in voxels.
+Deviation deviation(const openvdb::FloatGrid& grid, const adf::TriangleMesh& mesh) {
+    openvdb::tools::GridSampler<openvdb::FloatGrid, openvdb::tools::BoxSampler> sampler(grid);
+    const double voxel = grid.voxelSize()[0];
+    Deviation d;
+    std::size_t n = 0;
+    const auto at = [&](const adf::Vec3& p) {
+        const double v = std::abs(double(sampler.wsSample(openvdb::Vec3d(p.x, p.y, p.z)))) / voxel;
+        d.max = std::max(d.max, v);
+        d.mean += v;
+        ++n;
+    };
+    for (const adf::Vec3& p : mesh.points) at(p);
+    for (const auto& t : mesh.triangles)
+        at((mesh.points[t[0]] + mesh.points[t[1]] + mesh.points[t[2]]) / 3.0);
+    d.mean /= double(std::max<std::size_t>(n, 1));
+    return d;
+}
+
+void print(const char* method, double adaptivity, const adf::TriangleMesh& mesh, double seconds,
+           const openvdb::FloatGrid& grid) {
+    const Deviation d = deviation(grid, mesh);
+    const adf::MeshTopology topo = adf::meshTopology(mesh);
+    std::printf("{\"method\": \"%s\", \"adaptivity\": %g, \"triangles\": %zu, \"vertices\": %zu, "
+                "\"seconds\": %.6f, \"max_voxels\": %.6f, \"mean_voxels\": %.6f, "
+                "\"closed_manifold\": %s, \"problem\": \"%s\"}\n",
+                method, adaptivity, mesh.triangles.size(), mesh.points.size(), seconds, d.max,
+                d.mean, topo.isClosedManifold() ? "true" : "false", topo.problem().c_str());
+    std::fflush(stdout);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 3) {
+        std::fprintf(stderr, "usage: adf_mesh_extract SOURCE.vdb FIELD.adf [RUNS]\n");
+        return 1;
+    }
+    openvdb::initialize();
+    const int runs = argc > 3 ? std::max(1, std::atoi(argv[3])) : 3;
+    openvdb::io::File file(argv[1]);
+    file.open(false);
+    const auto grid =
+        openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid(file.beginName().gridName()));
+    file.close();
+    if (!grid) {
+        std::fprintf(stderr, "adf_mesh_extract: %s holds no float grid\n", argv[1]);
+        return 2;
+    }
+    const adf::Adf field = adf::loadAdf(argv[2]);
+
+    for (const double a : {0.0, 0.25, 0.5, 0.75, 1.0}) {
+        adf::ContourOptions options;
+        options.adaptivity = a;
+        options.isovalue = 0.0;
+        adf::TriangleMesh mesh;
+        const double s = medianSeconds(runs, [&] { mesh = adf::contourAdf(field, options); });
+        print("adf", a, mesh, s, *grid);
+    }
+    for (const double a : {0.0, 0.5}) {
+        std::vector<openvdb::Vec3s> points;
+        std::vector<openvdb::Vec3I> tris;
+        std::vector<openvdb::Vec4I> quads;
+        const double s = medianSeconds(runs, [&] {
+            points.clear(), tris.clear(), quads.clear();
+            openvdb::tools::volumeToMesh(*grid, points, tris, quads, 0.0, a);
+        });
+        adf::TriangleMesh mesh;
+        for (const auto& p : points) mesh.points.emplace_back(p[0], p[1], p[2]);
+        for (const auto& t : tris) mesh.triangles.push_back({t[0], t[1], t[2]});
+        for (const auto& q : quads) {
+            mesh.triangles.push_back({q[0], q[1], q[2]});
+            mesh.triangles.push_back({q[0], q[2], q[3]});
+        }
+        if (adf::enclosedVolume(mesh) < 0) // faced outward like contourAdf's, for the topology
+            for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+        print("volumeToMesh", a, mesh, s, *grid);
+    }
+    return 0;
+}
