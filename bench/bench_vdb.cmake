@@ -128,4 +128,4 @@ endif()
 
 # adf mesh against OpenVDB's volumeToMesh on the same level set (bench/mesh_extract.py).
 add_executable(adf_mesh_extract mesh_extract.cpp)
-target_link_libraries(adf_mesh_extract PRIVATE adf::core OpenVDB::openvdb TBB::tbb adf_warnings)
+target_link_libraries(adf_mesh_extract PRIVATE adf::openvdb OpenVDB::openvdb TBB::tbb adf_warnings)

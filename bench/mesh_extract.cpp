@@ -7,6 +7,8 @@
 //
 // Usage: adf_mesh_extract SOURCE.vdb FIELD.adf [RUNS] ; prints one JSON object per line.
 
+#include "bench_common.h"
+
 #include <adf/adf.h>
 #include <adf/mesh/contour.h>
 
@@ -16,7 +18,6 @@
 #include <openvdb/tools/VolumeToMesh.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -29,12 +30,11 @@ namespace {
 double medianSeconds(int runs, const std::function<void()>& f) {
     std::vector<double> t;
     for (int i = 0; i < runs; ++i) {
-        const auto t0 = std::chrono::steady_clock::now();
+        const auto t0 = adf::bench::Clock::now();
         f();
-        t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        t.push_back(adf::bench::secondsSince(t0));
     }
-    std::sort(t.begin(), t.end());
-    return t[t.size() / 2];
+    return adf::bench::median(t);
 }
 
 struct Deviation {

@@ -212,9 +212,9 @@ class Field:
         vertices merged up the octree as ``adaptivity`` allows, sharp edges kept where the
         gradients show one. Every edge belongs to exactly two triangles, triangles face outward
         (counter-clockwise seen from where the distance is above the isovalue), and every vertex
-        ``v`` has ``abs(query(v) - isovalue)`` at most a hundredth of the finest cell's side
-        (where the reconstruction of an ADF that is not crack-free jumps across the isovalue, a
-        vertex may sit on the jump instead).
+        ``v`` has ``abs(query(v) - isovalue)`` at most ``error_bound`` plus a hundredth of the
+        finest cell's side (where the reconstruction of an ADF that is not crack-free jumps across
+        the isovalue, a vertex may sit on the jump instead).
 
         Args:
             isovalue: the iso-surface, world units (None: the field's build isovalue).

@@ -33,9 +33,8 @@ def test_arrays_closed_and_on_the_surface(box):
     a, b, c = (points[triangles[:, k]] for k in range(3))
     volume = np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0
     assert volume == pytest.approx(0.8 * 0.6 * 0.4, rel=0.02)
-    spacing = box.bounds[1][0] - box.bounds[0][0]
-    spacing /= 2**box.depth
-    assert np.abs(box.query(points)).max() <= 1e-2 * spacing
+    spacing = (box.bounds[1][0] - box.bounds[0][0]) / 2**box.depth
+    assert np.abs(box.query(points)).max() <= box.error_bound + 1e-2 * spacing
 
 
 def test_adaptivity_and_isovalue(box):
@@ -43,7 +42,8 @@ def test_adaptivity_and_isovalue(box):
     coarse = box.to_mesh(adaptivity=1.0)[1]
     assert len(coarse) < len(fine)
     points, _ = box.to_mesh(isovalue=0.05)
-    assert np.abs(box.query(points) - 0.05).max() < 0.01
+    spacing = (box.bounds[1][0] - box.bounds[0][0]) / 2**box.depth
+    assert np.abs(box.query(points) - 0.05).max() <= box.error_bound + 1e-2 * spacing
 
 
 def test_bad_options(box):

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <map>
 #include <utility>
+#include <vector>
 
 namespace adf::test {
 
@@ -64,8 +65,12 @@ inline void expectContourHolds(const Adf& adf, const TriangleMesh& mesh,
     EXPECT_GT(enclosedVolume(mesh), 0.0) << "the mesh faces inward";
 }
 
-/// Edges whose two triangles' normals differ by more than @p degrees.
-inline std::size_t sharpEdges(const TriangleMesh& mesh, double degrees) {
+/// Edges whose two triangles' normals differ by more than some angle: how many, how long.
+struct SharpEdges {
+    std::size_t count = 0;
+    double length = 0.0;
+};
+inline SharpEdges sharpEdges(const TriangleMesh& mesh, double degrees) {
     std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<Vec3>> normals;
     for (const auto& t : mesh.triangles) {
         const Vec3 n = glm::normalize(glm::cross(mesh.points[t[1]] - mesh.points[t[0]],
@@ -76,9 +81,12 @@ inline std::size_t sharpEdges(const TriangleMesh& mesh, double degrees) {
         }
     }
     const double limit = std::cos(degrees * M_PI / 180.0);
-    std::size_t sharp = 0;
-    for (const auto& [edge, n] : normals)
-        if (n.size() == 2 && glm::dot(n[0], n[1]) < limit) ++sharp;
+    SharpEdges sharp;
+    for (const auto& [e, n] : normals)
+        if (n.size() == 2 && glm::dot(n[0], n[1]) < limit) {
+            ++sharp.count;
+            sharp.length += glm::length(mesh.points[e.first] - mesh.points[e.second]);
+        }
     return sharp;
 }
 

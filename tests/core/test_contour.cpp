@@ -68,10 +68,10 @@ TEST(Contour, KeepsTheBoxsSharpEdges) {
     // The box's 12 edges, 2 * (0.8 + 0.6 + 0.4) * 2 long in all, cross a mesh edge per lattice
     // spacing; a marching surface would bevel them (normals 45 degrees apart).
     const double edgeLength = 4.0 * (0.8 + 0.6 + 0.4);
-    EXPECT_GE(double(test::sharpEdges(mesh, 60.0)), 0.5 * edgeLength / report.spacing);
+    EXPECT_GE(double(test::sharpEdges(mesh, 60.0).count), 0.5 * edgeLength / report.spacing);
     // The sphere has none.
     const Adf sphere = buildShape("sphere", false);
-    EXPECT_EQ(test::sharpEdges(contourAdf(sphere), 30.0), 0u);
+    EXPECT_EQ(test::sharpEdges(contourAdf(sphere), 30.0).count, 0u);
 }
 
 TEST(Contour, AdaptivityLowersTheTriangleCountAndTheGuaranteesHold) {

@@ -9,10 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include <glm/geometric.hpp>
-
 #include <cstdio>
-#include <map>
 #include <string>
 
 using namespace adf;
@@ -29,25 +26,6 @@ Adf convertFandisk(bool crackFree) {
     return vdb::convertFile(kFandisk, options).adf;
 }
 
-/// Total length of @p mesh's edges whose two triangles' normals differ by more than @p degrees.
-double sharpLength(const TriangleMesh& mesh, double degrees) {
-    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<Vec3>> normals;
-    for (const auto& t : mesh.triangles) {
-        const Vec3 n = glm::normalize(glm::cross(mesh.points[t[1]] - mesh.points[t[0]],
-                                                 mesh.points[t[2]] - mesh.points[t[0]]));
-        for (int k = 0; k < 3; ++k) {
-            const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
-            normals[{std::min(a, b), std::max(a, b)}].push_back(n);
-        }
-    }
-    const double limit = std::cos(degrees * M_PI / 180.0);
-    double length = 0.0;
-    for (const auto& [e, n] : normals)
-        if (n.size() == 2 && glm::dot(n[0], n[1]) < limit)
-            length += glm::length(mesh.points[e.first] - mesh.points[e.second]);
-    return length;
-}
-
 class ContourFandisk : public ::testing::TestWithParam<bool> {};
 
 TEST_P(ContourFandisk, ClosedManifoldWithTheMeshsVolumeAndSharpEdges) {
@@ -55,7 +33,7 @@ TEST_P(ContourFandisk, ClosedManifoldWithTheMeshsVolumeAndSharpEdges) {
     const TriangleMesh source = readMesh(kFandisk);
     const double volume = std::abs(enclosedVolume(source));
     // Fandisk's creases: the mesh's edges bent by more than 60 degrees.
-    const double creases = sharpLength(source, 60.0);
+    const double creases = test::sharpEdges(source, 60.0).length;
     ASSERT_GT(creases, 0.0);
     std::uint64_t previous = ~std::uint64_t(0);
     for (const double a : {0.0, 0.5, 1.0}) {
@@ -73,12 +51,10 @@ TEST_P(ContourFandisk, ClosedManifoldWithTheMeshsVolumeAndSharpEdges) {
         // length at least (about a quarter measured) (the ADF rounds a crease within a finest cell,
         // and the edges of a crease that runs across the lattice zig-zag; a marching surface bevels
         // every crease into edges bent by about half its angle).
-        const std::size_t sharp = test::sharpEdges(mesh, 60.0);
+        const double sharp = test::sharpEdges(mesh, 60.0).length;
         std::printf("  adaptivity %.2f: %llu triangles, sharp edges %.2f long (creases %.2f)\n", a,
-                    static_cast<unsigned long long>(report.triangles),
-                    double(sharp) * report.spacing, creases);
-        EXPECT_GE(double(sharp) * report.spacing, 0.15 * creases)
-            << sharp << " sharp edges, creases " << creases << " long";
+                    static_cast<unsigned long long>(report.triangles), sharp, creases);
+        EXPECT_GE(sharp, 0.15 * creases);
     }
 }
 

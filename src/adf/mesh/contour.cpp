@@ -20,7 +20,14 @@
 // it normal to its gradient (its quadric error, the QEF, measured as a maximum) and the vertex
 // stays in its cell. A merged vertex is placed where the QEF of its crossings (points and
 // gradients) is least (truncated pseudo-inverse about their mean, so sharp edges and corners are
-// kept where the gradients disagree), then moved onto the ADF's iso-surface by Newton steps.
+// kept where the gradients disagree). A crease's or corner's vertex (two or three directions kept)
+// stays there if the ADF's value is within the ADF's bound of the isovalue (the reconstruction
+// rounds a crease within its finest cell, where the true corner is as likely the surface as the
+// rounded one); every other vertex is moved onto the reconstruction's iso-surface by Newton steps.
+// Gradients at crossings are least trustworthy in cells a crease passes through, where the
+// trilinear reconstruction blends the two faces (and its gradient's length leaves 1): the QEF
+// weighs each crossing by how close that length is to 1, and takes the gradient one spacing inside
+// or outside the surface where that is closer to 1.
 //
 // Merging may join pieces that must stay apart (two surface sheets that meet one cell, a tunnel).
 // The mesh is checked: an edge not of exactly two opposite triangles, a vertex whose triangles are
@@ -91,8 +98,9 @@ struct Cluster {
 };
 
 /// Minimiser of sum_i (n_i . (x - p_i))^2 near the mean of the p_i, by a truncated
-/// pseudo-inverse (Jacobi eigen-decomposition of the symmetric 3x3 normal matrix).
-Vec3 solveQef(const std::vector<Crossing>& xs, const std::vector<std::uint32_t>& edges) {
+/// pseudo-inverse (Jacobi eigen-decomposition of the symmetric 3x3 normal matrix); @p rank gets
+/// the directions kept (1: a smooth piece, 2: a crease, 3: a corner).
+Vec3 solveQef(const std::vector<Crossing>& xs, const std::vector<std::uint32_t>& edges, int& rank) {
     Vec3 mass(0.0);
     double total = 0;
     for (const std::uint32_t e : edges)
@@ -137,8 +145,10 @@ Vec3 solveQef(const std::vector<Crossing>& xs, const std::vector<std::uint32_t>&
     }
     const double top = std::max({a[0][0], a[1][1], a[2][2]});
     Vec3 x(0.0);
+    rank = 0;
     for (int k = 0; k < 3; ++k) {
         if (!(a[k][k] > kQefTruncation * top)) continue;
+        ++rank;
         double proj = 0;
         for (int r = 0; r < 3; ++r) proj += v[r][k] * b[r];
         for (int r = 0; r < 3; ++r) x[r] += v[r][k] * proj / a[k][k];
@@ -213,17 +223,19 @@ private:
                 if (p[a] < box.min[a] - slack || p[a] > box.max[a] + slack) return false;
             return true;
         };
-        Vec3 v = solveQef(mXs, c.edges);
+        int rank = 0;
+        Vec3 v = solveQef(mXs, c.edges, rank);
         if (!inBox(v) || !std::isfinite(v.x + v.y + v.z)) {
+            rank = 0;
             v = Vec3(0.0);
             for (const std::uint32_t e : c.edges) v += mXs[e].point;
             v /= double(c.edges.size());
         }
-        // The QEF's point stays where the ADF cannot tell it from the iso-surface (within its
-        // bound: a crease the reconstruction rounds within a cell keeps its corner); farther
-        // off, Newton steps take it onto the reconstruction's iso-surface.
+        // A crease's or corner's point stays where the ADF cannot tell it from the iso-surface
+        // (within its bound: the reconstruction rounds a crease within a cell); any other point
+        // is taken onto the reconstruction's iso-surface by Newton steps.
         double f = q.distance(v) - mGrid.isovalue;
-        if (std::abs(f) > mBound)
+        if (rank < 2 || std::abs(f) > mBound)
             for (int it = 0; it < 8 && std::abs(f) > mNewtonTolerance; ++it) {
                 const Vec3 g = q.gradient(v);
                 const double g2 = glm::dot(g, g);
@@ -506,32 +518,28 @@ private:
                 continue;
             }
             const std::vector<std::uint32_t> tets = mClusters[c].tets;
-            for (const std::uint32_t t : tets) {
-                Cluster tc;
-                tc.level = -1;
-                for (int a = 0; a < 3; ++a) tc.cell[a] = mGrid.cubes[cubeOf(t)][std::size_t(a)];
-                tc.tets.push_back(t);
-                mCurrent[t] = std::uint32_t(mClusters.size());
-                mClusters.push_back(std::move(tc));
-            }
+            for (const std::uint32_t t : tets) makeTetCluster(t);
         }
         collectEdges(from);
         placeAll(from);
         return true;
     }
 
+    /// Tet @p t its own cluster (its edges and vertex are left to collectEdges and placeAll).
+    void makeTetCluster(std::uint32_t t) {
+        Cluster tc;
+        tc.level = -1;
+        for (int a = 0; a < 3; ++a) tc.cell[a] = mGrid.cubes[cubeOf(t)][std::size_t(a)];
+        tc.tets.push_back(t);
+        mCurrent[t] = std::uint32_t(mClusters.size());
+        mClusters.push_back(std::move(tc));
+    }
+
     /// Every crossed tet its own vertex: the proven 2-manifold.
     void splitAll() {
         const std::size_t from = mClusters.size();
-        for (std::uint32_t t = 0; t < mCurrent.size(); ++t) {
-            if (mCurrent[t] == kNone) continue;
-            Cluster tc;
-            tc.level = -1;
-            for (int a = 0; a < 3; ++a) tc.cell[a] = mGrid.cubes[cubeOf(t)][std::size_t(a)];
-            tc.tets.push_back(t);
-            mCurrent[t] = std::uint32_t(mClusters.size());
-            mClusters.push_back(std::move(tc));
-        }
+        for (std::uint32_t t = 0; t < mCurrent.size(); ++t)
+            if (mCurrent[t] != kNone) makeTetCluster(t);
         collectEdges(from);
         placeAll(from);
         mFullySplit = true;

@@ -27,10 +27,14 @@ struct ContourOptions {
 /// @brief What contourAdf() made and the tolerance it held.
 struct ContourReport {
     double isovalue = 0.0;
-    int latticeLevel = 0;   ///< the lattice has 2^latticeLevel cubes a side (the ADF's depth)
-    double spacing = 0.0;   ///< the lattice's spacing, world units
-    double tolerance = 0.0; ///< every vertex v has |f(v) - isovalue| <= tolerance (f the ADF's
-                            ///< reconstruction), but for those counted in jumpVertices
+    int latticeLevel = 0; ///< the lattice has 2^latticeLevel cubes a side (the ADF's depth)
+    double spacing = 0.0; ///< the lattice's spacing, world units
+    /// Every vertex v has |f(v) - isovalue| <= tolerance, f the ADF's reconstruction (but for
+    /// those counted in jumpVertices): the ADF's absolute bound plus a hundredth of the spacing.
+    /// A vertex on a crease or corner stays where the QEF puts it if within the bound (the ADF
+    /// cannot tell it from the surface there: a crease it rounds keeps its corner); any other is
+    /// moved by Newton steps to within a hundredth of the spacing.
+    double tolerance = 0.0;
     std::uint64_t crossedCubes = 0, crossedEdges = 0;
     std::uint64_t vertices = 0, triangles = 0;
     std::uint64_t splitClusters = 0; ///< vertices split so that the surface stays 2-manifold
@@ -38,7 +42,7 @@ struct ContourReport {
     /// of different sizes meet in an ADF that is not crack-free): there the ADF's values on the
     /// two sides bracket the isovalue, so the true field is within the ADF's bound of it.
     std::uint64_t jumpVertices = 0;
-    double maxResidual = 0.0; ///< largest |f(v) - isovalue| over the other vertices
+    double maxResidual = 0.0; ///< largest |f(v) - isovalue| over the other vertices (world)
     double seconds = 0.0;
 };
 

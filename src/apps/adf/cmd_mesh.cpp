@@ -60,9 +60,10 @@ int runMesh(const std::vector<std::string>& args) {
     CLI::App app{"Extract an ADF's iso-surface as a closed, consistently oriented 2-manifold "
                  "triangle mesh (dual contouring on the lattice of the ADF's finest cells, "
                  "vertices merged up the octree as --adaptivity allows, sharp edges kept where "
-                 "the gradients show one). Every vertex v has |f(v) - isovalue| at most a "
-                 "hundredth of the lattice spacing, f the ADF's reconstruction, so it lies within "
-                 "the ADF's bound plus that of the true iso-surface. OUT's extension picks the "
+                 "the gradients show one). Every vertex v has |f(v) - isovalue| at most the ADF's "
+                 "absolute bound plus a hundredth of the lattice spacing, f the ADF's "
+                 "reconstruction (or sits where f jumps across the isovalue, in an ADF that is "
+                 "not crack-free). OUT's extension picks the "
                  "format: .obj, .ply (binary), .stl (binary) or .off; written atomically. IN and "
                  "OUT may be frame patterns (fluid.####.adf; quote them).",
                  "adf mesh"};
