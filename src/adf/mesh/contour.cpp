@@ -20,10 +20,11 @@
 // it normal to its gradient (its quadric error, the QEF, measured as a maximum) and the vertex
 // stays in its cell. A merged vertex is placed where the QEF of its crossings (points and
 // gradients) is least (truncated pseudo-inverse about their mean, so sharp edges and corners are
-// kept where the gradients disagree). A crease's or corner's vertex (two or three directions kept)
-// stays there if the ADF's value is within the ADF's bound of the isovalue (the reconstruction
-// rounds a crease within its finest cell, where the true corner is as likely the surface as the
-// rounded one); every other vertex is moved onto the reconstruction's iso-surface by Newton steps.
+// kept where the gradients disagree). It stays there if the ADF's value is within the ADF's bound
+// of the isovalue (the reconstruction rounds a crease within its finest cell, where the true
+// corner is as likely the surface as the rounded one; projecting smooth vertices too made the
+// meshes farther from the source, not nearer), and is otherwise moved onto the reconstruction's
+// iso-surface by Newton steps.
 // Gradients at crossings are least trustworthy in cells a crease passes through, where the
 // trilinear reconstruction blends the two faces (and its gradient's length leaves 1): the QEF
 // weighs each crossing by how close that length is to 1, and takes the gradient one spacing inside
@@ -50,6 +51,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -98,9 +100,8 @@ struct Cluster {
 };
 
 /// Minimiser of sum_i (n_i . (x - p_i))^2 near the mean of the p_i, by a truncated
-/// pseudo-inverse (Jacobi eigen-decomposition of the symmetric 3x3 normal matrix); @p rank gets
-/// the directions kept (1: a smooth piece, 2: a crease, 3: a corner).
-Vec3 solveQef(const std::vector<Crossing>& xs, const std::vector<std::uint32_t>& edges, int& rank) {
+/// pseudo-inverse (Jacobi eigen-decomposition of the symmetric 3x3 normal matrix).
+Vec3 solveQef(const std::vector<Crossing>& xs, const std::vector<std::uint32_t>& edges) {
     Vec3 mass(0.0);
     double total = 0;
     for (const std::uint32_t e : edges)
@@ -145,10 +146,8 @@ Vec3 solveQef(const std::vector<Crossing>& xs, const std::vector<std::uint32_t>&
     }
     const double top = std::max({a[0][0], a[1][1], a[2][2]});
     Vec3 x(0.0);
-    rank = 0;
     for (int k = 0; k < 3; ++k) {
         if (!(a[k][k] > kQefTruncation * top)) continue;
-        ++rank;
         double proj = 0;
         for (int r = 0; r < 3; ++r) proj += v[r][k] * b[r];
         for (int r = 0; r < 3; ++r) x[r] += v[r][k] * proj / a[k][k];
@@ -163,6 +162,13 @@ double planeResidual(const std::vector<Crossing>& xs, const std::vector<std::uin
     for (const std::uint32_t e : edges)
         worst = std::max(worst, std::abs(glm::dot(xs[e].normal, v - xs[e].point)));
     return worst;
+}
+
+/// @p x as people read it (1.5, not 1.500000).
+std::string number(double x) {
+    std::ostringstream s;
+    s << x;
+    return s.str();
 }
 
 class Contourer {
@@ -223,19 +229,18 @@ private:
                 if (p[a] < box.min[a] - slack || p[a] > box.max[a] + slack) return false;
             return true;
         };
-        int rank = 0;
-        Vec3 v = solveQef(mXs, c.edges, rank);
+        Vec3 v = solveQef(mXs, c.edges);
         if (!inBox(v) || !std::isfinite(v.x + v.y + v.z)) {
-            rank = 0;
             v = Vec3(0.0);
             for (const std::uint32_t e : c.edges) v += mXs[e].point;
             v /= double(c.edges.size());
         }
-        // A crease's or corner's point stays where the ADF cannot tell it from the iso-surface
-        // (within its bound: the reconstruction rounds a crease within a cell); any other point
-        // is taken onto the reconstruction's iso-surface by Newton steps.
+        // The QEF's point stays where the ADF cannot tell it from the iso-surface (within its
+        // bound: the reconstruction rounds a crease within a cell, and differs from its source
+        // by up to the bound anyway); farther off, Newton steps take it onto the
+        // reconstruction's iso-surface.
         double f = q.distance(v) - mGrid.isovalue;
-        if (rank < 2 || std::abs(f) > mBound)
+        if (std::abs(f) > mBound)
             for (int it = 0; it < 8 && std::abs(f) > mNewtonTolerance; ++it) {
                 const Vec3 g = q.gradient(v);
                 const double g2 = glm::dot(g, g);
@@ -587,7 +592,7 @@ TriangleMesh contourAdf(const Adf& adf, const ContourOptions& options, ContourRe
     const auto start = std::chrono::steady_clock::now();
     if (!(options.adaptivity >= 0.0 && options.adaptivity <= 1.0))
         throw InputError("contourAdf: the adaptivity must be in [0, 1], got " +
-                         std::to_string(options.adaptivity));
+                         number(options.adaptivity));
     const double iso = std::isnan(options.isovalue) ? adf.options.isovalue : options.isovalue;
     if (!std::isfinite(iso)) throw InputError("contourAdf: the isovalue must be finite");
     ContourReport r;

@@ -31,9 +31,9 @@ struct ContourReport {
     double spacing = 0.0; ///< the lattice's spacing, world units
     /// Every vertex v has |f(v) - isovalue| <= tolerance, f the ADF's reconstruction (but for
     /// those counted in jumpVertices): the ADF's absolute bound plus a hundredth of the spacing.
-    /// A vertex on a crease or corner stays where the QEF puts it if within the bound (the ADF
-    /// cannot tell it from the surface there: a crease it rounds keeps its corner); any other is
-    /// moved by Newton steps to within a hundredth of the spacing.
+    /// A vertex stays where the QEF puts it if within the bound (the ADF cannot tell it from the
+    /// surface there: a crease it rounds keeps its corner); one farther off is moved by Newton
+    /// steps to within a hundredth of the spacing.
     double tolerance = 0.0;
     std::uint64_t crossedCubes = 0, crossedEdges = 0;
     std::uint64_t vertices = 0, triangles = 0;

@@ -81,11 +81,12 @@ int runMesh(const std::vector<std::string>& args) {
     addFrameFlags(app, frameFlags);
     if (const int code = parse(app, args); code >= 0) return code;
     if (app.count("--isovalue") && !std::isfinite(options.isovalue))
-        throw InputError("--isovalue must be a finite number, got " +
-                         std::to_string(options.isovalue));
-    if (!(options.adaptivity >= 0.0 && options.adaptivity <= 1.0))
-        throw InputError("--adaptivity must be in [0, 1], got " +
-                         std::to_string(options.adaptivity));
+        throw InputError("--isovalue must be a finite number");
+    if (!(options.adaptivity >= 0.0 && options.adaptivity <= 1.0)) {
+        std::ostringstream message;
+        message << "--adaptivity must be in [0, 1], got " << options.adaptivity;
+        throw InputError(message.str());
+    }
     if (isFrameSequence(in, out)) {
         checkOutput(out); // refused once, not once a frame
         return runFrameSequence({"mesh", 8.0}, in, out, frameFlags,
