@@ -287,6 +287,7 @@ private:
     /// One cluster per piece of surface in each crossed cube (its crossed tets joined through
     /// the faces they share inside the cube, which are the faces around the crossed edges).
     void makeCubeClusters() {
+        mClusters.reserve(2 * mGrid.cubes.size()); // the cubes' and the merged ones
         UnionFind uf(mCurrent.size());
         for (const Crossing& x : mXs)
             for (int r = 0; r < x.ringSize; ++r) {

@@ -307,6 +307,7 @@ std::vector<Crossing> findCrossings(const Adf& adf, const IsoGrid& g) {
     tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t ch) {
         Query q(adf);
         const std::size_t end = std::min(g.cubes.size(), (ch + 1) * chunk);
+        found[ch].reserve(3 * (end - ch * chunk)); // about 3 crossed edges a cube
         for (std::size_t ci = ch * chunk; ci < end; ++ci) {
             const auto& cube = g.cubes[ci];
             const auto& value = g.cubeValues[ci];
