@@ -28,7 +28,8 @@ add_library(adf_openvdb STATIC
     src/source_field.cpp
     src/validate.cpp
     src/vdb_file.cpp
-    src/vdb_preflight.cpp)
+    src/vdb_preflight.cpp
+    src/winding_sign.cpp)
 add_library(adf::openvdb ALIAS adf_openvdb)
 target_include_directories(adf_openvdb PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -45,7 +46,7 @@ option(ADF_SANITIZE_OPENVDB_ALGORITHMS
     "With ADF_SANITIZE, instrument the OpenVDB plugin's heavy algorithm files too" ON)
 if(ADF_SANITIZE AND NOT ADF_SANITIZE_OPENVDB_ALGORITHMS)
     set_source_files_properties(src/band_extension.cpp src/source_field.cpp
-        src/mesh_to_volume.cpp src/export.cpp
+        src/mesh_to_volume.cpp src/export.cpp src/winding_sign.cpp
         PROPERTIES COMPILE_OPTIONS "-fno-sanitize=address,undefined")
 endif()
 

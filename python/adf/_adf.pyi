@@ -115,6 +115,7 @@ def convert_file(
     voxel_size: float,
     extend: str,
     far_spacing: int,
+    sign: str,
     crack_free: bool,
     threads: int,
     progress: _Progress,
@@ -132,7 +133,7 @@ def export_nanovdb(
     grid_name: str,
 ) -> Dict[str, Any]: ...
 def mesh_to_vdb(
-    mesh_path: str, vdb_path: str, resolution: int, voxel_size: float, half_width: float
+    mesh_path: str, vdb_path: str, resolution: int, voxel_size: float, half_width: float, sign: str
 ) -> Dict[str, Any]: ...
 def check_adf(
     adf: Adf, against: str, points: Optional[int], seed: Optional[int]

@@ -584,11 +584,12 @@ def convert(
     voxel_size: Optional[float] = None,
     extend: str = "fast-sweeping",
     far_spacing: int = 0,
+    sign: str = "auto",
     crack_free: bool = True,
     threads: Optional[int] = None,
     progress: Optional[ProgressCallback] = None,
 ) -> Field:
-    """Convert a VDB level set or a closed mesh into an ADF (what ``adf convert`` does).
+    """Convert a VDB level set or a mesh into an ADF (what ``adf convert`` does).
 
     The narrow band is first extended over the whole domain cube (``extend``), so the ADF is never
     built from clamped values; the bound is then exact with respect to the extended grid.
@@ -612,6 +613,12 @@ def convert(
         far_spacing: fast sweeping: voxels between the far field's nodes, a power of two in
             [1, 8192] (1 sweeps every voxel of the cube; 0 = automatic: at least 2, at most 128
             nodes along the cube's edge). See plugins/openvdb/README.md.
+        sign: meshes: how inside is told from outside (``adf convert --sign``): ``"winding"``
+            (generalised winding numbers: open meshes, holes, triangle soups), ``"flood"``
+            (OpenVDB's flood fill: closed meshes only), ``"auto"`` (winding unless the mesh is
+            closed) or ``"unsigned"`` (the unsigned distance, for surfaces with no inside: the
+            isovalue defaults to one voxel, a shell drawn around the mesh). The sign used is
+            ``field.info["source"]["sign"]``.
         crack_free: constrain T-junctions so the distance is continuous across every face
             between cells of different sizes (the default; ``adf convert --no-crack-free`` is
             False: the paper's reconstruction, which jumps across those faces by up to the bound).
@@ -633,6 +640,8 @@ def convert(
         where, mode, max_error, relative, max_depth, isovalue, default_depth=0
     )
     choice(extend, "extend", where, _EXTEND_METHODS)
+    if not isinstance(sign, str):
+        raise TypeError(f"{where}: sign must be a str, got {type(sign).__name__}")
     progress = _check_progress(progress, where)
     if grid is not None and not isinstance(grid, str):
         raise TypeError(f"{where}: grid must be a grid name (str) or None")
@@ -646,8 +655,8 @@ def convert(
 
     def run(path: str, grid_name: str) -> Field:
         impl, warnings, _mesh, _method = _adf.convert_file(
-            path, mode, error, rel, depth, iso, grid_name, res, vsize, extend, spacing, crack,
-            nthreads, progress,
+            path, mode, error, rel, depth, iso, grid_name, res, vsize, extend, spacing, sign,
+            crack, nthreads, progress,
         )
         for line in warnings:
             import warnings as _warnings  # noqa: PLC0415
@@ -658,8 +667,8 @@ def convert(
     if _pyopenvdb_grid(source):
         if grid is not None:
             raise ValueError(f"{where}: grid= names a grid in a file; the source is a grid")
-        if resolution is not None or voxel_size is not None:
-            raise ValueError(f"{where}: resolution and voxel_size apply to meshes only")
+        if resolution is not None or voxel_size is not None or sign != "auto":
+            raise ValueError(f"{where}: resolution, voxel_size and sign apply to meshes only")
         import pyopenvdb  # noqa: PLC0415 (already imported: source is one of its grids)
 
         with tempfile.TemporaryDirectory(prefix="adf-convert-") as tmp:
@@ -671,8 +680,10 @@ def convert(
     if isinstance(source, (str, bytes, os.PathLike)):
         path = existing_file(source, where)
         is_mesh = os.path.splitext(path)[1].lower() in _MESH_EXTENSIONS
-        if not is_mesh and (resolution is not None or voxel_size is not None):
-            raise ValueError(f"{where}: resolution and voxel_size apply to meshes only: {path}")
+        if not is_mesh and (resolution is not None or voxel_size is not None or sign != "auto"):
+            raise ValueError(
+                f"{where}: resolution, voxel_size and sign apply to meshes only: {path}"
+            )
         if is_mesh and grid is not None:
             raise ValueError(f"{where}: grid= applies to .vdb files only, not {path}")
         return run(path, grid or "")

@@ -180,7 +180,7 @@ def convert_frames(
         on_result: called on the calling machine with each :class:`FrameResult` as it arrives.
         convert_options: options of :func:`adf.convert` (``mode``, ``max_error``, ``relative``,
             ``max_depth``, ``isovalue``, ``grid``, ``resolution``, ``voxel_size``, ``extend``,
-            ``far_spacing``), the same for every frame. Each worker's conversions use its share of
+            ``far_spacing``, ``sign``), the same for every frame. Each worker's conversions use its share of
             its machine's cores (the cores over the task threads of the workers there).
 
     Returns:

@@ -36,13 +36,23 @@ py::dict meshReport(const vdb::MeshReport& r) {
     d["non_manifold_edges"] = r.nonManifoldEdges;
     d["voxel_size"] = r.voxelSize;
     d["closed"] = r.isClosed();
+    d["sign"] = vdb::meshSignName(r.sign);
     return d;
+}
+
+vdb::MeshSign parseSign(const std::string& sign, const char* where) {
+    try {
+        return vdb::parseMeshSign(sign);
+    } catch (const InputError& e) {
+        throw InputError(std::string(where) + ": sign: " + e.what());
+    }
 }
 
 py::tuple convertFilePy(const std::string& path, const std::string& mode, double maxError,
                         double relative, int maxDepth, double isovalue, const std::string& grid,
                         int resolution, double voxelSize, const std::string& extend, int farSpacing,
-                        bool crackFree, int threads, const py::object& progress) {
+                        const std::string& sign, bool crackFree, int threads,
+                        const py::object& progress) {
     vdb::ConvertOptions options;
     options.build.mode = parseMode(mode, "adf.convert");
     options.build.maxError = maxError;
@@ -59,6 +69,7 @@ py::tuple convertFilePy(const std::string& path, const std::string& mode, double
         throw InputError(std::string("adf.convert: extend: ") + e.what());
     }
     options.extend.farSpacing = farSpacing;
+    options.mesh.sign = parseSign(sign, "adf.convert");
     auto adf = std::make_shared<Adf>();
     vdb::ConvertResult result = withProgress(progress, [&](const ProgressFn& fn) {
         return withThreadLimit(threads, [&] { return vdb::convertFile(path, options, fn); });
@@ -124,8 +135,9 @@ py::dict exportNanoVdbPy(const Adf& adf, const std::string& path, const std::str
 }
 
 py::dict meshToVdbPy(const std::string& meshPath, const std::string& vdbPath, int resolution,
-                     double voxelSize, double halfWidth) {
+                     double voxelSize, double halfWidth, const std::string& sign) {
     vdb::MeshOptions options;
+    options.sign = parseSign(sign, "mesh_to_vdb");
     options.resolution = resolution;
     options.voxelSize = voxelSize;
     options.halfWidthVoxels = halfWidth;
@@ -199,13 +211,13 @@ void bindVdb(py::module_& m) {
     m.def("convert_file", &convertFilePy, py::arg("path"), py::arg("mode"), py::arg("max_error"),
           py::arg("relative"), py::arg("max_depth"), py::arg("isovalue"), py::arg("grid"),
           py::arg("resolution"), py::arg("voxel_size"), py::arg("extend"), py::arg("far_spacing"),
-          py::arg("crack_free"), py::arg("threads"), py::arg("progress"));
+          py::arg("sign"), py::arg("crack_free"), py::arg("threads"), py::arg("progress"));
     m.def("export_vdb", &exportVdbPy, py::arg("adf"), py::arg("path"), py::arg("half_width"),
           py::arg("voxel_size"), py::arg("grid_name"));
     m.def("export_nanovdb", &exportNanoVdbPy, py::arg("adf"), py::arg("path"), py::arg("codec"),
           py::arg("tolerance"), py::arg("half_width"), py::arg("voxel_size"), py::arg("grid_name"));
     m.def("mesh_to_vdb", &meshToVdbPy, py::arg("mesh_path"), py::arg("vdb_path"),
-          py::arg("resolution"), py::arg("voxel_size"), py::arg("half_width"));
+          py::arg("resolution"), py::arg("voxel_size"), py::arg("half_width"), py::arg("sign"));
     m.def("check_adf", &checkPy, py::arg("adf"), py::arg("against"), py::arg("points"),
           py::arg("seed"));
 }

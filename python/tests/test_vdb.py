@@ -122,14 +122,43 @@ def test_convert_mesh(tmp_path):
     assert abs(d[0] + 0.5) < 2 * voxel and abs(d[1] - 0.4) < 2 * voxel and abs(d[2]) < 2 * voxel
 
 
-def test_open_mesh_warns(tmp_path):
-    path = tmp_path / "open.off"
+def _write_open_box(path):
     _write_cube_off(path)
     lines = path.read_text().splitlines()
     lines[1] = "8 5 0"
     path.write_text("\n".join(lines[:-1]) + "\n")  # drop the last face
-    with pytest.warns(RuntimeWarning, match="not closed"):
-        adf.convert(path, resolution=16, max_depth=4)
+
+
+def test_open_mesh_is_signed_by_winding_numbers(tmp_path):
+    path = tmp_path / "open.off"
+    _write_open_box(path)
+    centre = np.array([[0.0, 0.0, 0.0]])
+    field = adf.convert(path, resolution=16, max_depth=5)  # sign="auto": not closed
+    assert field.info["source"]["sign"] == "winding"
+    assert "signed by winding numbers" in field.info["source"]["description"]
+    assert field.query(centre)[0] < 0  # five faces of six hold the centre (w = 5/6)
+    with pytest.warns(RuntimeWarning, match="not closed.*winding"):
+        flood = adf.convert(path, resolution=16, max_depth=5, sign="flood")
+    assert flood.info["source"]["sign"] == "flood"
+    shell = adf.convert(path, resolution=16, max_depth=5, sign="unsigned")
+    voxel = shell.info["source"]["voxel_size"]
+    assert shell.info["source"]["sign"] == "unsigned"
+    assert shell.info["build"]["isovalue"] == pytest.approx(voxel)
+    assert shell.query(centre)[0] > 0.4  # the distance to the nearest face, 0.5
+    closed = tmp_path / "cube.off"
+    _write_cube_off(closed)
+    assert adf.convert(closed, resolution=16, max_depth=5).info["source"]["sign"] == "flood"
+
+
+def test_sign_bad_values(tmp_path, source_grid):
+    path = tmp_path / "open.off"
+    _write_open_box(path)
+    with pytest.raises(ValueError, match="sign: unknown sign 'foo'; expected auto, flood"):
+        adf.convert(path, resolution=16, sign="foo")
+    with pytest.raises(TypeError, match="sign must be a str"):
+        adf.convert(path, resolution=16, sign=1)
+    with pytest.raises(ValueError, match="sign apply to meshes only"):
+        adf.convert(source_grid, sign="winding")
 
 
 def test_far_spacing_is_recorded_and_checked(source_grid):

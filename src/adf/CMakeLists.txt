@@ -10,6 +10,7 @@ add_library(adf_core
     io/legacy_format.cpp
     mesh/mesh_io.cpp
     mesh/triangle_mesh.cpp
+    mesh/winding_number.cpp
     pack/normals.cpp
     pack/pack.cpp
     pack/adf_info.cpp

@@ -19,7 +19,7 @@ set(_cases help usage convert_mesh convert_vdb depth15 open_mesh bad_input corru
         check_fails export_errors export_nvdb output_formats digest frames_patterns frames_skip
         frames_errors)
 if(TARGET adf_render) # `adf render` of a sequence, on the CPU and through OpenGL
-    list(APPEND _cases frames_render)
+    list(APPEND _cases frames_render open_mesh_render)
 endif()
 if(TARGET adf::tetgen)
     list(APPEND _cases tetmesh tetmesh_errors)

@@ -92,9 +92,61 @@ depth15)
     expect_only b.adf b.vdb b2.adf
     ;;
 open_mesh)
+    # An open mesh is signed by winding numbers unless told otherwise; the choice is recorded,
+    # shown by info, and check rebuilds the same field.
     run 0 convert "$MESHES/elephant-with-holes.off" e.adf --resolution 48
+    expect_out "sign         winding (mesh not closed: "
+    [ -s err.txt ] && fail "a warning for an open mesh signed by winding numbers: $(cat err.txt)"
+    run 0 info e.adf; expect_out "signed by winding numbers"
+    run 0 info e.adf --json; expect_out '"sign": "winding"'
+    run 0 check e.adf --points 20000; expect_out "PASS"
+    run 0 convert "$MESHES/knot1.off" k.adf --resolution 32
+    expect_out "sign         flood (closed mesh: 0 boundary edges"
+    run 0 convert "$MESHES/knot1.off" kw.adf --resolution 32 --sign winding
+    expect_out "sign         winding (closed mesh"
+    # The flood fill asked for on an open mesh: converted, with a warning that says what to use.
+    run 0 convert "$MESHES/elephant-with-holes.off" f.adf --resolution 48 --sign flood
     expect_err "warning"; expect_err "is not closed"; expect_err "boundary edges"
-    expect_only e.adf
+    expect_err "sign it by winding numbers"
+    # The unsigned distance: a shell one voxel thick unless an isovalue is given.
+    run 0 convert "$MESHES/plane.off" u.adf --resolution 32 --unsigned; expect_out "sign         unsigned"
+    run 0 info u.adf; expect_out "unsigned distance"
+    run 0 info u.adf --json; expect_out '"sign": "unsigned"'
+    run 0 check u.adf --points 20000; expect_out "PASS"
+    run 0 convert "$MESHES/plane.off" u2.adf --resolution 32 --unsigned --isovalue 0.1
+    expect_out "isovalue 0.1"
+    # A mesh's level set as .vdb, signed the same way.
+    run 0 convert "$MESHES/elephant-with-holes.off" e.vdb --resolution 32; expect_out "sign winding"
+    run 0 convert e.vdb e2.adf; expect_out "wrote"
+    # Bad values: one line, exit 2; the sign is for meshes; --sign and --unsigned exclude each other.
+    run 2 convert "$MESHES/knot1.off" x.adf --sign foo
+    expect_err "--sign: unknown sign 'foo'; expected auto, flood, winding or unsigned"
+    expect_one_line_err
+    run 2 convert "$INPUTS/sphere.vdb" x.adf --sign winding; expect_err "are for mesh inputs"
+    expect_one_line_err
+    run 2 convert "$INPUTS/sphere.vdb" x.adf --unsigned; expect_err "are for mesh inputs"
+    run 1 convert "$MESHES/knot1.off" x.adf --sign flood --unsigned; expect_err "excludes"
+    run 2 convert "$MESHES/plane.off" x.adf --unsigned --isovalue -1; expect_err "names no surface"
+    expect_only e.adf k.adf kw.adf f.adf u.adf u2.adf e.vdb e2.adf
+    ;;
+open_mesh_render)
+    # Open meshes render (their fields cross zero); a cylinder without caps flood filled does not
+    # (positive everywhere); the unsigned shell renders at its isovalue, the ADF's own or one
+    # given; at 0 it has no surface to draw.
+    run 0 convert "$MESHES/elephant-with-holes.off" e.adf --resolution 48
+    run 0 render e.adf -o e.png --backend cpu --width 64 --height 64; expect_out "wrote"
+    run 0 convert "$MESHES/cylinder.off" c.adf --resolution 32
+    run 0 render c.adf -o c.png --backend cpu --width 64 --height 64; expect_out "wrote"
+    run 0 convert "$MESHES/cylinder.off" f.adf --resolution 32 --sign flood
+    run 2 render f.adf -o f.png --backend cpu --width 64 --height 64
+    expect_err "is outside the distances this ADF holds"
+    run 0 convert "$MESHES/plane.off" u.adf --resolution 32 --unsigned
+    run 0 render u.adf -o u.png --backend cpu --width 64 --height 64; expect_out "wrote"
+    run 0 render u.adf -o u2.png --backend cpu --width 64 --height 64 --isovalue 0.05
+    expect_out "wrote"
+    run 2 render u.adf -o u3.png --backend cpu --width 64 --height 64 --isovalue 0
+    expect_err "is outside the distances this ADF holds"
+    expect_only e.adf e.png c.adf c.png f.adf u.adf u.png u2.png
     ;;
 bad_input)
     run 2 convert "$INPUTS/fog.vdb" x.adf; expect_err "holds no level set"; expect_one_line_err

@@ -6,6 +6,8 @@ adf_add_test(test_core_io LABEL cpu SOURCES test_io.cpp LIBS adf::core)
 include(${PROJECT_SOURCE_DIR}/tests/openvdb/test_data.cmake)
 adf_add_test(test_core_mesh LABEL cpu SOURCES test_mesh_io.cpp LIBS adf::core)
 target_compile_definitions(test_core_mesh PRIVATE ADF_TEST_MESH_DIR="${ADF_TEST_MESH_DIR}")
+adf_add_test(test_core_winding LABEL cpu SOURCES test_winding_number.cpp LIBS adf::core)
+target_compile_definitions(test_core_winding PRIVATE ADF_TEST_MESH_DIR="${ADF_TEST_MESH_DIR}")
 adf_add_test(test_core_frames LABEL cpu SOURCES test_frame_sequence.cpp LIBS adf::core)
 target_compile_definitions(test_core_io PRIVATE ADF_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 

@@ -9,6 +9,10 @@ adf_add_test(test_openvdb LABEL cpu
     LIBS adf::openvdb)
 target_compile_definitions(test_openvdb PRIVATE ADF_TEST_MESH_DIR="${ADF_TEST_MESH_DIR}")
 
+# The sign of mesh conversions: winding numbers for open meshes, holes and soups; unsigned.
+adf_add_test(test_openvdb_mesh_sign LABEL cpu SOURCES test_mesh_sign.cpp LIBS adf::openvdb)
+target_compile_definitions(test_openvdb_mesh_sign PRIVATE ADF_TEST_MESH_DIR="${ADF_TEST_MESH_DIR}")
+
 # NanoVDB files out (every codec, read back by NanoVDB) and in (round trips, hostile files).
 adf_add_test(test_openvdb_nanovdb LABEL cpu SOURCES test_nanovdb.cpp LIBS adf::openvdb)
 target_compile_definitions(test_openvdb_nanovdb PRIVATE ADF_TEST_MESH_DIR="${ADF_TEST_MESH_DIR}")

@@ -677,7 +677,7 @@ double extensionPeakBytes(const openvdb::FloatGrid& band, ExtendMethod method, i
 
 Extension extendBand(const openvdb::FloatGrid::Ptr& bandPtr, const ExtendOptions& options, int s,
                      const openvdb::CoordBBox& box, const openvdb::Coord& origin,
-                     const TriangleMesh* mesh) {
+                     const TriangleMesh* mesh, MeshSign sign) {
     const openvdb::FloatGrid& band = *bandPtr;
     Extension out;
     switch (options.method) {
@@ -709,7 +709,7 @@ Extension extendBand(const openvdb::FloatGrid::Ptr& bandPtr, const ExtendOptions
         }
         break;
     case ExtendMethod::Exact:
-        out.nearGrid = extendExact(band, mesh, box);
+        out.nearGrid = extendExact(band, mesh, sign, box);
         break;
     case ExtendMethod::None:
         out.nearGrid = bandPtr; // the band itself: refused below unless it covers the box

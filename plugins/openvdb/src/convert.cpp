@@ -52,6 +52,7 @@ ConvertResult convertFile(const std::string& path, const ConvertOptions& options
     if (progress) progress("import", 1.0);
 
     BuildOptions build = options.build;
+    build.isovalue = imported.isovalue;
     if (build.maxError <= 0.0) build.maxError = 0.5 * imported.source.voxelSize;
     // maxDepth <= 0: the builder goes down to one source voxel, in the domain the import chose.
     ConvertResult result;
@@ -61,14 +62,18 @@ ConvertResult convertFile(const std::string& path, const ConvertOptions& options
     result.mesh = imported.mesh;
     result.method = imported.method;
     result.loadSeconds = imported.loadSeconds;
-    if (imported.mesh.isMesh && !imported.mesh.isClosed()) {
-        std::ostringstream s;
-        s << std::filesystem::path(path).filename().string() << " is not closed ("
-          << imported.mesh.boundaryEdges << " boundary edges, " << imported.mesh.nonManifoldEdges
-          << " non-manifold edges): inside/outside signs of the level set may be wrong";
-        result.warnings.push_back(s.str());
-    }
+    if (imported.mesh.isMesh && !imported.mesh.isClosed() && imported.mesh.sign == MeshSign::Flood)
+        result.warnings.push_back(openMeshFloodWarning(path, imported.mesh));
     return result;
+}
+
+std::string openMeshFloodWarning(const std::string& path, const MeshReport& mesh) {
+    std::ostringstream s;
+    s << std::filesystem::path(path).filename().string() << " is not closed (" << mesh.boundaryEdges
+      << " boundary edges, " << mesh.nonManifoldEdges
+      << " non-manifold edges): a flood fill's inside/outside signs may be wrong; sign it by "
+         "winding numbers (sign auto or winding)";
+    return s.str();
 }
 
 ImportedField reimportSource(const Adf& adf, const std::string& againstPath) {
@@ -82,6 +87,8 @@ ImportedField reimportSource(const Adf& adf, const std::string& againstPath) {
         throw InputError("reimportSource: the ADF records no source file; name one (--against)");
     MeshOptions mesh;
     mesh.voxelSize = src.voxelSize; // rebuild the mesh's level set on the same lattice
+    // Files from before the sign was recorded were flood filled.
+    mesh.sign = provenance.sign.empty() ? MeshSign::Flood : parseMeshSign(provenance.sign);
     return importAny(path, provenance.gridName, mesh, extend);
 }
 

@@ -94,15 +94,25 @@ struct Extension {
 [[nodiscard]] double extensionPeakBytes(const openvdb::FloatGrid& band, ExtendMethod method, int s,
                                         const openvdb::CoordBBox& box);
 
+// mesh_to_volume.cpp, winding_sign.cpp: meshes to bands.
+
+/// MeshSign::Auto decided: Winding unless @p topology is closed.
+[[nodiscard]] MeshSign autoSign(const MeshTopology& topology);
+
+/// Signs the unsigned band @p band of @p mesh by generalised winding numbers: its active voxels,
+/// its leaves' inactive voxels and its tiles (winding_sign.cpp says where w is evaluated).
+void signByWindingNumbers(openvdb::FloatGrid& band, const TriangleMesh& mesh);
+
 /// Extend @p band over index box @p box whose min corner (the domain's) is voxel @p origin: with
 /// fast sweeping and s > 1, the band itself as the near grid, mid lattices 4, 16, 64... voxels
 /// apart below s and a far lattice s voxels apart, from @p origin (source_field.h); with s = 1 or
 /// the exact method, every voxel of the box in the near grid.
-/// @p mesh (may be null) is the mesh the band was made from, for the exact method.
+/// @p mesh (may be null) is the mesh the band was made from, signed by @p sign, for the exact
+/// method.
 [[nodiscard]] Extension extendBand(const openvdb::FloatGrid::Ptr& band,
                                    const ExtendOptions& options, int s,
                                    const openvdb::CoordBBox& box, const openvdb::Coord& origin,
-                                   const TriangleMesh* mesh);
+                                   const TriangleMesh* mesh, MeshSign sign);
 
 /// Voxels of index box @p box that @p extension leaves without a finite distance (inactive, not
 /// finite or still "unknown"), and the first of them in @p first. Costs the box for extensions
@@ -115,16 +125,19 @@ struct Extension {
 [[nodiscard]] int farSpacingFor(int requested, double cubeVoxels);
 
 /// Exact extension (see ExtendMethod::Exact): signed distances to @p mesh (or, if null, to the
-/// zero iso-surface of @p band) over index box @p box; the band's own values are kept.
+/// zero iso-surface of @p band) over index box @p box; the band's own values are kept. A mesh
+/// signed other than by flood fill (@p sign) gives unsigned distances that take the band's sign.
 [[nodiscard]] openvdb::FloatGrid::Ptr extendExact(const openvdb::FloatGrid& band,
-                                                  const TriangleMesh* mesh,
+                                                  const TriangleMesh* mesh, MeshSign sign,
                                                   const openvdb::CoordBBox& box);
 
 // import.cpp
 
 /// Build the ImportedField of a validated float level set; @p mesh (may be null) is the mesh it
-/// was made from, used by the exact extension.
+/// was made from, used by the exact extension, and @p sign how that mesh's band was signed: a
+/// band not flood filled by OpenVDB (Winding, Unsigned) keeps every sign it holds.
 [[nodiscard]] ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& extend,
-                                      const std::string& where, const TriangleMesh* mesh);
+                                      const std::string& where, const TriangleMesh* mesh,
+                                      MeshSign sign = MeshSign::Flood);
 
 } // namespace adf::vdb::detail

@@ -53,7 +53,7 @@ std::string baseName(const std::string& path) {
 }
 
 ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& extend,
-                        const std::string& where, const TriangleMesh* mesh) {
+                        const std::string& where, const TriangleMesh* mesh, MeshSign sign) {
     const std::string label = gridLabel(band->getName(), where);
     if (!(extend.marginVoxels >= 0.0) || !std::isfinite(extend.marginVoxels))
         throw InputError("importLevelSet: marginVoxels must be >= 0");
@@ -65,8 +65,9 @@ ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& exten
     const Lattice lattice{Vec3(o[0], o[1], o[2]), vs};
     const double halfWidth = double(band->background());
 
-    // Make interior tiles negative whatever the writer did, so new voxels get the right sign.
-    openvdb::tools::signedFloodFill(band->tree());
+    // Make interior tiles negative whatever the writer did, so new voxels get the right sign
+    // (a mesh's band signed by winding numbers or unsigned holds its signs already).
+    if (sign == MeshSign::Flood) openvdb::tools::signedFloodFill(band->tree());
 
     // Bounds: the band's active voxels, the margin, and room for an offset surface outside it.
     const openvdb::CoordBBox active = band->evalActiveVoxelBoundingBox();
@@ -88,6 +89,7 @@ ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& exten
     out.method = extend.method;
     out.bandVoxels = band->tree().activeVoxelCount();
     out.bandHalfWidth = halfWidth;
+    out.isovalue = extend.isovalue;
 
     // The domain cube, decided here once: the builder takes it from the field (domain()).
     int depth = int(ADF_MAX_LEVEL);
@@ -116,7 +118,7 @@ ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& exten
     const Vec3 at = (frame.origin - lattice.origin) / vs;
     const openvdb::Coord origin(int(std::lround(at.x)), int(std::lround(at.y)),
                                 int(std::lround(at.z)));
-    Extension ext = extendBand(band, extend, farSpacing, box, origin, mesh);
+    Extension ext = extendBand(band, extend, farSpacing, box, origin, mesh, sign);
     openvdb::Coord first;
     const std::uint64_t bad = countUncovered(ext, box, first);
     if (bad) {

@@ -5,11 +5,13 @@
 
 #include <adf/core/error.h>
 #include <adf/io/atomic_file.h>
+#include <adf/openvdb/provenance.h>
 #include <adf/openvdb/vdb.h>
 
 #include <openvdb/io/File.h>
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/VolumeToMesh.h>
+#include <openvdb/tree/LeafManager.h>
 
 #include <algorithm>
 #include <chrono>
@@ -49,6 +51,18 @@ void bandsFor(const openvdb::CoordBBox& box, const openvdb::CoordBBox& surfaceBo
     in = float(std::max({s.x(), s.y(), s.z()})) * 0.5f + 2.f;
 }
 
+/// How a description says the sign was decided.
+std::string signPhrase(MeshSign sign) {
+    switch (sign) {
+    case MeshSign::Winding:
+        return "signed by winding numbers";
+    case MeshSign::Unsigned:
+        return "unsigned distance";
+    default:
+        return "signed by flood fill";
+    }
+}
+
 /// The voxel size of a mesh conversion: options.voxelSize, or the longest side of the mesh's
 /// bounding box over options.resolution. @p who and @p name start the error messages.
 double voxelSizeFor(const TriangleMesh& mesh, const MeshOptions& options, const std::string& who,
@@ -64,8 +78,28 @@ double voxelSizeFor(const TriangleMesh& mesh, const MeshOptions& options, const 
 
 } // namespace
 
+const char* meshSignName(MeshSign sign) {
+    switch (sign) {
+    case MeshSign::Auto:
+        return "auto";
+    case MeshSign::Flood:
+        return "flood";
+    case MeshSign::Winding:
+        return "winding";
+    case MeshSign::Unsigned:
+        return "unsigned";
+    }
+    return "?";
+}
+
+MeshSign parseMeshSign(const std::string& name) {
+    for (MeshSign s : {MeshSign::Auto, MeshSign::Flood, MeshSign::Winding, MeshSign::Unsigned})
+        if (name == meshSignName(s)) return s;
+    throw InputError("unknown sign '" + name + "'; expected auto, flood, winding or unsigned");
+}
+
 openvdb::FloatGrid::Ptr meshToLevelSet(const TriangleMesh& mesh, double voxelSize,
-                                       double halfWidthVoxels) {
+                                       double halfWidthVoxels, MeshSign sign) {
     initializeOpenVdb();
     if (!(voxelSize >= 1e-5 && voxelSize <= 1e5)) {
         std::ostringstream s;
@@ -79,9 +113,13 @@ openvdb::FloatGrid::Ptr meshToLevelSet(const TriangleMesh& mesh, double voxelSiz
     const OvdbMesh m = toIndexSpace(mesh, *xform);
     openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> adapter(m.points,
                                                                                        m.triangles);
+    if (sign == MeshSign::Auto) sign = detail::autoSign(meshTopology(mesh));
+    // Flood: OpenVDB signs the band itself. The others start from its unsigned distances.
+    const int flags = sign == MeshSign::Flood ? 0 : openvdb::tools::UNSIGNED_DISTANCE_FIELD;
     auto grid = openvdb::tools::meshToVolume<openvdb::FloatGrid>(
-        adapter, *xform, float(halfWidthVoxels), float(halfWidthVoxels));
+        adapter, *xform, float(halfWidthVoxels), float(halfWidthVoxels), flags);
     grid->setGridClass(openvdb::GRID_LEVEL_SET);
+    if (sign == MeshSign::Winding) detail::signByWindingNumbers(*grid, mesh);
     return grid;
 }
 
@@ -115,21 +153,38 @@ OvdbMesh surfaceIn(const openvdb::FloatGrid& band, const TriangleMesh* mesh,
 }
 
 openvdb::FloatGrid::Ptr distancesTo(const OvdbMesh& m, const openvdb::math::Transform& xform,
-                                    float exBand, float inBand) {
+                                    float exBand, float inBand, bool isUnsigned) {
     openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> adapter(m.points,
                                                                                        m.triangles);
-    return openvdb::tools::meshToVolume<openvdb::FloatGrid>(adapter, xform, exBand, inBand);
+    return openvdb::tools::meshToVolume<openvdb::FloatGrid>(
+        adapter, xform, exBand, inBand, isUnsigned ? openvdb::tools::UNSIGNED_DISTANCE_FIELD : 0);
 }
 
 } // namespace
 
+MeshSign autoSign(const MeshTopology& topology) {
+    return topology.isClosed() ? MeshSign::Flood : MeshSign::Winding;
+}
+
 openvdb::FloatGrid::Ptr extendExact(const openvdb::FloatGrid& band, const TriangleMesh* mesh,
-                                    const openvdb::CoordBBox& box) {
+                                    MeshSign sign, const openvdb::CoordBBox& box) {
     const auto& xform = band.transform();
     const OvdbMesh m = surfaceIn(band, mesh, xform);
     float ex = 0.f, in = 0.f;
     bandsFor(box, band.evalActiveVoxelBoundingBox(), ex, in);
-    openvdb::FloatGrid::Ptr out = distancesTo(m, xform, ex, in);
+    const bool fromBand = mesh && sign != MeshSign::Flood;
+    // The mesh's own flood fill would leak through its holes: unsigned distances, signed as the
+    // band is (a winding-signed band is signed everywhere, tiles included).
+    openvdb::FloatGrid::Ptr out =
+        distancesTo(m, xform, fromBand ? std::max(ex, in) : ex, in, fromBand);
+    if (fromBand) {
+        openvdb::tree::LeafManager<openvdb::FloatTree> leaves(out->tree());
+        leaves.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
+            auto acc = band.getConstAccessor();
+            for (auto it = leaf.beginValueOn(); it; ++it)
+                if (acc.getValue(it.getCoord()) < 0.f) it.setValue(-std::abs(*it));
+        });
+    }
     if (!mesh) {
         // Keep the source's own band values: the ADF must reproduce them.
         const float bg = band.background();
@@ -148,14 +203,21 @@ ImportedField importMesh(const std::string& path, const MeshOptions& options,
     const TriangleMesh mesh = readMesh(path);
     const MeshTopology topo = meshTopology(mesh);
     const double vs = voxelSizeFor(mesh, options, "importMesh", detail::baseName(path));
-    openvdb::FloatGrid::Ptr grid = meshToLevelSet(mesh, vs, options.halfWidthVoxels);
+    const MeshSign sign = options.sign == MeshSign::Auto ? detail::autoSign(topo) : options.sign;
+    openvdb::FloatGrid::Ptr grid = meshToLevelSet(mesh, vs, options.halfWidthVoxels, sign);
     grid->setName(std::filesystem::path(path).stem().string());
     if (grid->tree().activeVoxelCount() == 0)
         throw InputError("importMesh: " + detail::baseName(path) +
                          " gave an empty level set (is the voxel size far larger than the mesh?)");
     const double load = std::chrono::duration<double>(Clock::now() - t0).count();
-    ImportedField out = detail::makeField(grid, extend, detail::baseName(path), &mesh);
+    ExtendOptions ext = extend;
+    // An unsigned distance has no surface at 0 to draw: a shell one voxel thick, unless asked.
+    if (sign == MeshSign::Unsigned && ext.isovalue == 0.0) ext.isovalue = vs;
+    ImportedField out = detail::makeField(grid, ext, detail::baseName(path), &mesh, sign);
     out.loadSeconds = load;
+    VdbProvenance provenance = VdbProvenance::readFrom(out.source);
+    provenance.sign = meshSignName(sign);
+    provenance.writeTo(out.source);
     std::error_code ec;
     out.source.file = std::filesystem::absolute(path, ec).string();
     out.mesh.isMesh = true;
@@ -164,9 +226,10 @@ ImportedField importMesh(const std::string& path, const MeshOptions& options,
     out.mesh.boundaryEdges = topo.boundaryEdges;
     out.mesh.nonManifoldEdges = topo.nonManifoldEdges;
     out.mesh.voxelSize = vs;
+    out.mesh.sign = sign;
     out.source.description = "mesh " + detail::baseName(path) + " (" +
-                             std::to_string(mesh.triangles.size()) + " triangles), " +
-                             out.source.description;
+                             std::to_string(mesh.triangles.size()) + " triangles, " +
+                             signPhrase(sign) + "), " + out.source.description;
     return out;
 }
 
@@ -178,7 +241,8 @@ MeshReport meshToLevelSet(const std::string& meshPath, const std::string& vdbPat
     const TriangleMesh mesh = readMesh(meshPath);
     const MeshTopology topo = meshTopology(mesh);
     const double vs = voxelSizeFor(mesh, options, "meshToLevelSet", detail::baseName(meshPath));
-    openvdb::FloatGrid::Ptr grid = meshToLevelSet(mesh, vs, options.halfWidthVoxels);
+    const MeshSign sign = options.sign == MeshSign::Auto ? detail::autoSign(topo) : options.sign;
+    openvdb::FloatGrid::Ptr grid = meshToLevelSet(mesh, vs, options.halfWidthVoxels, sign);
     grid->setName(std::filesystem::path(meshPath).stem().string());
     grid->setSaveFloatAsHalf(false);
     AtomicFile file(vdbPath);
@@ -197,6 +261,7 @@ MeshReport meshToLevelSet(const std::string& meshPath, const std::string& vdbPat
     r.boundaryEdges = topo.boundaryEdges;
     r.nonManifoldEdges = topo.nonManifoldEdges;
     r.voxelSize = vs;
+    r.sign = sign;
     return r;
 }
 

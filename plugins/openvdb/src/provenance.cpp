@@ -14,6 +14,7 @@ namespace {
 constexpr const char* kGrid = "grid";
 constexpr const char* kIndexToWorld = "index_to_world";
 constexpr const char* kExtension = "extension";
+constexpr const char* kSign = "sign";
 } // namespace
 
 void VdbProvenance::writeTo(SourceInfo& source) const {
@@ -22,6 +23,7 @@ void VdbProvenance::writeTo(SourceInfo& source) const {
     if (!gridName.empty()) p.set(kGrid, gridName);
     if (indexToWorld) p.setNumbers(kIndexToWorld, indexToWorld->data(), indexToWorld->size());
     if (!extension.empty()) p.set(kExtension, extension);
+    if (!sign.empty()) p.set(kSign, sign);
     source.provenance = std::move(p);
 }
 
@@ -31,6 +33,7 @@ VdbProvenance VdbProvenance::readFrom(const SourceInfo& source) {
     if (p.kind != kKind) return out;
     if (const std::string* g = p.find(kGrid)) out.gridName = *g;
     if (const std::string* e = p.find(kExtension)) out.extension = *e;
+    if (const std::string* s = p.find(kSign)) out.sign = *s;
     if (p.find(kIndexToWorld)) {
         std::array<double, 16> m{};
         bool ok = p.numbers(kIndexToWorld, m.data(), m.size());

@@ -1,4 +1,4 @@
-// adf convert: a VDB or NanoVDB level set or a closed mesh to an ADF (or a mesh to a VDB level
+// adf convert: a VDB or NanoVDB level set or a mesh to an ADF (or a mesh to a VDB level
 // set, or a VDB level set to a NanoVDB file).
 
 #include "cli.h"
@@ -78,13 +78,10 @@ Converted convertOne(const std::string& in, const std::string& out,
                << " bytes)";
     } else if (kind == Output::MeshLevelSet) {
         const vdb::MeshReport r = vdb::meshToLevelSet(in, out, options.mesh);
-        if (!r.isClosed()) {
-            std::ostringstream w;
-            w << in << " is not closed (" << r.boundaryEdges << " boundary edges, "
-              << r.nonManifoldEdges << " non-manifold edges): inside/outside signs may be wrong";
-            c.outcome.warnings.push_back(w.str());
-        }
-        detail << "(" << r.triangles << " triangles, voxel " << r.voxelSize << ")";
+        if (!r.isClosed() && r.sign == vdb::MeshSign::Flood)
+            c.outcome.warnings.push_back(vdb::openMeshFloodWarning(in, r));
+        detail << "(" << r.triangles << " triangles, voxel " << r.voxelSize << ", sign "
+               << vdb::meshSignName(r.sign) << ")";
     } else {
         c.result = vdb::convertFile(in, options, progress);
         c.outcome.warnings = c.result->warnings;
@@ -103,8 +100,9 @@ Converted convertOne(const std::string& in, const std::string& out,
 
 int runConvert(const std::vector<std::string>& args) {
     CLI::App app{"Convert a VDB level set (.vdb), a NanoVDB level set (.nvdb: float, double, Fp4, "
-                 "Fp8, Fp16 or FpN values, checksum and structure verified) or a closed mesh (.off "
-                 ".obj .stl .ply) into an ADF (OUT ending in .adf). Narrow bands are extended over "
+                 "Fp8, Fp16 or FpN values, checksum and structure verified) or a mesh (.off "
+                 ".obj .stl .ply; open ones signed by winding numbers, see --sign) into an ADF "
+                 "(OUT ending in .adf). Narrow bands are extended over "
                  "the whole domain first (--extend), so the ADF is never built from clamped "
                  "values. With a mesh and an OUT ending in .vdb, write the mesh's narrow-band "
                  "level set instead; with a .vdb and an OUT ending in .nvdb, write the level set "
@@ -151,6 +149,18 @@ int runConvert(const std::vector<std::string>& args) {
                    "fast-sweeping: voxels between far-field nodes, a power of two (1 sweeps "
                    "every voxel; 0 = automatic: at least 2, at most 128 nodes along the cube)")
         ->capture_default_str();
+    std::string sign = "auto";
+    bool unsignedField = false;
+    auto* signOpt =
+        app.add_option("--sign", sign,
+                       "meshes: how inside is told from outside: winding (generalised winding "
+                       "numbers: open meshes, holes, soups), flood (OpenVDB's flood fill: closed "
+                       "meshes only) or auto (winding unless the mesh is closed)")
+            ->capture_default_str();
+    app.add_flag("--unsigned", unsignedField,
+                 "meshes: the unsigned distance, for surfaces with no inside; drawn at a positive "
+                 "isovalue, a shell (--isovalue, default one voxel)")
+        ->excludes(signOpt);
     app.add_flag("--crack-free,!--no-crack-free", options.build.crackFree,
                  "constrain T-junctions so the distance is continuous across every face; "
                  "--no-crack-free: the paper's reconstruction, which jumps by up to the bound "
@@ -172,6 +182,13 @@ int runConvert(const std::vector<std::string>& args) {
     options.build.mode = mode == "complete" ? Mode::Complete : Mode::Superficial;
     options.gridName = grid;
     parseNanoFlags(codec, out, nano);
+    try {
+        options.mesh.sign = unsignedField ? vdb::MeshSign::Unsigned : vdb::parseMeshSign(sign);
+    } catch (const InputError& e) {
+        throw InputError(std::string("--sign: ") + e.what());
+    }
+    if ((signOpt->count() || unsignedField) && !isMeshPath(in))
+        throw InputError("--sign and --unsigned are for mesh inputs, not " + in);
     try {
         options.extend.method = vdb::parseExtendMethod(extend);
     } catch (const InputError& e) {
@@ -197,6 +214,12 @@ int runConvert(const std::vector<std::string>& args) {
         std::cout << infoJson(c.result->adf);
     } else {
         std::cout << infoText(c.result->adf);
+        const vdb::MeshReport& mesh = c.result->mesh;
+        if (mesh.isMesh)
+            std::cout << "sign         " << vdb::meshSignName(mesh.sign) << " ("
+                      << (mesh.isClosed() ? "closed mesh" : "mesh not closed") << ": "
+                      << mesh.boundaryEdges << " boundary edges, " << mesh.nonManifoldEdges
+                      << " non-manifold edges)\n";
         std::cout << "extension    " << vdb::extendMethodName(c.result->method) << " in "
                   << c.result->adf.timings.extend << " s (load " << c.result->loadSeconds
                   << " s)\n";

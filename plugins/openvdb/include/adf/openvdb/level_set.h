@@ -70,14 +70,44 @@ struct ExtendOptions {
                                ///< widens the bounds so the offset surface fits in the domain
 };
 
+/// @brief How a mesh conversion tells inside from outside.
+enum class MeshSign : std::uint8_t {
+    /// Winding when the mesh is not closed (it has boundary or non-manifold edges), Flood when it
+    /// is. Self-intersections are not looked for: name Winding for a closed mesh that overlaps
+    /// itself.
+    Auto = 0,
+    /// OpenVDB's meshToVolume: a flood fill from outside the narrow band. Right for closed meshes
+    /// of either orientation; for an open mesh the fill leaks through every hole and the field may
+    /// come out positive everywhere.
+    Flood = 1,
+    /// Generalised winding numbers (WindingNumbers, winding_number.h): inside where |w| >= 1/2,
+    /// for open meshes, meshes with holes, overlapping ones and triangle soups; the magnitudes are
+    /// OpenVDB's unsigned distances to the triangles. A hole is closed where w crosses 1/2, so the
+    /// field jumps there from -d to +d (d > 0, the distance to the hole's rim); the zero
+    /// iso-surface of the ADF caps the hole. Triangles must face one way (either way); a flipped
+    /// triangle in a consistently facing mesh is a small hole.
+    Winding = 2,
+    /// No sign: OpenVDB's unsigned distance to the triangles, for surfaces with no inside (sheets,
+    /// scans of one side). Its zero iso-surface is the mesh itself, where the distance has a kink;
+    /// draw and mesh it at a positive isovalue (a shell of that thickness around the mesh).
+    Unsigned = 3
+};
+
+/// @brief Name used on the command line, in Python and in the provenance ("auto", "flood",
+/// "winding", "unsigned").
+[[nodiscard]] const char* meshSignName(MeshSign sign);
+/// @brief Inverse of meshSignName. @throw InputError on an unknown name
+[[nodiscard]] MeshSign parseMeshSign(const std::string& name);
+
 /// @brief What a mesh import found (zero-initialised for VDB files).
 struct MeshReport {
     bool isMesh = false;
     std::uint64_t vertices = 0;
     std::uint64_t triangles = 0;
-    std::uint64_t boundaryEdges = 0;    ///< > 0: the mesh is open; signs may be wrong
+    std::uint64_t boundaryEdges = 0;    ///< > 0: the mesh is open
     std::uint64_t nonManifoldEdges = 0; ///< > 0: the mesh is not a 2-manifold
     double voxelSize = 0.0;             ///< world units
+    MeshSign sign = MeshSign::Flood;    ///< the sign used (never Auto)
     [[nodiscard]] bool isClosed() const { return boundaryEdges == 0 && nonManifoldEdges == 0; }
 };
 
@@ -97,6 +127,8 @@ struct ImportedField {
     std::uint64_t farNodes = 0;   ///< nodes of the far lattice (0: the near grid covers the cube)
     std::uint64_t fieldBytes = 0; ///< memory the field holds (near grid, far lattice, masks)
     double bandHalfWidth = 0.0;   ///< background of the source, world units
+    double isovalue = 0.0;        ///< the isovalue the domain was chosen for: ExtendOptions's,
+                                  ///< or one voxel for a mesh's unsigned distance given none
     int farSpacing = 1;           ///< fast sweeping: voxels between far-field nodes
     MeshReport mesh;
     /// The ADF's domain cube, decided once by the import (the field's domain()).
@@ -124,11 +156,13 @@ struct MeshOptions {
                                   ///< 244 keeps the domain cube (band + margin) at 256^3
     double voxelSize = 0.0;       ///< world units; > 0 overrides resolution
     double halfWidthVoxels = 3.0; ///< narrow band of the intermediate level set
+    MeshSign sign = MeshSign::Auto;
 };
 
-/// @brief Read a mesh (see readMesh), make a level set of it with OpenVDB's meshToLevelSet and
-/// extend it like importLevelSet. An open mesh is converted all the same: the returned
-/// MeshReport says so, and the caller warns.
+/// @brief Read a mesh (see readMesh), make a level set of it with OpenVDB's meshToVolume, signed
+/// as MeshOptions::sign says, and extend it like importLevelSet. The sign used is recorded in
+/// the provenance (VdbProvenance::sign) and the description. For MeshSign::Unsigned without an
+/// isovalue (ExtendOptions::isovalue 0), the isovalue is one voxel (ImportedField::isovalue).
 /// @throw as readMesh; InputError if the resolution or voxel size is out of range
 [[nodiscard]] ImportedField importMesh(const std::string& path, const MeshOptions& mesh = {},
                                        const ExtendOptions& extend = {});
@@ -240,7 +274,8 @@ struct ConvertResult {
     MeshReport mesh;
     ExtendMethod method = ExtendMethod::FastSweeping;
     double loadSeconds = 0.0;
-    std::vector<std::string> warnings; ///< one line each, for the caller to print
+    std::vector<std::string> warnings; ///< one line each, for the caller to print (an open
+                                       ///< mesh signed by flood fill)
 };
 
 /// @brief Import @p path (.vdb level set, or a mesh by extension), extend it, build and pack the
@@ -248,6 +283,9 @@ struct ConvertResult {
 /// @throw as importLevelSet / importMesh / buildAdf
 [[nodiscard]] ConvertResult convertFile(const std::string& path, const ConvertOptions& options = {},
                                         const ProgressFn& progress = {});
+
+/// @brief The warning for an open mesh (@p mesh, read from @p path) signed by flood fill.
+[[nodiscard]] std::string openMeshFloodWarning(const std::string& path, const MeshReport& mesh);
 
 /// @brief Re-import the source an ADF was built from, the way it was built (same grid, same mesh
 /// voxel size and extension method, read from @p adf.source), or @p againstPath instead if given.

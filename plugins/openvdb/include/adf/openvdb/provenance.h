@@ -10,8 +10,8 @@ namespace adf::vdb {
 
 /// @brief What the OpenVDB plugin records of a source in SourceInfo::provenance (kind
 /// "openvdb"; the core keeps it without reading it): the grid's name, OpenVDB's index-to-world
-/// matrix and how the band was extended, so that `adf export` reproduces the grid's frame and name
-/// and `adf check` rebuilds the same field.
+/// matrix, how the band was extended and how a mesh was signed, so that `adf export` reproduces the
+/// grid's frame and name and `adf check` rebuilds the same field.
 struct VdbProvenance {
     static constexpr const char* kKind = "openvdb";
 
@@ -19,6 +19,9 @@ struct VdbProvenance {
     /// Row-major 4x4, OpenVDB's convention: world = [i j k 1] * M.
     std::optional<std::array<double, 16>> indexToWorld;
     std::string extension; ///< extensionRecord() ("fast-sweeping:8", "exact"); empty = none
+    /// Meshes: meshSignName() of the sign used ("flood", "winding", "unsigned"); empty = none
+    /// (level sets, and meshes converted before the sign was recorded, which were flood filled).
+    std::string sign;
 
     /// Replaces @p source's provenance with this record.
     void writeTo(SourceInfo& source) const;

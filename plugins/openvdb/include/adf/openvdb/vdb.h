@@ -34,10 +34,13 @@ void initializeOpenVdb();
                                          const ExtendOptions& extend = {},
                                          const std::string& where = {});
 
-/// @brief Narrow-band level set of a triangle mesh (openvdb::tools::meshToLevelSet).
+/// @brief Narrow-band level set of a triangle mesh (openvdb::tools::meshToVolume), signed as
+/// @p sign says (MeshSign; Auto is decided by meshTopology). Winding and Unsigned bands hold the
+/// sign of every value, tiles included: a signed flood fill would undo it.
 /// @throw InputError if @p voxelSize is not in [1e-5, 1e5] or the mesh has no triangles
 [[nodiscard]] openvdb::FloatGrid::Ptr meshToLevelSet(const TriangleMesh& mesh, double voxelSize,
-                                                     double halfWidthVoxels = 3.0);
+                                                     double halfWidthVoxels = 3.0,
+                                                     MeshSign sign = MeshSign::Flood);
 
 /// @brief Sample @p adf into a narrow-band level set (see exportLevelSet).
 [[nodiscard]] openvdb::FloatGrid::Ptr toLevelSet(const Adf& adf, const ExportOptions& options = {},
