@@ -127,7 +127,10 @@ def main() -> None:
             "Every CGAL mesh with boundary edges (found by `adf convert`'s topology, not by name), "
             "converted with `--resolution R` and the automatic sign (generalised winding numbers "
             "for a mesh that is not closed) and with `--sign flood`. Time: the whole `adf "
-            "convert`. Renders: `adf render` finds the zero iso-surface.",
+            "convert`. Renders: `adf render` finds the zero iso-surface, which is not to say that "
+            "the inside is right: a flood fill that leaks often leaves some negative region, and a "
+            "sheet lying on voxel centres touches zero under any sign (tests/openvdb/"
+            "test_mesh_sign.cpp compares the signs with the closed mesh's instead).",
             "",
             summary,
             "",

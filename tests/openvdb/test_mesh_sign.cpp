@@ -157,8 +157,9 @@ TEST(MeshSign, PunchedMeshAgreesWithClosedAwayFromTheHole) {
 TEST(MeshSign, TriangleSoupAgreesWithClosedMesh) {
     const TriangleMesh closed = readMesh(kMeshes + "/" + kClosed);
     const double vs = longestSide(closed) / kResolution;
-    // The triangles shuffled, each with its own three points, one in ten duplicated, and 20 of
-    // them with a flipped duplicate as well (which cancels them: a hole of one triangle each).
+    // The triangles shuffled, each with its own three points, one in ten duplicated, 20 of them
+    // with a flipped duplicate as well (which cancels them: a hole of one triangle each) and 20
+    // others flipped (a triangle counted negatively).
     std::mt19937 rng(17);
     std::vector<std::uint32_t> order(closed.triangles.size());
     std::iota(order.begin(), order.end(), 0u);
@@ -172,13 +173,15 @@ TEST(MeshSign, TriangleSoupAgreesWithClosedMesh) {
         soup.triangles.push_back(flip ? std::array<std::uint32_t, 3>{base, base + 2, base + 1}
                                       : std::array<std::uint32_t, 3>{base, base + 1, base + 2});
     };
+    const std::size_t every = order.size() / 50;
     for (std::size_t i = 0; i < order.size(); ++i) {
-        add(order[i], false);
+        const bool flip = i % every == 7 && flipped.size() < 40;
+        add(order[i], flip && flipped.size() % 2 == 1); // every other one flipped alone
         if (i % 10 == 3) add(order[i], false);
-        if (i % (order.size() / 25) == 5 && flipped.size() < 20)
-            add(order[i], true), flipped.push_back(order[i]);
+        if (flip && flipped.size() % 2 == 0) add(order[i], true); // the others cancelled
+        if (flip) flipped.push_back(order[i]);
     }
-    ASSERT_EQ(flipped.size(), 20u);
+    ASSERT_EQ(flipped.size(), 40u);
     ASSERT_FALSE(meshTopology(soup).isClosed());
 
     const auto reference = closedReference(closed, vs);
@@ -188,6 +191,8 @@ TEST(MeshSign, TriangleSoupAgreesWithClosedMesh) {
     const Agreement a = signAgreement(*winding, *reference, damage, 3.0);
     EXPECT_GT(a.counted, 500000u);
     EXPECT_GE(a.fraction(), 0.999) << a.agreeing << " of " << a.counted;
+    std::printf("[ figures  ] %s as a soup: signs agree at %.4f %% of %llu voxels\n", kClosed,
+                100.0 * a.fraction(), (unsigned long long)a.counted);
 }
 
 TEST(MeshSign, OpenCgalMeshesGetAZeroCrossing) {

@@ -5,9 +5,10 @@
 // Where w is evaluated. A flood fill of regions of constant sign (the band split by the surface)
 // would need one w per region, but the regions of an open mesh leak through its holes and one
 // region can hold both signs, so no such shortcut is correct there. Instead:
-//  - every active voxel of the band gets the sign of its own w: these are the values the ADF is
-//    built from near the surface, and where w crosses 1/2 (a hole's cap) the crossing lands to the
-//    voxel;
+//  - every active voxel of the band within one voxel of the mesh gets the sign of its own w (the
+//    voxels on either side of the mesh, where the sign flips), and the others the sign of a face
+//    neighbour already signed, which cannot lie across the mesh (signBand); where w crosses 1/2 (a
+//    hole's cap) the crossing lands within the band's voxels;
 //  - the inactive voxels of the band's leaves take the sign of their leaf's active voxels
 //    (OpenVDB's leaf-local scanline fill);
 //  - everything beyond the leaves (the tiles, which the far field's signs are read from) is signed
