@@ -145,6 +145,12 @@ TEST(MeshSign, PunchedMeshAgreesWithClosedAwayFromTheHole) {
     const Agreement a = signAgreement(*winding, *reference, {ballAround(closed, hole)}, 3.0);
     EXPECT_GT(a.counted, 500000u);
     EXPECT_GE(a.fraction(), 0.999) << a.agreeing << " of " << a.counted;
+    // Facing inwards throughout, the punched mesh has the same inside (|w| is used).
+    TriangleMesh inwards = punched;
+    for (auto& t : inwards.triangles) std::swap(t[1], t[2]);
+    const auto flipped = vdb::meshToLevelSet(inwards, vs, 3.0, vdb::MeshSign::Winding);
+    EXPECT_GE(signAgreement(*flipped, *reference, {ballAround(closed, hole)}, 3.0).fraction(),
+              0.999);
     auto flood = vdb::meshToLevelSet(punched, vs, 3.0, vdb::MeshSign::Flood);
     openvdb::tools::signedFloodFill(flood->tree());
     std::printf("[ figures  ] punched %s at %g voxels: signs agree at %.4f %% of %llu voxels with "

@@ -20,18 +20,41 @@ namespace adf {
 
 namespace {
 
-constexpr double kFourPi = 4.0 * 3.14159265358979323846;
-constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kFourPi = 4.0 * kPi;
+constexpr double kTwoPi = 2.0 * kPi;
 constexpr std::uint32_t kLeafTriangles = 8;
 
-/// Signed solid angle of triangle (a, b, c) seen from the origin, positive when the origin is
-/// behind it (the triangle counter-clockwise seen from the side it faces).
-double solidAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
+/// The two arguments of van Oosterom & Strackee's formula for the signed solid angle of triangle
+/// (a, b, c) seen from the origin, 2 atan2(y, x): positive when the origin is behind the triangle
+/// (counter-clockwise seen from the side it faces).
+struct SolidAngleArgs {
+    double y, x;
+};
+SolidAngleArgs solidAngleArgs(const Vec3& a, const Vec3& b, const Vec3& c) {
     const double la = glm::length(a), lb = glm::length(b), lc = glm::length(c);
-    const double det = glm::dot(a, glm::cross(b, c));
-    const double den =
-        la * lb * lc + glm::dot(a, b) * lc + glm::dot(b, c) * la + glm::dot(c, a) * lb;
-    return 2.0 * std::atan2(det, den);
+    const double y = glm::dot(a, glm::cross(b, c));
+    // A degenerate triangle, or the origin in the triangle's plane: no solid angle. (atan2 of a
+    // zero y and a negative x is +-pi by the sign of the zero, which the rounding decides.)
+    if (y == 0.0) return {0.0, 1.0};
+    return {y, la * lb * lc + glm::dot(a, b) * lc + glm::dot(b, c) * la + glm::dot(c, a) * lb};
+}
+
+/// atan2 within 1.7e-6 of std::atan2 and cheaper: the octant reduced to atan on [0, 1], a
+/// degree-11 odd minimax polynomial there. The hierarchy sums hundreds of exact terms near a
+/// surface of large triangles; at 1.7e-6 each their error stays below 1e-4 of w, far within the
+/// tolerance. exactWindingNumber, the reference, keeps std::atan2.
+double fastAtan2(double y, double x) {
+    const double ax = std::abs(x), ay = std::abs(y);
+    const double hi = std::max(ax, ay), lo = std::min(ax, ay);
+    if (!(hi > 0.0)) return 0.0;
+    const double a = lo / hi, s = a * a;
+    double r = a * (0.99997726 +
+                    s * (-0.33262347 +
+                         s * (0.19354346 + s * (-0.11643287 + s * (0.05265332 - s * 0.01172120)))));
+    if (ay > ax) r = 0.5 * kPi - r;
+    if (x < 0.0) r = kPi - r;
+    return y < 0.0 ? -r : r;
 }
 
 double boxDistance(const Box& a, const Box& b) {
@@ -55,8 +78,11 @@ void checkTriangles(const TriangleMesh& mesh, const char* who) {
 double exactWindingNumber(const TriangleMesh& mesh, const Vec3& p) {
     checkTriangles(mesh, "exactWindingNumber");
     double sum = 0.0;
-    for (const auto& t : mesh.triangles)
-        sum += solidAngle(mesh.points[t[0]] - p, mesh.points[t[1]] - p, mesh.points[t[2]] - p);
+    for (const auto& t : mesh.triangles) {
+        const SolidAngleArgs s =
+            solidAngleArgs(mesh.points[t[0]] - p, mesh.points[t[1]] - p, mesh.points[t[2]] - p);
+        sum += 2.0 * std::atan2(s.y, s.x);
+    }
     return sum / kFourPi;
 }
 
@@ -179,7 +205,9 @@ double WindingNumbers::at(const Vec3& p) const {
             double exact = 0.0;
             for (std::uint32_t t = node.first; t < node.first + node.count; ++t) {
                 const auto& tri = mTriangles[t];
-                exact += solidAngle(mPoints[tri[0]] - p, mPoints[tri[1]] - p, mPoints[tri[2]] - p);
+                const SolidAngleArgs s =
+                    solidAngleArgs(mPoints[tri[0]] - p, mPoints[tri[1]] - p, mPoints[tri[2]] - p);
+                exact += 2.0 * fastAtan2(s.y, s.x);
             }
             sum += exact;
             continue;
