@@ -129,7 +129,7 @@ def main() -> None:
             "for a mesh that is not closed) and with `--sign flood`. Time: the whole `adf "
             "convert`. Renders: `adf render` finds the zero iso-surface, which is not to say that "
             "the inside is right: a flood fill that leaks often leaves some negative region, and a "
-            "sheet lying on voxel centres touches zero under any sign (tests/openvdb/"
+            "sheet lying on voxel centres can touch zero (tests/openvdb/"
             "test_mesh_sign.cpp compares the signs with the closed mesh's instead).",
             "",
             summary,
