@@ -51,15 +51,15 @@
 #include <tbb/global_control.h>
 
 #ifdef ADF_BENCH_HAVE_TRACE
-#include <render/camera.h>
-#include <render/cpu_tracer.h>
-#include <render/trace_setup.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/cpu_tracer.h>
+#include <adf/trace/trace_setup.h>
 #endif
 #ifdef ADF_BENCH_HAVE_GL
 #include "gl_peers.h"
 
-#include <render/gl_context.h>
-#include <render/gl_renderer.h>
+#include <adf/gl/gl_context.h>
+#include <adf/gl/gl_renderer.h>
 #endif
 
 #include <cstdio>

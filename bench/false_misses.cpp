@@ -12,10 +12,10 @@
 
 #include <adf/adf.h>
 #include <adf/openvdb/level_set.h>
-#include <render/camera.h>
-#include <render/cpu_tracer.h>
-#include <render/reference_trace.h>
-#include <render/trace_setup.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/cpu_tracer.h>
+#include <adf/trace/reference_trace.h>
+#include <adf/trace/trace_setup.h>
 
 #include <chrono>
 #include <cmath>

@@ -11,10 +11,10 @@
 #include <algorithm>
 
 #include <adf/core/error.h>
-#include <render/gl_context.h>
-#include <render/gl_renderer.h>
-#include <render/program_cache.h>
-#include <render/shader_sources.h>
+#include <adf/gl/gl_context.h>
+#include <adf/gl/gl_renderer.h>
+#include <adf/gl/program_cache.h>
+#include <adf/gl/shader_sources.h>
 
 #include <fstream>
 #include <limits>

@@ -14,8 +14,8 @@
 
 #include <adf/core/error.h>
 #include <adf/core/types.h>
-#include <render/image.h>
-#include <render/trace_setup.h>
+#include <adf/trace/image.h>
+#include <adf/trace/trace_setup.h>
 
 #include <epoxy/gl.h>
 

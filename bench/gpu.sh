@@ -16,7 +16,7 @@
 #          adf_bench_vdb is missing there), --meshes "a b", --res "256 512",
 #          --sizes "512x512 1920x1080", --frames N, --warmup N, --views "front iso".
 # The OpenGL context: the first hardware EGL device (the NVIDIA driver's on a GPU machine), else
-# Mesa's llvmpipe; ADF_EGL_DEVICE=surfaceless or =<index> picks one (src/render/gl_context.h).
+# Mesa's llvmpipe; ADF_EGL_DEVICE=surfaceless or =<index> picks one (src/render/gl/include/adf/gl/gl_context.h).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 out=$root/docs/bench/gpu

@@ -672,7 +672,7 @@ def kept_sections(path, titles):
 def gpu_section(table):
     """How to measure GL frame rates on a GPU machine, and bench/gpu.sh's last table if any."""
     md = ["## 7. GL frame rates on a GPU (bench/gpu.sh)\n",
-          "On a machine with a GPU (NVIDIA: its EGL device; `src/render/gl_context.h` prefers a "
+          "On a machine with a GPU (NVIDIA: its EGL device; `src/render/gl/include/adf/gl/gl_context.h` prefers a "
           "hardware EGL device to Mesa's llvmpipe, `ADF_EGL_DEVICE=<index>` or `=surfaceless` "
           "picks one), run\n",
           "    bench/gpu.sh                # builds build/ first if adf_bench_vdb is missing\n",

@@ -20,11 +20,11 @@
 #include <tbb/global_control.h>
 
 #ifdef ADF_BENCH_HAVE_TRACE
-#include <render/camera.h>
-#include <render/cpu_tracer.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/cpu_tracer.h>
 #endif
 #ifdef ADF_BENCH_HAVE_GL
-#include <render/gl_renderer.h>
+#include <adf/gl/gl_renderer.h>
 #endif
 
 #include <cstdio>

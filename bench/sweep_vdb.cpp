@@ -11,7 +11,7 @@
 #include "sweep.h"
 
 #ifdef ADF_BENCH_HAVE_GL
-#include <render/gl_context.h>
+#include <adf/gl/gl_context.h>
 #endif
 
 #include <cstdio>

@@ -1,6 +1,6 @@
-# Script mode (cmake -P): assemble one program the way src/render/program.cpp does and check it
-# with glslangValidator. A GLSL error fails the build, with the file names put back in place of
-# the source-string numbers.
+# Script mode (cmake -P): assemble one program the way src/render/gl/src/shader_sources.cpp does
+# and check it with glslangValidator. A GLSL error fails the build, with the file names put back in
+# place of the source-string numbers.
 #   -DVALIDATOR=<glslangValidator> -DSTAGE=frag|vert -DDEFINES=<A;B;...> -DOUTPUT=<assembled file>
 #   -DFILES=<a;b;...> (absolute paths, in order) -DNAMES=<a;b;...> -DSTAMP=<file touched on success>
 set(src "#version 450 core\n#extension GL_ARB_gpu_shader_int64 : enable\n")

@@ -1,6 +1,6 @@
 // shaders/raycast.comp: the ray caster as a compute program, one invocation per pixel in 8x8
-// tiles, colour only, to measure against the fragment program (raycast.frag). The sphere tracing
-// is the same code (raycast_trace.glsl).
+// tiles, colour only, to measure against the fragment program (raycast.frag). The walk and the
+// shading are the same code (raycast_trace.glsl).
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(rgba8, binding = 0) uniform writeonly image2D uColorImage;

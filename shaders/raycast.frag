@@ -1,5 +1,5 @@
 // shaders/raycast.frag: the ray caster as a fragment program over a full-screen triangle (the
-// paper's way); raycast_trace.glsl does the sphere tracing.
+// paper's way); raycast_trace.glsl walks the ray and shades the pixel.
 
 layout(location = 0) out vec4 outColor;
 #if defined(ADF_EFFECT_AOVS)

@@ -3,14 +3,14 @@
 // raycast.comp: a compute invocation): the ray enters the isovalue's sublevel box (uBoxMin,
 // uBoxMax; outside it every cell is certified empty) and walks it cell by cell; each cell search
 // resumes from the last cell (the paper's coherence), a cell under an empty ancestor leaves the
-// ancestor's cube in one step (its slot's empty-space entry), and any other cell is decided by ray_cell.h
-// (whose opening comment proves the steps safe): left in one step when its corners or Lipschitz
-// bound certify it empty, else the first root of its cubic along the ray is the hit.
+// ancestor's cube in one step (its slot's empty-space entry), and any other cell is decided by
+// ray_cell.h (whose opening comment proves the steps safe): left in one step when its corners or
+// Lipschitz bound certify it empty, else the first root of its cubic along the ray is the hit.
 // Hits lie on the reconstruction's zero set (minus the isovalue); a ray that leaves the cube or
-// spends the iteration cap (cells visited) is discarded. src/render/cpu_tracer.cpp is the same
-// walk on the CPU with the same per-cell arithmetic. Morph frames (two octrees) sphere-trace the
-// interpolated distance instead, with the hit bisected onto its zero set (paper section 5; see
-// cpu_tracer.cpp's traceMorph).
+// spends the iteration cap (cells visited) is discarded. The CPU tracer
+// (src/render/trace/src/cpu_tracer.cpp) walks the same cells with the same per-cell arithmetic.
+// Morph frames (two octrees) sphere-trace the interpolated distance instead, with the hit bisected
+// onto its zero set (paper section 5; see cpu_tracer.cpp's traceMorph).
 //
 // The camera uniforms and the ray-box test are common_ray.glsl's.
 //
@@ -136,7 +136,7 @@ vec3 adf_volumeNormal(int v, AdfLocated c, float size) {
 #endif
 
 #if !defined(ADF_EFFECT_MORPH)
-/// The walk's empty-space entry (src/render/empty_space.h) of a slot whose flags the search read
+/// The walk's empty-space entry (<adf/trace/empty_space.h>) of a slot whose flags the search read
 /// (GpuAdf::setEmptyLevels put it in bits 8-23, layout.h's ADF_GPU_EMPTY_SHIFT): bits 0-7 the
 /// coarsest level whose ancestor cube is certified empty, or ADF_NO_SKIP; bit 8 + o: child o's
 /// corners all exceed the isovalue. Nothing to skip for the root, which has no slot.

@@ -11,9 +11,9 @@
 #endif
 
 #ifdef ADF_EXAMPLE_HAVE_TRACE
-#include <render/camera.h>
-#include <render/cpu_tracer.h>
-#include <render/image.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/cpu_tracer.h>
+#include <adf/trace/image.h>
 #endif
 
 #include <algorithm>

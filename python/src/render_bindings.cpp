@@ -13,13 +13,13 @@
 
 #include <adf/core/error.h>
 
-#include <render/camera.h>
-#include <render/cpu_tracer.h>
-#include <render/image.h>
-#include <render/render_settings.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/cpu_tracer.h>
+#include <adf/trace/image.h>
+#include <adf/trace/render_settings.h>
 #ifdef ADF_PY_HAVE_GL
-#include <render/gl_context.h>
-#include <render/gl_renderer.h>
+#include <adf/gl/gl_context.h>
+#include <adf/gl/gl_renderer.h>
 #endif
 
 #include <glm/common.hpp>

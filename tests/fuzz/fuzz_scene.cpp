@@ -3,7 +3,7 @@
 
 #include <adf/core/error.h>
 #include <adf/core/types.h>
-#include <render/scene.h>
+#include <adf/trace/scene.h>
 
 #include <cstddef>
 #include <cstdint>

@@ -5,7 +5,7 @@
 #include <adf/core/error.h>
 #include <adf/mesh/mesh_io.h>
 #include <adf/openvdb/level_set.h>
-#include <render/scene.h>
+#include <adf/trace/scene.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -4,8 +4,8 @@
 #include "render/render_test_util.h"
 
 #include <adf/openexr/exr_image.h>
-#include <render/camera.h>
-#include <render/cpu_tracer.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/cpu_tracer.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -9,10 +9,10 @@
 #include <adf/adf.h>
 #include <adf/openvdb/check.h>
 #include <adf/openvdb/vdb.h>
-#include <render/camera.h>
-#include <render/cpu_tracer.h>
-#include <render/reference_trace.h>
-#include <render/trace_setup.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/cpu_tracer.h>
+#include <adf/trace/reference_trace.h>
+#include <adf/trace/trace_setup.h>
 
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetPlatonic.h>

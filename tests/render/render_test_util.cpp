@@ -1,6 +1,6 @@
 #include "render_test_util.h"
 
-#include <render/trace_setup.h>
+#include <adf/trace/trace_setup.h>
 
 #include <gtest/gtest.h>
 

@@ -4,8 +4,8 @@
 // analytic shapes, image comparison and golden images.
 
 #include <adf/adf.h>
-#include <render/cpu_tracer.h>
-#include <render/image.h>
+#include <adf/trace/cpu_tracer.h>
+#include <adf/trace/image.h>
 
 #include <glm/geometric.hpp>
 

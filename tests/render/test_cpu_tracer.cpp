@@ -4,11 +4,11 @@
 
 #include "render_test_util.h"
 
-#include <render/camera.h>
-#include <render/cpu_tracer.h>
-#include <render/render_settings.h>
-#include <render/scene.h>
-#include <render/trace_setup.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/cpu_tracer.h>
+#include <adf/trace/render_settings.h>
+#include <adf/trace/scene.h>
+#include <adf/trace/trace_setup.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

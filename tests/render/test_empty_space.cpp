@@ -1,13 +1,14 @@
-// Empty-space skipping of the cell walk (src/render/empty_space.h): what it skips holds no point
-// of the reconstruction at or below the value, checked at many points against adf::Query (the
-// reconstruction the walk draws), and skipping changes no hit while visiting fewer cells.
+// Empty-space skipping of the cell walk (src/render/trace/include/adf/trace/empty_space.h): what it
+// skips holds no point of the reconstruction at or below the value, checked at many points against
+// adf::Query (the reconstruction the walk draws), and skipping changes no hit while visiting fewer
+// cells.
 
 #include "render_test_util.h"
 
-#include <render/camera.h>
-#include <render/cpu_tracer.h>
-#include <render/empty_space.h>
-#include <render/trace_setup.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/cpu_tracer.h>
+#include <adf/trace/empty_space.h>
+#include <adf/trace/trace_setup.h>
 
 #include <adf/gpu/ray_cell.h>
 

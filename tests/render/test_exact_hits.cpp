@@ -6,10 +6,10 @@
 #include "render_test_util.h"
 
 #include <adf/detail/trilinear.h>
-#include <render/camera.h>
-#include <render/cpu_tracer.h>
-#include <render/reference_trace.h>
-#include <render/trace_setup.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/cpu_tracer.h>
+#include <adf/trace/reference_trace.h>
+#include <adf/trace/trace_setup.h>
 
 #include <adf/gpu/ray_cell.h>
 

@@ -4,12 +4,12 @@
 
 #include "render_test_util.h"
 
-#include <render/camera.h>
-#include <render/cpu_tracer.h>
-#include <render/gl_context.h>
-#include <render/gl_renderer.h>
-#include <render/program_cache.h>
-#include <render/shader_sources.h>
+#include <adf/gl/gl_context.h>
+#include <adf/gl/gl_renderer.h>
+#include <adf/gl/program_cache.h>
+#include <adf/gl/shader_sources.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/cpu_tracer.h>
 
 #include <adf/gpu/layout.h>
 

@@ -3,9 +3,9 @@
 
 #include "render_test_util.h"
 
-#include <render/camera.h>
-#include <render/gl_context.h>
-#include <render/gl_renderer.h>
+#include <adf/gl/gl_context.h>
+#include <adf/gl/gl_renderer.h>
+#include <adf/trace/camera.h>
 
 #include <gtest/gtest.h>
 

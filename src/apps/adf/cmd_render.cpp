@@ -5,14 +5,14 @@
 #include "frames.h"
 
 #include <adf/adf.h>
-#include <render/camera.h>
-#include <render/cpu_tracer.h>
-#include <render/image.h>
-#include <render/render_settings.h>
-#include <render/scene.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/cpu_tracer.h>
+#include <adf/trace/image.h>
+#include <adf/trace/render_settings.h>
+#include <adf/trace/scene.h>
 #ifdef ADF_HAVE_GL
-#include <render/gl_context.h>
-#include <render/gl_renderer.h>
+#include <adf/gl/gl_context.h>
+#include <adf/gl/gl_renderer.h>
 #endif
 #ifdef ADF_HAVE_OPENEXR
 #include <adf/openexr/exr_image.h>

@@ -8,11 +8,11 @@
 #include "orbit_camera.h"
 
 #include <adf/adf.h>
-#include <render/camera.h>
-#include <render/gl_context.h>
-#include <render/gl_renderer.h>
-#include <render/image.h>
-#include <render/scene.h>
+#include <adf/gl/gl_context.h>
+#include <adf/gl/gl_renderer.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/image.h>
+#include <adf/trace/scene.h>
 
 #include <CLI/CLI.hpp>
 #define GLFW_INCLUDE_NONE

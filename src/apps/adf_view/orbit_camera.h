@@ -1,6 +1,6 @@
 #pragma once
 
-#include <render/camera.h>
+#include <adf/trace/camera.h>
 
 namespace adf::view {
 

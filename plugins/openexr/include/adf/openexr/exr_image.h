@@ -1,6 +1,6 @@
 #pragma once
 
-#include <render/image.h>
+#include <adf/trace/image.h>
 
 #include <string>
 #include <vector>

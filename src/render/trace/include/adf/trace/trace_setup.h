@@ -1,8 +1,8 @@
 #pragma once
 
-#include "camera.h"
-#include "empty_space.h"
-#include "render_settings.h"
+#include <adf/trace/camera.h>
+#include <adf/trace/empty_space.h>
+#include <adf/trace/render_settings.h>
 
 #include <adf/pack/packed_adf.h>
 

@@ -1,7 +1,7 @@
 #pragma once
 
-#include "render_settings.h"
-#include "shader_sources.h"
+#include <adf/gl/shader_sources.h>
+#include <adf/trace/render_settings.h>
 
 #include <epoxy/gl.h>
 

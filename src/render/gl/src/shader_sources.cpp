@@ -2,7 +2,7 @@
 // "#line 1 N" + a file for each part (PLATFORM.md: #version must come first, #line keeps compiler
 // messages pointing at the right file and line).
 
-#include "shader_sources.h"
+#include <adf/gl/shader_sources.h>
 
 #include <adf/core/error.h>
 

@@ -12,7 +12,7 @@
 // set; see traceMorph. The shading is shared with the shader through
 // shaders/include/adf/gpu/shading.h.
 
-#include "cpu_tracer.h"
+#include <adf/trace/cpu_tracer.h>
 
 #include <adf/detail/trilinear.h>
 #include <adf/query/query.h>

@@ -1,6 +1,6 @@
 // Cameras for the ray caster: parsing, validation and presets fitted to the ADF's surface.
 
-#include "camera.h"
+#include <adf/trace/camera.h>
 
 #include <adf/core/error.h>
 

@@ -5,7 +5,7 @@
 // EXT form of eglGetPlatformDisplay is used because epoxy aborts on the EGL 1.5 one before a
 // display exists.
 
-#include "gl_context.h"
+#include <adf/gl/gl_context.h>
 
 #include <adf/core/error.h>
 

@@ -1,7 +1,7 @@
 #pragma once
 
-#include "cpu_tracer.h"
-#include "trace_setup.h"
+#include <adf/trace/cpu_tracer.h>
+#include <adf/trace/trace_setup.h>
 
 #include <adf/pack/packed_adf.h>
 

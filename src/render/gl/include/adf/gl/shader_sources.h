@@ -1,6 +1,6 @@
 #pragma once
 
-#include "render_settings.h"
+#include <adf/trace/render_settings.h>
 
 #include <string>
 #include <vector>
@@ -15,7 +15,7 @@ struct EmbeddedShader {
 };
 /// Every embedded file (generated source).
 const std::vector<EmbeddedShader>& embeddedShaders();
-/// The parts of one program, in order, as src/render/CMakeLists.txt lists them.
+/// The parts of one program, in order, as src/render/gl/CMakeLists.txt lists them.
 struct ProgramParts {
     const char* program; ///< "raycast.vert", "raycast.frag", "raycast.comp"
     std::vector<std::string> parts;
@@ -52,7 +52,7 @@ struct ShaderPart {
 [[nodiscard]] ShaderSource assembleShaderParts(const std::vector<ShaderPart>& parts,
                                                const std::string& defines = {});
 
-/// @brief The files of a program's stage, in order (src/render/CMakeLists.txt lists them).
+/// @brief The files of a program's stage, in order (src/render/gl/CMakeLists.txt lists them).
 /// @throw GpuError if this build has no program of that name
 [[nodiscard]] const std::vector<std::string>& shaderProgramParts(const std::string& program);
 /// @brief The files of the ray caster's stages, in order.

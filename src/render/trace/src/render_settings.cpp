@@ -1,7 +1,7 @@
 // Effect sets of the ray caster: the #define lines that select, at compile time, the code a scene
 // uses (MISSION.md, "simulate only the effects a scene calls for").
 
-#include "render_settings.h"
+#include <adf/trace/render_settings.h>
 
 #include <adf/core/error.h>
 

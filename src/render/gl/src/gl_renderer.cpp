@@ -1,10 +1,11 @@
 // The OpenGL ray caster (Bastos & Celes 2008, section 4): per frame, the CPU prepares the rays in
 // the ADF's unit cube (trace_setup.cpp), picks the program of the frame's effect set and draws
-// one full-screen triangle; shaders/raycast.frag does the sphere tracing.
+// one full-screen triangle, whose fragments walk their rays (shaders/raycast_trace.glsl, called by
+// shaders/raycast.frag).
 
-#include "gl_renderer.h"
+#include <adf/gl/gl_renderer.h>
 
-#include "gl_context.h"
+#include <adf/gl/gl_context.h>
 
 #include <adf/core/error.h>
 

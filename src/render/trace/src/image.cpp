@@ -1,7 +1,7 @@
 // Rendered frames and their PNG form (stb_image / stb_image_write from Debian's libstb). Every
 // file is written through writeFileAtomic, so an interrupted render never leaves half an image.
 
-#include "image.h"
+#include <adf/trace/image.h>
 
 #include <adf/core/error.h>
 #include <adf/io/adf_file.h>

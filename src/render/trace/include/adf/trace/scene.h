@@ -1,7 +1,7 @@
 #pragma once
 
-#include "camera.h"
-#include "render_settings.h"
+#include <adf/trace/camera.h>
+#include <adf/trace/render_settings.h>
 
 #include <optional>
 #include <string>

@@ -3,7 +3,7 @@
 // than the error bound, section 4.1), the step scale of superficial ADFs (section 4.2) and the
 // effect set compiled for the frame.
 
-#include "trace_setup.h"
+#include <adf/trace/trace_setup.h>
 
 #include <adf/core/error.h>
 

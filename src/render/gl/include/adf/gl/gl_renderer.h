@@ -1,11 +1,11 @@
 #pragma once
 
-#include "camera.h"
-#include "gpu_adf.h"
-#include "image.h"
-#include "program_cache.h"
-#include "render_settings.h"
-#include "trace_setup.h"
+#include <adf/gl/gpu_adf.h>
+#include <adf/gl/program_cache.h>
+#include <adf/trace/camera.h>
+#include <adf/trace/image.h>
+#include <adf/trace/render_settings.h>
+#include <adf/trace/trace_setup.h>
 
 #include <adf/pack/packed_adf.h>
 

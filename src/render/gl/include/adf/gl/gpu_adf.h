@@ -1,6 +1,6 @@
 #pragma once
 
-#include "render_settings.h"
+#include <adf/trace/render_settings.h>
 
 #include <adf/pack/packed_adf.h>
 

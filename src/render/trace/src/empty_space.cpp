@@ -1,7 +1,7 @@
 // Empty-space skipping for the cell walk: the sublevel boxes of the reconstruction and the
 // smallest voxel below each slot of the cell table (see empty_space.h for why both are exact).
 
-#include "empty_space.h"
+#include <adf/trace/empty_space.h>
 
 #include <adf/gpu/ray_cell.h>
 

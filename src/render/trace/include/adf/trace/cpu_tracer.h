@@ -1,9 +1,9 @@
 #pragma once
 
-#include "camera.h"
-#include "image.h"
-#include "render_settings.h"
-#include "trace_setup.h"
+#include <adf/trace/camera.h>
+#include <adf/trace/image.h>
+#include <adf/trace/render_settings.h>
+#include <adf/trace/trace_setup.h>
 
 #include <adf/pack/packed_adf.h>
 

@@ -2,7 +2,7 @@
 // volumes, camera and effects; everything it does not name stays off, so its program has no code
 // for it. Read with nlohmann::json; every mistake is reported with the key that holds it.
 
-#include "scene.h"
+#include <adf/trace/scene.h>
 
 #include <adf/core/error.h>
 

@@ -1,6 +1,6 @@
 // Ray-caster programs per effect set: a scene compiles only the effects it uses, each set once.
 
-#include "program_cache.h"
+#include <adf/gl/program_cache.h>
 
 #include <adf/core/error.h>
 

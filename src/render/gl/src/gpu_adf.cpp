@@ -2,9 +2,9 @@
 // the core, nothing re-laid out, so the shader reads what adf::Query reads; only bits 8-23 of the
 // cell table's flags hold the walk's empty-space entries on the GPU (setEmptyLevels).
 
-#include "gpu_adf.h"
+#include <adf/gl/gpu_adf.h>
 
-#include "gl_context.h"
+#include <adf/gl/gl_context.h>
 
 #include <adf/core/error.h>
 #include <adf/gpu/ray_cell.h>
