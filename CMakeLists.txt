@@ -51,6 +51,12 @@ foreach(part plugins/openvdb plugins/openexr plugins/tetgen src/render src/apps 
     endif()
 endforeach()
 
+# The ray casters' brute-force reference: the oracle of the tests and of bench/false_misses.cpp,
+# test support that is not installed.
+if((ADF_BUILD_TESTS OR ADF_BUILD_BENCHMARKS) AND TARGET adf_trace)
+    add_subdirectory(tests/reference)
+endif()
+
 if(ADF_BUILD_TESTS)
     enable_testing()
     find_package(GTest CONFIG REQUIRED)

@@ -20,7 +20,8 @@ target_link_libraries(adf_growth PRIVATE adf::openvdb OpenVDB::openvdb adf_warni
 # The false-miss count of the cell walk against its brute-force reference.
 if(TARGET adf::trace)
     add_executable(adf_false_misses false_misses.cpp)
-    target_link_libraries(adf_false_misses PRIVATE adf::openvdb adf::trace adf_warnings)
+    target_link_libraries(adf_false_misses PRIVATE adf::openvdb adf::trace adf_reference_trace
+        adf_warnings)
 endif()
 
 foreach(name adf_bench_vdb adf_sweep_vdb)

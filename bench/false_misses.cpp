@@ -1,20 +1,21 @@
 // The false-miss count of the cell walk (certified stepping) on the bench meshes: every
 // pixel ray of several views, grazing ones included, traced by the CPU tracer (the float fast
-// path, the GL ray caster's arithmetic) and by its brute-force reference (render::referenceHit:
-// small steps, a fresh cell search at every step, exact per-cell roots in double), counted as
-// render::countFalseMisses does. The issue asks for 0 on >= 10^6 rays; tests/openvdb runs the same
-// count on 2 * 10^5 rays at a small resolution.
+// path, the GL ray caster's arithmetic) and by its brute-force reference (render::referenceHit,
+// tests/reference: small steps, a fresh cell search at every step, exact per-cell roots in
+// double), counted as render::countFalseMisses does. The walk promises 0, here on >= 10^6 rays;
+// tests/openvdb runs the same count on 2 * 10^5 rays at a small resolution.
 //
 //   adf_false_misses --meshes DIR [--res 128] [--frame 256] [--step 0.25]
 //                    [--names armadillo,knot1,fandisk,ChineseDragon-10kv]
 // --step: the reference's step as a fraction of the finest cell. Prints one line a view and a
 // total; exits 1 if any false miss was found.
 
+#include "reference/reference_trace.h"
+
 #include <adf/adf.h>
 #include <adf/openvdb/level_set.h>
 #include <adf/trace/camera.h>
 #include <adf/trace/cpu_tracer.h>
-#include <adf/trace/reference_trace.h>
 #include <adf/trace/trace_setup.h>
 
 #include <chrono>

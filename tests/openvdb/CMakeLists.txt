@@ -16,6 +16,6 @@ target_compile_definitions(test_openvdb_nanovdb PRIVATE ADF_TEST_MESH_DIR="${ADF
 # The ray caster on real level sets: hits against LevelSetRayIntersector, false misses.
 if(TARGET adf::trace)
     adf_add_test(test_openvdb_trace LABEL cpu SOURCES test_trace_vdb.cpp
-        LIBS adf::openvdb adf::trace)
+        LIBS adf::openvdb adf::trace adf_reference_trace)
     target_compile_definitions(test_openvdb_trace PRIVATE ADF_TEST_MESH_DIR="${ADF_TEST_MESH_DIR}")
 endif()

@@ -4,6 +4,7 @@
 // benchmarks use (thin tubes, sharp edges, grazing views). adf_bench_rays counts them on 10^6 rays.
 // The hard case of depth 15 from a VDB level set is here too: its last check renders.
 
+#include "reference/reference_trace.h"
 #include "vdb_test_util.h"
 
 #include <adf/adf.h>
@@ -11,7 +12,6 @@
 #include <adf/openvdb/vdb.h>
 #include <adf/trace/camera.h>
 #include <adf/trace/cpu_tracer.h>
-#include <adf/trace/reference_trace.h>
 #include <adf/trace/trace_setup.h>
 
 #include <openvdb/tools/Interpolation.h>

@@ -9,7 +9,7 @@ target_compile_definitions(adf_render_test_util PUBLIC
 
 adf_add_test(test_render_cpu LABEL cpu
     SOURCES test_cpu_tracer.cpp test_hard_cases.cpp test_exact_hits.cpp test_empty_space.cpp
-    LIBS adf_render_test_util adf::trace)
+    LIBS adf_render_test_util adf_reference_trace adf::trace)
 
 if(TARGET adf_render)
     adf_add_test(test_render_gl LABEL gl SOURCES test_gl_render.cpp

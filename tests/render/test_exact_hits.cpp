@@ -3,12 +3,12 @@
 // cell walk against the analytic truth (every hit within the ADF's bound of the true surface) and
 // against its brute-force reference (no false misses).
 
+#include "reference/reference_trace.h"
 #include "render_test_util.h"
 
 #include <adf/detail/trilinear.h>
 #include <adf/trace/camera.h>
 #include <adf/trace/cpu_tracer.h>
-#include <adf/trace/reference_trace.h>
 #include <adf/trace/trace_setup.h>
 
 #include <adf/gpu/ray_cell.h>

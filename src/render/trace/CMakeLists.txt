@@ -9,7 +9,6 @@ add_library(adf_trace
     src/cpu_tracer.cpp
     src/empty_space.cpp
     src/image.cpp
-    src/reference_trace.cpp
     src/render_settings.cpp
     src/scene.cpp
     src/trace_setup.cpp)

@@ -1,5 +1,8 @@
 #pragma once
 
+// Test support, not API (tests/reference, not installed): the oracle of the ray casters' tests
+// and of bench/false_misses.cpp.
+
 #include <adf/trace/cpu_tracer.h>
 #include <adf/trace/trace_setup.h>
 
@@ -26,7 +29,7 @@ struct MissCount {
     std::uint64_t referenceHits = 0; ///< rays the reference hits
     std::uint64_t tracerHits = 0;    ///< rays the tracer hits
     /// Rays the reference hits and the tracer misses or hits more than the slack behind: a surface
-    /// the tracer stepped over (the count the issue asks to be 0).
+    /// the tracer stepped over (which certified stepping promises never happens).
     std::uint64_t falseMisses = 0;
     /// Rays the tracer hits more than the slack in front of the reference's first root, or where
     /// the reference finds none (a root the reference's gaps hid, or a tracer error).

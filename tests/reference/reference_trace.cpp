@@ -4,7 +4,7 @@
 // of the trilinear function on their own; what it does not share is everything a false miss could
 // come from: the Lipschitz skip, the face nudge, the coherent search and the float arithmetic.
 
-#include <adf/trace/reference_trace.h>
+#include "reference/reference_trace.h"
 
 #include <adf/query/query.h>
 
