@@ -1,17 +1,18 @@
 // shaders/common_query.glsl: the cell search and reconstruction over a packed ADF (Bastos & Celes
 // 2008, section 3.4 and the appendix), the GLSL side of adf::Query (src/adf/query/query.cpp): the
-// search itself is layout.h's adf_search, over the accessors defined here. Needs layout.h and
-// ray_cell.h before it. Up to ADF_VOLUMES ADFs can be bound at once (2 when morphing); `v` selects
-// one and is always a literal, so every array index is constant.
+// search itself is cell_search.h's adf_search, over the accessors (hash.h) defined here. Needs
+// layout.h, hash.h, cell_search.h, normals.h and ray_cell.h before it. Up to ADF_VOLUMES ADFs can
+// be bound at once (2 when morphing); `v` selects one and is always a literal, so every array
+// index is constant.
 //
 // Bindings: cell table of volume v in SSBO 2v, its offset table in SSBO 2v + 1, its voxel texture
 // on unit 2v, its normal texture (smooth normals only) on unit 2v + 1. The two textures are 2D
 // arrays, a layer a texel plane z of layout.h's block tiling (GpuAdf): the corners of a cell of
 // level >= 1 are 2 x 2 x 2 adjacent texels, which 2 calls of textureGather read (4 for the two
 // channels of the normals), where texelFetch would take 8 (16); textureGather takes no 3D
-// texture. On Mesa's llvmpipe that is 7-13% of a frame. The root's corners are 2 texels apart;
-// only programs with ADF_EFFECT_ROOT_CELLS read them, by texelFetch (a lane's `if` costs every
-// lane its code on a SIMD machine, so the others carry none).
+// texture. The root's corners are 2 texels apart; only programs with ADF_EFFECT_ROOT_CELLS read
+// them, by texelFetch (a lane's `if` costs every lane its code on a SIMD machine, so the others
+// carry none).
 
 #ifndef ADF_VOLUMES
 #define ADF_VOLUMES 1
@@ -20,8 +21,8 @@
 // The cell table's slots are layout.h's AdfCell. With GL_ARB_gpu_shader_int64 (Mesa's llvmpipe
 // and the current desktop drivers; the preamble of shader_sources.cpp enables it where it exists)
 // the identifier's two words are read as one 64-bit value: llvmpipe loads a buffer lane by lane
-// and value by value, so that a probe's identifier costs one pass over the lanes, not two (3% of a
-// frame). ADF_NO_INT64 forces the two words (the build checks that variant too).
+// and value by value, so that a probe's identifier costs one pass over the lanes, not two.
+// ADF_NO_INT64 forces the two words (the build checks that variant too).
 #if defined(GL_ARB_gpu_shader_int64) && !defined(ADF_NO_INT64)
 struct AdfCellSlot {
     uint64_t key; // keyLo | keyHi << 32
@@ -102,7 +103,7 @@ struct AdfLocated {
 bool adfBoundsError = false; // set by any out-of-range read; the pixel then draws magenta
 #endif
 
-// The accessors of the shared search (layout.h): volume v's buffers and uniforms.
+// The accessors of the shared search (hash.h): volume v's buffers and uniforms.
 AdfCell adf_cellAt(int v, uint slot) {
 #if defined(ADF_BOUNDS_CHECK)
     if (slot >= adfVol[v].cellCount) {
@@ -171,7 +172,7 @@ AdfLocated adf_located(int v, uint slot, int level, uvec3 f, vec3 u) {
 }
 
 /// The smallest cell containing unit point @p u, or the cell at the LOD cap (adf_search in
-/// layout.h). @p level is where the search starts and, on return, the level of the cell found
+/// cell_search.h). @p level is where the search starts and, on return, the level of the cell found
 /// (the next query of the ray resumes from it).
 AdfLocated adf_locate(int v, inout int level, vec3 u) {
     uvec3 f = adf_toFixed(u);
@@ -250,7 +251,7 @@ AdfCorners adf_cellCorners(int v, AdfLocated c) {
 }
 
 #if !defined(ADF_EFFECT_CELL_NORMALS)
-/// The unit normal of octahedral coordinates (@p u, @p w) (layout.h's adf_octNormal).
+/// The unit normal of octahedral coordinates (@p u, @p w) (normals.h's adf_octNormal).
 vec3 adf_octUnit(float u, float w) {
     vec3 n;
     adf_octNormal(u, w, n.x, n.y, n.z);

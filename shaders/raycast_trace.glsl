@@ -137,11 +137,11 @@ vec3 adf_volumeNormal(int v, AdfLocated c, float size) {
 
 #if !defined(ADF_EFFECT_MORPH)
 /// The walk's empty-space entry (<adf/trace/empty_space.h>) of a slot whose flags the search read
-/// (GpuAdf::setEmptyLevels put it in bits 8-23, layout.h's ADF_GPU_EMPTY_SHIFT): bits 0-7 the
+/// (GpuAdf::setEmptyLevels put it in bits 8-23: layout.h's adf_gpuEmptyEntry): bits 0-7 the
 /// coarsest level whose ancestor cube is certified empty, or ADF_NO_SKIP; bit 8 + o: child o's
 /// corners all exceed the isovalue. Nothing to skip for the root, which has no slot.
 uint adf_emptyEntry(uint slot, uint flags) {
-    return slot == ADF_ROOT_SLOT ? ADF_NO_SKIP : (flags >> ADF_GPU_EMPTY_SHIFT) & 0xFFFFu;
+    return slot == ADF_ROOT_SLOT ? ADF_NO_SKIP : adf_gpuEmptyEntry(flags);
 }
 
 /// The cell walk of ray_cell.h from @p tNear to @p tFar along the unit ray @p o + t @p d (the CPU's

@@ -186,6 +186,52 @@ TEST(Layout, DivisionByConstantsIsExact) {
     }
 }
 
+// On the GPU bits 8-23 of a slot's flags hold its empty-space entry (layout.h, adf_gpuFlags); the
+// search reads the leaf bits and the level there as on the CPU, so those must pass unchanged.
+TEST(Layout, GpuFlagsHoldTheEmptyEntryAndKeepTheLeafBitsAndLevel) {
+    std::mt19937 rng(11);
+    for (int i = 0; i < 10000; ++i) {
+        const std::uint32_t flags = std::uint32_t(rng()) & 0x1FFFFFFFu,
+                            entry = std::uint32_t(rng());
+        const std::uint32_t g = gpu::adf_gpuFlags(flags, entry);
+        ASSERT_EQ(gpu::adf_gpuEmptyEntry(g), entry & ADF_GPU_EMPTY_MASK) << "seed 11, " << i;
+        ASSERT_EQ(gpu::adf_cellLevel(g), gpu::adf_cellLevel(flags)) << "seed 11, " << i;
+        for (std::uint32_t o = 0; o < 8; ++o)
+            ASSERT_EQ(gpu::adf_childFlags(g, o) & ADF_CELL_LEAF,
+                      gpu::adf_childFlags(flags, o) & ADF_CELL_LEAF)
+                << "seed 11, " << i << ", octant " << o;
+    }
+}
+
+// Query's search probes through a ProbeCache (src/adf/query/probe_cache.h): a probe answers as the
+// plain hash does, and the cache then holds that answer for the key.
+TEST(PackedQuery, ProbeCacheHoldsWhatTheHashAnswers) {
+    const Built b = build("torus", Mode::Superficial, 1e-3);
+    ProbeCache cache{};
+    const gpu::AdfHashView plain = b.adf.hashView();
+    const CachedHashView cached(plain, cache);
+    std::mt19937 rng(13);
+    for (int i = 0; i < 20000; ++i) {
+        const std::uint32_t f[3] = {std::uint32_t(rng()) >> 12, std::uint32_t(rng()) >> 12,
+                                    std::uint32_t(rng()) >> 12}; // ADF_MAX_LEVEL bits
+        const std::uint32_t level = std::uint32_t(rng()) % std::uint32_t(b.adf.depth);
+        std::uint32_t want = 0, got = 0;
+        const bool wantFound = gpu::adf_probe(plain, level, f[0], f[1], f[2], false, want);
+        const bool gotFound = gpu::adf_probe(cached, level, f[0], f[1], f[2], false, got);
+        ASSERT_EQ(gotFound, wantFound) << "seed 13, " << i;
+        ASSERT_EQ(got, want) << "seed 13, " << i; // the slot the hash names, found or not
+        std::uint32_t k[3];
+        for (int a = 0; a < 3; ++a) k[a] = (1u << level) + (f[a] >> (ADF_MAX_LEVEL - level));
+        std::uint32_t slot = 0;
+        bool found = !wantFound;
+        ASSERT_TRUE(adf_recallProbe(cached, k[0], k[1], k[2], gpu::adf_keyLo(k[0], k[1]),
+                                    gpu::adf_keyHi(k[1], k[2]), slot, found))
+            << "seed 13, " << i;
+        ASSERT_EQ(found, wantFound) << "seed 13, " << i;
+        ASSERT_EQ(slot, got) << "seed 13, " << i;
+    }
+}
+
 TEST(PackedQuery, EqualsPointerOctreeBitForBit) {
     for (Mode mode : {Mode::Complete, Mode::Superficial}) {
         const Built b = build("torus", mode, 1e-3);
@@ -253,7 +299,7 @@ Query::Cell cellFromTheRoot(const Adf& adf, const Vec3& u) {
     }
 }
 
-// The coherent search (layout.h's adf_searchNear: a sibling told by the bits the points share,
+// The coherent search (cell_search.h's adf_searchNear: a sibling told by the bits the points share,
 // one loop of one probe a level, down without identifier reads) finds the cell that the search
 // from level 1 finds, and the cell found from the root the plain way (cellFromTheRoot), slot
 // included, for steps to neighbours as a ray makes them and for jumps anywhere; so does an ADF

@@ -3,7 +3,7 @@
 #include <adf/build/octree.h>
 #include <adf/core/progress.h>
 #include <adf/field/distance_field.h>
-#include <adf/gpu/layout.h>
+#include <adf/gpu/normals.h>
 
 #include <glm/vec3.hpp>
 
@@ -31,7 +31,7 @@ struct BlockNormals {
 /// A zero or non-finite @p n encodes +z.
 [[nodiscard]] std::uint16_t packNormal(const Vec3& n);
 /// @brief Decode a 16-bit octahedral normal to a unit vector in the float arithmetic of the
-/// shaders (layout.h's adf_octNormal, normalised as common_query.glsl's adf_cornerNormal). Inline:
+/// shaders (normals.h's adf_octNormal, normalised as common_query.glsl's adf_cornerNormal). Inline:
 /// a smooth normal decodes 8 of them (Query::normal, at every hit of the CPU tracer).
 [[nodiscard]] inline glm::vec3 decodeNormal(std::uint16_t bits) {
     glm::vec3 n;

@@ -3,6 +3,7 @@
 #include <adf/build/octree.h>
 #include <adf/core/types.h>
 
+#include <adf/gpu/hash.h>
 #include <adf/gpu/layout.h>
 
 #include <array>
@@ -108,7 +109,7 @@ struct Adf {
     [[nodiscard]] std::uint32_t locatedBlock(std::uint32_t slot) const {
         return slot == ADF_ROOT_SLOT ? 0u : cells[slot].block;
     }
-    /// The hash arrays as the shared search (layout.h, adf_search) reads them.
+    /// The hash arrays as the shared search (cell_search.h, adf_search) reads them.
     [[nodiscard]] gpu::AdfHashView hashView() const {
         const auto m = std::uint32_t(cells.size()), r = std::uint32_t(offsets.size());
         return {cells.data(),

@@ -8,6 +8,7 @@
 
 #include <adf/core/error.h>
 
+#include <adf/gpu/hash.h>
 #include <adf/gpu/layout.h>
 
 #include <algorithm>

@@ -27,7 +27,7 @@ struct PerfectHash {
     std::vector<std::uint32_t> offsets; ///< r entries, each < m
     std::vector<std::uint32_t> slots;   ///< slot of each input key, in input order
 
-    /// The slot of @p key as the readers find it (layout.h, adf_hashSlot); makes the tables'
+    /// The slot of @p key as the readers find it (hash.h, adf_hashSlot); makes the tables'
     /// divisors each call.
     [[nodiscard]] std::uint32_t slot(std::uint64_t key) const;
 };

@@ -1,7 +1,7 @@
 // Reconstruction over the packed ADF (Bastos & Celes 2008, section 3.4 and the appendix): the
 // linear search with coherence for the smallest cell containing p, then trilinear interpolation
-// of the cell's 8 voxels. The search and the texel addressing are layout.h's (adf_search,
-// adf_cornerTexel), which the shaders run too (common_query.glsl).
+// of the cell's 8 voxels. The search and the texel addressing are cell_search.h's and
+// layout.h's (adf_search, adf_cornerTexel), which the shaders run too (common_query.glsl).
 
 #include <adf/query/query.h>
 
@@ -17,10 +17,9 @@
 namespace adf {
 
 Query::Query(const Adf& adf, int maxLevel)
-    : mAdf(&adf), mCache(std::make_unique<gpu::AdfProbeCache>()), mView(adf.hashView()),
+    : mAdf(&adf), mCache(std::make_unique<ProbeCache>()), mView(adf.hashView(), *mCache),
       mGrid(adf.blockDim.data()),
       mMaxLevel(maxLevel < 0 ? adf.depth : std::min(maxLevel, adf.depth)) {
-    mView.cache = mCache.get();
     mLevel = std::min(1, mMaxLevel);
 }
 

@@ -1,6 +1,9 @@
 #pragma once
 
 #include <adf/pack/packed_adf.h>
+#include <adf/query/probe_cache.h>
+
+#include <adf/gpu/cell_search.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -10,10 +13,9 @@ namespace adf {
 
 /// @brief Reconstruction over a packed ADF (paper section 3.4), mirroring the shader: the smallest
 /// cell containing p is found by the linear search with coherence (resume from the last query's
-/// cell: no probe for a leaf sibling of it, else from its level; layout.h's adf_searchNear), then
-/// its 8 corner voxels are interpolated trilinearly. Not thread-safe (it holds
-/// the coherence level and a cache of its last hash probes, gpu::AdfProbeCache): use one Query
-/// per thread.
+/// cell: no probe for a leaf sibling of it, else from its level; cell_search.h's adf_searchNear),
+/// then its 8 corner voxels are interpolated trilinearly. Not thread-safe (it holds the coherence
+/// level and a cache of its last hash probes, ProbeCache): use one Query per thread.
 class Query {
 public:
     /// @param maxLevel  LOD cap: cells below this level are ignored (-1 = none)
@@ -93,9 +95,9 @@ private:
     [[nodiscard]] Texels cornerTexels(const Cell& cell) const;
 
     const Adf* mAdf;
-    std::unique_ptr<gpu::AdfProbeCache> mCache; // the probes' answers (a copy gets its own)
-    gpu::AdfHashView mView;                     // the hash, with its moduli and mCache
-    gpu::BlockGrid mGrid;                       // the voxel blocks' tiling, with its divisors
+    std::unique_ptr<ProbeCache> mCache; // the probes' answers (a copy gets its own)
+    CachedHashView mView;               // the hash, with its moduli and mCache
+    gpu::BlockGrid mGrid;               // the voxel blocks' tiling, with its divisors
     int mMaxLevel;
     int mLevel = 1;                      // level of the last cell located
     std::uint32_t mSlot = ADF_ROOT_SLOT; // and its parent's slot

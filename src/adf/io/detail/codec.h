@@ -8,6 +8,7 @@
 #include <adf/pack/packed_adf.h>
 #include <adf/pack/perfect_hash.h>
 
+#include <adf/gpu/hash.h>
 #include <adf/gpu/layout.h>
 
 #include <array>

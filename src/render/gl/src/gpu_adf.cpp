@@ -36,13 +36,12 @@ GLuint makeLayeredTexture(GLenum internalFormat, GLenum format, GLenum type, con
     return tex;
 }
 
-/// @p adf's cell table with the empty-space entry @p entry(i) in bits 8-23 of slot i's flags.
+/// @p adf's cell table as the GPU holds it: the empty-space entry @p entry(i) in slot i's flags
+/// (layout.h's adf_gpuFlags).
 template <typename Entry> std::vector<gpu::AdfCell> cellsWithEntries(const Adf& adf, Entry entry) {
-    constexpr std::uint32_t kMask = 0xFFFFu << ADF_GPU_EMPTY_SHIFT;
     std::vector<gpu::AdfCell> cells(adf.cells);
     for (std::size_t i = 0; i < cells.size(); ++i)
-        cells[i].flags =
-            (cells[i].flags & ~kMask) | (std::uint32_t(entry(i)) << ADF_GPU_EMPTY_SHIFT);
+        cells[i].flags = gpu::adf_gpuFlags(cells[i].flags, std::uint32_t(entry(i)));
     return cells;
 }
 

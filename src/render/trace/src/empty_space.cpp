@@ -3,6 +3,7 @@
 
 #include <adf/trace/empty_space.h>
 
+#include <adf/gpu/cell_search.h>
 #include <adf/gpu/ray_cell.h>
 
 #include <glm/common.hpp>

@@ -37,7 +37,7 @@ public:
 
     /// Put the cell walk's empty-space entry of each slot of @p adf's cell table (@p entries, one
     /// a slot: empty_space.h's emptyLevels for the frame's isovalue) into bits 8-23 of the slot's
-    /// flags on the GPU (layout.h's ADF_GPU_EMPTY_SHIFT, in place of the surface and capped bits,
+    /// flags on the GPU (layout.h's adf_gpuFlags, in place of the surface and capped bits,
     /// which no shader reads), so that the walk's search reads it with the leaf bits. @p adf is
     /// the ADF this was made from. @throw InputError if @p entries is not one a slot
     void setEmptyLevels(const Adf& adf, const std::vector<std::uint16_t>& entries);
