@@ -34,7 +34,7 @@
 // are within the ADF's bound e of the true distance D, D >= g_A - e > -e and D <= g_B + e < e
 // there, so that hit is within e of the surface too.
 //
-// Empty space (src/render/trace/include/adf/trace/empty_space.h). Two more ways to leave space without deciding its
+// Empty space (<adf/trace/empty_space.h>). Two more ways to leave space without deciding its
 // cells one by one, both proved from the reconstruction alone: a leaf's trilinear function is a
 // convex combination of its corners, so no zero of g lies in a region where every cell's corners
 // all exceed the isovalue. (a) The ray is clipped to the box of the leaves that have a corner at
@@ -151,7 +151,7 @@ ADF_RT ADF_FN adf_real adf_rayLipschitz(ADF_R(AdfCorners) c, adf_real dx, adf_re
 /// No level to skip to (the walk's empty-level table; see the file's comment).
 #define ADF_NO_SKIP 255u
 
-/// An entry of the walk's empty-level table (src/render/trace/include/adf/trace/empty_space.h, 16 bits a slot): its empty
+/// An entry of the walk's empty-level table (<adf/trace/empty_space.h>, 16 bits a slot): its empty
 /// level (bits 0-7, ADF_NO_SKIP for none) and whether child @p octant's corners all exceed the
 /// isovalue (bit 8 + octant).
 ADF_FN uint adf_emptyLevel(uint entry) {
