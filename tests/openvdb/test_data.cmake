@@ -3,7 +3,7 @@
 set(ADF_CGAL_DATA /usr/share/doc/libcgal-dev/data.tar.gz CACHE FILEPATH
     "CGAL's data tarball (Debian package libcgal-demo) holding data/meshes/*.off")
 set(ADF_TEST_MESHES armadillo.off fandisk.off knot1.off elephant-with-holes.off pig.stl
-    sphere.ply sphere.stl b9.ply colored_tetra.ply)
+    sphere.ply sphere.stl b9.ply colored_tetra.ply cylinder.off plane.off)
 set(ADF_TEST_MESH_DIR ${CMAKE_BINARY_DIR}/data/meshes)
 set(_missing FALSE)
 foreach(m ${ADF_TEST_MESHES})
