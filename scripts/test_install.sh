@@ -38,5 +38,6 @@ cd "$scratch/run" # neither the source tree nor build/python is on sys.path from
 assert adf.__file__.startswith(sys.argv[1] + '/adf/'), adf.__file__
 assert adf.__version__ == sys.argv[2], (adf.__version__, sys.argv[2])
 print('installed', adf.__version__, 'at', adf.__file__)" "$site" "$version"
+# ADF_PROGRAM: the CLI the mesh test compares Field.to_mesh with, so that it runs here too.
 env -u PYTHONPATH MPLBACKEND=Agg PYTHONDONTWRITEBYTECODE=1 ADF_EXPECT_INSTALLED="$site/adf" \
-    "$py" -m pytest -q -p no:cacheprovider "$root/python/tests"
+    ADF_PROGRAM="$build/src/apps/adf/adf" "$py" -m pytest -q -p no:cacheprovider "$root/python/tests"

@@ -364,7 +364,10 @@ struct Growth {
                     else
                         verdicts[n] = testCell(ctx, s, cell.coord, c, atCap);
                     double own[8]; // the field's samples at the corners
-                    cornersOf(tree.blocks, cell, own);
+                    if (fitted.empty())
+                        std::copy(c, c + 8, own);
+                    else
+                        cornersOf(tree.blocks, cell, own);
                     if (constrain && atCap && !verdicts[n].pass && !std::equal(c, c + 8, own)) {
                         // Constrained corners made a leaf that cannot split miss the policy:
                         // keep the verdict of its own samples, and let conform() split the

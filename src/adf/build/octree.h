@@ -64,7 +64,7 @@ struct BuildOptions {
                                ///< error is below sampleSafety * bound (margin between samples)
     bool crackFree = true;     ///< constrain T-junctions so the reconstruction is continuous across
                                ///< every face (buildOctree); false: the paper's reconstruction,
-                           ///< which jumps by up to the bound where leaves of different sizes meet
+    ///< which jumps by up to the bound where leaves of different sizes meet
 };
 
 /// @brief A full octree (every cell has 0 or 8 children) and its voxel blocks.
