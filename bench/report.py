@@ -650,23 +650,23 @@ def main():
     md.append("## Not measured\n")
     md.append(not_measured(a.mode, memory, frame_rows, os.path.exists(ana)) + "\n")
 
-    # ---- 8. Tetrahedral meshes, 9. crack-free reconstruction and 10. ray casting with
-    # empty-space skipping: written by hand from bench/tetmesh.py, bench/crack_free.py and
-    # bench/rays.py, which scripts/bench.sh does not run; kept as they are in the file being
-    # replaced.
-    md.extend(kept_sections(a.out, ("## 8. ", "## 9. ", "## 10. ")))
+    # ---- 8 and after: written from the scripts of bench/ that scripts/bench.sh does not run
+    # (tet meshes, crack-free, rays, corpora, surface meshes, open meshes); kept as they are in
+    # the file being replaced.
+    md.extend(kept_sections(a.out, first=8))
 
     with open(a.out, "w") as f:
         f.write("\n".join(md))
 
 
-def kept_sections(path, titles):
-    """The sections of the existing file at @p path whose headings start with one of @p titles."""
+def kept_sections(path, first):
+    """The sections of the existing file at @p path numbered @p first or more ("## 8. ...")."""
     if not os.path.exists(path):
         return []
     text = open(path).read()
     parts = ["## " + p for p in text.split("\n## ")[1:]]
-    return [p.rstrip() + "\n" for p in parts if p.startswith(titles)]
+    numbered = [(re.match(r"## (\d+)\. ", p), p) for p in parts]
+    return [p.rstrip() + "\n" for m, p in numbered if m and int(m.group(1)) >= first]
 
 
 def gpu_section(table):
@@ -905,7 +905,7 @@ def not_measured(mode, memory, frame_rows, analytic):
         "" if analytic else "- The core's analytic sweep (`adf_sweep_analytic torus`, quoted in "
         "the README) runs only with `--full`: it takes minutes, sampling 10⁶ points near the "
         "surface by rejection.",
-        "- Quick mode: 10⁶ query points per set (the issue asks 10⁷; `--full` does it), 3 "
+        "- Quick mode: 10⁶ query points per set (`--full` runs 10⁷), 3 "
         "repetitions, and no complete ADF at 0.1 voxel from resolution 256 up (millions of cells, "
         "about a minute a build on this machine; `--full` builds it)." if mode == "quick" else "",
         "- GPU frame times: no GPU on the machine that ran this; the GL figures are Mesa llvmpipe (the shader "
