@@ -217,8 +217,9 @@ std::string reportText(const TetMeshReport& r) {
     o << '\n';
     if (!r.boundary.isClosedManifold())
         o << "boundary     not a closed 2-manifold: " << r.boundary.problem()
-          << (r.mesher == Mesher::Stuffing ? " (a part thinner than the lattice spacing: a smaller "
-                                             "--edge-length resolves it)"
+          << (r.mesher == Mesher::Stuffing ? " (where a gap thinner than the lattice spacing lets "
+                                             "two parts of the outside touch; a smaller "
+                                             "--edge-length usually resolves it)"
                                            : "")
           << "\n";
     if (r.mesher == Mesher::Stuffing) {
