@@ -2,6 +2,8 @@
 # test); scripts/bench.sh runs them and writes docs/.
 add_executable(adf_sweep_analytic sweep_analytic.cpp)
 target_link_libraries(adf_sweep_analytic PRIVATE adf::core adf_warnings)
+add_executable(adf_brick_potential brick_potential.cpp)
+target_link_libraries(adf_brick_potential PRIVATE adf::core adf_warnings)
 
 find_package(benchmark CONFIG REQUIRED)
 add_executable(adf_bench_core bench_core.cpp)
