@@ -260,30 +260,8 @@ def parse_name(name):
     return parts[0], parts[1], parts[2], parts[3], int(m.group(1)) if m else 0
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--raw", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--mode", default="quick")
-    ap.add_argument("--command", default="scripts/bench.sh")
-    ap.add_argument("--seconds", type=float, default=0)
-    ap.add_argument("--commit", default="unknown")
-    a = ap.parse_args()
-
-    raw = a.raw
-    measured = read_csv(os.path.join(raw, "sweep.csv"))
-    sweep = [r for r in measured if r["tag"] == "sweep"]
-    depth_rows = with_full_depth([r for r in measured if r["tag"] == "depth"], sweep)
-    memory = read_csv(os.path.join(raw, "memory.csv"))
-    scaling = read_csv(os.path.join(raw, "scaling.csv"))
-    bench, context = read_bench(raw)
-    cpu, cores, compiler = machine(context, memory)
-    gl = context.get("gl", "no OpenGL context")
-    date = context.get("date") or datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M UTC")
-    rel = os.path.relpath(raw, os.path.dirname(os.path.abspath(a.out)))
-    stamp = (f"Machine: {cpu}, {cores} logical cores; compiler {compiler}; commit `{a.commit}`; "
-             f"{date}.")
-
+def bench_rows(bench):
+    """The adf_bench_vdb results by kind: point queries, CPU ray casts and GL frames."""
     query_rows, ray_rows, frame_rows = [], [], []
     for run, e in bench.items():
         kind, inp, s, method, t = parse_name(run)
@@ -302,12 +280,11 @@ def main():
                                    gpu=e.get("gpu_timer_ms"), hit=e.get("hit_fraction"),
                                    agree=e.get("agree_with_adf"), dt=e.get("depth_diff_med_vox"),
                                    steps=e.get("steps_per_hit"), bytes=e.get("gpu_bytes")))
+    return query_rows, ray_rows, frame_rows
 
-    figs = plot_sweep(sweep, raw, memory)
-    qfig = plot_queries(query_rows, raw)
-    sfig = plot_scaling(scaling, raw)
-    dfig = plot_depth(depth_rows, raw)
 
+def intro_section(a, rel, stamp):
+    """The title, the command that made the file, and how to read its figures."""
     md = []
     md.append("# Benchmarks\n")
     md.append(
@@ -322,7 +299,12 @@ def main():
         f"shared and noisy: trust ratios more than absolute times. (Debian's Google Benchmark "
         f"warns that it was built as DEBUG; each iteration here is a whole pass of points or a "
         f"whole frame, so its own overhead does not show.)\n")
+    return md
 
+
+def inputs_section(memory):
+    """The meshes, their level sets and extensions."""
+    md = []
     md.append("## Inputs\n")
     md.append(
         "Meshes from Debian's `libcgal-demo` (`data/meshes/*.off`) made into narrow-band level "
@@ -344,7 +326,12 @@ def main():
                          f"{int(r['extended_active']):,}", fmt(r["mesh_s"]), fmt(r["extend_s"])])
         md.append(table(["mesh", "res", "voxel (world)", "band voxels", "extended voxels",
                          "level set s", "extension s (1 run)"], rows) + "\n")
+    return md
 
+
+def accuracy_section(sweep, measured, depth_rows, figs, rel, gl):
+    """Section 1: error against build time, bytes and frame time."""
+    md = []
     # ---- 1. Accuracy vs cost
     md.append("## 1. Accuracy against cost\n")
     if sweep:
@@ -400,57 +387,73 @@ def main():
                            ("error_vs_gl_frame_time", "Error against GL frame time (llvmpipe)")):
             if key in figs:
                 md.append(f"![{title}]({rel}/{figs[key]})\n")
-    if depth_rows:
-        md.append("### Max depth\n")
-        below = sorted({int(math.log2(r["finest_vox"])) for r in depth_rows} - {0})
-        md.append(
-            f"The same builds and measurements with the max depth capped "
-            f"{', '.join(map(str, below))} level(s) below "
-            "the default, at the tightest error swept for each mode (the default-depth row, from "
-            "the table above, is included). Leaves at the cap that miss the requested error are "
-            "kept: the ADF then claims the worst error it measured in them (*bound*, source "
-            "voxels), and *worst/bound* checks that claim at the same 2×10⁶ points. *finest*: "
-            "the side of the deepest cells allowed, in source voxels.\n")
-        rows = []
-        for r in depth_rows:
-            rows.append([f"{r['mesh']}@{int(r['res'])}", r["mode"], fmt(r["max_error_vox"]),
-                         int(r["max_depth"]), int(r["finest_vox"]), f"{int(r['cells']):,}",
-                         fmt_bytes(r["total_bytes"]), fmt(r["build_s"]), fmt(r["bound_abs_vox"]),
-                         fmt(r["band_max_vox"]), fmt(r["band_rms_vox"]), fmt(r["domain_max_vox"]),
-                         fmt(r["worst_ratio"]), fmt(r["cpu_frame_ms"]),
-                         fmt(r["gl_wall_ms"]) if r["gl_wall_ms"] else "–"])
-        md.append(table(["mesh@res", "mode", "err (vox)", "max depth", "finest (vox)", "cells",
-                         "total", "build s", "bound", "band max", "band RMS", "domain max",
-                         "worst/bound", "CPU frame ms", "GL frame ms"], rows) + "\n")
-        if dfig:
-            md.append(f"![Error and cells against max depth]({rel}/{dfig})\n")
-        # Paper comparison
-        arm = [r for r in sweep if r["mesh"] == "armadillo"]
-        md.append("### Against the paper's Table 1\n")
-        md.append(
-            "Bastos & Celes report (Table 1, as far as the extracted text can be read) for the "
-            "Armadillo a depth-8 ADF with max error 3×10⁻⁴ of the unit domain: about 489,000 "
-            "cells, generation 562 s (ADF generation from the mesh, smooth normals, packing and "
-            "perfect hash together) on a 2008 PC, and 76 Hz at 512² on a GeForce 8800 GTX; their "
-            "ten ADFs hold 187k–741k cells with voxel textures of about 170–273 texels a side, "
-            "made in 428–21,442 s. Their error is relative to the unit cube: 3×10⁻⁴ of our "
-            "512-voxel domain (resolution 256) is 0.15 source voxels, 1×10⁻⁴ is 0.05.\n")
-        if arm:
-            best = min(arm, key=lambda r: abs(r["max_error_vox"] * r["voxel"] /
-                                              (r["voxel"] * 2 ** int(r["max_depth"])) - 3e-4))
-            rel_err = best["max_error_vox"] / 2 ** int(best["max_depth"])
-            md.append(
-                f"Our closest point: armadillo@{int(best['res'])} {best['mode']} at "
-                f"{fmt(best['max_error_vox'])} voxels ({rel_err:.1e} of the domain), depth "
-                f"{int(best['depth'])}: {int(best['cells']):,} cells, texture "
-                f"{int(best['tex_x'])}×{int(best['tex_y'])}×{int(best['tex_z'])}, built in "
-                f"{fmt(best['build_s'])} s (plus {fmt(best['extend_s'])} s of band extension) on "
-                f"{cores} shared cores. The paper's time includes computing distances from the "
-                f"mesh, which here is OpenVDB's meshToLevelSet and the extension (see Inputs); "
-                f"our builder checks every source voxel of a cell (exact bound) rather than a "
-                f"few samples. Frame rates are not comparable: we have no GPU here (llvmpipe "
-                f"runs the shader on the CPU).\n")
+    return md
 
+
+def depth_section(depth_rows, dfig, rel):
+    """Section 1, max depth: the same builds with the max depth capped."""
+    md = []
+    md.append("### Max depth\n")
+    below = sorted({int(math.log2(r["finest_vox"])) for r in depth_rows} - {0})
+    md.append(
+        f"The same builds and measurements with the max depth capped "
+        f"{', '.join(map(str, below))} level(s) below "
+        "the default, at the tightest error swept for each mode (the default-depth row, from "
+        "the table above, is included). Leaves at the cap that miss the requested error are "
+        "kept: the ADF then claims the worst error it measured in them (*bound*, source "
+        "voxels), and *worst/bound* checks that claim at the same 2×10⁶ points. *finest*: "
+        "the side of the deepest cells allowed, in source voxels.\n")
+    rows = []
+    for r in depth_rows:
+        rows.append([f"{r['mesh']}@{int(r['res'])}", r["mode"], fmt(r["max_error_vox"]),
+                     int(r["max_depth"]), int(r["finest_vox"]), f"{int(r['cells']):,}",
+                     fmt_bytes(r["total_bytes"]), fmt(r["build_s"]), fmt(r["bound_abs_vox"]),
+                     fmt(r["band_max_vox"]), fmt(r["band_rms_vox"]), fmt(r["domain_max_vox"]),
+                     fmt(r["worst_ratio"]), fmt(r["cpu_frame_ms"]),
+                     fmt(r["gl_wall_ms"]) if r["gl_wall_ms"] else "–"])
+    md.append(table(["mesh@res", "mode", "err (vox)", "max depth", "finest (vox)", "cells",
+                     "total", "build s", "bound", "band max", "band RMS", "domain max",
+                     "worst/bound", "CPU frame ms", "GL frame ms"], rows) + "\n")
+    if dfig:
+        md.append(f"![Error and cells against max depth]({rel}/{dfig})\n")
+    return md
+
+
+def paper_section(sweep, cores):
+    """Section 1, against the paper's Table 1."""
+    md = []
+    # Paper comparison
+    arm = [r for r in sweep if r["mesh"] == "armadillo"]
+    md.append("### Against the paper's Table 1\n")
+    md.append(
+        "Bastos & Celes report (Table 1, as far as the extracted text can be read) for the "
+        "Armadillo a depth-8 ADF with max error 3×10⁻⁴ of the unit domain: about 489,000 "
+        "cells, generation 562 s (ADF generation from the mesh, smooth normals, packing and "
+        "perfect hash together) on a 2008 PC, and 76 Hz at 512² on a GeForce 8800 GTX; their "
+        "ten ADFs hold 187k–741k cells with voxel textures of about 170–273 texels a side, "
+        "made in 428–21,442 s. Their error is relative to the unit cube: 3×10⁻⁴ of our "
+        "512-voxel domain (resolution 256) is 0.15 source voxels, 1×10⁻⁴ is 0.05.\n")
+    if arm:
+        best = min(arm, key=lambda r: abs(r["max_error_vox"] * r["voxel"] /
+                                          (r["voxel"] * 2 ** int(r["max_depth"])) - 3e-4))
+        rel_err = best["max_error_vox"] / 2 ** int(best["max_depth"])
+        md.append(
+            f"Our closest point: armadillo@{int(best['res'])} {best['mode']} at "
+            f"{fmt(best['max_error_vox'])} voxels ({rel_err:.1e} of the domain), depth "
+            f"{int(best['depth'])}: {int(best['cells']):,} cells, texture "
+            f"{int(best['tex_x'])}×{int(best['tex_y'])}×{int(best['tex_z'])}, built in "
+            f"{fmt(best['build_s'])} s (plus {fmt(best['extend_s'])} s of band extension) on "
+            f"{cores} shared cores. The paper's time includes computing distances from the "
+            f"mesh, which here is OpenVDB's meshToLevelSet and the extension (see Inputs); "
+            f"our builder checks every source voxel of a cell (exact bound) rather than a "
+            f"few samples. Frame rates are not comparable: we have no GPU here (llvmpipe "
+            f"runs the shader on the CPU).\n")
+    return md
+
+
+def memory_section(memory, sweep):
+    """Section 2: ADF bytes against the VDB, NanoVDB and dense grids."""
+    md = []
     # ---- 2. Memory
     md.append("## 2. Memory\n")
     if memory and sweep:
@@ -489,7 +492,12 @@ def main():
                          "dense domain",
                          "ADF sup 0.5 / VDB band", "ADF sup 0.5 / NanoVDB band",
                          "ADF compl 0.5 / VDB extended"], rows) + "\n")
+    return md
 
+
+def queries_section(query_rows, qfig, rel):
+    """Section 3: point queries against OpenVDB and NanoVDB."""
+    md = []
     # ---- 3. Point queries
     md.append("## 3. Point queries\n")
     if query_rows:
@@ -533,7 +541,12 @@ def main():
                         rows) + "\n")
         if qfig:
             md.append(f"![Point queries]({rel}/{qfig})\n")
+    return md
 
+
+def rays_section(ray_rows, frame_rows, gl, context):
+    """Section 4: ray casting on the CPU against OpenVDB and NanoVDB, and GL frames."""
+    md = []
     # ---- 4. Ray casting
     md.append("## 4. Ray casting\n")
     if ray_rows:
@@ -576,7 +589,12 @@ def main():
         md.append("Not measured in this run (the renderer's CPU tracer was not built).\n")
     if frame_rows:
         md.append(gl_frames(frame_rows, gl, context.get("frame", "512")))
+    return md
 
+
+def coherence_section(query_rows, ray_rows):
+    """Section 4, coherence: the resumed cell search against a search from the root."""
+    md = []
     # ---- Coherence
     coh = [(q, by2) for q in query_rows if q["method"] == "adf" and q["set"] == "path"
            for by2 in [next((x for x in query_rows if x["method"] == "adf-naive" and
@@ -606,7 +624,12 @@ def main():
                 for k, r, n in ray_coh]
         md.append(table(["input", "view", "threads", "coherent ms", "naive ms",
                          "speed-up from coherence", "agree"], rows) + "\n")
+    return md
 
+
+def scaling_section(scaling, cores, sfig, rel):
+    """Section 5: build time and bytes as the resolution doubles."""
+    md = []
     # ---- 5. Scaling
     md.append("## 5. Scaling\n")
     if scaling:
@@ -627,6 +650,51 @@ def main():
                          f"build s {cores} thr", "speed-up"], rows) + "\n")
         if sfig:
             md.append(f"![Scaling]({rel}/{sfig})\n")
+    return md
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--raw", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--mode", default="quick")
+    ap.add_argument("--command", default="scripts/bench.sh")
+    ap.add_argument("--seconds", type=float, default=0)
+    ap.add_argument("--commit", default="unknown")
+    a = ap.parse_args()
+
+    raw = a.raw
+    measured = read_csv(os.path.join(raw, "sweep.csv"))
+    sweep = [r for r in measured if r["tag"] == "sweep"]
+    depth_rows = with_full_depth([r for r in measured if r["tag"] == "depth"], sweep)
+    memory = read_csv(os.path.join(raw, "memory.csv"))
+    scaling = read_csv(os.path.join(raw, "scaling.csv"))
+    bench, context = read_bench(raw)
+    cpu, cores, compiler = machine(context, memory)
+    gl = context.get("gl", "no OpenGL context")
+    date = context.get("date") or datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M UTC")
+    rel = os.path.relpath(raw, os.path.dirname(os.path.abspath(a.out)))
+    stamp = (f"Machine: {cpu}, {cores} logical cores; compiler {compiler}; commit `{a.commit}`; "
+             f"{date}.")
+
+    query_rows, ray_rows, frame_rows = bench_rows(bench)
+
+    figs = plot_sweep(sweep, raw, memory)
+    qfig = plot_queries(query_rows, raw)
+    sfig = plot_scaling(scaling, raw)
+    dfig = plot_depth(depth_rows, raw)
+
+    md = intro_section(a, rel, stamp)
+    md += inputs_section(memory)
+    md += accuracy_section(sweep, measured, depth_rows, figs, rel, gl)
+    if depth_rows:
+        md += depth_section(depth_rows, dfig, rel)
+        md += paper_section(sweep, cores)
+    md += memory_section(memory, sweep)
+    md += queries_section(query_rows, qfig, rel)
+    md += rays_section(ray_rows, frame_rows, gl, context)
+    md += coherence_section(query_rows, ray_rows)
+    md += scaling_section(scaling, cores, sfig, rel)
 
     # ---- Analytic
     ana = os.path.join(raw, "sweep_analytic.md")

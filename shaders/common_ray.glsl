@@ -22,7 +22,7 @@ uniform int uMaxIterations;
 /// in a fragment shader as a gather, one load a lane, where the code reads it, and the GLSL
 /// compiler forwards a plain copy of a uniform back to those reads, into the loops of the walk,
 /// the shadow rays and sphere tracing; a struct written member by member is not forwarded. On
-/// llvmpipe this is about a fifth of the ray caster's shader instructions (docs/BENCHMARKS.md
+/// llvmpipe that saves a large share of the ray caster's shader instructions (docs/BENCHMARKS.md
 /// section 10); on a GPU it changes nothing, and it never changes the image.
 struct AdfFrame {
     vec3 eye, forward, right, up, toLight;

@@ -1,7 +1,8 @@
 """Sphere-traced renders of a Field into numpy arrays (Bastos & Celes 2008, section 4).
 
 Two backends draw the same image: ``"gl"``, the OpenGL 4.5 ray caster through a headless EGL
-context (Mesa's llvmpipe without a GPU), and ``"cpu"``, the reference tracer in double precision.
+context (Mesa's llvmpipe without a GPU), and ``"cpu"``, the CPU tracer, which walks the same cells
+with the shader's float arithmetic.
 """
 
 from __future__ import annotations
@@ -17,13 +18,14 @@ from ._field import Field
 
 # The names the C++ renderer parses (none in a build without it, where render() says so).
 _CHOICES: Dict[str, Any] = (
-    _adf.render_choices() if hasattr(_adf, "render_choices") else {"views": [], "normals": [],
-                                                                  "colors": []}
+    _adf.render_choices()
+    if hasattr(_adf, "render_choices")
+    else {"views": [], "normals": [], "colors": [], "backends": []}
 )
 _VIEWS = tuple(_CHOICES["views"])
 _NORMALS = tuple(_CHOICES["normals"])
 _COLORS = tuple(_CHOICES["colors"])
-_BACKENDS = ("gl", "cpu")
+_BACKENDS = tuple(_CHOICES["backends"])
 
 
 @dataclass(frozen=True)

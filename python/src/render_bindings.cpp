@@ -1,10 +1,10 @@
 // The render part of the _adf extension: sphere tracing of a packed ADF (Bastos & Celes 2008,
-// section 4) into numpy arrays, on the CPU reference tracer (adf::trace) or, when the build has
-// it, the OpenGL ray caster through a headless EGL context (adf::render).
+// section 4) into numpy arrays, on the CPU tracer (adf::trace) or, when the build has it, the
+// OpenGL ray caster through a headless EGL context (adf::render).
 //
 // Each call to the GL backend makes its own offscreen context on the calling thread and releases
-// it before returning: slower than a kept context (tens of milliseconds), but a Python caller may
-// come from any thread, and a context is current on one thread only.
+// it before returning: slower than a kept context, but a Python caller may come from any thread,
+// and a context is current on one thread only.
 //
 // Morphs (paper section 5) hand the second ADF to the tracer, which interpolates the two distances
 // (1 - t) dA + t dB and their normals.
@@ -26,6 +26,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <array>
 #include <optional>
 #include <string>
@@ -64,7 +65,8 @@ py::dict renderPy(const Adf& adf, int width, int height,
             throw InputError("adf.render: t must be in [0, 1], got " + std::to_string(morphT));
         settings.morphT = morphT;
     }
-    if (backend != "gl" && backend != "cpu")
+    const auto& backends = render::backendNames();
+    if (std::find(backends.begin(), backends.end(), backend) == backends.end())
         throw InputError("adf.render: backend must be 'gl' or 'cpu', got '" + backend + "'");
 #ifndef ADF_PY_HAVE_GL
     if (backend == "gl")
@@ -136,6 +138,7 @@ void bindRender(py::module_& m) {
         d["views"] = render::viewNames();
         d["normals"] = render::normalModeNames();
         d["colors"] = render::colorModeNames();
+        d["backends"] = render::backendNames();
         return d;
     });
     m.def("render", &renderPy, py::arg("adf"), py::arg("width"), py::arg("height"),

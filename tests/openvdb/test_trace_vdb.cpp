@@ -135,10 +135,10 @@ TEST(VdbHits, SphereHitsWithinTheBoundAndAgreeWithLevelSetRayIntersector) {
     EXPECT_GT(both, hits * 9 / 10);
 }
 
-// The issue's false-miss count in CI form: the bench meshes at a small resolution (thin tubes:
-// knot1; sharp edges: fandisk; the armadillo's fingers and ears), five views each (a grazing one
-// among them), 2 * 10^5 rays against the brute-force reference; adf_bench_rays --misses runs the
-// 10^6 of the issue at the bench's resolution.
+// The false-miss count in CI form: the bench meshes at a small resolution (thin tubes: knot1;
+// sharp edges: fandisk; the armadillo's fingers and ears), five views each (a grazing one among
+// them), 2 * 10^5 rays against the brute-force reference; adf_bench_rays --misses counts 10^6 rays
+// at the bench's resolution.
 TEST(CertifiedStepping, NoFalseMissesOnTheBenchMeshes) {
     std::uint64_t rays = 0, refHits = 0, falseMisses = 0, extra = 0;
     for (const char* mesh : {"knot1.off", "fandisk.off", "armadillo.off"}) {

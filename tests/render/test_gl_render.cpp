@@ -30,7 +30,7 @@ using ::testing::Not;
 
 namespace {
 
-/// One context for the whole test program (creating one costs ~100 ms on llvmpipe).
+/// One context for the whole test program (creating one is slow on llvmpipe).
 OffscreenContext& context() {
     // Two llvmpipe threads unless the caller chose (the test machines have 2 shared cores).
     ::setenv("LP_NUM_THREADS", "2", 0);

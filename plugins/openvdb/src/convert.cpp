@@ -4,6 +4,7 @@
 
 #include <adf/build/builder.h>
 #include <adf/core/error.h>
+#include <adf/io/file_extension.h>
 #include <adf/mesh/mesh_io.h>
 #include <adf/openvdb/level_set.h>
 #include <adf/openvdb/provenance.h>
@@ -17,12 +18,6 @@
 namespace adf::vdb {
 
 namespace {
-
-std::string lowerExtension(const std::string& path) {
-    std::string e = std::filesystem::path(path).extension().string();
-    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return e;
-}
 
 ImportedField importAny(const std::string& path, const std::string& gridName,
                         const MeshOptions& mesh, const ExtendOptions& extend) {

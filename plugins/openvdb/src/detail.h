@@ -66,6 +66,11 @@ std::vector<PreflightGrid> preflightVdb(const std::string& path, const std::stri
 [[nodiscard]] openvdb::GridBase::Ptr
 readGridFile(const std::string& path, const std::string& gridName, const std::string& where);
 
+/// Write @p grid alone into the .vdb file @p path, atomically (a temporary file renamed into
+/// place). @throw IoError "<who>: cannot write <path>: ..." if OpenVDB cannot write it
+void writeGridFile(const openvdb::GridBase::Ptr& grid, const std::string& path,
+                   const std::string& who);
+
 // nanovdb_file.cpp
 
 /// The level set @p gridName (or the file's only level set when empty) of the NanoVDB file at

@@ -9,11 +9,9 @@
 
 #include <adf/core/error.h>
 #include <adf/core/memory.h>
-#include <adf/io/atomic_file.h>
 #include <adf/openvdb/vdb.h>
 #include <adf/query/query.h>
 
-#include <openvdb/io/File.h>
 #include <openvdb/tools/Prune.h>
 #include <openvdb/tools/SignedFloodFill.h>
 
@@ -23,7 +21,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <sstream>
+#include <vector>
 
 namespace adf::vdb {
 
@@ -59,27 +59,24 @@ openvdb::math::Transform::Ptr exportTransform(const Adf& adf, const ExportOption
     return x;
 }
 
-} // namespace
+/// The voxel centres inside the domain cube, as an inclusive range of index coordinates.
+struct VoxelRange {
+    openvdb::Coord min, max;
+    /// True if voxel @p ijk is in the range.
+    [[nodiscard]] bool contains(const openvdb::Coord& ijk) const {
+        return ijk.x() >= min.x() && ijk.y() >= min.y() && ijk.z() >= min.z() &&
+               ijk.x() <= max.x() && ijk.y() <= max.y() && ijk.z() <= max.z();
+    }
+};
 
-openvdb::FloatGrid::Ptr toLevelSet(const Adf& adf, const ExportOptions& options,
-                                   ExportReport* report) {
-    initializeOpenVdb();
-    const auto t0 = std::chrono::steady_clock::now();
-    if (!(options.halfWidthVoxels >= 1.0 && options.halfWidthVoxels <= 1000.0))
-        throw InputError("exportLevelSet: the half width must be in [1, 1000] voxels");
-    if (adf.cells.empty() || adf.voxels.empty())
-        throw InputError("exportLevelSet: the ADF is empty");
-    double vs = 0.0;
-    auto xform = exportTransform(adf, options, vs);
-    const double band = options.halfWidthVoxels * vs;
-    const auto background = float(band);
-
-    // Voxel centres inside the domain cube.
+/// @throw InputError if the domain spans indices beyond OpenVDB's 32-bit coordinates, or holds no
+///        voxel centre
+VoxelRange domainVoxels(const Adf& adf, const openvdb::math::Transform& xform) {
     const Box cube = adf.frame.box();
     const openvdb::Vec3d lo =
-        xform->worldToIndex(openvdb::Vec3d(cube.min.x, cube.min.y, cube.min.z));
+        xform.worldToIndex(openvdb::Vec3d(cube.min.x, cube.min.y, cube.min.z));
     const openvdb::Vec3d hi =
-        xform->worldToIndex(openvdb::Vec3d(cube.max.x, cube.max.y, cube.max.z));
+        xform.worldToIndex(openvdb::Vec3d(cube.max.x, cube.max.y, cube.max.z));
     constexpr int kMaxIndex = 1 << 30; // OpenVDB's coordinates are 32-bit
     for (int a = 0; a < 3; ++a)
         if (!(lo[a] > -kMaxIndex && hi[a] < kMaxIndex))
@@ -91,35 +88,41 @@ openvdb::FloatGrid::Ptr toLevelSet(const Adf& adf, const ExportOptions& options,
                               int(std::floor(hi[2] + 1e-6)));
     if (!(imax.x() >= imin.x() && imax.y() >= imin.y() && imax.z() >= imin.z()))
         throw InputError("exportLevelSet: the voxel size is larger than the ADF's domain");
+    return {imin, imax};
+}
 
-    // The blocks that may hold band voxels, culled from the top down: a box of leaf-aligned
-    // blocks is dropped when the distance at the centre c of its voxel centres proves that none
-    // of them is in the band, else split in two along each axis, down to single blocks. The
-    // queries follow the surface, not the cube (a 32768^3 domain has 4096^3 blocks).
-    // The proof: f is within absolute + relative * |d| of the source d, whose gradient is at most
-    // L = sqrt(3) long (a level set whose values change by at most a voxel between neighbours
-    // along each axis), so with r the distance from c to the farthest voxel centre p of the box,
-    // |d(c)| >= (|f(c)| - abs) / (1 + rel), |d(p)| >= |d(c)| - L r and
-    // |f(p)| >= (1 - rel) |d(p)| - abs: |f(p)| >= band when
-    // |f(c)| >= (1 + rel) ((band + abs) / (1 - rel) + L r) + abs. keepBelow adds abs and a voxel
-    // inside the bracket instead of abs outside it (more, as (1 + rel) / (1 - rel) >= 1), a margin
-    // for float rounding; the floor of 0.05 on 1 - rel keeps it finite (relative < 0.95 in
-    // practice, 0.1 by default).
-    auto floorDiv = [](int a) { return a >= 0 ? a / kLeafDim : -((-a + kLeafDim - 1) / kLeafDim); };
+/// The 8^3 leaf blocks that may hold band voxels, culled from the top down: a box of leaf-aligned
+/// blocks is dropped when the distance at the centre c of its voxel centres proves that none
+/// of them is in the band, else split in two along each axis, down to single blocks. The
+/// queries follow the surface, not the cube (a 32768^3 domain has 4096^3 blocks).
+/// The proof: f is within absolute + relative * |d| of the source d, whose gradient is at most
+/// L = sqrt(3) long (a level set whose values change by at most a voxel between neighbours
+/// along each axis), so with r the distance from c to the farthest voxel centre p of the box,
+/// |d(c)| >= (|f(c)| - abs) / (1 + rel), |d(p)| >= |d(c)| - L r and
+/// |f(p)| >= (1 - rel) |d(p)| - abs: |f(p)| >= band when
+/// |f(c)| >= (1 + rel) ((band + abs) / (1 - rel) + L r) + abs. keepBelow adds abs and a voxel
+/// inside the bracket instead of abs outside it (more, as (1 + rel) / (1 - rel) >= 1), a margin
+/// for float rounding; the floor of 0.05 on 1 - rel keeps it finite (relative < 0.95 in
+/// practice, 0.1 by default).
+/// @param queries  incremented by the distance queries the cull made
+std::vector<openvdb::Coord> bandBlocks(const Adf& adf, const openvdb::math::Transform& xform,
+                                       const VoxelRange& voxels, double band, double vs,
+                                       std::uint64_t& queries) {
     struct BlockBox {
         openvdb::Coord lo, hi; // block indices, inclusive
     };
+    const auto blockOf = [](int v) { return int(detail::floorDiv(v, kLeafDim)); };
     const double rel = adf.options.mode == Mode::Superficial ? adf.bound.relative : 0.0;
     const double absErr = adf.bound.absolute;
     auto keepBelow = [&](double r) {
         return (1.0 + rel) *
                ((band + 2.0 * absErr + vs) / std::max(0.05, 1.0 - rel) + std::sqrt(3.0) * r);
     };
+    const openvdb::Coord &imin = voxels.min, &imax = voxels.max;
     std::vector<BlockBox> round{
-        {openvdb::Coord(floorDiv(imin.x()), floorDiv(imin.y()), floorDiv(imin.z())),
-         openvdb::Coord(floorDiv(imax.x()), floorDiv(imax.y()), floorDiv(imax.z()))}};
+        {openvdb::Coord(blockOf(imin.x()), blockOf(imin.y()), blockOf(imin.z())),
+         openvdb::Coord(blockOf(imax.x()), blockOf(imax.y()), blockOf(imax.z()))}};
     std::vector<openvdb::Coord> work; // blocks to fill
-    std::uint64_t cullQueries = 0;
     while (!round.empty()) {
         std::vector<double> centres(3 * round.size()), reach(round.size()), dc(round.size());
         for (std::size_t b = 0; b < round.size(); ++b) {
@@ -128,12 +131,12 @@ openvdb::FloatGrid::Ptr toLevelSet(const Adf& adf, const ExportOptions& options,
                 first[a] = double(std::max(round[b].lo[a] * kLeafDim, imin[a]));
                 last[a] = double(std::min(round[b].hi[a] * kLeafDim + kLeafDim - 1, imax[a]));
             }
-            const openvdb::Vec3d c = xform->indexToWorld(0.5 * (first + last));
+            const openvdb::Vec3d c = xform.indexToWorld(0.5 * (first + last));
             centres[3 * b] = c[0], centres[3 * b + 1] = c[1], centres[3 * b + 2] = c[2];
             reach[b] = 0.5 * (last - first).length() * vs;
         }
         queryBatch(adf, QueryKind::Distance, centres.data(), round.size(), dc.data());
-        cullQueries += round.size();
+        queries += round.size();
         std::vector<BlockBox> next;
         for (std::size_t b = 0; b < round.size(); ++b) {
             if (std::abs(dc[b]) > keepBelow(reach[b])) continue;
@@ -159,45 +162,95 @@ openvdb::FloatGrid::Ptr toLevelSet(const Adf& adf, const ExportOptions& options,
         }
         round.swap(next);
     }
-    const double leafBytes = double(work.size()) * double(sizeof(LeafT));
+    return work;
+}
+
+/// @throw InputError if @p blocks leaves would not fit in the memory available
+void requireMemoryFor(std::size_t blocks) {
+    const double leafBytes = double(blocks) * double(sizeof(LeafT));
     const double available = double(availableMemoryBytes());
     if (available > 0.0 && leafBytes > available)
-        throw InputError("exportLevelSet: the band spans " + std::to_string(work.size()) +
+        throw InputError("exportLevelSet: the band spans " + std::to_string(blocks) +
                          " leaf blocks, about " + formatBytes(leafBytes) + ", but " +
                          formatBytes(available) +
                          " of memory is available; use a larger voxel size or a narrower band");
+}
 
+/// One leaf per block of @p work, its voxels inside the domain queried: those within @p band
+/// active, the others inactive at -+background; none where no voxel is in the band.
+/// @param queries  incremented by the distance queries made
+std::vector<std::unique_ptr<LeafT>> fillLeaves(const Adf& adf,
+                                               const openvdb::math::Transform& xform,
+                                               const VoxelRange& voxels,
+                                               const std::vector<openvdb::Coord>& work, double band,
+                                               float background, std::uint64_t& queries) {
     std::vector<std::unique_ptr<LeafT>> leaves(work.size());
-    std::atomic<std::uint64_t> queries{0};
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, work.size()),
-        [&](const tbb::blocked_range<std::size_t>& r) {
-            Query q(adf);
-            std::uint64_t n = 0;
-            for (std::size_t w = r.begin(); w != r.end(); ++w) {
-                const openvdb::Coord origin(work[w].x() * kLeafDim, work[w].y() * kLeafDim,
-                                            work[w].z() * kLeafDim);
-                auto leaf = std::make_unique<LeafT>(origin, background, false);
-                bool any = false;
-                for (openvdb::Index i = 0; i < LeafT::SIZE; ++i) {
-                    const openvdb::Coord ijk = leaf->offsetToGlobalCoord(i);
-                    if (ijk.x() < imin.x() || ijk.y() < imin.y() || ijk.z() < imin.z() ||
-                        ijk.x() > imax.x() || ijk.y() > imax.y() || ijk.z() > imax.z())
-                        continue;
-                    const openvdb::Vec3d p = xform->indexToWorld(ijk);
-                    const double d = q.distance(Vec3(p[0], p[1], p[2]));
-                    ++n;
-                    if (std::abs(d) < band) {
-                        leaf->setValueOn(i, float(d));
-                        any = true;
-                    } else {
-                        leaf->setValueOff(i, d < 0 ? -background : background);
-                    }
-                }
-                if (any) leaves[w] = std::move(leaf);
-            }
-            queries += n;
-        });
+    std::atomic<std::uint64_t> made{0};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, work.size()),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          Query q(adf);
+                          std::uint64_t n = 0;
+                          for (std::size_t w = r.begin(); w != r.end(); ++w) {
+                              const openvdb::Coord origin(work[w].x() * kLeafDim,
+                                                          work[w].y() * kLeafDim,
+                                                          work[w].z() * kLeafDim);
+                              auto leaf = std::make_unique<LeafT>(origin, background, false);
+                              bool any = false;
+                              for (openvdb::Index i = 0; i < LeafT::SIZE; ++i) {
+                                  const openvdb::Coord ijk = leaf->offsetToGlobalCoord(i);
+                                  if (!voxels.contains(ijk)) continue;
+                                  const openvdb::Vec3d p = xform.indexToWorld(ijk);
+                                  const double d = q.distance(Vec3(p[0], p[1], p[2]));
+                                  ++n;
+                                  if (std::abs(d) < band) {
+                                      leaf->setValueOn(i, float(d));
+                                      any = true;
+                                  } else {
+                                      leaf->setValueOff(i, d < 0 ? -background : background);
+                                  }
+                              }
+                              if (any) leaves[w] = std::move(leaf);
+                          }
+                          made += n;
+                      });
+    queries += made;
+    return leaves;
+}
+
+/// Record in @p grid's metadata how @p adf was built and what it bounds.
+void insertAdfMetadata(openvdb::FloatGrid& grid, const Adf& adf) {
+    grid.insertMeta("adf_mode", openvdb::StringMetadata(modeName(adf.options.mode)));
+    grid.insertMeta("adf_max_error", openvdb::DoubleMetadata(adf.options.maxError));
+    grid.insertMeta("adf_error_bound", openvdb::DoubleMetadata(adf.bound.absolute));
+    grid.insertMeta("adf_relative", openvdb::DoubleMetadata(adf.bound.relative));
+    grid.insertMeta("adf_max_depth", openvdb::Int32Metadata(adf.options.maxDepth));
+    grid.insertMeta("adf_depth", openvdb::Int32Metadata(adf.depth));
+    grid.insertMeta("adf_isovalue", openvdb::DoubleMetadata(adf.options.isovalue));
+    grid.insertMeta("adf_bound_exact", openvdb::BoolMetadata(adf.bound.exact));
+    if (!adf.source.file.empty())
+        grid.insertMeta("adf_source", openvdb::StringMetadata(adf.source.file));
+}
+
+} // namespace
+
+openvdb::FloatGrid::Ptr toLevelSet(const Adf& adf, const ExportOptions& options,
+                                   ExportReport* report) {
+    initializeOpenVdb();
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!(options.halfWidthVoxels >= 1.0 && options.halfWidthVoxels <= 1000.0))
+        throw InputError("exportLevelSet: the half width must be in [1, 1000] voxels");
+    if (adf.cells.empty() || adf.voxels.empty())
+        throw InputError("exportLevelSet: the ADF is empty");
+    double vs = 0.0;
+    auto xform = exportTransform(adf, options, vs);
+    const double band = options.halfWidthVoxels * vs;
+    const auto background = float(band);
+    const VoxelRange voxels = domainVoxels(adf, *xform);
+    std::uint64_t queries = 0;
+    const std::vector<openvdb::Coord> work = bandBlocks(adf, *xform, voxels, band, vs, queries);
+    requireMemoryFor(work.size());
+    std::vector<std::unique_ptr<LeafT>> leaves =
+        fillLeaves(adf, *xform, voxels, work, band, background, queries);
 
     auto grid = openvdb::FloatGrid::create(background);
     grid->setTransform(xform);
@@ -211,21 +264,12 @@ openvdb::FloatGrid::Ptr toLevelSet(const Adf& adf, const ExportOptions& options,
     openvdb::tools::signedFloodFill(grid->tree());
     openvdb::tools::pruneLevelSet(grid->tree());
     grid->setSaveFloatAsHalf(false);
-    grid->insertMeta("adf_mode", openvdb::StringMetadata(modeName(adf.options.mode)));
-    grid->insertMeta("adf_max_error", openvdb::DoubleMetadata(adf.options.maxError));
-    grid->insertMeta("adf_error_bound", openvdb::DoubleMetadata(adf.bound.absolute));
-    grid->insertMeta("adf_relative", openvdb::DoubleMetadata(adf.bound.relative));
-    grid->insertMeta("adf_max_depth", openvdb::Int32Metadata(adf.options.maxDepth));
-    grid->insertMeta("adf_depth", openvdb::Int32Metadata(adf.depth));
-    grid->insertMeta("adf_isovalue", openvdb::DoubleMetadata(adf.options.isovalue));
-    grid->insertMeta("adf_bound_exact", openvdb::BoolMetadata(adf.bound.exact));
-    if (!adf.source.file.empty())
-        grid->insertMeta("adf_source", openvdb::StringMetadata(adf.source.file));
+    insertAdfMetadata(*grid, adf);
     if (report) {
         report->gridName = grid->getName();
         report->voxelSize = vs;
         report->activeVoxels = grid->tree().activeVoxelCount();
-        report->queries = queries + cullQueries;
+        report->queries = queries;
         report->seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
@@ -235,16 +279,7 @@ openvdb::FloatGrid::Ptr toLevelSet(const Adf& adf, const ExportOptions& options,
 ExportReport exportLevelSet(const Adf& adf, const std::string& outPath,
                             const ExportOptions& options) {
     ExportReport report;
-    auto grid = toLevelSet(adf, options, &report);
-    AtomicFile file(outPath);
-    try {
-        openvdb::io::File f(file.tempPath());
-        f.write({grid});
-        f.close();
-    } catch (const openvdb::Exception& e) {
-        throw IoError("exportLevelSet: cannot write " + outPath + ": " + e.what());
-    }
-    file.commit();
+    detail::writeGridFile(toLevelSet(adf, options, &report), outPath, "exportLevelSet");
     return report;
 }
 

@@ -52,6 +52,67 @@ std::string baseName(const std::string& path) {
     return std::filesystem::path(path).filename().string();
 }
 
+namespace {
+
+/// Refuse only what will not fit, from what the extension will really hold.
+/// @throw InputError if extending @p band over @p box needs more memory than is available
+void requireExtensionFits(const openvdb::FloatGrid& band, ExtendMethod method, int farSpacing,
+                          const openvdb::CoordBBox& box, const std::string& label) {
+    const double need = extensionPeakBytes(band, method, farSpacing, box);
+    const double available = double(availableMemoryBytes());
+    if (available > 0.0 && need > available) {
+        std::ostringstream s;
+        s << "importLevelSet: extending " << label << " (" << band.tree().activeVoxelCount()
+          << " active voxels, domain " << box.dim() << " voxels) with "
+          << extensionRecord(method, farSpacing) << " needs about " << formatBytes(need) << ", but "
+          << formatBytes(available) << " of memory is available"
+          << (farSpacing > 1 ? "; use a coarser grid"
+                             : "; use the default two-level extension (--far-spacing 0)");
+        throw InputError(s.str());
+    }
+}
+
+/// @throw InputError if a voxel of @p box has no distance in @p ext (beyond the band with no
+///        extension: never build from clamped values)
+void requireDomainCovered(const Extension& ext, const openvdb::CoordBBox& box, ExtendMethod method,
+                          const std::string& label, double halfWidth) {
+    openvdb::Coord first;
+    const std::uint64_t bad = countUncovered(ext, box, first);
+    if (!bad) return;
+    std::ostringstream s;
+    if (method == ExtendMethod::None) {
+        s << "importLevelSet: " << label << " holds true distances only within its band ("
+          << halfWidth << " world units), but the ADF domain has " << bad
+          << " voxels beyond it, for example " << first
+          << "; refusing to build from clamped values (extend with fast sweeping or exact "
+             "distances)";
+    } else {
+        s << "importLevelSet: the " << extendMethodName(method) << " extension of " << label
+          << " left " << bad << " voxels of the domain without a distance, for example " << first;
+    }
+    throw InputError(s.str());
+}
+
+/// The isovalue must name a surface that exists inside the domain.
+/// @throw InputError if @p isovalue is outside the distances @p ext holds
+void requireSurfaceAt(const Extension& ext, double isovalue, const std::string& label) {
+    const auto range = openvdb::tools::minMax(ext.nearGrid->tree());
+    float lo = range.min(), hi = range.max();
+    for (const float v : ext.far.values) lo = std::min(lo, v), hi = std::max(hi, v);
+    for (const MidLattice& mid : ext.mids) {
+        const auto midRange = openvdb::tools::minMax(mid.grid->tree());
+        lo = std::min(lo, midRange.min()), hi = std::max(hi, midRange.max());
+    }
+    if (isovalue <= double(lo) || isovalue >= double(hi)) {
+        std::ostringstream s;
+        s << "importLevelSet: isovalue " << isovalue << " of " << label
+          << " names no surface: the extended distances span [" << lo << ", " << hi << "]";
+        throw InputError(s.str());
+    }
+}
+
+} // namespace
+
 ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& extend,
                         const std::string& where, const TriangleMesh* mesh, MeshSign sign) {
     const std::string label = gridLabel(band->getName(), where);
@@ -100,62 +161,19 @@ ImportedField makeField(openvdb::FloatGrid::Ptr band, const ExtendOptions& exten
                                : 1;
     out.farSpacing = farSpacing;
 
-    // Refuse only what will not fit, from what the extension will really hold.
-    const double need = extensionPeakBytes(*band, extend.method, farSpacing, box);
-    const double available = double(availableMemoryBytes());
-    if (available > 0.0 && need > available) {
-        std::ostringstream s;
-        s << "importLevelSet: extending " << label << " (" << out.bandVoxels
-          << " active voxels, domain " << box.dim() << " voxels) with "
-          << extensionRecord(extend.method, farSpacing) << " needs about " << formatBytes(need)
-          << ", but " << formatBytes(available) << " of memory is available"
-          << (farSpacing > 1 ? "; use a coarser grid"
-                             : "; use the default two-level extension (--far-spacing 0)");
-        throw InputError(s.str());
-    }
+    requireExtensionFits(*band, extend.method, farSpacing, box, label);
 
     const auto t0 = Clock::now();
     const Vec3 at = (frame.origin - lattice.origin) / vs;
     const openvdb::Coord origin(int(std::lround(at.x)), int(std::lround(at.y)),
                                 int(std::lround(at.z)));
     Extension ext = extendBand(band, extend, farSpacing, box, origin, mesh, sign);
-    openvdb::Coord first;
-    const std::uint64_t bad = countUncovered(ext, box, first);
-    if (bad) {
-        std::ostringstream s;
-        if (extend.method == ExtendMethod::None) {
-            s << "importLevelSet: " << label << " holds true distances only within its band ("
-              << halfWidth << " world units), but the ADF domain has " << bad
-              << " voxels beyond it, for example " << first
-              << "; refusing to build from clamped values (extend with fast sweeping or exact "
-                 "distances)";
-        } else {
-            s << "importLevelSet: the " << extendMethodName(extend.method) << " extension of "
-              << label << " left " << bad
-              << " voxels of the domain without a distance, for example " << first;
-        }
-        throw InputError(s.str());
-    }
+    requireDomainCovered(ext, box, extend.method, label, halfWidth);
     out.extendSeconds = extend.method == ExtendMethod::None ? 0.0 : secondsSince(t0);
     out.nearVoxels = ext.nearGrid->tree().activeVoxelCount();
     out.farNodes = ext.far.values.size();
 
-    // The isovalue must name a surface that exists inside the domain.
-    if (extend.isovalue != 0.0) {
-        const auto range = openvdb::tools::minMax(ext.nearGrid->tree());
-        float lo = range.min(), hi = range.max();
-        for (const float v : ext.far.values) lo = std::min(lo, v), hi = std::max(hi, v);
-        for (const MidLattice& mid : ext.mids) {
-            const auto midRange = openvdb::tools::minMax(mid.grid->tree());
-            lo = std::min(lo, midRange.min()), hi = std::max(hi, midRange.max());
-        }
-        if (extend.isovalue <= double(lo) || extend.isovalue >= double(hi)) {
-            std::ostringstream s;
-            s << "importLevelSet: isovalue " << extend.isovalue << " of " << label
-              << " names no surface: the extended distances span [" << lo << ", " << hi << "]";
-            throw InputError(s.str());
-        }
-    }
+    if (extend.isovalue != 0.0) requireSurfaceAt(ext, extend.isovalue, label);
 
     const openvdb::Vec3d lo = xform.indexToWorld(box.min().asVec3d());
     const openvdb::Vec3d hi = xform.indexToWorld(box.max().asVec3d());

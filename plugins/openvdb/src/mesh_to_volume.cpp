@@ -8,7 +8,6 @@
 #include <adf/openvdb/provenance.h>
 #include <adf/openvdb/vdb.h>
 
-#include <openvdb/io/File.h>
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/VolumeToMesh.h>
 #include <openvdb/tree/LeafManager.h>
@@ -208,36 +207,61 @@ openvdb::FloatGrid::Ptr extendExact(const openvdb::FloatGrid& band, const Triang
 
 } // namespace detail
 
+namespace {
+
+/// A mesh read from a file, its narrow-band level set (named after the file) and what a report
+/// says of them.
+struct MeshBand {
+    TriangleMesh mesh;
+    openvdb::FloatGrid::Ptr grid;
+    MeshReport report;
+};
+
+/// Read the mesh at @p path and make its band at the voxel size and with the sign @p options ask.
+/// @throw as readMesh; InputError naming @p who if the voxel size is out of range
+MeshBand meshBand(const std::string& path, const MeshOptions& options, const std::string& who) {
+    MeshBand b;
+    b.mesh = readMesh(path);
+    const MeshTopology topo = meshTopology(b.mesh);
+    const double vs = voxelSizeFor(b.mesh, options, who, detail::baseName(path));
+    const MeshSign sign = options.sign == MeshSign::Auto ? detail::autoSign(topo) : options.sign;
+    b.grid = meshToLevelSet(b.mesh, vs, options.halfWidthVoxels, sign);
+    b.grid->setName(std::filesystem::path(path).stem().string());
+    MeshReport& r = b.report;
+    r.isMesh = true;
+    r.vertices = b.mesh.points.size();
+    r.triangles = b.mesh.triangles.size();
+    r.boundaryEdges = topo.boundaryEdges;
+    r.nonManifoldEdges = topo.nonManifoldEdges;
+    r.voxelSize = vs;
+    r.sign = sign;
+    return b;
+}
+
+} // namespace
+
 ImportedField importMesh(const std::string& path, const MeshOptions& options,
                          const ExtendOptions& extend) {
     const auto t0 = Clock::now();
-    const TriangleMesh mesh = readMesh(path);
-    const MeshTopology topo = meshTopology(mesh);
-    const double vs = voxelSizeFor(mesh, options, "importMesh", detail::baseName(path));
-    const MeshSign sign = options.sign == MeshSign::Auto ? detail::autoSign(topo) : options.sign;
-    openvdb::FloatGrid::Ptr grid = meshToLevelSet(mesh, vs, options.halfWidthVoxels, sign);
-    grid->setName(std::filesystem::path(path).stem().string());
-    if (grid->tree().activeVoxelCount() == 0)
+    const MeshBand band = meshBand(path, options, "importMesh");
+    const TriangleMesh& mesh = band.mesh;
+    const double vs = band.report.voxelSize;
+    const MeshSign sign = band.report.sign;
+    if (band.grid->tree().activeVoxelCount() == 0)
         throw InputError("importMesh: " + detail::baseName(path) +
                          " gave an empty level set (is the voxel size far larger than the mesh?)");
     const double load = std::chrono::duration<double>(Clock::now() - t0).count();
     ExtendOptions ext = extend;
     // An unsigned distance has no surface at 0 to draw: a shell one voxel thick, unless asked.
     if (sign == MeshSign::Unsigned && ext.isovalue == 0.0) ext.isovalue = vs;
-    ImportedField out = detail::makeField(grid, ext, detail::baseName(path), &mesh, sign);
+    ImportedField out = detail::makeField(band.grid, ext, detail::baseName(path), &mesh, sign);
     out.loadSeconds = load;
     VdbProvenance provenance = VdbProvenance::readFrom(out.source);
     provenance.sign = meshSignName(sign);
     provenance.writeTo(out.source);
     std::error_code ec;
     out.source.file = std::filesystem::absolute(path, ec).string();
-    out.mesh.isMesh = true;
-    out.mesh.vertices = mesh.points.size();
-    out.mesh.triangles = mesh.triangles.size();
-    out.mesh.boundaryEdges = topo.boundaryEdges;
-    out.mesh.nonManifoldEdges = topo.nonManifoldEdges;
-    out.mesh.voxelSize = vs;
-    out.mesh.sign = sign;
+    out.mesh = band.report;
     out.source.description = "mesh " + detail::baseName(path) + " (" +
                              std::to_string(mesh.triangles.size()) + " triangles, " +
                              signPhrase(sign) + "), " + out.source.description;
@@ -249,31 +273,10 @@ MeshReport meshToLevelSet(const std::string& meshPath, const std::string& vdbPat
     initializeOpenVdb();
     if (sameFile(meshPath, vdbPath))
         throw InputError("meshToLevelSet: the output " + vdbPath + " is the input");
-    const TriangleMesh mesh = readMesh(meshPath);
-    const MeshTopology topo = meshTopology(mesh);
-    const double vs = voxelSizeFor(mesh, options, "meshToLevelSet", detail::baseName(meshPath));
-    const MeshSign sign = options.sign == MeshSign::Auto ? detail::autoSign(topo) : options.sign;
-    openvdb::FloatGrid::Ptr grid = meshToLevelSet(mesh, vs, options.halfWidthVoxels, sign);
-    grid->setName(std::filesystem::path(meshPath).stem().string());
-    grid->setSaveFloatAsHalf(false);
-    AtomicFile file(vdbPath);
-    try {
-        openvdb::io::File f(file.tempPath());
-        f.write({grid});
-        f.close();
-    } catch (const openvdb::Exception& e) {
-        throw IoError("meshToLevelSet: cannot write " + vdbPath + ": " + e.what());
-    }
-    file.commit();
-    MeshReport r;
-    r.isMesh = true;
-    r.vertices = mesh.points.size();
-    r.triangles = mesh.triangles.size();
-    r.boundaryEdges = topo.boundaryEdges;
-    r.nonManifoldEdges = topo.nonManifoldEdges;
-    r.voxelSize = vs;
-    r.sign = sign;
-    return r;
+    const MeshBand band = meshBand(meshPath, options, "meshToLevelSet");
+    band.grid->setSaveFloatAsHalf(false);
+    detail::writeGridFile(band.grid, vdbPath, "meshToLevelSet");
+    return band.report;
 }
 
 } // namespace adf::vdb

@@ -12,6 +12,7 @@
 
 #include <adf/core/error.h>
 #include <adf/core/memory.h>
+#include <adf/io/atomic_file.h>
 
 #include <openvdb/io/File.h>
 
@@ -105,6 +106,19 @@ openvdb::GridBase::Ptr readGridFile(const std::string& path, const std::string& 
                          " ran out of memory (a corrupt file, or a grid too large for this "
                          "machine)");
     }
+}
+
+void writeGridFile(const openvdb::GridBase::Ptr& grid, const std::string& path,
+                   const std::string& who) {
+    AtomicFile file(path);
+    try {
+        openvdb::io::File f(file.tempPath());
+        f.write({grid});
+        f.close();
+    } catch (const openvdb::Exception& e) {
+        throw IoError(who + ": cannot write " + path + ": " + e.what());
+    }
+    file.commit();
 }
 
 } // namespace adf::vdb::detail

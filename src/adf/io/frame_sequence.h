@@ -92,8 +92,8 @@ planFrames(const std::string& inputPattern, const std::string& outputPattern,
 /// @p frames, but no more than fit in 80% of @p availableBytes (0 = unknown: no limit) at
 /// 256 MiB + @p bytesPerInputByte x @p largestInputBytes each; at least 1. Each frame then gets
 /// cores / jobs threads. Frames are independent, so running them side by side scales better than
-/// one frame's parallel loops; memory is what limits it (one 2048-voxel conversion peaks at about
-/// 2.2 GiB, docs/BENCHMARKS.md section 6).
+/// one frame's parallel loops; memory is what limits it (a conversion at thousands of voxels
+/// peaks at gigabytes, docs/BENCHMARKS.md section 6).
 [[nodiscard]] int chooseFrameJobs(int cores, std::size_t frames, double largestInputBytes,
                                   double bytesPerInputByte, double availableBytes);
 

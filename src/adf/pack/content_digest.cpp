@@ -1,7 +1,7 @@
 // The content digest: FNV-1a 64 (Fowler, Noll, Vo; http://www.isthe.com/chongo/tech/comp/fnv/)
 // over every fact of an ADF except when it was built and where its files were. A byte-wise hash is
-// slow next to xxHash (about 2 ns a byte on the 2-core build machine: 0.08 s for a 41 MiB ADF),
-// but it is a one-line definition anyone can re-implement to check a digest.
+// slower than a word-wise one such as xxHash, but it is a one-line definition anyone can
+// re-implement to check a digest.
 
 #include <adf/pack/content_digest.h>
 

@@ -3,10 +3,10 @@
 #include "cli.h"
 
 #include <adf/adf.h>
+#include <adf/io/file_extension.h>
 
 #include <CLI/CLI.hpp>
 
-#include <cctype>
 #include <filesystem>
 #include <iostream>
 
@@ -42,9 +42,7 @@ int runBuild(const std::vector<std::string>& args) {
     options.mode = mode == "complete" ? Mode::Complete : Mode::Superficial;
     options.maxError = maxError;
     if (!out.empty()) {
-        std::string e = std::filesystem::path(out).extension().string();
-        for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-        if (e != ".adf")
+        if (lowerExtension(out) != ".adf")
             throw InputError("unknown output format '" +
                              std::filesystem::path(out).extension().string() + "' of " + out +
                              "; expected .adf");

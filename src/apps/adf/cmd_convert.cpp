@@ -6,6 +6,7 @@
 #include "nano_flags.h"
 
 #include <adf/adf.h>
+#include <adf/io/file_extension.h>
 #include <adf/mesh/mesh_io.h>
 #include <adf/openvdb/level_set.h>
 
@@ -19,12 +20,6 @@
 namespace adf::cli {
 
 namespace {
-
-std::string lowerExtension(const std::string& path) {
-    std::string e = std::filesystem::path(path).extension().string();
-    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return e;
-}
 
 /// @throw InputError on an output extension not understood
 void checkOutputFormat(const std::string& out) {
@@ -96,32 +91,29 @@ Converted convertOne(const std::string& in, const std::string& out,
     return c;
 }
 
-} // namespace
-
-int runConvert(const std::vector<std::string>& args) {
-    CLI::App app{"Convert a VDB level set (.vdb), a NanoVDB level set (.nvdb: float, double, Fp4, "
-                 "Fp8, Fp16 or FpN values, checksum and structure verified) or a mesh (.off "
-                 ".obj .stl .ply; open ones signed by winding numbers, see --sign) into an ADF "
-                 "(OUT ending in .adf). Narrow bands are extended over "
-                 "the whole domain first (--extend), so the ADF is never built from clamped "
-                 "values. With a mesh and an OUT ending in .vdb, write the mesh's narrow-band "
-                 "level set instead; with a .vdb and an OUT ending in .nvdb, write the level set "
-                 "as NanoVDB (--codec; fpn's default tolerance is a quarter voxel). IN and OUT "
-                 "may be frame "
-                 "patterns (fluid.####.vdb, fluid.%04d.vdb, fluid.$F4.vdb; quote them): every "
-                 "frame is converted, several at once (see --frames, --force, --jobs).",
-                 "adf convert"};
+/// The command line of `adf convert`, as parsed.
+struct ConvertArgs {
     std::string in, out, grid, mode = "superficial", extend = "fast-sweeping";
     vdb::ConvertOptions options;
-    options.build.maxDepth = 0;
     bool json = false;
-    app.add_option("IN", in, "input .vdb or .nvdb level set, or mesh")->required();
-    app.add_option("OUT", out,
+    std::string sign = "auto";
+    bool unsignedField = false;
+    std::string codec = "float";
+    vdb::NanoOptions nano;
+    FrameFlags frameFlags;
+};
+
+/// Declare the options of `adf convert` on @p app, each bound to its field of @p a.
+void addConvertOptions(CLI::App& app, ConvertArgs& a) {
+    vdb::ConvertOptions& options = a.options;
+    options.build.maxDepth = 0;
+    app.add_option("IN", a.in, "input .vdb or .nvdb level set, or mesh")->required();
+    app.add_option("OUT", a.out,
                    "output .adf file (or .vdb for a mesh's level set, .nvdb for a .vdb's)")
         ->required();
-    app.add_option("--grid", grid,
+    app.add_option("--grid", a.grid,
                    "grid to read from a .vdb or .nvdb (default: its only level set)");
-    app.add_option("--mode", mode, "complete or superficial")->capture_default_str();
+    app.add_option("--mode", a.mode, "complete or superficial")->capture_default_str();
     app.add_option("--max-error", options.build.maxError,
                    "absolute error bound, world units (default: half a source voxel)");
     app.add_option("--relative", options.build.relative,
@@ -139,7 +131,7 @@ int runConvert(const std::vector<std::string>& args) {
         ->capture_default_str();
     app.add_option("--voxel-size", options.mesh.voxelSize,
                    "meshes: voxel size in world units (overrides --resolution)");
-    app.add_option("--extend", extend,
+    app.add_option("--extend", a.extend,
                    "band extension: fast-sweeping, exact (slower, exact distances to the zero "
                    "iso-surface) or none (refuses a domain beyond the band)")
         ->capture_default_str();
@@ -149,15 +141,13 @@ int runConvert(const std::vector<std::string>& args) {
                    "fast-sweeping: voxels between far-field nodes, a power of two (1 sweeps "
                    "every voxel; 0 = automatic: at least 2, at most 128 nodes along the cube)")
         ->capture_default_str();
-    std::string sign = "auto";
-    bool unsignedField = false;
     auto* signOpt =
-        app.add_option("--sign", sign,
+        app.add_option("--sign", a.sign,
                        "meshes: how inside is told from outside: winding (generalised winding "
                        "numbers: open meshes, holes, soups), flood (OpenVDB's flood fill: closed "
                        "meshes only) or auto (winding unless the mesh is closed)")
             ->capture_default_str();
-    app.add_flag("--unsigned", unsignedField,
+    app.add_flag("--unsigned", a.unsignedField,
                  "meshes: the unsigned distance, for surfaces with no inside; drawn at a positive "
                  "isovalue, a shell (--isovalue, default one voxel)")
         ->excludes(signOpt);
@@ -167,65 +157,95 @@ int runConvert(const std::vector<std::string>& args) {
                  "where cells of different sizes meet")
         ->capture_default_str();
     addVoxelBitsOption(app, options.build.voxelBits);
-    std::string codec = "float";
-    vdb::NanoOptions nano;
-    app.add_option("--codec", codec, ".nvdb outputs: float, fp16, fp8, fp4 or fpn")
+    app.add_option("--codec", a.codec, ".nvdb outputs: float, fp16, fp8, fp4 or fpn")
         ->capture_default_str();
-    app.add_option("--tolerance", nano.tolerance,
+    app.add_option("--tolerance", a.nano.tolerance,
                    ".nvdb outputs with fpn: largest error of a stored value, world units "
                    "(default: a quarter voxel)");
-    app.add_flag("--json", json, "print the statistics as JSON (single files)");
-    FrameFlags frameFlags;
-    addFrameFlags(app, frameFlags);
-    if (const int code = parse(app, args); code >= 0) return code;
-    if (mode != "complete" && mode != "superficial")
-        throw UsageError("--mode must be complete or superficial, got '" + mode + "'");
-    options.build.mode = mode == "complete" ? Mode::Complete : Mode::Superficial;
-    options.gridName = grid;
-    parseNanoFlags(codec, out, nano);
+    app.add_flag("--json", a.json, "print the statistics as JSON (single files)");
+    addFrameFlags(app, a.frameFlags);
+}
+
+/// Turn the parsed names (--mode, --grid, --codec, --sign, --extend) into a.options and a.nano.
+/// @throw UsageError on a bad mode or extension method; InputError on a bad sign, or a sign given
+///        for an input that is no mesh
+void resolveConvertOptions(const CLI::App& app, ConvertArgs& a) {
+    vdb::ConvertOptions& options = a.options;
+    if (a.mode != "complete" && a.mode != "superficial")
+        throw UsageError("--mode must be complete or superficial, got '" + a.mode + "'");
+    options.build.mode = a.mode == "complete" ? Mode::Complete : Mode::Superficial;
+    options.gridName = a.grid;
+    parseNanoFlags(a.codec, a.out, a.nano);
     try {
-        options.mesh.sign = unsignedField ? vdb::MeshSign::Unsigned : vdb::parseMeshSign(sign);
+        options.mesh.sign = a.unsignedField ? vdb::MeshSign::Unsigned : vdb::parseMeshSign(a.sign);
     } catch (const InputError& e) {
         throw InputError(std::string("--sign: ") + e.what());
     }
-    if ((signOpt->count() || unsignedField) && !isMeshPath(in))
-        throw InputError("--sign and --unsigned are for mesh inputs, not " + in);
+    if ((app.count("--sign") || a.unsignedField) && !isMeshPath(a.in))
+        throw InputError("--sign and --unsigned are for mesh inputs, not " + a.in);
     try {
-        options.extend.method = vdb::parseExtendMethod(extend);
+        options.extend.method = vdb::parseExtendMethod(a.extend);
     } catch (const InputError& e) {
         throw UsageError(std::string("--extend: ") + e.what());
     }
-    if (isFrameSequence(in, out)) {
-        checkOutputFormat(out); // refused once, not once a frame
-        if (json) throw UsageError("--json prints one file's statistics, not a sequence's");
-        return runFrameSequence({"convert"}, in, out, frameFlags,
-                                [&](const std::string& frameIn, const std::string& frameOut) {
-                                    return convertOne(frameIn, frameOut, options, nano, {}).outcome;
-                                });
-    }
+}
 
-    const Converted c = convertOne(in, out, options, nano, terminalProgress("convert"));
-    endProgress();
-    for (const auto& w : c.outcome.warnings) std::cerr << "adf convert: warning: " << w << '\n';
+/// Print what one file's conversion made: the ADF's statistics (text or JSON), how its input was
+/// signed and extended, and where it went.
+void printConversion(const Converted& c, const std::string& out, bool json) {
     if (!c.result) {
         std::cout << "wrote        " << out << " " << c.detail << '\n';
-        return kOk;
+        return;
     }
     if (json) {
         std::cout << infoJson(c.result->adf);
-    } else {
-        std::cout << infoText(c.result->adf);
-        const vdb::MeshReport& mesh = c.result->mesh;
-        if (mesh.isMesh)
-            std::cout << "sign         " << vdb::meshSignName(mesh.sign) << " ("
-                      << (mesh.isClosed() ? "closed mesh" : "mesh not closed") << ": "
-                      << mesh.boundaryEdges << " boundary edges, " << mesh.nonManifoldEdges
-                      << " non-manifold edges)\n";
-        std::cout << "extension    " << vdb::extendMethodName(c.result->method) << " in "
-                  << c.result->adf.timings.extend << " s (load " << c.result->loadSeconds
-                  << " s)\n";
-        std::cout << "wrote        " << out << "\n";
+        return;
     }
+    std::cout << infoText(c.result->adf);
+    const vdb::MeshReport& mesh = c.result->mesh;
+    if (mesh.isMesh)
+        std::cout << "sign         " << vdb::meshSignName(mesh.sign) << " ("
+                  << (mesh.isClosed() ? "closed mesh" : "mesh not closed") << ": "
+                  << mesh.boundaryEdges << " boundary edges, " << mesh.nonManifoldEdges
+                  << " non-manifold edges)\n";
+    std::cout << "extension    " << vdb::extendMethodName(c.result->method) << " in "
+              << c.result->adf.timings.extend << " s (load " << c.result->loadSeconds << " s)\n";
+    std::cout << "wrote        " << out << "\n";
+}
+
+} // namespace
+
+int runConvert(const std::vector<std::string>& args) {
+    CLI::App app{"Convert a VDB level set (.vdb), a NanoVDB level set (.nvdb: float, double, Fp4, "
+                 "Fp8, Fp16 or FpN values, checksum and structure verified) or a mesh (.off "
+                 ".obj .stl .ply; open ones signed by winding numbers, see --sign) into an ADF "
+                 "(OUT ending in .adf). Narrow bands are extended over "
+                 "the whole domain first (--extend), so the ADF is never built from clamped "
+                 "values. With a mesh and an OUT ending in .vdb, write the mesh's narrow-band "
+                 "level set instead; with a .vdb and an OUT ending in .nvdb, write the level set "
+                 "as NanoVDB (--codec; fpn's default tolerance is a quarter voxel). IN and OUT "
+                 "may be frame "
+                 "patterns (fluid.####.vdb, fluid.%04d.vdb, fluid.$F4.vdb; quote them): every "
+                 "frame is converted, several at once (see --frames, --force, --jobs).",
+                 "adf convert"};
+    ConvertArgs a;
+    addConvertOptions(app, a);
+    if (const int code = parse(app, args); code >= 0) return code;
+    resolveConvertOptions(app, a);
+    if (isFrameSequence(a.in, a.out)) {
+        checkOutputFormat(a.out); // refused once, not once a frame
+        if (a.json) throw UsageError("--json prints one file's statistics, not a sequence's");
+        return runFrameSequence(
+            {"convert"}, a.in, a.out, a.frameFlags,
+            [&](const std::string& frameIn, const std::string& frameOut) {
+                return convertOne(frameIn, frameOut, a.options, a.nano, {}).outcome;
+            });
+    }
+
+    const Converted c = convertOne(a.in, a.out, a.options, a.nano, terminalProgress("convert"));
+    endProgress();
+    for (const auto& w : c.outcome.warnings) std::cerr << "adf convert: warning: " << w << '\n';
+    printConversion(c, a.out, a.json);
     return kOk;
 }
 

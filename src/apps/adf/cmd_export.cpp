@@ -97,8 +97,8 @@ int runExport(const std::vector<std::string>& args) {
     addFrameFlags(app, frameFlags);
     if (const int code = parse(app, args); code >= 0) return code;
     parseNanoFlags(codec, out, nano);
-    // The exported band is larger than the ADF it samples (armadillo at 2048 voxels: a 106 MiB
-    // ADF, a 479 MiB level set; docs/BENCHMARKS.md section 6): 16 bytes per input byte.
+    // The exported band is several times larger than the ADF it samples (docs/BENCHMARKS.md
+    // section 6): 16 bytes per input byte.
     if (isFrameSequence(in, out)) {
         checkOutput(out); // refused once, not once a frame
         return runFrameSequence(

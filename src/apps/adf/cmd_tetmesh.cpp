@@ -43,8 +43,8 @@ tet::TetMeshReport tetmeshOne(const std::string& in, const std::string& out,
             return report;
         }
         // The paper's reconstruction jumps where cells of different sizes meet; the remesher's
-        // projection onto the iso-surface stalls at those jumps (measured: fandisk at 192 voxels,
-        // surface angles 0.8 instead of 9.9 degrees, tets 1.2 instead of 11.7).
+        // projection onto the iso-surface stalls at those jumps (far smaller minimum angles, on
+        // the surface and in the tets, than from a crack-free ADF).
         if (!adf.options.crackFree)
             std::cerr << "adf tetmesh: warning: " << in
                       << " is not crack-free: its iso-surface jumps where cells of different sizes "

@@ -51,7 +51,7 @@ using FrameJob = std::function<FrameOutcome(const std::string& input, const std:
 struct FrameRun {
     std::string command; ///< "convert": names the messages and the progress line
     /// Rough peak memory of one frame per byte of its input file, for the default --jobs
-    /// (chooseFrameJobs). A conversion's peak RSS is 4.6x its level set in memory at 2048 voxels
+    /// (chooseFrameJobs). A conversion's peak memory is a few times its level set in memory
     /// (docs/BENCHMARKS.md section 6), and compressed VDB files are smaller than the grids they
     /// hold: 8.
     double bytesPerInputByte = 8.0;

@@ -115,12 +115,10 @@ double percentile(std::vector<double> v, double q) {
     return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];
 }
 
-int run(const Options& o) {
-    const render::Scene scene =
-        o.scene.empty() ? render::sceneFromFlags(o.flags) : render::loadScene(o.scene);
-    const Adf adf = loadAdf(scene.volumeA);
-    std::optional<Adf> adfB;
-    if (scene.volumeB) adfB = loadAdf(*scene.volumeB);
+/// Start GLFW and open a window of the scene's size with a current OpenGL 4.5 core context,
+/// titled after the volumes; @p vsync ties the frame rate to the display.
+/// @throw GpuError when there is no display or no such context
+GLFWwindow* openWindow(const render::Scene& scene, bool vsync) {
     glfwSetErrorCallback([](int code, const char* text) {
         std::fprintf(stderr, "adf-view: GLFW error %d: %s\n", code, text);
     });
@@ -133,7 +131,7 @@ int run(const Options& o) {
     glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
     glfwWindowHint(GLFW_DOUBLEBUFFER, GLFW_TRUE);
     const std::string title =
-        "adf-view - " + scene.volumeA + (adfB ? " -> " + *scene.volumeB : std::string());
+        "adf-view - " + scene.volumeA + (scene.volumeB ? " -> " + *scene.volumeB : std::string());
     GLFWwindow* window =
         glfwCreateWindow(scene.width, scene.height, title.c_str(), nullptr, nullptr);
     if (!window) {
@@ -141,174 +139,228 @@ int run(const Options& o) {
         throw GpuError("cannot open an OpenGL 4.5 core window");
     }
     glfwMakeContextCurrent(window);
-    glfwSwapInterval(o.bench > 0 || !o.screenshot.empty() ? 0 : 1);
-    int code = 0;
+    glfwSwapInterval(vsync ? 1 : 0);
+    return window;
+}
+
+/// What the controls set, starting from the scene's settings.
+struct Controls {
+    float iso = 0.f;
+    int lod = -1;
+    int normalMode = 0; ///< the radio buttons' values are the enums'
+    int colorMode = 0;
+    float morphT = 0.5f;
+    bool playing = false;
+
+    Controls(const render::RenderSettings& settings, const Adf& adf)
+        : iso(float(settings.isovalue.value_or(adf.options.isovalue))), lod(settings.maxLevel),
+          normalMode(int(settings.normals)), colorMode(int(settings.color)),
+          morphT(float(settings.morphT.value_or(0.5))) {}
+
+    /// Ping-pong the morph's t through [0, 1], 4 s each way, while playing.
+    void advance(double seconds) {
+        if (!playing) return;
+        static float direction = 1.f;
+        morphT += direction * float(seconds) * 0.25f;
+        if (morphT >= 1.f || morphT <= 0.f) direction = -direction;
+        morphT = std::clamp(morphT, 0.f, 1.f);
+    }
+
+    /// Copy the controls into @p settings (the morph's t only if there is a morph).
+    void apply(render::RenderSettings& settings, bool morph) const {
+        if (morph) settings.morphT = double(morphT);
+        settings.isovalue = double(iso);
+        settings.maxLevel = lod;
+        settings.normals = render::NormalMode(normalMode);
+        settings.color = render::ColorMode(colorMode);
+    }
+};
+
+/// One radio button per name, on one line, each followed by @p suffix; @p value is the index of
+/// the chosen name (the enum's value).
+void radioButtons(const std::vector<std::string>& names, int& value, const std::string& suffix) {
+    for (std::size_t i = 0; i < names.size(); ++i) {
+        if (i > 0) ImGui::SameLine();
+        ImGui::RadioButton((names[i] + suffix).c_str(), &value, int(i));
+    }
+}
+
+/// GPU (timer query) and wall-clock milliseconds of every frame drawn.
+struct FrameTimes {
+    std::vector<double> gpu, wall;
+};
+
+/// The controls' window: the ADF, the last frame's time, the sliders and buttons, the effects
+/// compiled and the last error.
+void drawControlsWindow(const render::Scene& scene, const Adf& adf, bool morph,
+                        const render::GlRenderer& renderer, const FrameTimes& times, int fbw,
+                        int fbh, Controls& c, render::RenderSettings& settings, State& state,
+                        const std::string& error) {
+    const render::ValueRange range = renderer.range();
+    ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
+    ImGui::Begin("adf");
+    ImGui::Text("%s: %d levels, %llu cells", scene.volumeA.c_str(), adf.depth,
+                static_cast<unsigned long long>(adf.cellCount));
+    const double wallMs = times.wall.empty() ? 0.0 : times.wall.back();
+    ImGui::Text("frame %.1f ms, %s, %dx%d", wallMs,
+                render::gpuTimeText(times.gpu.empty() ? 0.0 : times.gpu.back(), wallMs,
+                                    renderer.softwareRasterizer())
+                    .c_str(),
+                fbw, fbh);
+    ImGui::SliderFloat("isovalue", &c.iso, float(range.min) * 0.999f, float(range.max) * 0.999f,
+                       "%.4f");
+    ImGui::SliderInt("LOD level", &c.lod, -1, adf.depth);
+    radioButtons(render::normalModeNames(), c.normalMode, " normals");
+    radioButtons(render::colorModeNames(), c.colorMode, "");
+    ImGui::SliderInt("max iterations", &settings.maxIterations, 8, 512);
+    if (morph) {
+        ImGui::SliderFloat("morph t", &c.morphT, 0.f, 1.f, "%.3f");
+        ImGui::SameLine();
+        if (ImGui::Button(c.playing ? "pause" : "play")) c.playing = !c.playing;
+    }
+    if (ImGui::Button("screenshot (S)")) state.screenshotRequested = true;
+    ImGui::SameLine();
+    if (ImGui::Button("reset view (R)")) state.resetRequested = true;
+    ImGui::Text("effects: %s", render::effectList(renderer.lastEffects()).c_str());
+    if (!error.empty()) ImGui::TextWrapped("%s", error.c_str());
+    ImGui::End();
+}
+
+/// `--bench`: print the frames' GPU times (wall times where the driver's timer queries are no
+/// times), the effects and the context.
+void printBenchFigures(const FrameTimes& t, int fbw, int fbh, const render::GlRenderer& renderer) {
+    const bool software = renderer.softwareRasterizer(); // no GPU to time
+    // The first frames pay for the shader JIT; report them apart.
+    const auto skip = std::min<std::ptrdiff_t>(2, std::ptrdiff_t(t.gpu.size()));
+    const std::vector<double> steady(t.gpu.begin() + skip, t.gpu.end());
+    const std::vector<double> steadyWall(t.wall.begin() + skip, t.wall.end());
+    // One frame whose timer query is no time makes the driver's others suspect too.
+    bool trusted = !t.gpu.empty();
+    for (std::size_t i = 0; i < t.gpu.size(); ++i)
+        trusted =
+            trusted && render::trustedGpuMilliseconds(t.gpu[i], t.wall[i], software).has_value();
+    char figures[160];
+    if (trusted)
+        std::snprintf(figures, sizeof figures,
+                      "GPU ms (GL timer queries) median %.3f min %.3f p90 %.3f, first "
+                      "frame %.3f; wall ms median %.3f",
+                      percentile(steady, 0.5), percentile(steady, 0.0), percentile(steady, 0.9),
+                      t.gpu.front(), percentile(steadyWall, 0.5));
+    else
+        std::snprintf(
+            figures, sizeof figures, "%s; wall ms median %.3f min %.3f p90 %.3f, first frame %.3f",
+            render::kGpuTimeUnavailable, percentile(steadyWall, 0.5), percentile(steadyWall, 0.0),
+            percentile(steadyWall, 0.9), t.wall.empty() ? 0.0 : t.wall.front());
+    std::printf("adf-view --bench: %zu frames %dx%d, %s; effects %s; %s\n", steady.size(), fbw, fbh,
+                figures, render::effectList(renderer.lastEffects()).c_str(),
+                render::describeCurrentContext().c_str());
+}
+
+/// Draw frames until the window closes (or, for --screenshot and --bench, their last frame).
+void runFrames(const Options& o, GLFWwindow* window, const render::Scene& scene, const Adf& adf,
+               const std::optional<Adf>& adfB, render::GlRenderer& renderer) {
+    int fbw = 0, fbh = 0;
+    glfwGetFramebufferSize(window, &fbw, &fbh);
+    const render::Camera start = render::sceneCamera(scene, render::surfaceBox(adf));
+    if (std::getenv("ADF_VIEW_DEBUG"))
+        std::fprintf(stderr, "adf-view: framebuffer %dx%d, eye %g %g %g\n", fbw, fbh, start.eye.x,
+                     start.eye.y, start.eye.z);
+    view::OrbitCamera orbit(start);
+    State state;
+    state.orbit = &orbit;
+    glfwSetWindowUserPointer(window, &state);
+    glfwSetScrollCallback(window, onScroll);
+    glfwSetKeyCallback(window, onKey);
+
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;
+    ImGui_ImplGlfw_InitForOpenGL(window, true);
+    ImGui_ImplOpenGL3_Init("#version 450");
+
+    render::RenderSettings settings = scene.settings;
+    Controls controls(settings, adf);
+    double lastTime = glfwGetTime();
+    FrameTimes times;
+    std::string error;
+    int frame = 0, shots = 0;
+    const int lastFrame = o.bench > 0 ? o.bench : (!o.screenshot.empty() ? o.frames : -1);
+    while (!glfwWindowShouldClose(window)) {
+        glfwPollEvents();
+        glfwGetFramebufferSize(window, &fbw, &fbh);
+        state.height = fbh;
+        ImGui_ImplOpenGL3_NewFrame();
+        ImGui_ImplGlfw_NewFrame();
+        ImGui::NewFrame();
+        if (lastFrame < 0) handleMouse(window, state);
+        if (state.resetRequested) {
+            orbit = view::OrbitCamera(start);
+            state.resetRequested = false;
+        }
+        const double now = glfwGetTime();
+        controls.advance(now - lastTime);
+        lastTime = now;
+        controls.apply(settings, adfB.has_value());
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glViewport(0, 0, fbw, fbh);
+        const bool plain = !o.screenshot.empty() || o.bench > 0;
+        if (plain)
+            glClearColor(0.f, 0.f, 0.f, 0.f);
+        else
+            glClearColor(0.13f, 0.14f, 0.16f, 1.f);
+        glClearDepth(1.0);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        if (fbw > 0 && fbh > 0) {
+            try {
+                if (o.compute && o.bench > 0)
+                    (void)renderer.renderCompute(orbit.camera(), settings, fbw, fbh);
+                else
+                    renderer.draw(orbit.camera(), settings, fbw, fbh);
+                times.wall.push_back(renderer.lastWallMilliseconds());
+                times.gpu.push_back(renderer.lastGpuMilliseconds());
+                error.clear();
+            } catch (const InputError& e) {
+                error = e.what();
+            }
+        }
+        ++frame;
+        const bool finalShot = !o.screenshot.empty() && frame == lastFrame;
+        if (state.screenshotRequested || finalShot) {
+            const std::string path =
+                finalShot ? o.screenshot : "adf-view-" + std::to_string(++shots) + ".png";
+            render::writePng(readBackBuffer(fbw, fbh), fbw, fbh, path);
+            if (!finalShot) std::printf("adf-view: wrote %s\n", path.c_str());
+            state.screenshotRequested = false;
+        }
+        if (!o.noUi)
+            drawControlsWindow(scene, adf, adfB.has_value(), renderer, times, fbw, fbh, controls,
+                               settings, state, error);
+        ImGui::Render();
+        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        glfwSwapBuffers(window);
+        if (lastFrame > 0 && frame >= lastFrame) break;
+    }
+    if (o.bench > 0) printBenchFigures(times, fbw, fbh, renderer);
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+}
+
+int run(const Options& o) {
+    const render::Scene scene =
+        o.scene.empty() ? render::sceneFromFlags(o.flags) : render::loadScene(o.scene);
+    const Adf adf = loadAdf(scene.volumeA);
+    std::optional<Adf> adfB;
+    if (scene.volumeB) adfB = loadAdf(*scene.volumeB);
+    GLFWwindow* window = openWindow(scene, /*vsync=*/o.bench <= 0 && o.screenshot.empty());
     {
         render::GlRenderer renderer(adf);
         if (adfB) renderer.setMorph(*adfB, scene.fitMorph);
-        int fbw = 0, fbh = 0;
-        glfwGetFramebufferSize(window, &fbw, &fbh);
-        const render::Camera start = render::sceneCamera(scene, render::surfaceBox(adf));
-        if (std::getenv("ADF_VIEW_DEBUG"))
-            std::fprintf(stderr, "adf-view: framebuffer %dx%d, eye %g %g %g\n", fbw, fbh,
-                         start.eye.x, start.eye.y, start.eye.z);
-        view::OrbitCamera orbit(start);
-        State state;
-        state.orbit = &orbit;
-        glfwSetWindowUserPointer(window, &state);
-        glfwSetScrollCallback(window, onScroll);
-        glfwSetKeyCallback(window, onKey);
-
-        IMGUI_CHECKVERSION();
-        ImGui::CreateContext();
-        ImGui::GetIO().IniFilename = nullptr;
-        ImGui_ImplGlfw_InitForOpenGL(window, true);
-        ImGui_ImplOpenGL3_Init("#version 450");
-
-        render::RenderSettings settings = scene.settings;
-        const render::ValueRange range = renderer.range();
-        float iso = float(settings.isovalue.value_or(adf.options.isovalue));
-        int lod = settings.maxLevel;
-        int normalMode = int(settings.normals); // the radio buttons' values are the enums'
-        int colorMode = int(settings.color);
-        float morphT = float(settings.morphT.value_or(0.5));
-        bool playing = false;
-        double lastTime = glfwGetTime();
-        std::vector<double> times, wall; // GPU (timer query) and wall-clock ms per frame
-        const bool software = renderer.softwareRasterizer(); // no GPU to time
-        std::string error;
-        int frame = 0, shots = 0;
-        const int lastFrame = o.bench > 0 ? o.bench : (!o.screenshot.empty() ? o.frames : -1);
-        while (!glfwWindowShouldClose(window)) {
-            glfwPollEvents();
-            glfwGetFramebufferSize(window, &fbw, &fbh);
-            state.height = fbh;
-            ImGui_ImplOpenGL3_NewFrame();
-            ImGui_ImplGlfw_NewFrame();
-            ImGui::NewFrame();
-            if (lastFrame < 0) handleMouse(window, state);
-            if (state.resetRequested) {
-                orbit = view::OrbitCamera(start);
-                state.resetRequested = false;
-            }
-            const double now = glfwGetTime();
-            if (playing) { // ping-pong through [0, 1] in 4 s each way
-                static float direction = 1.f;
-                morphT += direction * float(now - lastTime) * 0.25f;
-                if (morphT >= 1.f || morphT <= 0.f) direction = -direction;
-                morphT = std::clamp(morphT, 0.f, 1.f);
-            }
-            lastTime = now;
-            if (adfB) settings.morphT = double(morphT);
-            settings.isovalue = double(iso);
-            settings.maxLevel = lod;
-            settings.normals = render::NormalMode(normalMode);
-            settings.color = render::ColorMode(colorMode);
-            glBindFramebuffer(GL_FRAMEBUFFER, 0);
-            glViewport(0, 0, fbw, fbh);
-            const bool plain = !o.screenshot.empty() || o.bench > 0;
-            if (plain)
-                glClearColor(0.f, 0.f, 0.f, 0.f);
-            else
-                glClearColor(0.13f, 0.14f, 0.16f, 1.f);
-            glClearDepth(1.0);
-            glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-            if (fbw > 0 && fbh > 0) {
-                try {
-                    if (o.compute && o.bench > 0)
-                        (void)renderer.renderCompute(orbit.camera(), settings, fbw, fbh);
-                    else
-                        renderer.draw(orbit.camera(), settings, fbw, fbh);
-                    wall.push_back(renderer.lastWallMilliseconds());
-                    times.push_back(renderer.lastGpuMilliseconds());
-                    error.clear();
-                } catch (const InputError& e) {
-                    error = e.what();
-                }
-            }
-            ++frame;
-            const bool finalShot = !o.screenshot.empty() && frame == lastFrame;
-            if (state.screenshotRequested || finalShot) {
-                const std::string path =
-                    finalShot ? o.screenshot : "adf-view-" + std::to_string(++shots) + ".png";
-                render::writePng(readBackBuffer(fbw, fbh), fbw, fbh, path);
-                if (!finalShot) std::printf("adf-view: wrote %s\n", path.c_str());
-                state.screenshotRequested = false;
-            }
-            if (!o.noUi) {
-                ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
-                ImGui::Begin("adf");
-                ImGui::Text("%s: %d levels, %llu cells", scene.volumeA.c_str(), adf.depth,
-                            static_cast<unsigned long long>(adf.cellCount));
-                const double wallMs = wall.empty() ? 0.0 : wall.back();
-                ImGui::Text(
-                    "frame %.1f ms, %s, %dx%d", wallMs,
-                    render::gpuTimeText(times.empty() ? 0.0 : times.back(), wallMs, software)
-                        .c_str(),
-                    fbw, fbh);
-                ImGui::SliderFloat("isovalue", &iso, float(range.min) * 0.999f,
-                                   float(range.max) * 0.999f, "%.4f");
-                ImGui::SliderInt("LOD level", &lod, -1, adf.depth);
-                ImGui::RadioButton("smooth normals", &normalMode, 0);
-                ImGui::SameLine();
-                ImGui::RadioButton("cell normals", &normalMode, 1);
-                ImGui::RadioButton("shade", &colorMode, 0);
-                ImGui::SameLine();
-                ImGui::RadioButton("level", &colorMode, 1);
-                ImGui::SameLine();
-                ImGui::RadioButton("iterations", &colorMode, 2);
-                ImGui::SliderInt("max iterations", &settings.maxIterations, 8, 512);
-                if (adfB) {
-                    ImGui::SliderFloat("morph t", &morphT, 0.f, 1.f, "%.3f");
-                    ImGui::SameLine();
-                    if (ImGui::Button(playing ? "pause" : "play")) playing = !playing;
-                }
-                if (ImGui::Button("screenshot (S)")) state.screenshotRequested = true;
-                ImGui::SameLine();
-                if (ImGui::Button("reset view (R)")) state.resetRequested = true;
-                ImGui::Text("effects: %s", render::effectList(renderer.lastEffects()).c_str());
-                if (!error.empty()) ImGui::TextWrapped("%s", error.c_str());
-                ImGui::End();
-            }
-            ImGui::Render();
-            ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-            glfwSwapBuffers(window);
-            if (lastFrame > 0 && frame >= lastFrame) break;
-        }
-        if (o.bench > 0) {
-            // The first frames pay for the shader JIT; report them apart.
-            const auto skip = std::min<std::ptrdiff_t>(2, std::ptrdiff_t(times.size()));
-            const std::vector<double> steady(times.begin() + skip, times.end());
-            const std::vector<double> steadyWall(wall.begin() + skip, wall.end());
-            // One frame whose timer query is no time makes the driver's others suspect too.
-            bool trusted = !times.empty();
-            for (std::size_t i = 0; i < times.size(); ++i)
-                trusted = trusted &&
-                          render::trustedGpuMilliseconds(times[i], wall[i], software).has_value();
-            char figures[160];
-            if (trusted)
-                std::snprintf(figures, sizeof figures,
-                              "GPU ms (GL timer queries) median %.3f min %.3f p90 %.3f, first "
-                              "frame %.3f; wall ms median %.3f",
-                              percentile(steady, 0.5), percentile(steady, 0.0),
-                              percentile(steady, 0.9), times.front(), percentile(steadyWall, 0.5));
-            else
-                std::snprintf(figures, sizeof figures,
-                              "%s; wall ms median %.3f min %.3f p90 %.3f, first frame %.3f",
-                              render::kGpuTimeUnavailable, percentile(steadyWall, 0.5),
-                              percentile(steadyWall, 0.0), percentile(steadyWall, 0.9),
-                              wall.empty() ? 0.0 : wall.front());
-            std::printf("adf-view --bench: %zu frames %dx%d, %s; effects %s; %s\n", steady.size(),
-                        fbw, fbh, figures, render::effectList(renderer.lastEffects()).c_str(),
-                        render::describeCurrentContext().c_str());
-        }
-        ImGui_ImplOpenGL3_Shutdown();
-        ImGui_ImplGlfw_Shutdown();
-        ImGui::DestroyContext();
+        runFrames(o, window, scene, adf, adfB, renderer);
     }
     glfwDestroyWindow(window);
     glfwTerminate();
-    return code;
+    return 0;
 }
 
 } // namespace

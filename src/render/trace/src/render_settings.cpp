@@ -60,6 +60,11 @@ const std::vector<std::string>& colorModeNames() {
     return names;
 }
 
+const std::vector<std::string>& backendNames() {
+    static const std::vector<std::string> names = {"gl", "cpu"};
+    return names;
+}
+
 const char* normalModeName(NormalMode mode) {
     return normalModeNames().at(std::size_t(mode)).c_str();
 }

@@ -83,9 +83,11 @@ MorphFrame morphFrame(const Adf& a, const Adf& b, bool fitToA) {
     return f;
 }
 
-TraceSetup traceSetup(const Adf& adf, const ValueRange& range, const Camera& camera,
-                      const RenderSettings& settings, int width, int height, bool aovs,
-                      const MorphInput& morph) {
+namespace {
+
+/// @throw InputError if the image size, camera, iteration cap or LOD level is out of range
+void validateFrameRequest(const Camera& camera, const RenderSettings& settings, int width,
+                          int height) {
     if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
         throw InputError("render: image size " + std::to_string(width) + "x" +
                          std::to_string(height) + " is outside 1..16384 pixels a side");
@@ -96,54 +98,64 @@ TraceSetup traceSetup(const Adf& adf, const ValueRange& range, const Camera& cam
     if (settings.maxLevel < -1 || settings.maxLevel > int(ADF_MAX_LEVEL))
         throw InputError("render: LOD level " + std::to_string(settings.maxLevel) +
                          " is outside 0.." + std::to_string(ADF_MAX_LEVEL) + " (-1 = none)");
-    const double iso = settings.isovalue.value_or(adf.options.isovalue);
-    ValueRange held = range;
-    double bound = adf.bound.absolute;
-    double relative = adf.options.mode == Mode::Superficial
-                          ? (adf.bound.relative > 0.0 ? adf.bound.relative : adf.options.relative)
-                          : 0.0;
-    const double t = settings.morphT.value_or(0.0);
-    if (settings.morphT) {
-        if (!morph.adf) throw InputError("render: a morph needs a second ADF");
-        if (!(t >= 0.0 && t <= 1.0))
-            throw InputError("render: morph t " + std::to_string(t) + " is outside [0, 1]");
-        const double k = morph.frame.distanceScale;
-        held.min = (1.0 - t) * range.min + t * k * morph.range.min;
-        held.max = (1.0 - t) * range.max + t * k * morph.range.max;
-        bound = std::max(bound, k * morph.adf->bound.absolute);
-        if (morph.adf->options.mode == Mode::Superficial)
-            relative =
-                std::max(relative, morph.adf->bound.relative > 0.0 ? morph.adf->bound.relative
-                                                                   : morph.adf->options.relative);
-    }
-    if (!std::isfinite(iso) || iso <= held.min || iso >= held.max) {
-        std::ostringstream os;
-        os << "render: isovalue " << iso << " is outside the distances this ADF holds, ("
-           << held.min << ", " << held.max
-           << ") world units: no surface of that value exists in its domain";
-        throw InputError(os.str());
-    }
-    const double size = adf.frame.size;
-    double tolWorld = settings.toleranceWorld;
-    if (tolWorld == 0.0) {
-        tolWorld = std::max(1.5 * bound, 1e-5 * size);
-    } else if (!(tolWorld > bound) || !std::isfinite(tolWorld)) {
+}
+
+/// The relative error bound of a superficial ADF (0 for a complete one).
+double relativeBound(const Adf& adf) {
+    if (adf.options.mode != Mode::Superficial) return 0.0;
+    return adf.bound.relative > 0.0 ? adf.bound.relative : adf.options.relative;
+}
+
+/// What the field drawn holds: its values and error bounds, those of (1 - t) dA + t dB in a morph.
+struct DrawnField {
+    ValueRange held;
+    double bound = 0.0;    ///< absolute error bound, world units
+    double relative = 0.0; ///< relative error bound (superficial inputs), 0 if none
+};
+
+/// @throw InputError if a morph has no second ADF or t is outside [0, 1]
+DrawnField drawnField(const Adf& adf, const ValueRange& range, const RenderSettings& settings,
+                      const MorphInput& morph) {
+    DrawnField f{range, adf.bound.absolute, relativeBound(adf)};
+    if (!settings.morphT) return f;
+    const double t = *settings.morphT;
+    if (!morph.adf) throw InputError("render: a morph needs a second ADF");
+    if (!(t >= 0.0 && t <= 1.0))
+        throw InputError("render: morph t " + std::to_string(t) + " is outside [0, 1]");
+    const double k = morph.frame.distanceScale;
+    f.held.min = (1.0 - t) * range.min + t * k * morph.range.min;
+    f.held.max = (1.0 - t) * range.max + t * k * morph.range.max;
+    f.bound = std::max(f.bound, k * morph.adf->bound.absolute);
+    f.relative = std::max(f.relative, relativeBound(*morph.adf));
+    return f;
+}
+
+/// The hit tolerance of morphs and shadow rays, world units: settings.toleranceWorld, or by
+/// default max(1.5 * bound, 1e-5 * root side).
+/// @throw InputError if the given tolerance is not finite and greater than @p bound
+double hitToleranceWorld(const RenderSettings& settings, double bound, double frameSize) {
+    const double tolWorld = settings.toleranceWorld;
+    if (tolWorld == 0.0) return std::max(1.5 * bound, 1e-5 * frameSize);
+    if (!(tolWorld > bound) || !std::isfinite(tolWorld)) {
         std::ostringstream os;
         os << "render: hit tolerance " << tolWorld << " must be finite and greater than the ADF's "
            << "error bound " << bound << " (sphere tracing could miss the surface)";
         throw InputError(os.str());
     }
+    return tolWorld;
+}
 
-    TraceSetup s;
-    s.width = width;
-    s.height = height;
+/// The eye, the pixel rays' basis and the light direction, in @p adf's unit cube.
+/// @throw InputError if the light direction is zero or not finite
+void setCameraRays(TraceSetup& s, const Adf& adf, const Camera& camera,
+                   const RenderSettings& settings) {
     s.eye = adf.frame.toUnit(camera.eye);
     const Vec3 target = adf.frame.toUnit(camera.target);
     s.forward = glm::normalize(target - s.eye);
     const Vec3 right = glm::normalize(glm::cross(s.forward, camera.up));
     const Vec3 up = glm::cross(right, s.forward);
     const double tanHalf = std::tan(0.5 * camera.fovYDegrees * M_PI / 180.0);
-    s.right = right * (tanHalf * double(width) / double(height));
+    s.right = right * (tanHalf * double(s.width) / double(s.height));
     s.up = up * tanHalf;
     if (settings.toLight) {
         const Vec3 l = *settings.toLight; // uniform scaling keeps directions in the unit cube
@@ -154,20 +166,24 @@ TraceSetup traceSetup(const Adf& adf, const ValueRange& range, const Camera& cam
     } else {
         s.toLight = glm::normalize(-s.forward + 0.45 * up + 0.30 * right);
     }
-    s.frameSize = size;
-    s.isovalue = iso;
-    s.toleranceUnit = tolWorld / size;
-    if (relative > 0.0) s.stepScale = std::clamp(1.0 - relative, 0.05, 1.0);
-    if (settings.morphT) {
-        s.morphT = t;
-        s.morph = morph.frame;
-        s.frameSizeB = morph.adf->frame.size;
-        // B's cube in A's unit coordinates; the ray's box is the union of both cubes.
-        const Vec3 bMin = -morph.frame.offset / morph.frame.scale;
-        const Vec3 bMax = (Vec3(1.0) - morph.frame.offset) / morph.frame.scale;
-        s.boxMin = glm::min(Vec3(0.0), bMin);
-        s.boxMax = glm::max(Vec3(1.0), bMax);
-    }
+}
+
+/// Where the morph's second ADF sits; the ray's box becomes the union of both cubes.
+void placeSecondAdf(TraceSetup& s, double t, const MorphInput& morph) {
+    s.morphT = t;
+    s.morph = morph.frame;
+    s.frameSizeB = morph.adf->frame.size;
+    // B's cube in A's unit coordinates.
+    const Vec3 bMin = -morph.frame.offset / morph.frame.scale;
+    const Vec3 bMax = (Vec3(1.0) - morph.frame.offset) / morph.frame.scale;
+    s.boxMin = glm::min(Vec3(0.0), bMin);
+    s.boxMax = glm::max(Vec3(1.0), bMax);
+}
+
+/// Soft shadows and ambient occlusion, from s.toleranceUnit.
+/// @throw InputError if either is asked of a morph, or its softness, samples or radius are out
+///        of range
+void setShadowsAndOcclusion(TraceSetup& s, const Adf& adf, const RenderSettings& settings) {
     if ((settings.shadows || settings.ao) && settings.morphT)
         throw InputError("render: soft shadows and ambient occlusion are not implemented for "
                          "morphs");
@@ -189,14 +205,16 @@ TraceSetup traceSetup(const Adf& adf, const ValueRange& range, const Camera& cam
             const Vec3 side = surfaceBox(adf).size();
             radius = 0.05 * std::max(side.x, std::max(side.y, side.z));
         }
-        if (!(radius > 0.0 && radius <= size))
+        if (!(radius > 0.0 && radius <= s.frameSize))
             throw InputError("render: ambient occlusion radius " + std::to_string(radius) +
                              " must be positive and at most the root cube's side");
         s.aoSamples = ao.samples;
-        s.aoStepUnit = radius / size / ao.samples;
+        s.aoStepUnit = radius / s.frameSize / ao.samples;
     }
-    s.maxIterations = settings.maxIterations;
-    s.maxLevel = settings.maxLevel >= 0 ? settings.maxLevel : int(ADF_MAX_LEVEL);
+}
+
+/// The depth buffer's clip planes: just outside the ray's box, seen from the eye.
+void setClipPlanes(TraceSetup& s) {
     double zMin = std::numeric_limits<double>::infinity(), zMax = -zMin;
     for (int c = 0; c < 8; ++c) {
         const Vec3 corner((c & 1) ? s.boxMax.x : s.boxMin.x, (c & 2) ? s.boxMax.y : s.boxMin.y,
@@ -207,6 +225,39 @@ TraceSetup traceSetup(const Adf& adf, const ValueRange& range, const Camera& cam
     }
     s.farUnit = std::max(zMax * 1.01, 1e-6);
     s.nearUnit = std::max(zMin * 0.99, s.farUnit * 1e-5);
+}
+
+} // namespace
+
+TraceSetup traceSetup(const Adf& adf, const ValueRange& range, const Camera& camera,
+                      const RenderSettings& settings, int width, int height, bool aovs,
+                      const MorphInput& morph) {
+    validateFrameRequest(camera, settings, width, height);
+    const double iso = settings.isovalue.value_or(adf.options.isovalue);
+    const DrawnField field = drawnField(adf, range, settings, morph);
+    if (!std::isfinite(iso) || iso <= field.held.min || iso >= field.held.max) {
+        std::ostringstream os;
+        os << "render: isovalue " << iso << " is outside the distances this ADF holds, ("
+           << field.held.min << ", " << field.held.max
+           << ") world units: no surface of that value exists in its domain";
+        throw InputError(os.str());
+    }
+    const double size = adf.frame.size;
+    const double tolWorld = hitToleranceWorld(settings, field.bound, size);
+
+    TraceSetup s;
+    s.width = width;
+    s.height = height;
+    setCameraRays(s, adf, camera, settings);
+    s.frameSize = size;
+    s.isovalue = iso;
+    s.toleranceUnit = tolWorld / size;
+    if (field.relative > 0.0) s.stepScale = std::clamp(1.0 - field.relative, 0.05, 1.0);
+    if (settings.morphT) placeSecondAdf(s, *settings.morphT, morph);
+    setShadowsAndOcclusion(s, adf, settings);
+    s.maxIterations = settings.maxIterations;
+    s.maxLevel = settings.maxLevel >= 0 ? settings.maxLevel : int(ADF_MAX_LEVEL);
+    setClipPlanes(s);
     // The cell walk's rays are clipped to the isovalue's sublevel box (after the clip planes,
     // which stay those of the cube), widened by one fixed-point step of the cell search so that
     // rounding at its faces cannot matter. With a LOD cap the walk stops at coarser cells than
@@ -218,7 +269,7 @@ TraceSetup traceSetup(const Adf& adf, const ValueRange& range, const Camera& cam
         s.boxMax = glm::min(box.max + pad, Vec3(1.0));
     }
     s.effects = effectsFor(adf, settings, aovs);
-    if (relative > 0.0) s.effects |= kEffectScaledStep;
+    if (field.relative > 0.0) s.effects |= kEffectScaledStep;
     return s;
 }
 

@@ -30,6 +30,9 @@ enum class ColorMode : std::uint8_t {
 /// "iterations"), as scene files, the command lines and Python spell them.
 [[nodiscard]] const std::vector<std::string>& normalModeNames();
 [[nodiscard]] const std::vector<std::string>& colorModeNames();
+/// @brief The renderers a caller picks by name: "gl" (the OpenGL ray caster, in builds that have
+/// it) and "cpu" (CpuTracer), as the command lines and Python spell them.
+[[nodiscard]] const std::vector<std::string>& backendNames();
 [[nodiscard]] const char* normalModeName(NormalMode mode);
 [[nodiscard]] const char* colorModeName(ColorMode mode);
 /// @brief The mode of name @p name.
