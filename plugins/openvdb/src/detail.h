@@ -58,6 +58,9 @@ std::vector<PreflightGrid> preflightVdb(const std::string& path, const std::stri
 
 // vdb_file.cpp
 
+/// @throw IoError "importLevelSet: cannot open '<path>': no such file" (or "not a regular file")
+void requireRegularFile(const std::string& path);
+
 /// The grid @p gridName (or the file's only level set when empty) of the VDB file at @p path,
 /// preflighted, refused from its metadata unless it is a float or double grid, and read by
 /// OpenVDB; @p where names the file in messages. Running out of memory while reading it is the
@@ -82,6 +85,12 @@ void writeGridFile(const openvdb::GridBase::Ptr& grid, const std::string& path,
 ///        level set, not float values, too large)
 [[nodiscard]] openvdb::GridBase::Ptr
 readNanoGridFile(const std::string& path, const std::string& gridName, const std::string& where);
+
+/// The level set @p gridName of the .vdb or .nvdb file at @p path (readGridFile or
+/// readNanoGridFile by its extension), validated as a float level set (asFloatLevelSet).
+/// @throw as those
+[[nodiscard]] openvdb::FloatGrid::Ptr
+readLevelSetFile(const std::string& path, const std::string& gridName, const std::string& where);
 
 // band_extension.cpp: the band extended over the domain cube.
 

@@ -218,10 +218,7 @@ ImportedField importLevelSet(const std::string& path, const std::string& gridNam
     initializeOpenVdb();
     const auto t0 = Clock::now();
     const std::string where = detail::baseName(path);
-    const openvdb::GridBase::Ptr base = isNanoVdbPath(path)
-                                            ? detail::readNanoGridFile(path, gridName, where)
-                                            : detail::readGridFile(path, gridName, where);
-    openvdb::FloatGrid::Ptr grid = detail::asFloatLevelSet(base, where);
+    openvdb::FloatGrid::Ptr grid = detail::readLevelSetFile(path, gridName, where);
     const double load = secondsSince(t0);
     ImportedField out = detail::makeField(grid, extend, where, nullptr);
     out.loadSeconds = load;

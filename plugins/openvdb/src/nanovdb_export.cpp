@@ -163,10 +163,7 @@ NanoReport levelSetToNanoVdb(const std::string& inPath, const std::string& outPa
     initializeOpenVdb();
     const auto t0 = Clock::now();
     const std::string where = detail::baseName(inPath);
-    const openvdb::GridBase::Ptr base = isNanoVdbPath(inPath)
-                                            ? detail::readNanoGridFile(inPath, gridName, where)
-                                            : detail::readGridFile(inPath, gridName, where);
-    const openvdb::FloatGrid::Ptr grid = detail::asFloatLevelSet(base, where);
+    const openvdb::FloatGrid::Ptr grid = detail::readLevelSetFile(inPath, gridName, where);
     const double vs = grid->transform().voxelSize()[0];
     if (nano.codec == NanoCodec::FpN && tolerance == 0.0) tolerance = 0.25 * vs;
     NanoReport report;

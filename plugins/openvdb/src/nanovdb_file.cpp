@@ -267,10 +267,8 @@ openvdb::GridBase::Ptr toOpenVdb(const nanovdb::GridHandle<>& handle, const std:
 
 openvdb::GridBase::Ptr readNanoGridFile(const std::string& path, const std::string& gridName,
                                         const std::string& where) {
+    requireRegularFile(path);
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-        throw IoError("importLevelSet: cannot open '" + path + "': " +
-                      (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
     const std::uint64_t fileSize = std::filesystem::file_size(path, ec);
     std::ifstream in(path, std::ios::binary);
     if (ec || !in) throw IoError("importLevelSet: cannot open '" + path + "'");

@@ -46,12 +46,16 @@ std::uint64_t treeBytes(const std::vector<PreflightGrid>& grids, const std::stri
 
 } // namespace
 
-openvdb::GridBase::Ptr readGridFile(const std::string& path, const std::string& gridName,
-                                    const std::string& where) {
+void requireRegularFile(const std::string& path) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))
         throw IoError("importLevelSet: cannot open '" + path + "': " +
                       (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+}
+
+openvdb::GridBase::Ptr readGridFile(const std::string& path, const std::string& gridName,
+                                    const std::string& where) {
+    requireRegularFile(path);
     const std::vector<PreflightGrid> grids = preflightVdb(path, where);
     std::string chosen = gridName;
     try {
@@ -106,6 +110,13 @@ openvdb::GridBase::Ptr readGridFile(const std::string& path, const std::string& 
                          " ran out of memory (a corrupt file, or a grid too large for this "
                          "machine)");
     }
+}
+
+openvdb::FloatGrid::Ptr readLevelSetFile(const std::string& path, const std::string& gridName,
+                                         const std::string& where) {
+    return asFloatLevelSet(isNanoVdbPath(path) ? readNanoGridFile(path, gridName, where)
+                                               : readGridFile(path, gridName, where),
+                           where);
 }
 
 void writeGridFile(const openvdb::GridBase::Ptr& grid, const std::string& path,

@@ -45,6 +45,17 @@ GLuint compile(GLenum stage, const ShaderSource& source) {
     return shader;
 }
 
+/// @throw GpuError "<what> does not link:" and the log, whose source-string numbers name the
+///        files of @p last (the program's last stage), after deleting @p program
+void requireLinked(GLuint program, const ShaderSource& last, const char* what) {
+    GLint ok = GL_FALSE;
+    glGetProgramiv(program, GL_LINK_STATUS, &ok);
+    if (ok) return;
+    const std::string log = mapShaderLog(infoLog(program, true), last.files);
+    glDeleteProgram(program);
+    throw GpuError(std::string(what) + " does not link:\n" + log);
+}
+
 } // namespace
 
 GLuint buildProgram(const ShaderSource& vertex, const ShaderSource& fragment) {
@@ -62,13 +73,7 @@ GLuint buildProgram(const ShaderSource& vertex, const ShaderSource& fragment) {
     glLinkProgram(program);
     glDeleteShader(vs);
     glDeleteShader(fs);
-    GLint ok = GL_FALSE;
-    glGetProgramiv(program, GL_LINK_STATUS, &ok);
-    if (!ok) {
-        const std::string log = mapShaderLog(infoLog(program, true), fragment.files);
-        glDeleteProgram(program);
-        throw GpuError("GLSL program does not link:\n" + log);
-    }
+    requireLinked(program, fragment, "GLSL program");
     return program;
 }
 
@@ -78,13 +83,7 @@ GLuint buildComputeProgram(const ShaderSource& compute) {
     glAttachShader(program, cs);
     glLinkProgram(program);
     glDeleteShader(cs);
-    GLint ok = GL_FALSE;
-    glGetProgramiv(program, GL_LINK_STATUS, &ok);
-    if (!ok) {
-        const std::string log = mapShaderLog(infoLog(program, true), compute.files);
-        glDeleteProgram(program);
-        throw GpuError("GLSL compute program does not link:\n" + log);
-    }
+    requireLinked(program, compute, "GLSL compute program");
     return program;
 }
 
