@@ -2,6 +2,7 @@
 
 // Internals of the OpenVDB plugin shared by its .cpp files (OpenVDB types; not installed).
 
+#include <adf/core/error.h>
 #include <adf/mesh/mesh_io.h>
 #include <adf/openvdb/level_set.h>
 #include <adf/openvdb/source_field.h>
@@ -60,6 +61,17 @@ std::vector<PreflightGrid> preflightVdb(const std::string& path, const std::stri
 
 /// @throw IoError "importLevelSet: cannot open '<path>': no such file" (or "not a regular file")
 void requireRegularFile(const std::string& path);
+/// "a, b, c", or "none" for no names.
+[[nodiscard]] std::string joinNames(const std::vector<std::string>& names);
+/// The error for a grid @p gridName that the file @p where does not hold, listing @p levelSets.
+[[nodiscard]] InputError noSuchGrid(const std::string& where, const std::string& gridName,
+                                    const std::vector<std::string>& levelSets);
+/// When no grid is named: the file @p where must hold exactly one level set.
+/// @param levelSets  its level sets' names, quoted; @param grids  every grid, described
+/// @throw InputError "... holds no level set (grids: ...)" or "... holds N level sets (...); name
+///        the one to read (--grid)"
+void requireOneLevelSet(const std::string& where, const std::vector<std::string>& levelSets,
+                        const std::vector<std::string>& grids);
 
 /// The grid @p gridName (or the file's only level set when empty) of the VDB file at @p path,
 /// preflighted, refused from its metadata unless it is a float or double grid, and read by

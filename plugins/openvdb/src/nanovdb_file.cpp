@@ -55,12 +55,6 @@ std::string className(nanovdb::GridClass c) {
     return std::string("class '") + (c < nanovdb::GridClass::End ? nanovdb::toStr(c) : "?") + "'";
 }
 
-std::string join(const std::vector<std::string>& v) {
-    std::string s;
-    for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-    return s.empty() ? std::string("none") : s;
-}
-
 /// The segment headers of the file: every grid's metadata and where its bytes are.
 std::vector<NanoEntry> readDirectory(std::ifstream& in, std::uint64_t fileSize,
                                      const std::string& where) {
@@ -284,21 +278,13 @@ openvdb::GridBase::Ptr readNanoGridFile(const std::string& path, const std::stri
     }
     const NanoEntry* chosen = nullptr;
     if (gridName.empty()) {
-        if (levelSets.empty())
-            throw InputError("importLevelSet: " + where +
-                             " holds no level set (grids: " + join(all) + ")");
-        if (levelSets.size() > 1)
-            throw InputError("importLevelSet: " + where + " holds " +
-                             std::to_string(levelSets.size()) + " level sets (" + join(levelSets) +
-                             "); name the one to read (--grid)");
+        requireOneLevelSet(where, levelSets, all);
         for (const NanoEntry& e : entries)
             if (isLevelSet(e)) chosen = &e;
     } else {
         for (const NanoEntry& e : entries)
             if (e.name == gridName && !chosen) chosen = &e;
-        if (!chosen)
-            throw InputError("importLevelSet: " + where + " has no grid " + inQuotes(gridName) +
-                             " (level sets present: " + join(levelSets) + ")");
+        if (!chosen) throw noSuchGrid(where, gridName, levelSets);
     }
     const std::string label = gridLabel(chosen->name, where);
     if (chosen->meta.gridClass != nanovdb::GridClass::LevelSet)

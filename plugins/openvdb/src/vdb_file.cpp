@@ -24,12 +24,6 @@ namespace adf::vdb::detail {
 
 namespace {
 
-std::string join(const std::vector<std::string>& v) {
-    std::string s;
-    for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-    return s.empty() ? std::string("none") : s;
-}
-
 /// Bytes OpenVDB will allocate for the tree of grid @p name (the largest, if names repeat; an
 /// instance's parent's).
 std::uint64_t treeBytes(const std::vector<PreflightGrid>& grids, const std::string& name) {
@@ -45,6 +39,29 @@ std::uint64_t treeBytes(const std::vector<PreflightGrid>& grids, const std::stri
 }
 
 } // namespace
+
+std::string joinNames(const std::vector<std::string>& names) {
+    std::string s;
+    for (const auto& x : names) s += (s.empty() ? "" : ", ") + x;
+    return s.empty() ? std::string("none") : s;
+}
+
+InputError noSuchGrid(const std::string& where, const std::string& gridName,
+                      const std::vector<std::string>& levelSets) {
+    return InputError("importLevelSet: " + where + " has no grid " + inQuotes(gridName) +
+                      " (level sets present: " + joinNames(levelSets) + ")");
+}
+
+void requireOneLevelSet(const std::string& where, const std::vector<std::string>& levelSets,
+                        const std::vector<std::string>& grids) {
+    if (levelSets.empty())
+        throw InputError("importLevelSet: " + where +
+                         " holds no level set (grids: " + joinNames(grids) + ")");
+    if (levelSets.size() > 1)
+        throw InputError("importLevelSet: " + where + " holds " + std::to_string(levelSets.size()) +
+                         " level sets (" + joinNames(levelSets) +
+                         "); name the one to read (--grid)");
+}
 
 void requireRegularFile(const std::string& path) {
     std::error_code ec;
@@ -74,17 +91,10 @@ openvdb::GridBase::Ptr readGridFile(const std::string& path, const std::string& 
             throw FormatError("importLevelSet: " + where +
                               " holds no grids (an empty or truncated VDB file)");
         if (chosen.empty()) {
-            if (levelSets.empty())
-                throw InputError("importLevelSet: " + where +
-                                 " holds no level set (grids: " + join(all) + ")");
-            if (levelSets.size() > 1)
-                throw InputError("importLevelSet: " + where + " holds " +
-                                 std::to_string(levelSets.size()) + " level sets (" +
-                                 join(levelSets) + "); name the one to read (--grid)");
+            requireOneLevelSet(where, levelSets, all);
             chosen = levelSets.front().substr(1, levelSets.front().size() - 2);
         } else if (!file.hasGrid(chosen)) {
-            throw InputError("importLevelSet: " + where + " has no grid " + inQuotes(chosen) +
-                             " (level sets present: " + join(levelSets) + ")");
+            throw noSuchGrid(where, chosen, levelSets);
         }
         // Only float and double trees are preflighted: any other is refused before it is read.
         requireFloatOrDouble(*file.readGridMetadata(chosen), where);
