@@ -284,7 +284,7 @@ private:
 };
 
 /// The ADFs and camera of one image or of a morph's frames.
-struct StillScene {
+struct ImageScene {
     const Adf& adf;
     const std::optional<Adf>& adfB; ///< a morph's second ADF
     bool fitMorph = false;
@@ -300,7 +300,7 @@ struct RenderReport {
 #ifdef ADF_HAVE_GL
 /// Render and write every frame with OpenGL through an offscreen context.
 /// @throw GpuError when OpenGL fails
-RenderReport renderOnGl(const StillScene& s, FrameWriter& writer) {
+RenderReport renderOnGl(const ImageScene& s, FrameWriter& writer) {
     render::OffscreenContext context;
     RenderReport report{render::describeCurrentContext(), {}};
     render::GlRenderer renderer(s.adf);
@@ -324,7 +324,7 @@ RenderReport renderOnGl(const StillScene& s, FrameWriter& writer) {
 #endif
 
 /// Render and write every frame with the CPU tracer.
-RenderReport renderOnCpu(const StillScene& s, FrameWriter& writer) {
+RenderReport renderOnCpu(const ImageScene& s, FrameWriter& writer) {
     render::CpuTracer tracer(s.adf);
     if (s.adfB) tracer.setMorph(*s.adfB, s.fitMorph);
     const ImageJob& job = writer.job();
@@ -366,14 +366,14 @@ int runRender(const std::vector<std::string>& args) {
     if (!morphFile.empty()) adfB = loadMorphTarget(morphFile, a.output, adf);
     const int frames = scene.morphFrames;
     FrameWriter writer(job, frames, a.output);
-    const StillScene still{adf, adfB, scene.fitMorph,
-                           render::sceneCamera(scene, render::surfaceBox(adf))};
+    const ImageScene images{adf, adfB, scene.fitMorph,
+                            render::sceneCamera(scene, render::surfaceBox(adf))};
     const auto start = std::chrono::steady_clock::now();
     RenderReport report;
     if (a.backend == "gl") {
 #ifdef ADF_HAVE_GL
         try {
-            report = renderOnGl(still, writer);
+            report = renderOnGl(images, writer);
         } catch (const GpuError& e) {
             endProgress();
             std::cerr << "adf render: error: " << e.what()
@@ -384,7 +384,7 @@ int runRender(const std::vector<std::string>& args) {
         throw UsageError("this build has no OpenGL renderer; use --backend cpu");
 #endif
     } else {
-        report = renderOnCpu(still, writer);
+        report = renderOnCpu(images, writer);
     }
     endProgress();
     const double ms =
