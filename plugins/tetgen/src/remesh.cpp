@@ -19,10 +19,10 @@
 // Botsch & Kobbelt's: a split edge's halves (2/3 t) are not collapsed again, and a collapse does
 // not create an edge to split.
 //
-// Thin features (armadillo's ears and claws, thinner than a cell against edges of 2.5):
+// Thin features (ears and claws thinner than a cell, against edges of 2.5 cells):
 //   - no operation makes two faces cross: its new triangles are tested against the faces near
 //     them (triangle_grid.h) before it is made, so the surface stays free of self-intersections
-//     as the marching-tetrahedra surface starts; TetGen refused the folded ears before,
+//     as the marching-tetrahedra surface starts (TetGen refuses a surface that intersects itself),
 //   - t is shortened to half the thickness of the shape (or of the gap beside it) along the
 //     gradient, measured by sphere tracing, down to one finest cell, and graded over the edges,
 //   - a vertex the projection cannot place is moved as far towards the surface as it can, and
@@ -71,7 +71,7 @@ using Tri = std::array<std::uint32_t, 3>;
 constexpr double kOutward = 0.2;
 /// A face that does not face outwards may still turn this much further from it (in cosine): at a
 /// sharp crease a face across it meets the gradient of the other side; with no slack at all every
-/// move of its three vertices was refused and tiny edges and 1.5-degree triangles stayed there.
+/// move of its three vertices would be refused, and tiny edges and needle triangles would stay.
 constexpr double kOutwardSlack = 0.05;
 /// Edges as long as this times the local thickness of the shape (or of the gap beside it)...
 constexpr double kFeature = 0.5;
@@ -633,10 +633,10 @@ private:
         return *std::min_element(angles.begin(), angles.end());
     }
 
-    /// Where the iso-surface pinches (a sheet thinner than a cell whose sides meet: armadillo's
-    /// ears), an edge ab can run across another, cd, that joins its two opposite vertices, both
-    /// on the surface and nearly crossing: every tet mesh keeping both edges then has a flat tet
-    /// between them (0.02 degrees), and TetGen, which keeps the surface, cannot remove it. Moves
+    /// Where the iso-surface pinches (a sheet thinner than a cell whose sides meet), an edge ab
+    /// can run across another, cd, that joins its two opposite vertices, both on the surface and
+    /// nearly crossing: every tet mesh keeping both edges then has a flat tet between them, and
+    /// TetGen, which keeps the surface, cannot remove it. Moves
     /// a and b outwards, off the iso-surface by the least of 1/16, 1/8, ..., 1/2 of the ADF's
     /// bound that makes the tet abcd reach kPinch, where no face then turns over or crosses
     /// another. Returns how many edges moved.
