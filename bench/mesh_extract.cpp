@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,16 +61,20 @@ Deviation deviation(const openvdb::FloatGrid& grid, const adf::TriangleMesh& mes
     return d;
 }
 
-void print(const char* method, double adaptivity, const adf::TriangleMesh& mesh, double seconds,
-           const openvdb::FloatGrid& grid) {
+/// One JSON line; the deviation measured.
+Deviation print(const char* method, double adaptivity, double toleranceVoxels,
+                const adf::TriangleMesh& mesh, double seconds, const openvdb::FloatGrid& grid) {
     const Deviation d = deviation(grid, mesh);
     const adf::MeshTopology topo = adf::meshTopology(mesh);
-    std::printf("{\"method\": \"%s\", \"adaptivity\": %g, \"triangles\": %zu, \"vertices\": %zu, "
+    std::printf("{\"method\": \"%s\", \"adaptivity\": %g, \"tolerance_voxels\": %.6f, "
+                "\"triangles\": %zu, \"vertices\": %zu, "
                 "\"seconds\": %.6f, \"max_voxels\": %.6f, \"mean_voxels\": %.6f, "
                 "\"closed_manifold\": %s, \"problem\": \"%s\"}\n",
-                method, adaptivity, mesh.triangles.size(), mesh.points.size(), seconds, d.max,
-                d.mean, topo.isClosedManifold() ? "true" : "false", topo.problem().c_str());
+                method, adaptivity, toleranceVoxels, mesh.triangles.size(), mesh.points.size(),
+                seconds, d.max, d.mean, topo.isClosedManifold() ? "true" : "false",
+                topo.problem().c_str());
     std::fflush(stdout);
+    return d;
 }
 
 } // namespace
@@ -92,14 +97,8 @@ int main(int argc, char** argv) {
     }
     const adf::Adf field = adf::loadAdf(argv[2]);
 
-    for (const double a : {0.0, 0.25, 0.5, 0.75, 1.0}) {
-        adf::ContourOptions options;
-        options.adaptivity = a;
-        options.isovalue = 0.0;
-        adf::TriangleMesh mesh;
-        const double s = medianSeconds(runs, [&] { mesh = adf::contourAdf(field, options); });
-        print("adf", a, mesh, s, *grid);
-    }
+    // volumeToMesh first: its max error at 0.5 is the tolerance adf simplifies to.
+    double vdbMaxVoxels = 0.0;
     for (const double a : {0.0, 0.5}) {
         std::vector<openvdb::Vec3s> points;
         std::vector<openvdb::Vec3I> tris;
@@ -117,7 +116,22 @@ int main(int argc, char** argv) {
         }
         if (adf::enclosedVolume(mesh) < 0) // faced outward like contourAdf's, for the topology
             for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
-        print("volumeToMesh", a, mesh, s, *grid);
+        const Deviation d = print("volumeToMesh", a, 0.0, mesh, s, *grid);
+        if (a == 0.5) vdbMaxVoxels = d.max;
     }
+    const double voxel = grid->voxelSize()[0];
+    const auto contour = [&](std::optional<double> adaptivity, double toleranceVoxels) {
+        adf::ContourOptions options;
+        options.adaptivity = adaptivity;
+        options.isovalue = 0.0;
+        if (toleranceVoxels > 0) options.tolerance = toleranceVoxels * voxel;
+        adf::TriangleMesh mesh;
+        const double s = medianSeconds(runs, [&] { mesh = adf::contourAdf(field, options); });
+        print("adf", adaptivity.value_or(1.0), toleranceVoxels, mesh, s, *grid);
+    };
+    contour(0.0, 0.0);
+    contour(1.0, 0.0);
+    // At volumeToMesh 0.5's max error, when the ADF's bound leaves room for it.
+    if (vdbMaxVoxels * voxel >= field.bound.absolute) contour(std::nullopt, vdbMaxVoxels);
     return 0;
 }

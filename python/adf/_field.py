@@ -210,7 +210,10 @@ class Field:
         return self._batch("normal", "Field.normal", points, max_level)
 
     def to_mesh(
-        self, isovalue: Optional[float] = None, adaptivity: float = 0.0
+        self,
+        isovalue: Optional[float] = None,
+        adaptivity: Optional[float] = None,
+        tolerance: Optional[float] = None,
     ) -> Tuple[np.ndarray, np.ndarray]:
         """The iso-surface as a closed, consistently oriented 2-manifold triangle mesh.
 
@@ -222,23 +225,33 @@ class Field:
         finest cell's side (where the reconstruction of an ADF that is not crack-free jumps across
         the isovalue, a vertex may sit on the jump instead).
 
+        With ``tolerance``, the mesh is then simplified by edge collapse (cheapest quadric error
+        first), still a closed oriented 2-manifold, and every triangle a collapse makes has
+        ``abs(query(s) - isovalue) <= tolerance - error_bound`` at its sample points ``s`` (its
+        vertices, its centroid and a barycentric lattice one finest cell apart): there the source
+        the field was built from is within ``tolerance`` of the isovalue.
+
         Args:
             isovalue: the iso-surface, world units (None: the field's build isovalue).
             adaptivity: in [0, 1], as OpenVDB's ``volumeToMesh``: 0 a vertex per crossed finest
                 cell; 1 the coarsest mesh whose vertices' tangent planes stay within the field's
-                error bound of the surface they replace.
+                error bound of the surface they replace (None: 0, or 1 with a tolerance).
+            tolerance: world units, at least ``error_bound`` (None: no simplification).
 
         Returns:
             ``(vertices, triangles)``: an ``(N, 3)`` float64 array of world positions and an
             ``(M, 3)`` int64 array of indices into it.
 
         Raises:
-            ValueError: if ``adaptivity`` is outside [0, 1], or the iso-surface is not closed
-                inside the domain or does not exist.
+            ValueError: if ``adaptivity`` is outside [0, 1], ``tolerance`` is below the error
+                bound, or the iso-surface is not closed inside the domain or does not exist.
         """
         where = "Field.to_mesh"
-        iso = float("nan") if isovalue is None else number(isovalue, "isovalue", where)
-        points, triangles, _ = self._impl.contour(iso, number(adaptivity, "adaptivity", where))
+        nan = float("nan")
+        iso = nan if isovalue is None else number(isovalue, "isovalue", where)
+        level = None if adaptivity is None else number(adaptivity, "adaptivity", where)
+        tol = nan if tolerance is None else number(tolerance, "tolerance", where)
+        points, triangles, _ = self._impl.contour(iso, level, tol)
         return points, triangles
 
     def _query_one(self, x: float, y: float, z: float, max_level: Optional[int] = None) -> float:

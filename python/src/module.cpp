@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -156,10 +157,12 @@ AdfPtr buildShape(const std::string& name, const std::array<double, 3>& center,
 
 /// The analytic field's exact distance at @p points (for tests and examples).
 /// The iso-surface as (points (N, 3) float64, triangles (M, 3) int64, report dict).
-py::tuple contourPy(const Adf& adf, double isovalue, double adaptivity) {
+py::tuple contourPy(const Adf& adf, double isovalue, std::optional<double> adaptivity,
+                    double tolerance) {
     ContourOptions options;
     options.isovalue = isovalue;
     options.adaptivity = adaptivity;
+    options.tolerance = tolerance;
     ContourReport r;
     TriangleMesh mesh;
     {
@@ -184,6 +187,10 @@ py::tuple contourPy(const Adf& adf, double isovalue, double adaptivity) {
     report["max_residual"] = r.maxResidual;
     report["jump_vertices"] = r.jumpVertices;
     report["split_vertices"] = r.splitClusters;
+    report["simplified"] = r.simplified;
+    report["contoured_triangles"] = r.contouredTriangles;
+    report["collapses"] = r.collapses;
+    report["max_sample_residual"] = r.maxSampleResidual;
     report["seconds"] = r.seconds;
     return py::make_tuple(points, triangles, report);
 }
@@ -311,7 +318,8 @@ PYBIND11_MODULE(_adf, m) {
         .def("set_source_file", [](Adf& a, const std::string& file) { a.source.file = file; })
         .def("query_batch", &queryBatchPy, py::arg("kind"), py::arg("points").noconvert(),
              py::arg("max_level"))
-        .def("contour", &contourPy, py::arg("isovalue"), py::arg("adaptivity"))
+        .def("contour", &contourPy, py::arg("isovalue"), py::arg("adaptivity"),
+             py::arg("tolerance"))
         .def("query_one", &queryOne, py::arg("kind"), py::arg("x"), py::arg("y"), py::arg("z"),
              py::arg("max_level"))
         .def(

@@ -46,6 +46,22 @@ def test_adaptivity_and_isovalue(box):
     assert np.abs(box.query(points) - 0.05).max() <= box.error_bound + 1e-2 * spacing
 
 
+def test_tolerance_simplifies_within_it(box):
+    coarsest = box.to_mesh(adaptivity=1.0)[1]
+    spacing = (box.bounds[1][0] - box.bounds[0][0]) / 2**box.depth
+    tolerance = box.error_bound + spacing
+    points, triangles = box.to_mesh(tolerance=tolerance)
+    assert len(triangles) <= len(coarsest) // 2
+    assert _edges_closed(triangles)
+    a, b, c = (points[triangles[:, k]] for k in range(3))
+    volume = np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0
+    assert volume == pytest.approx(0.8 * 0.6 * 0.4, rel=0.02)
+    # The vertices and centroids are among the certified sample points.
+    limit = tolerance - box.error_bound + 1e-12
+    assert np.abs(box.query(points)).max() <= limit
+    assert np.abs(box.query((a + b + c) / 3.0)).max() <= limit
+
+
 def test_bad_options(box):
     with pytest.raises(ValueError, match=r"adaptivity must be in \[0, 1\], got 2"):
         box.to_mesh(adaptivity=2.0)
@@ -55,6 +71,10 @@ def test_bad_options(box):
         box.to_mesh(isovalue=10.0)
     with pytest.raises(TypeError, match="adaptivity must be a number"):
         box.to_mesh(adaptivity="coarse")
+    with pytest.raises(ValueError, match="tolerance must be at least the ADF's bound"):
+        box.to_mesh(tolerance=box.error_bound / 2)
+    with pytest.raises(ValueError, match="tolerance must be finite"):
+        box.to_mesh(tolerance=float("nan"))
 
 
 # CI always gives the program (ctest and scripts/test_install.sh set ADF_PROGRAM): there a missing

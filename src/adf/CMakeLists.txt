@@ -12,6 +12,7 @@ add_library(adf_core
     mesh/contour.cpp
     mesh/detail/iso_grid.cpp
     mesh/mesh_io.cpp
+    mesh/simplify.cpp
     mesh/triangle_mesh.cpp
     mesh/winding_number.cpp
     pack/normals.cpp

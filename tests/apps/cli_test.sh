@@ -400,6 +400,15 @@ mesh)
     done
     run 0 mesh b.adf c.obj --adaptivity 1 --isovalue 0.01; expect_out "isovalue     0.01"
     [ "$(grep -c '^f ' c.obj)" -lt "$(grep -c '^f ' b.obj)" ] || fail "adaptivity 1 merged nothing"
+    # Simplified to a tolerance: far fewer triangles, still closed; bad tolerances refused.
+    run 0 mesh b.adf s.obj --tolerance 0.05; expect_out "simplified"; expect_out "closed 2-manifold"
+    [ "$(grep -c '^f ' s.obj)" -lt "$(grep -c '^f ' c.obj)" ] || fail "--tolerance collapsed nothing"
+    run 0 convert s.obj r.adf --resolution 16
+    grep -q "may be wrong" err.txt && fail "s.obj read back is not closed"
+    run 2 mesh b.adf x.obj --tolerance 0; expect_err "--tolerance must be a positive finite number"
+    expect_one_line_err
+    run 2 mesh b.adf x.obj --tolerance 1e-9; expect_err "the tolerance must be at least the ADF's bound"
+    expect_one_line_err
     cp b.adf f.0001.adf; cp b.adf f.0002.adf
     run 0 mesh 'f.####.adf' 'm.$F4.ply'; expect_out "2 frames: 2 written"
     run 0 mesh 'f.####.adf' 'm.$F4.ply'; expect_out "2 up to date"
@@ -414,7 +423,7 @@ mesh)
     run 2 mesh missing.adf x.obj; expect_err "no such file"
     head -c 100 b.adf >cut.adf
     run 2 mesh cut.adf x.obj; expect_err "cut.adf"
-    expect_only b.adf b.obj b.ply b.stl b.off c.obj r.adf f.0001.adf f.0002.adf m.0001.ply \
+    expect_only b.adf b.obj b.ply b.stl b.off c.obj s.obj r.adf f.0001.adf f.0002.adf m.0001.ply \
         m.0002.ply cut.adf
     ;;
 tetmesh)

@@ -41,6 +41,7 @@
 #include "detail/iso_grid.h"
 
 #include <adf/core/error.h>
+#include <adf/mesh/simplify.h>
 #include <adf/query/query.h>
 
 #include <glm/geometric.hpp>
@@ -591,11 +592,16 @@ private:
 
 TriangleMesh contourAdf(const Adf& adf, const ContourOptions& options, ContourReport* report) {
     const auto start = std::chrono::steady_clock::now();
-    if (!(options.adaptivity >= 0.0 && options.adaptivity <= 1.0))
-        throw InputError("contourAdf: the adaptivity must be in [0, 1], got " +
-                         number(options.adaptivity));
+    const bool simplify = !std::isnan(options.tolerance);
+    const double adaptivity = options.adaptivity.value_or(simplify ? 1.0 : 0.0);
+    if (!(adaptivity >= 0.0 && adaptivity <= 1.0))
+        throw InputError("contourAdf: the adaptivity must be in [0, 1], got " + number(adaptivity));
     const double iso = std::isnan(options.isovalue) ? adf.options.isovalue : options.isovalue;
     if (!std::isfinite(iso)) throw InputError("contourAdf: the isovalue must be finite");
+    if (simplify && !(std::isfinite(options.tolerance) && options.tolerance >= adf.bound.absolute))
+        throw InputError("contourAdf: the tolerance must be at least the ADF's bound " +
+                         number(adf.bound.absolute) + " (world units), got " +
+                         number(options.tolerance));
     ContourReport r;
     r.isovalue = iso;
     r.latticeLevel = std::clamp(adf.depth, 2, kMaxLatticeLevel);
@@ -605,8 +611,33 @@ TriangleMesh contourAdf(const Adf& adf, const ContourOptions& options, ContourRe
     r.crossedCubes = grid.cubes.size();
     std::vector<Crossing> crossings = detail::findCrossings(adf, grid);
     r.crossedEdges = crossings.size();
-    Contourer contourer(adf, grid, std::move(crossings), options.adaptivity * adf.bound.absolute);
+    Contourer contourer(adf, grid, std::move(crossings), adaptivity * adf.bound.absolute);
     TriangleMesh mesh = contourer.run(r);
+    r.contouredTriangles = mesh.triangles.size();
+    if (simplify) {
+        SimplifyOptions so;
+        so.isovalue = iso;
+        so.tolerance = options.tolerance;
+        so.sampleSpacing = grid.spacing;
+        SimplifyReport sr;
+        mesh = simplifyOnAdf(mesh, adf, so, &sr);
+        r.simplified = true;
+        r.collapses = sr.collapses;
+        r.maxSampleResidual = sr.maxSampleResidual;
+        // Moved vertices are within tolerance - bound of the isovalue, not within the bound.
+        r.tolerance = std::max(r.tolerance, options.tolerance - adf.bound.absolute);
+        r.maxResidual = 0;
+        Query q(adf);
+        std::uint64_t jumps = 0;
+        for (const Vec3& v : mesh.points) {
+            const double residual = std::abs(q.distance(v) - iso);
+            if (residual > r.tolerance)
+                ++jumps;
+            else
+                r.maxResidual = std::max(r.maxResidual, residual);
+        }
+        r.jumpVertices = jumps;
+    }
     r.vertices = mesh.points.size();
     r.triangles = mesh.triangles.size();
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -4,13 +4,15 @@
 /// @brief An ADF's iso-surface as a closed, consistently oriented 2-manifold triangle mesh:
 /// dual contouring (Ju et al. 2002) with vertices placed by the ADF's distance and gradient,
 /// merged up an octree as far as the adaptivity allows, and split where a vertex would make the
-/// surface non-manifold (see contour.cpp).
+/// surface non-manifold (see contour.cpp); then, with a tolerance, simplified by error-bounded
+/// edge collapse (simplify.h).
 
 #include <adf/mesh/triangle_mesh.h>
 #include <adf/pack/packed_adf.h>
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 
 namespace adf {
 
@@ -20,8 +22,15 @@ struct ContourOptions {
     /// In [0, 1], as OpenVDB's volumeToMesh: 0 gives a vertex per crossed lattice cube (finest);
     /// a larger value merges cubes into octree cells while every surface point sampled in a cell
     /// lies within adaptivity x the ADF's absolute bound of its vertex's tangent planes; 1 is the
-    /// coarsest the bound allows.
-    double adaptivity = 0.0;
+    /// coarsest the bound allows. Unset: 0, or 1 with a tolerance (simplification starts from the
+    /// coarsest contour).
+    std::optional<double> adaptivity;
+    /// World units; NaN: none. If set, the contoured mesh is then simplified by edge collapse
+    /// (simplify.h) while, at sample points of every triangle a collapse makes (vertices,
+    /// centroid, a barycentric lattice of the finest cells' side), the field the ADF was built
+    /// from stays within this of the isovalue, as the ADF's queries certify: the ADF's |f -
+    /// isovalue| at most tolerance - its absolute bound. At least that bound.
+    double tolerance = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// @brief What contourAdf() made and the tolerance it held.
@@ -43,6 +52,12 @@ struct ContourReport {
     /// two sides bracket the isovalue, so the true field is within the ADF's bound of it.
     std::uint64_t jumpVertices = 0;
     double maxResidual = 0.0; ///< largest |f(v) - isovalue| over the other vertices (world)
+    /// With a tolerance: the triangles before simplifying, the collapses made, and the largest
+    /// |f - isovalue| over the sample points of every output triangle (world); the field the ADF
+    /// was built from is within maxSampleResidual + the ADF's bound of the isovalue there.
+    bool simplified = false;
+    std::uint64_t contouredTriangles = 0, collapses = 0;
+    double maxSampleResidual = 0.0;
     double seconds = 0.0;
 };
 
@@ -51,7 +66,8 @@ struct ContourReport {
 /// repeated vertex, facing outward (counter-clockwise seen from where f > isovalue). Sharp edges
 /// and corners are kept where the gradients say there is one.
 /// @param report  if set, filled in
-/// @throw InputError if adaptivity is not in [0, 1], the isovalue is not finite, the inside
+/// @throw InputError if adaptivity is not in [0, 1], the isovalue is not finite, the tolerance
+/// is set but not finite or below the ADF's absolute bound, the inside
 /// (f < isovalue) reaches the domain's boundary or there is no iso-surface
 [[nodiscard]] TriangleMesh contourAdf(const Adf& adf, const ContourOptions& options = {},
                                       ContourReport* report = nullptr);

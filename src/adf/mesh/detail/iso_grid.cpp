@@ -109,28 +109,69 @@ std::string point(const Vec3& p) {
                      point(p));
 }
 
-/// The sampled blocks of the lattice.
+/// The lattice's blocks of kBlock^3 cubes: the value at each one's centre, and the nodes of those
+/// sampled.
 struct Blocks {
     std::uint32_t count = 0; ///< per axis
+    std::uint32_t n = 0;     ///< the lattice's cubes per axis
     std::vector<double> centre;
-    std::vector<std::uint8_t> sampled;
+    std::vector<std::uint8_t> sampled;      ///< 0 not, 1 sampled, 2 queued
     std::vector<std::vector<float>> values; ///< a sampled block's nodes, x fastest
 
+    explicit Blocks(std::uint32_t cubes)
+        : count((cubes + kBlock - 1) / kBlock), n(cubes), centre(total()), sampled(total(), 0),
+          values(total()) {}
+    [[nodiscard]] std::uint32_t total() const { return count * count * count; }
     [[nodiscard]] std::uint32_t index(std::uint32_t bx, std::uint32_t by, std::uint32_t bz) const {
         return (bz * count + by) * count + bx;
     }
+    /// Block @p b's node range [lo, hi] (inclusive) along each axis.
+    void nodeRange(std::uint32_t b, std::uint32_t lo[3], std::uint32_t hi[3]) const {
+        blockNodes(b % count, n, lo[0], hi[0]);
+        blockNodes((b / count) % count, n, lo[1], hi[1]);
+        blockNodes(b / (count * count), n, lo[2], hi[2]);
+    }
+    [[nodiscard]] bool touchesBoundary(std::uint32_t b) const {
+        std::uint32_t lo[3], hi[3];
+        nodeRange(b, lo, hi);
+        return lo[0] == 0 || lo[1] == 0 || lo[2] == 0 || hi[0] == n || hi[1] == n || hi[2] == n;
+    }
 };
 
+/// The value at every block's centre.
+void queryCentres(const Adf& adf, const IsoGrid& g, Blocks& blocks) {
+    tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, blocks.total(), 64), [&](const auto& r) {
+        Query q(adf);
+        for (std::uint32_t b = r.begin(); b != r.end(); ++b) {
+            std::uint32_t lo[3], hi[3];
+            blocks.nodeRange(b, lo, hi);
+            const Vec3 centre =
+                0.5 * (g.nodePosition(lo[0], lo[1], lo[2]) + g.nodePosition(hi[0], hi[1], hi[2]));
+            blocks.centre[b] = q.distance(centre);
+        }
+    });
+}
+
+/// Whether block @p b's centre value decides all its nodes' signs (see the top of the file).
+bool isFar(const IsoGrid& g, const Blocks& blocks, std::uint32_t b) {
+    std::uint32_t lo[3], hi[3];
+    blocks.nodeRange(b, lo, hi);
+    const double r = 0.5 * g.spacing *
+                     std::sqrt(double(hi[0] - lo[0]) * (hi[0] - lo[0]) +
+                               double(hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                               double(hi[2] - lo[2]) * (hi[2] - lo[2]));
+    return std::abs(blocks.centre[b] - g.isovalue) > 1.5 * (r + std::sqrt(3.0) * g.spacing);
+}
+
+/// Query the nodes of the blocks @p which.
 void sampleBlocks(const Adf& adf, const IsoGrid& g, Blocks& blocks,
                   const std::vector<std::uint32_t>& which) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, which.size(), 4), [&](const auto& r) {
         Query q(adf);
         for (std::size_t w = r.begin(); w != r.end(); ++w) {
-            const std::uint32_t b = which[w], c = blocks.count;
+            const std::uint32_t b = which[w];
             std::uint32_t lo[3], hi[3];
-            blockNodes(b % c, g.n, lo[0], hi[0]);
-            blockNodes((b / c) % c, g.n, lo[1], hi[1]);
-            blockNodes(b / (c * c), g.n, lo[2], hi[2]);
+            blocks.nodeRange(b, lo, hi);
             std::vector<float>& v = blocks.values[b];
             v.clear();
             for (std::uint32_t k = lo[2]; k <= hi[2]; ++k)
@@ -139,6 +180,111 @@ void sampleBlocks(const Adf& adf, const IsoGrid& g, Blocks& blocks,
                         v.push_back(float(q.distance(g.nodePosition(i, j, k))));
         }
     });
+}
+
+/// Queue in @p next every unsampled block that shares a node with sampled block @p b and whose
+/// centre's sign disagrees with that node's.
+void queueDisagreeingNeighbours(const IsoGrid& g, Blocks& blocks, std::uint32_t b,
+                                std::vector<std::uint32_t>& next) {
+    std::uint32_t lo[3], hi[3];
+    blocks.nodeRange(b, lo, hi);
+    const std::uint32_t c = blocks.count;
+    const std::uint32_t bc[3] = {b % c, (b / c) % c, b / (c * c)};
+    std::size_t id = 0;
+    for (std::uint32_t k = lo[2]; k <= hi[2]; ++k)
+        for (std::uint32_t j = lo[1]; j <= hi[1]; ++j)
+            for (std::uint32_t i = lo[0]; i <= hi[0]; ++i, ++id) {
+                const std::uint32_t node[3] = {i, j, k};
+                // The other blocks holding this node: one lower along an axis where it is the
+                // block's first node, one higher where it is the last.
+                int range[3][2];
+                for (int a = 0; a < 3; ++a) {
+                    range[a][0] = node[a] == lo[a] && bc[a] > 0 ? -1 : 0;
+                    range[a][1] = node[a] == hi[a] && bc[a] + 1 < c ? 1 : 0;
+                }
+                const bool inside = double(blocks.values[b][id]) < g.isovalue;
+                for (int dz = range[2][0]; dz <= range[2][1]; ++dz)
+                    for (int dy = range[1][0]; dy <= range[1][1]; ++dy)
+                        for (int dx = range[0][0]; dx <= range[0][1]; ++dx) {
+                            const std::uint32_t nb =
+                                blocks.index(bc[0] + dx, bc[1] + dy, bc[2] + dz);
+                            if (blocks.sampled[nb] || (blocks.centre[nb] < g.isovalue) == inside)
+                                continue;
+                            blocks.sampled[nb] = 2;
+                            next.push_back(nb);
+                        }
+            }
+}
+
+/// Sample the blocks near the iso-surface, then any far block a sampled node disagrees with,
+/// until none does.
+void sampleNearBlocks(const Adf& adf, const IsoGrid& g, Blocks& blocks) {
+    std::vector<std::uint32_t> todo;
+    for (std::uint32_t b = 0; b < blocks.total(); ++b)
+        if (!isFar(g, blocks, b)) todo.push_back(b);
+    while (!todo.empty()) {
+        sampleBlocks(adf, g, blocks, todo);
+        for (const std::uint32_t b : todo) blocks.sampled[b] = 1;
+        std::vector<std::uint32_t> next;
+        for (const std::uint32_t b : todo) queueDisagreeingNeighbours(g, blocks, b, next);
+        todo.swap(next);
+    }
+}
+
+/// @throw InputError if a node on the domain's boundary is inside.
+void checkInsideStaysInDomain(const IsoGrid& g, const Blocks& blocks) {
+    for (std::uint32_t b = 0; b < blocks.total(); ++b) {
+        if (!blocks.touchesBoundary(b)) continue;
+        std::uint32_t lo[3], hi[3];
+        blocks.nodeRange(b, lo, hi);
+        if (!blocks.sampled[b]) {
+            if (blocks.centre[b] < g.isovalue)
+                throwOpen(g.isovalue, g.nodePosition(lo[0], lo[1], lo[2]));
+            continue;
+        }
+        std::size_t id = 0;
+        for (std::uint32_t k = lo[2]; k <= hi[2]; ++k)
+            for (std::uint32_t j = lo[1]; j <= hi[1]; ++j)
+                for (std::uint32_t i = lo[0]; i <= hi[0]; ++i, ++id)
+                    if ((i == 0 || j == 0 || k == 0 || i == g.n || j == g.n || k == g.n) &&
+                        double(blocks.values[b][id]) < g.isovalue)
+                        throwOpen(g.isovalue, g.nodePosition(i, j, k));
+    }
+}
+
+/// The crossed cubes of the sampled blocks, by key, with their corners' values.
+std::vector<std::pair<std::uint64_t, std::array<float, 8>>> crossedCubes(const IsoGrid& g,
+                                                                         const Blocks& blocks) {
+    std::vector<std::uint32_t> sampled;
+    for (std::uint32_t b = 0; b < blocks.total(); ++b)
+        if (blocks.sampled[b]) sampled.push_back(b);
+    std::vector<std::vector<std::pair<std::uint64_t, std::array<float, 8>>>> found(sampled.size());
+    tbb::parallel_for(std::size_t(0), sampled.size(), [&](std::size_t s) {
+        const std::uint32_t b = sampled[s];
+        std::uint32_t lo[3], hi[3];
+        blocks.nodeRange(b, lo, hi);
+        const std::uint32_t sx = hi[0] - lo[0] + 1, sy = hi[1] - lo[1] + 1;
+        const std::vector<float>& v = blocks.values[b];
+        for (std::uint32_t k = lo[2]; k < hi[2]; ++k)
+            for (std::uint32_t j = lo[1]; j < hi[1]; ++j)
+                for (std::uint32_t i = lo[0]; i < hi[0]; ++i) {
+                    std::array<float, 8> corner;
+                    int inside = 0;
+                    for (int cc = 0; cc < 8; ++cc) {
+                        const std::uint32_t li = i - lo[0] + (cc & 1),
+                                            lj = j - lo[1] + ((cc >> 1) & 1),
+                                            lk = k - lo[2] + ((cc >> 2) & 1);
+                        corner[std::size_t(cc)] = v[(lk * sy + lj) * sx + li];
+                        inside += double(corner[std::size_t(cc)]) < g.isovalue;
+                    }
+                    if (inside > 0 && inside < 8) found[s].push_back({g.cubeKey(i, j, k), corner});
+                }
+    });
+    std::vector<std::pair<std::uint64_t, std::array<float, 8>>> all;
+    for (auto& f : found) all.insert(all.end(), f.begin(), f.end());
+    std::sort(all.begin(), all.end(),
+              [](const auto& x, const auto& y) { return x.first < y.first; });
+    return all;
 }
 
 } // namespace
@@ -162,130 +308,14 @@ IsoGrid sampleIsoGrid(const Adf& adf, double isovalue, int level) {
     g.n = std::uint32_t(1) << level;
     g.spacing = adf.frame.size / double(g.n);
     g.isovalue = isovalue;
-
-    Blocks blocks;
-    blocks.count = (g.n + kBlock - 1) / kBlock;
-    const std::uint32_t c = blocks.count, total = c * c * c;
-    blocks.centre.resize(total);
-    blocks.sampled.assign(total, 0);
-    blocks.values.resize(total);
-    const auto nodeRange = [&](std::uint32_t b, std::uint32_t lo[3], std::uint32_t hi[3]) {
-        blockNodes(b % c, g.n, lo[0], hi[0]);
-        blockNodes((b / c) % c, g.n, lo[1], hi[1]);
-        blockNodes(b / (c * c), g.n, lo[2], hi[2]);
-    };
-    const auto isFar = [&](std::uint32_t b) {
-        std::uint32_t lo[3], hi[3];
-        nodeRange(b, lo, hi);
-        const double r = 0.5 * g.spacing *
-                         std::sqrt(double(hi[0] - lo[0]) * (hi[0] - lo[0]) +
-                                   double(hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                                   double(hi[2] - lo[2]) * (hi[2] - lo[2]));
-        return std::abs(blocks.centre[b] - isovalue) > 1.5 * (r + std::sqrt(3.0) * g.spacing);
-    };
-    tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, total, 64), [&](const auto& r) {
-        Query q(adf);
-        for (std::uint32_t b = r.begin(); b != r.end(); ++b) {
-            std::uint32_t lo[3], hi[3];
-            nodeRange(b, lo, hi);
-            const Vec3 centre =
-                0.5 * (g.nodePosition(lo[0], lo[1], lo[2]) + g.nodePosition(hi[0], hi[1], hi[2]));
-            blocks.centre[b] = q.distance(centre);
-        }
-    });
-    std::vector<std::uint32_t> todo;
-    for (std::uint32_t b = 0; b < total; ++b)
-        if (!isFar(b)) todo.push_back(b);
-    // Sample the near blocks, then any far block a sampled node disagrees with, until none does.
-    while (!todo.empty()) {
-        sampleBlocks(adf, g, blocks, todo);
-        for (const std::uint32_t b : todo) blocks.sampled[b] = 1;
-        std::vector<std::uint32_t> next;
-        for (const std::uint32_t b : todo) {
-            std::uint32_t lo[3], hi[3];
-            nodeRange(b, lo, hi);
-            const std::uint32_t bc[3] = {b % c, (b / c) % c, b / (c * c)};
-            std::size_t id = 0;
-            for (std::uint32_t k = lo[2]; k <= hi[2]; ++k)
-                for (std::uint32_t j = lo[1]; j <= hi[1]; ++j)
-                    for (std::uint32_t i = lo[0]; i <= hi[0]; ++i, ++id) {
-                        const std::uint32_t node[3] = {i, j, k};
-                        // The other blocks holding this node: one lower along an axis where it
-                        // is the block's first node, one higher where it is the last.
-                        int range[3][2];
-                        for (int a = 0; a < 3; ++a) {
-                            range[a][0] = node[a] == lo[a] && bc[a] > 0 ? -1 : 0;
-                            range[a][1] = node[a] == hi[a] && bc[a] + 1 < c ? 1 : 0;
-                        }
-                        const bool inside = double(blocks.values[b][id]) < isovalue;
-                        for (int dz = range[2][0]; dz <= range[2][1]; ++dz)
-                            for (int dy = range[1][0]; dy <= range[1][1]; ++dy)
-                                for (int dx = range[0][0]; dx <= range[0][1]; ++dx) {
-                                    const std::uint32_t nb =
-                                        blocks.index(bc[0] + dx, bc[1] + dy, bc[2] + dz);
-                                    if (blocks.sampled[nb] ||
-                                        (blocks.centre[nb] < isovalue) == inside)
-                                        continue;
-                                    blocks.sampled[nb] = 2; // queued
-                                    next.push_back(nb);
-                                }
-                    }
-        }
-        todo.swap(next);
-    }
-
-    // The inside must not reach the domain's boundary; then keep the crossed cubes.
-    for (std::uint32_t b = 0; b < total; ++b) {
-        std::uint32_t lo[3], hi[3];
-        nodeRange(b, lo, hi);
-        const bool boundary =
-            lo[0] == 0 || lo[1] == 0 || lo[2] == 0 || hi[0] == g.n || hi[1] == g.n || hi[2] == g.n;
-        if (!blocks.sampled[b]) {
-            if (boundary && blocks.centre[b] < isovalue)
-                throwOpen(isovalue, g.nodePosition(lo[0], lo[1], lo[2]));
-            continue;
-        }
-        if (!boundary) continue;
-        std::size_t id = 0;
-        for (std::uint32_t k = lo[2]; k <= hi[2]; ++k)
-            for (std::uint32_t j = lo[1]; j <= hi[1]; ++j)
-                for (std::uint32_t i = lo[0]; i <= hi[0]; ++i, ++id)
-                    if ((i == 0 || j == 0 || k == 0 || i == g.n || j == g.n || k == g.n) &&
-                        double(blocks.values[b][id]) < isovalue)
-                        throwOpen(isovalue, g.nodePosition(i, j, k));
-    }
-    std::vector<std::uint32_t> sampled;
-    for (std::uint32_t b = 0; b < total; ++b)
-        if (blocks.sampled[b]) sampled.push_back(b);
-    std::vector<std::vector<std::pair<std::uint64_t, std::array<float, 8>>>> found(sampled.size());
-    tbb::parallel_for(std::size_t(0), sampled.size(), [&](std::size_t s) {
-        const std::uint32_t b = sampled[s];
-        std::uint32_t lo[3], hi[3];
-        nodeRange(b, lo, hi);
-        const std::uint32_t sx = hi[0] - lo[0] + 1, sy = hi[1] - lo[1] + 1;
-        const std::vector<float>& v = blocks.values[b];
-        for (std::uint32_t k = lo[2]; k < hi[2]; ++k)
-            for (std::uint32_t j = lo[1]; j < hi[1]; ++j)
-                for (std::uint32_t i = lo[0]; i < hi[0]; ++i) {
-                    std::array<float, 8> corner;
-                    int inside = 0;
-                    for (int cc = 0; cc < 8; ++cc) {
-                        const std::uint32_t li = i - lo[0] + (cc & 1),
-                                            lj = j - lo[1] + ((cc >> 1) & 1),
-                                            lk = k - lo[2] + ((cc >> 2) & 1);
-                        corner[std::size_t(cc)] = v[(lk * sy + lj) * sx + li];
-                        inside += double(corner[std::size_t(cc)]) < isovalue;
-                    }
-                    if (inside > 0 && inside < 8) found[s].push_back({g.cubeKey(i, j, k), corner});
-                }
-    });
-    std::vector<std::pair<std::uint64_t, std::array<float, 8>>> all;
-    for (auto& f : found) all.insert(all.end(), f.begin(), f.end());
+    Blocks blocks(g.n);
+    queryCentres(adf, g, blocks);
+    sampleNearBlocks(adf, g, blocks);
+    checkInsideStaysInDomain(g, blocks);
+    const auto all = crossedCubes(g, blocks);
     if (all.empty())
         throw InputError("there is no iso-surface " + std::to_string(isovalue) +
                          " in the domain (no lattice node is inside)");
-    std::sort(all.begin(), all.end(),
-              [](const auto& a, const auto& b) { return a.first < b.first; });
     g.cubeKeys.reserve(all.size());
     g.cubeValues.reserve(all.size());
     g.cubes.reserve(all.size());
