@@ -5,14 +5,16 @@ For each bench mesh at each resolution, through the `adf` program and bench/mesh
 
     adf convert MESH.off M.vdb --resolution R     # the source level set (band 3 voxels)
     adf convert M.vdb M.adf                        # the default ADF (superficial, 0.5 voxel)
-    adf_mesh_extract M.vdb M.adf RUNS              # contourAdf at adaptivity 0..1 on M.adf,
-                                                   # volumeToMesh at 0 and 0.5 on M.vdb
+    adf_mesh_extract M.vdb M.adf RUNS              # volumeToMesh at 0 and 0.5 on M.vdb;
+                                                   # contourAdf on M.adf at adaptivity 0 and 1,
+                                                   # and with a tolerance of volumeToMesh 0.5's
+                                                   # max error (simplified from adaptivity 1)
 
 Each mesh's distance to the source's own zero iso-surface is |phi| sampled trilinearly from M.vdb
 at every vertex and every triangle's centroid (max and mean, voxels); times are the median of RUNS
-in one process, both extractors spread over every core by TBB. The verdict compares the issue's
-target: at most half the triangles of volumeToMesh at adaptivity 0.5 for no larger max error, in at
-most twice its time.
+in one process, both extractors spread over every core by TBB (adf's simplification runs on one).
+The verdict takes adf at that tolerance against the target: at most half the triangles of
+volumeToMesh at adaptivity 0.5 for no larger measured max error, in at most twice its time.
 
 Usage: bench/mesh_extract.py [--adf build/src/apps/adf/adf] [--extract build/bench/adf_mesh_extract]
            [--meshes build/data/meshes] [--res 256] [--runs 3] [--out docs/bench/mesh_extract.md]
@@ -52,25 +54,29 @@ def measure(adf: str, extract: str, mesh_path: str, res: int, runs: int, work: s
 
 def verdict(rows: list) -> str:
     vdb = next(r for r in rows if r["method"] == "volumeToMesh" and r["adaptivity"] == 0.5)
-    fit = [r for r in rows if r["method"] == "adf" and r["max_voxels"] <= vdb["max_voxels"]]
-    if not fit:
-        return "no adf mesh within volumeToMesh 0.5's max error"
-    best = min(fit, key=lambda r: r["triangles"])
+    ours = [r for r in rows if r["method"] == "adf" and r["tolerance_voxels"] > 0]
+    if not ours:
+        return "volumeToMesh 0.5's max error is below the ADF's bound: no adf mesh at it"
+    best = ours[0]
     tris = best["triangles"] / vdb["triangles"]
     time = best["seconds"] / vdb["seconds"]
-    met = "met" if tris <= 0.5 and time <= 2.0 else "not met"
-    return (f"adf at {best['adaptivity']:g}: {tris:.2f}x the triangles, {time:.1f}x the time, "
-            f"max error {best['max_voxels']:.2f} vs {vdb['max_voxels']:.2f} voxels: {met}")
+    error_ok = best["max_voxels"] <= vdb["max_voxels"]
+    met = "met" if tris <= 0.5 and time <= 2.0 and error_ok else "not met"
+    return (f"adf at tolerance {best['tolerance_voxels']:.2f} voxels: {tris:.2f}x the triangles, "
+            f"{time:.1f}x the time, max error {best['max_voxels']:.2f} vs "
+            f"{vdb['max_voxels']:.2f} voxels: {met}")
 
 
 def table(results: list) -> str:
-    head = ("| input | method | adaptivity | triangles | time (s) | max \\|phi\\| (voxels) "
-            "| mean \\|phi\\| (voxels) | closed 2-manifold |\n|---|---|---|---|---|---|---|---|\n")
+    head = ("| input | method | adaptivity | tolerance (voxels) | triangles | time (s) "
+            "| max \\|phi\\| (voxels) | mean \\|phi\\| (voxels) | closed 2-manifold |\n"
+            "|---|---|---|---|---|---|---|---|---|\n")
     lines = []
     for name, rows in results:
         for r in rows:
+            tol = f"{r['tolerance_voxels']:.3f}" if r["tolerance_voxels"] > 0 else "-"
             lines.append(
-                f"| {name} | {r['method']} | {r['adaptivity']:g} | {r['triangles']} "
+                f"| {name} | {r['method']} | {r['adaptivity']:g} | {tol} | {r['triangles']} "
                 f"| {r['seconds']:.3f} | {r['max_voxels']:.3f} | {r['mean_voxels']:.4f} "
                 f"| {'yes' if r['closed_manifold'] else 'no: ' + r['problem']} |")
     verdicts = "\n".join(f"- {name}: {verdict(rows)}" for name, rows in results)
@@ -111,6 +117,8 @@ def main() -> None:
         "Same source level set for both: `adf convert MESH --resolution R` (band 3 voxels); "
         "`adf mesh` runs on the default ADF of it (`adf convert M.vdb M.adf`: superficial, bound "
         "half a voxel), volumeToMesh on the level set itself (quads count as two triangles). "
+        "The tolerance row is `adf mesh --tolerance T` with T volumeToMesh 0.5's max error on the "
+        "same input (simplified from adaptivity 1). "
         "Error: |phi| of the source, trilinear, at every vertex and triangle centroid. Times: "
         f"median of {args.runs} runs in one process, every core used by both.\n\n" + table(results))
     os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)

@@ -70,31 +70,6 @@ inline void expectContourHolds(const Adf& adf, const TriangleMesh& mesh,
     EXPECT_GT(enclosedVolume(mesh), 0.0) << "the mesh faces inward";
 }
 
-/// Edges whose two triangles' normals differ by more than some angle: how many, how long.
-struct SharpEdges {
-    std::size_t count = 0;
-    double length = 0.0;
-};
-inline SharpEdges sharpEdges(const TriangleMesh& mesh, double degrees) {
-    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<Vec3>> normals;
-    for (const auto& t : mesh.triangles) {
-        const Vec3 n = glm::normalize(glm::cross(mesh.points[t[1]] - mesh.points[t[0]],
-                                                 mesh.points[t[2]] - mesh.points[t[0]]));
-        for (int k = 0; k < 3; ++k) {
-            const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
-            normals[{std::min(a, b), std::max(a, b)}].push_back(n);
-        }
-    }
-    const double limit = std::cos(degrees * M_PI / 180.0);
-    SharpEdges sharp;
-    for (const auto& [e, n] : normals)
-        if (n.size() == 2 && glm::dot(n[0], n[1]) < limit) {
-            ++sharp.count;
-            sharp.length += glm::length(mesh.points[e.first] - mesh.points[e.second]);
-        }
-    return sharp;
-}
-
 /// Each edge of two triangles with the angle between their normals, degrees.
 inline std::vector<std::pair<std::array<Vec3, 2>, double>> bentEdges(const TriangleMesh& mesh) {
     std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<Vec3>> normals;
@@ -112,6 +87,21 @@ inline std::vector<std::pair<std::array<Vec3, 2>, double>> bentEdges(const Trian
             out.push_back({{mesh.points[e.first], mesh.points[e.second]},
                            std::acos(std::clamp(glm::dot(n[0], n[1]), -1.0, 1.0)) * 180.0 / M_PI});
     return out;
+}
+
+/// Edges whose two triangles' normals differ by more than some angle: how many, how long.
+struct SharpEdges {
+    std::size_t count = 0;
+    double length = 0.0;
+};
+inline SharpEdges sharpEdges(const TriangleMesh& mesh, double degrees) {
+    SharpEdges sharp;
+    for (const auto& [e, angle] : bentEdges(mesh))
+        if (angle > degrees) {
+            ++sharp.count;
+            sharp.length += glm::length(e[1] - e[0]);
+        }
+    return sharp;
 }
 
 /// The fraction of the length of @p source's creases (edges bent by more than @p degrees) that

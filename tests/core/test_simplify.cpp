@@ -47,6 +47,7 @@ TEST_P(SimplifyShape, ClosedManifoldWithinTheToleranceOfTheAdfAndTheShape) {
     const auto field = makeShape(s.name);
     const auto shape = field->sampler();
     Query q(adf);
+    const double volume = std::abs(enclosedVolume(contourAdf(adf)));
     for (const double spacings : {0.5, 1.5}) {
         const double tolerance = bound + spacings * spacing;
         SCOPED_TRACE(std::string(s.name) + " at tolerance " + std::to_string(tolerance));
@@ -74,9 +75,9 @@ TEST_P(SimplifyShape, ClosedManifoldWithinTheToleranceOfTheAdfAndTheShape) {
         EXPECT_LE(onAdf.dense, tolerance - bound + 0.5 * spacing) << "seed 11";
         EXPECT_LE(onShape.dense, tolerance + 0.5 * spacing) << "seed 12";
         EXPECT_GT(onAdf.atSamples, 0.25 * (tolerance - bound));
-        // The volume of a surface within the tolerance: off by at most its area times it.
-        const double exact = std::abs(enclosedVolume(contourAdf(adf)));
-        EXPECT_NEAR(enclosedVolume(mesh), exact, surfaceArea(mesh) * (tolerance + bound));
+        // The volume of a surface within the tolerance of the finest contour's: off by at most
+        // its area times that and the contour's own bound.
+        EXPECT_NEAR(enclosedVolume(mesh), volume, surfaceArea(mesh) * (tolerance + bound));
     }
 }
 

@@ -39,6 +39,7 @@
 #include <adf/mesh/contour.h>
 
 #include "detail/iso_grid.h"
+#include "detail/option_checks.h"
 
 #include <adf/core/error.h>
 #include <adf/mesh/simplify.h>
@@ -52,7 +53,6 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -163,13 +163,6 @@ double planeResidual(const std::vector<Crossing>& xs, const std::vector<std::uin
     for (const std::uint32_t e : edges)
         worst = std::max(worst, std::abs(glm::dot(xs[e].normal, v - xs[e].point)));
     return worst;
-}
-
-/// @p x as people read it (1.5, not 1.500000).
-std::string number(double x) {
-    std::ostringstream s;
-    s << x;
-    return s.str();
 }
 
 class Contourer {
@@ -595,13 +588,11 @@ TriangleMesh contourAdf(const Adf& adf, const ContourOptions& options, ContourRe
     const bool simplify = !std::isnan(options.tolerance);
     const double adaptivity = options.adaptivity.value_or(simplify ? 1.0 : 0.0);
     if (!(adaptivity >= 0.0 && adaptivity <= 1.0))
-        throw InputError("contourAdf: the adaptivity must be in [0, 1], got " + number(adaptivity));
+        throw InputError("contourAdf: the adaptivity must be in [0, 1], got " +
+                         detail::numberText(adaptivity));
     const double iso = std::isnan(options.isovalue) ? adf.options.isovalue : options.isovalue;
     if (!std::isfinite(iso)) throw InputError("contourAdf: the isovalue must be finite");
-    if (simplify && !(std::isfinite(options.tolerance) && options.tolerance >= adf.bound.absolute))
-        throw InputError("contourAdf: the tolerance must be at least the ADF's bound " +
-                         number(adf.bound.absolute) + " (world units), got " +
-                         number(options.tolerance));
+    if (simplify) detail::checkTolerance(adf, options.tolerance, "contourAdf");
     ContourReport r;
     r.isovalue = iso;
     r.latticeLevel = std::clamp(adf.depth, 2, kMaxLatticeLevel);

@@ -24,6 +24,8 @@
 
 #include <adf/mesh/simplify.h>
 
+#include "detail/option_checks.h"
+
 #include <adf/core/error.h>
 #include <adf/query/query.h>
 
@@ -35,7 +37,6 @@
 #include <algorithm>
 #include <cmath>
 #include <queue>
-#include <sstream>
 #include <string>
 
 namespace adf {
@@ -107,12 +108,6 @@ bool forEachSample(const Vec3& a, const Vec3& b, const Vec3& c, double spacing, 
     return true;
 }
 
-std::string number(double x) {
-    std::ostringstream s;
-    s << x;
-    return s.str();
-}
-
 class Simplifier {
 public:
     Simplifier(const TriangleMesh& mesh, const Adf& adf, const SimplifyOptions& options,
@@ -177,7 +172,7 @@ private:
         Vec3 p{0.0};
         Quadric q;
         std::vector<std::uint32_t> faces; ///< may hold dead faces, skipped
-        std::uint32_t stamp = 0;          ///< bumped whenever its neighbourhood changes
+        std::uint32_t stamp = 0;          ///< bumped whenever it moves
         bool alive = true;
     };
     struct Candidate {
@@ -313,14 +308,11 @@ private:
         vu.p = p;
         vu.q += vv.q;
         ++vu.stamp;
-        // Every edge whose triangles changed: u's, and those of u's neighbours.
+        // The edges whose quadric changed are u's. Other queued edges near u keep their entries
+        // (their cost is the same; the checks are made when they are taken); one refused
+        // before is tried again once a collapse reaches one of its ends.
         neighbours(u, mNu);
-        for (const std::uint32_t w : mNu) ++mVerts[w].stamp;
-        for (const std::uint32_t w : mNu) {
-            neighbours(w, mNv);
-            for (const std::uint32_t x : mNv)
-                if (w < x || !std::binary_search(mNu.begin(), mNu.end(), x)) push(w, x);
-        }
+        for (const std::uint32_t w : mNu) push(u, w);
     }
 
     Query mQuery;
@@ -337,15 +329,12 @@ private:
 
 TriangleMesh simplifyOnAdf(const TriangleMesh& mesh, const Adf& adf, const SimplifyOptions& options,
                            SimplifyReport* report) {
-    const double bound = adf.bound.absolute;
     if (!std::isfinite(options.isovalue))
         throw InputError("simplifyOnAdf: the isovalue must be finite");
-    if (!(std::isfinite(options.tolerance) && options.tolerance >= bound))
-        throw InputError("simplifyOnAdf: the tolerance must be at least the ADF's bound " +
-                         number(bound) + " (world units), got " + number(options.tolerance));
+    detail::checkTolerance(adf, options.tolerance, "simplifyOnAdf");
     if (!(options.sampleSpacing >= 0.0 && std::isfinite(options.sampleSpacing)))
         throw InputError("simplifyOnAdf: the sample spacing must be 0 or positive, got " +
-                         number(options.sampleSpacing));
+                         detail::numberText(options.sampleSpacing));
     const MeshTopology topo = meshTopology(mesh);
     if (!topo.isClosedManifold() || topo.unusedPoints != 0)
         throw InputError(
