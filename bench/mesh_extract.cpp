@@ -3,7 +3,8 @@
 // (volumeToMesh's quads count as two), vertices, the median wall time of several runs (both
 // spread over every core by TBB), whether the mesh is a closed 2-manifold, and its distance to
 // the source's own zero iso-surface: |phi| sampled trilinearly from the source grid at every
-// vertex and every triangle's centroid, max and mean, in voxels.
+// vertex and every triangle's centroid, max and mean, in voxels. volumeToMesh runs at adaptivity 0
+// and 0.5, contourAdf at 0 and 1 and with a tolerance of volumeToMesh 0.5's max error.
 //
 // Usage: adf_mesh_extract SOURCE.vdb FIELD.adf [RUNS] ; prints one JSON object per line.
 

@@ -42,7 +42,8 @@ struct ContourReport {
     /// those counted in jumpVertices): the ADF's absolute bound plus a hundredth of the spacing.
     /// A vertex stays where the QEF puts it if within the bound (the ADF cannot tell it from the
     /// surface there: a crease it rounds keeps its corner); one farther off is moved by Newton
-    /// steps to within a hundredth of the spacing.
+    /// steps to within a hundredth of the spacing. Simplified (ContourOptions::tolerance T set):
+    /// the larger of that and T - the bound, which a moved vertex is within.
     double tolerance = 0.0;
     std::uint64_t crossedCubes = 0, crossedEdges = 0;
     std::uint64_t vertices = 0, triangles = 0;
