@@ -2,7 +2,8 @@
 // (sphere, box, torus; plain and crack-free) the mesh stays a closed oriented 2-manifold without
 // self-intersections, holds the stated distance at the certified sample points against the ADF
 // and against the exact shape, stays near it densely between them, keeps the box's edges and has
-// far fewer triangles than the coarsest contour; bad tolerances and inputs are refused.
+// far fewer triangles than the coarsest contour, even at a tolerance that lets collapses cut
+// through the torus's tube; bad tolerances and inputs are refused.
 
 #include "contour_test_util.h"
 
@@ -101,6 +102,22 @@ TEST(Simplify, KeepsTheBoxsEdgesAndFlatFacesCollapse) {
     EXPECT_GE(test::sharpEdges(mesh, 60.0).length, 0.9 * edgeLength);
     // Six flat faces need few triangles.
     EXPECT_LT(report.triangles, 600u);
+}
+
+TEST(Simplify, ALargeToleranceLeavesNoSelfIntersection) {
+    // A tolerance above the torus's minor radius lets collapses cut through the tube: at 0.15,
+    // triangles cross unless the collapses that make them are refused, as they are here.
+    const Adf adf = buildShape("torus", true);
+    for (const double tolerance : {0.15, 0.25}) {
+        SCOPED_TRACE("tolerance " + std::to_string(tolerance));
+        ContourOptions options;
+        options.tolerance = tolerance;
+        ContourReport report;
+        const TriangleMesh mesh = contourAdf(adf, options, &report);
+        test::expectContourHolds(adf, mesh, report);
+        EXPECT_EQ(test::selfIntersections(mesh), 0u);
+        EXPECT_LT(report.triangles, 400u);
+    }
 }
 
 TEST(Simplify, RefusesBadTolerancesAndMeshes) {

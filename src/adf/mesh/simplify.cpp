@@ -9,7 +9,10 @@
 // too. The two triangles of uv vanish; every other triangle of u or v keeps its vertex order with
 // v renamed u, so each edge is still run opposite ways by its two triangles. No triangle is made
 // degenerate (zero area) or turned by more than 60 degrees: a fold or a flipped normal would
-// otherwise be an orientation the mesh's edges do not show.
+// otherwise be an orientation the mesh's edges do not show. Nor may a triangle it changes cross
+// a triangle it leaves (an edge of one, not through a vertex they share, through the inside of the
+// other; a uniform grid of the triangles finds the candidates), so collapses introduce no
+// self-intersection of that kind; coplanar overlaps are not looked for.
 //
 // What is certified. The ADF's reconstruction f differs from the field phi it was built from by at
 // most its absolute bound b. A collapse is taken only if, on every triangle it makes, f is within
@@ -25,6 +28,7 @@
 #include <adf/mesh/simplify.h>
 
 #include "detail/option_checks.h"
+#include "detail/triangle_grid.h"
 
 #include <adf/core/error.h>
 #include <adf/query/query.h>
@@ -45,6 +49,8 @@ namespace {
 
 /// No triangle is turned by more than acos of this (60 degrees) in one collapse.
 constexpr double kMinNormalCos = 0.5;
+/// The self-intersection grid's cells, in sample spacings a side.
+constexpr double kGridCellSpacings = 4.0;
 /// Newton steps that may move a collapse's vertex onto the iso-surface when it is too far off.
 constexpr int kNewtonSteps = 3;
 
@@ -114,8 +120,10 @@ public:
                double spacing)
         : mQuery(adf), mIso(options.isovalue), mLimit(options.tolerance - adf.bound.absolute),
           mSpacing(spacing), mTris(mesh.triangles), mFaceAlive(mesh.triangles.size(), 1),
-          mVerts(mesh.points.size()), mAliveFaces(mesh.triangles.size()) {
+          mVerts(mesh.points.size()), mAliveFaces(mesh.triangles.size()),
+          mGrid(kGridCellSpacings * spacing), mSeen(mesh.triangles.size(), 0) {
         for (std::size_t v = 0; v < mesh.points.size(); ++v) mVerts[v].p = mesh.points[v];
+        for (std::uint32_t f = 0; f < mTris.size(); ++f) insertInGrid(f);
         for (std::uint32_t f = 0; f < mTris.size(); ++f) {
             const Triangle& t = mTris[f];
             const Vec3 m = faceNormal(mVerts[t[0]].p, mVerts[t[1]].p, mVerts[t[2]].p);
@@ -281,8 +289,56 @@ private:
                                [&](const Vec3& s) { return nearIso(s); }))
                 return false;
         }
+        if (crossesOtherTriangles(u, v, p)) return false;
         apply(u, v, p);
         return true;
+    }
+
+    void insertInGrid(std::uint32_t f) {
+        const Triangle& t = mTris[f];
+        const Vec3 &a = mVerts[t[0]].p, &b = mVerts[t[1]].p, &c = mVerts[t[2]].p;
+        mGrid.insert(f, glm::min(a, glm::min(b, c)), glm::max(a, glm::max(b, c)));
+    }
+
+    /// Whether a triangle the collapse of uv into p changes would cross a triangle it leaves.
+    bool crossesOtherTriangles(std::uint32_t u, std::uint32_t v, const Vec3& p) {
+        ++mMark;
+        for (const std::uint32_t f : mChanged) mSeen[f] = mMark;
+        for (const std::uint32_t w : {u, v}) // the two triangles of uv vanish
+            for (const std::uint32_t f : mVerts[w].faces) mSeen[f] = mMark;
+        for (const std::uint32_t f : mChanged) {
+            Vec3 x[3];
+            std::uint32_t xi[3];
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t w = mTris[f][std::size_t(k)];
+                xi[k] = w == v ? u : w;
+                x[k] = w == u || w == v ? p : mVerts[w].p;
+            }
+            const Vec3 lo = glm::min(x[0], glm::min(x[1], x[2]));
+            const Vec3 hi = glm::max(x[0], glm::max(x[1], x[2]));
+            bool crosses = false;
+            mNear.clear();
+            mGrid.forEachNear(lo, hi, [&](std::uint32_t g) {
+                if (mSeen[g] == mMark || !mFaceAlive[g]) return;
+                mSeen[g] = mMark;
+                mNear.push_back(g);
+            });
+            for (const std::uint32_t g : mNear) {
+                mSeen[g] = 0; // seen again by the next changed triangle
+                if (crosses) continue;
+                Vec3 y[3];
+                std::uint32_t yi[3];
+                for (int k = 0; k < 3; ++k)
+                    yi[k] = mTris[g][std::size_t(k)], y[k] = mVerts[yi[k]].p;
+                bool overlap = true;
+                for (int a = 0; a < 3; ++a)
+                    overlap &= std::max({y[0][a], y[1][a], y[2][a]}) >= lo[a] &&
+                               std::min({y[0][a], y[1][a], y[2][a]}) <= hi[a];
+                crosses = overlap && detail::trianglesCross(x, xi, y, yi);
+            }
+            if (crosses) return true;
+        }
+        return false;
     }
 
     void apply(std::uint32_t u, std::uint32_t v, const Vec3& p) {
@@ -313,6 +369,7 @@ private:
         // before is tried again once a collapse reaches one of its ends.
         neighbours(u, mNu);
         for (const std::uint32_t w : mNu) push(u, w);
+        for (const std::uint32_t f : vu.faces) insertInGrid(f);
     }
 
     Query mQuery;
@@ -322,7 +379,10 @@ private:
     std::vector<Vertex> mVerts;
     std::size_t mAliveFaces;
     std::priority_queue<Candidate> mHeap;
-    std::vector<std::uint32_t> mNu, mNv, mChanged; ///< scratch
+    detail::TriangleGrid mGrid;
+    std::vector<std::uint32_t> mSeen; ///< per triangle: mMark while looked at
+    std::uint32_t mMark = 0;
+    std::vector<std::uint32_t> mNu, mNv, mChanged, mNear; ///< scratch
 };
 
 } // namespace

@@ -40,9 +40,9 @@ struct SimplifyReport {
 
 /// @brief Collapse edges of @p mesh, cheapest quadric error first, while it stays a closed,
 /// consistently oriented 2-manifold (link condition; no triangle turned by more than 60 degrees
-/// or made degenerate) and every triangle a collapse makes has |f - isovalue| <= tolerance - b at
-/// its sample points, f the reconstruction of @p adf and b its absolute bound. Triangles it does
-/// not touch are left as they are.
+/// or made degenerate), crosses no triangle it leaves, and every triangle a collapse makes has |f -
+/// isovalue| <= tolerance - b at its sample points, f the reconstruction of @p adf and b its
+/// absolute bound. Triangles it does not touch are left as they are.
 /// @param report  if set, filled in
 /// @throw InputError if @p mesh is not a closed, consistently oriented 2-manifold without
 /// degenerate triangles, or the tolerance is not finite or below the ADF's bound
