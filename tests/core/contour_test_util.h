@@ -7,6 +7,7 @@
 
 #include <adf/adf.h>
 #include <adf/mesh/contour.h>
+#include <adf/mesh/detail/triangle_grid.h>
 
 #include <gtest/gtest.h>
 
@@ -167,23 +168,9 @@ inline SurfaceDeviation surfaceDeviation(const TriangleMesh& mesh, double spacin
     return d;
 }
 
-/// Whether segment [p, q] crosses triangle (a, b, c) at a point inside both (Moller-Trumbore,
-/// strict: touching at an end or an edge does not count).
-inline bool segmentCrossesTriangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b,
-                                   const Vec3& c) {
-    const Vec3 dir = q - p, e1 = b - a, e2 = c - a, h = glm::cross(dir, e2);
-    const double det = glm::dot(e1, h);
-    if (std::abs(det) < 1e-300) return false; // parallel: coplanar overlaps are not looked for
-    const Vec3 s = p - a;
-    const double u = glm::dot(s, h) / det;
-    const Vec3 qv = glm::cross(s, e1);
-    const double v = glm::dot(dir, qv) / det, t = glm::dot(e2, qv) / det;
-    const double eps = 1e-9;
-    return u > eps && v > eps && u + v < 1 - eps && t > eps && t < 1 - eps;
-}
-
 /// Pairs of triangles of @p mesh that cross each other away from the vertices they share (an edge
-/// of one, not through a shared vertex, crossing the other), by brute force over bounding boxes.
+/// of one, not through a shared vertex, crossing the other), by brute force over bounding boxes
+/// (the segment test is the simplifier's own; the search for pairs is independent of its grid).
 inline std::uint64_t selfIntersections(const TriangleMesh& mesh) {
     const std::size_t n = mesh.triangles.size();
     std::vector<std::array<Vec3, 2>> box(n);
@@ -205,8 +192,8 @@ inline std::uint64_t selfIntersections(const TriangleMesh& mesh) {
         for (int k = 0; k < 3; ++k) {
             const std::uint32_t p = tx[std::size_t(k)], q = tx[std::size_t((k + 1) % 3)];
             if (shared(p) || shared(q)) continue;
-            if (segmentCrossesTriangle(mesh.points[p], mesh.points[q], mesh.points[ty[0]],
-                                       mesh.points[ty[1]], mesh.points[ty[2]]))
+            if (detail::segmentCrossesTriangle(mesh.points[p], mesh.points[q], mesh.points[ty[0]],
+                                               mesh.points[ty[1]], mesh.points[ty[2]]))
                 return true;
         }
         return false;
