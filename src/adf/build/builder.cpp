@@ -39,6 +39,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
@@ -79,8 +80,15 @@ struct Context {
 struct Verdict {
     bool pass = false;
     bool surface = false;
-    double error = 0.0; ///< largest error seen (the full maximum when measured to the end)
+    double error = 0.0;        ///< largest error seen (the full maximum when measured to the end)
+    double nearest = INFINITY; ///< smallest |d - iso| seen (the full minimum, likewise)
 };
+
+/// The largest float <= @p x (a float rounds to nearest, which may be above).
+float floatBelow(double x) {
+    const float f = float(x);
+    return double(f) > x ? std::nextafter(f, -INFINITY) : f;
+}
 
 /// Test a cell against the policy. With @p measureAll the scan does not stop at the first failure,
 /// so error is the cell's true maximum over its check points (used for capped leaves).
@@ -169,6 +177,7 @@ done:
         !(v.error <= std::max(ctx.absThreshold, ctx.relThreshold * minAbs)))
         failed = true;
     v.pass = !failed || pointwise;
+    v.nearest = minAbs;
     return v;
 }
 
@@ -383,6 +392,7 @@ struct Growth {
                 if (v.pass || cell.coord.level >= opt.maxDepth) {
                     cell.flags |= ADF_CELL_LEAF;
                     cell.error = float(v.error);
+                    cell.nearest = floatBelow(v.nearest);
                     if (!v.pass) {
                         cell.flags |= ADF_CELL_CAPPED;
                         // Sampled errors are trusted to the same safety margin as accepted ones.
@@ -528,7 +538,8 @@ void conform(Growth& g, const ProgressFn& progress) {
                     const double worst = double(cell.error) * (1.0 + 1e-6) + changed[n].delta;
                     if (!(cell.flags & ADF_CELL_CAPPED) && !forced[std::size_t(changed[n].cell)] &&
                         worst <= g.ctx.absThreshold) {
-                        verdicts[n] = Verdict{true, (cell.flags & ADF_CELL_SURFACE) != 0, worst};
+                        verdicts[n] = Verdict{true, (cell.flags & ADF_CELL_SURFACE) != 0, worst,
+                                              double(cell.nearest)};
                         continue;
                     }
                     verdicts[n] = testCell(g.ctx, s, cell.coord, c, atCap);
@@ -560,6 +571,7 @@ void conform(Growth& g, const ProgressFn& progress) {
         for (std::size_t n = 0; n < changed.size(); ++n) {
             OctreeCell& cell = tree.cells[std::size_t(changed[n].cell)];
             cell.error = float(verdicts[n].error);
+            cell.nearest = floatBelow(verdicts[n].nearest);
             if (cell.flags & ADF_CELL_CAPPED)
                 g.cappedError = std::max(g.cappedError, verdicts[n].error / g.ctx.safety);
         }
@@ -590,11 +602,19 @@ double quantizationMargin(int voxelBits) {
 ///
 /// Why the bound still holds for what is stored: a leaf's decoded reconstruction differs from the
 /// one it was accepted with by the trilinear interpolation of its corners' changes, so by at most
-/// the largest change (trilinear weights are >= 0 and sum to 1). A leaf whose measured error (its
-/// maximum over the nodes that define the field, so everywhere for a lattice field) plus that
-/// change is within the absolute allowance passes without a scan, as in conform(); every other
-/// leaf is tested again with its decoded corners, exactly as it was first tested. A capped leaf
-/// cannot be split: its measured error plus its change must stay within the bound the floats
+/// the largest change delta at every point (trilinear weights are >= 0 and sum to 1). Every error
+/// at a check point therefore grows by at most delta, and the leaf passes without a scan when:
+/// - its measured error (its maximum over the nodes that define the field, so everywhere for a
+///   lattice field) plus delta is within the absolute allowance, as in conform(); or
+/// - the relative rule applies to it (superficial, not a surface cell) and either its error plus
+///   delta is within relative * its smallest |d - iso| (the min rule, which the test accepts), or
+///   delta is within the relative allowance's margin (quantizationMargin) times that smallest
+///   |d - iso|. The descent accepted the leaf against the allowances less that margin, by the
+///   min rule (error <= (1 - m) max(A, R min|d - iso|)) or point by point (error_i <= (1 - m) R
+///   |d_i - iso|); adding delta <= m R min|d - iso| keeps each within the full allowance.
+/// Every other leaf is tested again with its decoded corners, exactly as it was first tested. The
+/// float error is rounded up and the smallest |d - iso| down (OctreeCell::nearest). A capped
+/// leaf cannot be split: its measured error plus its change must stay within the bound the floats
 /// would claim, so codes never loosen the bound.
 int quantizeVoxels(Growth& g) {
     Octree& tree = g.tree;
@@ -610,8 +630,22 @@ int quantizeVoxels(Growth& g) {
     Context full = g.ctx;
     full.absThreshold = opt.maxError * full.safety;
     full.relThreshold = opt.relative * full.safety;
-    for (const int bits : tries) {
-        QuantizedBlocks q = quantizeBlocks(tree, bits);
+    const double margin = quantizationMargin(opt.voxelBits);
+    // Whether a leaf passes with corners moved by at most delta, without a scan (see above).
+    auto passesUnscanned = [&](const OctreeCell& cell, double delta) {
+        const double worst = double(cell.error) * (1.0 + 1e-6) + delta;
+        if (worst <= full.absThreshold) return true;
+        if (opt.mode != Mode::Superficial || (cell.flags & ADF_CELL_SURFACE)) return false;
+        const double nearest = double(cell.nearest);
+        return worst <= full.relThreshold * nearest ||
+               delta * (1.0 + 1e-6) <= margin * full.relThreshold * nearest;
+    };
+    std::optional<Junctions> junctions; // found once for every width tried
+    for (std::size_t t = 0; t < tries.size(); ++t) {
+        const int bits = tries[t];
+        if (!junctions) junctions = findJunctions(tree);
+        QuantizedBlocks q = quantizeBlocks(tree, *junctions, bits);
+        if (t + 1 == tries.size()) junctions.reset(); // the test below needs only the codes
         std::vector<double> error(tree.cells.size(), 0.0);
         std::atomic<bool> failed{false};
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tree.cells.size(), 64),
@@ -632,7 +666,7 @@ int quantizeVoxels(Growth& g) {
                                       error[n] = worst;
                                       continue;
                                   }
-                                  if (worst <= full.absThreshold) {
+                                  if (passesUnscanned(cell, delta)) {
                                       error[n] = worst;
                                       continue;
                                   }

@@ -31,13 +31,19 @@ Vec3 Junctions::unit(std::uint32_t v) const {
 
 void Junctions::leafCorners(const Octree& tree, const Hanging& h, std::uint32_t corners[8],
                             Vec3& fraction) const {
-    const CellCoord& c = tree.cells[std::size_t(h.leaf)].coord;
-    const std::uint32_t size = 1u << (kBits - c.level);
+    const OctreeCell& leaf = tree.cells[std::size_t(h.leaf)];
+    const CellCoord& c = leaf.coord;
+    // The leaf's corners are texels of its block (the root's: the block's own corners), so their
+    // vertices are known without searching for their positions.
+    const int o = c.level == 0 ? 0 : c.octant();
+    const int scale = c.level == 0 ? 2 : 1;
     for (int k = 0; k < 8; ++k)
-        corners[k] = vertexAt(cellKey((c.x + std::uint32_t(k & 1)) * size,
-                                      (c.y + std::uint32_t((k >> 1) & 1)) * size,
-                                      (c.z + std::uint32_t((k >> 2) & 1)) * size));
+        corners[k] = texelVertex[std::size_t(leaf.block) * 27 +
+                                 std::size_t(blockIndex((o & 1) + scale * (k & 1),
+                                                        ((o >> 1) & 1) + scale * ((k >> 1) & 1),
+                                                        ((o >> 2) & 1) + scale * ((k >> 2) & 1)))];
     // The vertex lies in the leaf: each component minus the leaf's corner is >= 0.
+    const std::uint32_t size = 1u << (kBits - c.level);
     const auto key = cellKeyComponents(vertices[h.vertex]);
     fraction = Vec3(double(key[0] - c.x * size) / size, double(key[1] - c.y * size) / size,
                     double(key[2] - c.z * size) / size);

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,8 @@ struct OctreeCell {
     std::int32_t block = 0;       ///< block holding this cell's 8 corners (the parent's; root: 0)
     std::uint8_t flags = 0;       ///< ADF_CELL_* bits (leaf, surface, capped)
     float error = 0.f;            ///< largest error the builder measured in the cell (leaves)
+    /// Smallest |d - iso| the builder measured at the cell's check points (leaves), rounded down.
+    float nearest = std::numeric_limits<float>::infinity();
 
     [[nodiscard]] bool isLeaf() const { return firstChild < 0; }
 };

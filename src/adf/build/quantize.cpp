@@ -47,6 +47,10 @@ double roundTo(double v, int e) {
 } // namespace
 
 QuantizedBlocks quantizeBlocks(const Octree& tree, int bits) {
+    return quantizeBlocks(tree, findJunctions(tree), bits);
+}
+
+QuantizedBlocks quantizeBlocks(const Octree& tree, const Junctions& j, int bits) {
     if (bits != int(ADF_VOXEL_BITS_8) && bits != int(ADF_VOXEL_BITS_16))
         throw InputError("quantizeBlocks: voxel codes have 8 or 16 bits, not " +
                          std::to_string(bits));
@@ -76,7 +80,6 @@ QuantizedBlocks quantizeBlocks(const Octree& tree, int bits) {
         exponent[l] = ceilLog2(want);
     }
 
-    const Junctions j = findJunctions(tree);
     const std::size_t vertices = j.vertices.size();
     // The texels that are a leaf's corners: only they are reconstructed from, so only they must
     // agree between blocks; the others (corners of cells with children) are rounded on their own.

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <adf/build/junctions.h>
 #include <adf/build/octree.h>
 
 #include <adf/gpu/layout.h>
@@ -32,5 +33,10 @@ struct QuantizedBlocks {
 /// every leaf with its decoded corners (buildOctree).
 /// @throw InputError if @p bits is not 8 or 16
 [[nodiscard]] QuantizedBlocks quantizeBlocks(const Octree& tree, int bits);
+
+/// @brief quantizeBlocks with @p junctions = findJunctions(@p tree) already found, for callers
+/// that try several widths on one tree.
+[[nodiscard]] QuantizedBlocks quantizeBlocks(const Octree& tree, const Junctions& junctions,
+                                             int bits);
 
 } // namespace adf
