@@ -13,6 +13,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -143,6 +144,17 @@ double farValue(const FarLattice& far, double x, double y, double z) {
     return lerp3(v, w[0], w[1], w[2]);
 }
 
+/// Whether node (@p x, @p y, @p z) of a cube of @p m^3 cells is a corner of a cell (cx, cy, cz)
+/// of the cube for which @p pick(cx, cy, cz) holds.
+template <class Pick> bool isCornerOf(int x, int y, int z, int m, const Pick& pick) {
+    for (int c = 0; c < 8; ++c) {
+        const int cx = x - (c & 1), cy = y - ((c >> 1) & 1), cz = z - (c >> 2);
+        if (cx >= 0 && cy >= 0 && cz >= 0 && cx < m && cy < m && cz < m && pick(cx, cy, cz))
+            return true;
+    }
+    return false;
+}
+
 /// Reads a SourceField; one per thread (it holds OpenVDB accessors).
 class SourceSampler final : public FieldSampler {
 public:
@@ -245,13 +257,10 @@ public:
         for (int z = 0; z <= m; ++z)
             for (int y = 0; y <= m; ++y)
                 for (int x = 0; x <= m; ++x) {
-                    bool corner = false;
-                    for (int c = 0; c < 8 && !corner; ++c) {
-                        const int cx = x - (c & 1), cy = y - ((c >> 1) & 1), cz = z - (c >> 2);
-                        corner = cx >= 0 && cy >= 0 && cz >= 0 && cx < m && cy < m && cz < m &&
-                                 !mField.isNearCell(c0x + cx, c0y + cy, c0z + cz);
-                    }
-                    if (!corner) continue;
+                    if (!isCornerOf(x, y, z, m, [&](int cx, int cy, int cz) {
+                            return !mField.isNearCell(c0x + cx, c0y + cy, c0z + cz);
+                        }))
+                        continue;
                     const std::int64_t i = i0 + std::int64_t(x) * s, j = j0 + std::int64_t(y) * s,
                                        k = k0 + std::int64_t(z) * s;
                     if (!visit(NodeValue{i, j, k, double(mFar.at(c0x + x, c0y + y, c0z + z))}))
@@ -287,16 +296,37 @@ private:
         if (n < ms) // inside one cell of this lattice
             return isMidCellClean(l, c0) ? visitCorners(i0, j0, k0, n, visit)
                                          : visitMidCells(l, i0, j0, k0, n, visit);
+        // m^3 cells of this lattice (m: the ratio of two lattices' spacings, 2 or 4): first the
+        // corners of the clean ones, each node once though up to 8 cells share it (a node's value
+        // does not depend on the cell it is read for, and the builder's verdict depends neither
+        // on the order of the nodes nor on their repetition), then the other cells, finer.
         const int m = int(n / ms);
+        std::array<std::uint8_t, 64> few{};
+        std::vector<std::uint8_t> many(m > 4 ? std::size_t(m) * m * m : 0);
+        std::uint8_t* clean = m > 4 ? many.data() : few.data();
+        auto at = [m](int x, int y, int z) { return std::size_t(x + m * (y + m * z)); };
+        bool any = false;
         for (int z = 0; z < m; ++z)
             for (int y = 0; y < m; ++y)
-                for (int x = 0; x < m; ++x) {
-                    const std::int64_t i = i0 + x * ms, j = j0 + y * ms, k = k0 + z * ms;
-                    const bool ok = isMidCellClean(l, c0.offsetBy(x, y, z))
-                                        ? visitCorners(i, j, k, ms, visit)
-                                        : visitMidCells(l, i, j, k, ms, visit);
-                    if (!ok) return false;
-                }
+                for (int x = 0; x < m; ++x)
+                    any |= (clean[at(x, y, z)] = isMidCellClean(l, c0.offsetBy(x, y, z))) != 0;
+        if (any)
+            for (int z = 0; z <= m; ++z)
+                for (int y = 0; y <= m; ++y)
+                    for (int x = 0; x <= m; ++x) {
+                        if (!isCornerOf(x, y, z, m, [&](int cx, int cy, int cz) {
+                                return clean[at(cx, cy, cz)] != 0;
+                            }))
+                            continue;
+                        const std::int64_t i = i0 + x * ms, j = j0 + y * ms, k = k0 + z * ms;
+                        if (!visit(NodeValue{i, j, k, node(i, j, k)})) return false;
+                    }
+        for (int z = 0; z < m; ++z)
+            for (int y = 0; y < m; ++y)
+                for (int x = 0; x < m; ++x)
+                    if (!clean[at(x, y, z)] &&
+                        !visitMidCells(l, i0 + x * ms, j0 + y * ms, k0 + z * ms, ms, visit))
+                        return false;
         return true;
     }
 
