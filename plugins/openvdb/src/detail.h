@@ -38,6 +38,10 @@ void requireFloatOrDouble(const openvdb::GridBase& grid, const std::string& wher
 /// @throw InputError naming the grid, its class, type, transform or the first bad value
 [[nodiscard]] openvdb::FloatGrid::Ptr asFloatLevelSet(const openvdb::GridBase::ConstPtr& base,
                                                       const std::string& where);
+/// The same for a grid the caller hands over (a grid just read): a float grid held by no one else
+/// is validated and kept, not copied.
+[[nodiscard]] openvdb::FloatGrid::Ptr asFloatLevelSet(openvdb::GridBase::Ptr&& owned,
+                                                      const std::string& where);
 
 // vdb_preflight.cpp
 

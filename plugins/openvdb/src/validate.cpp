@@ -118,4 +118,15 @@ openvdb::FloatGrid::Ptr asFloatLevelSet(const openvdb::GridBase::ConstPtr& base,
     return grid;
 }
 
+openvdb::FloatGrid::Ptr asFloatLevelSet(openvdb::GridBase::Ptr&& owned, const std::string& where) {
+    if (owned.use_count() == 1) {
+        if (openvdb::FloatGrid::Ptr grid = openvdb::GridBase::grid<openvdb::FloatGrid>(owned)) {
+            owned.reset(); // the grid's only holder now: nothing else can see it change
+            validateLevelSet(*grid, gridLabel(grid->getName(), where));
+            return grid;
+        }
+    }
+    return asFloatLevelSet(openvdb::GridBase::ConstPtr(std::move(owned)), where);
+}
+
 } // namespace adf::vdb::detail

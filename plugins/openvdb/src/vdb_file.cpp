@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <new>
+#include <utility>
 
 namespace adf::vdb::detail {
 
@@ -124,9 +125,10 @@ openvdb::GridBase::Ptr readGridFile(const std::string& path, const std::string& 
 
 openvdb::FloatGrid::Ptr readLevelSetFile(const std::string& path, const std::string& gridName,
                                          const std::string& where) {
-    return asFloatLevelSet(isNanoVdbPath(path) ? readNanoGridFile(path, gridName, where)
-                                               : readGridFile(path, gridName, where),
-                           where);
+    // The grid read is this function's alone: handed over, it becomes the band without a copy.
+    openvdb::GridBase::Ptr grid = isNanoVdbPath(path) ? readNanoGridFile(path, gridName, where)
+                                                      : readGridFile(path, gridName, where);
+    return asFloatLevelSet(std::move(grid), where);
 }
 
 void writeGridFile(const openvdb::GridBase::Ptr& grid, const std::string& path,
