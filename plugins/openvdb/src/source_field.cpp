@@ -170,6 +170,22 @@ public:
     }
 
     double node(std::int64_t i, std::int64_t j, std::int64_t k) override {
+        // The builder reads many nodes more than once (a cell's early-rejection samples again
+        // among its defining nodes, the faces its siblings share): a node's value is a function
+        // of the node alone, so the last one read at each slot of a small table is kept.
+        const auto h = std::uint64_t(i) * 0x9E3779B97F4A7C15ull ^
+                       std::uint64_t(j) * 0xC2B2AE3D27D4EB4Full ^
+                       std::uint64_t(k) * 0x165667B19E3779F9ull;
+        NodeMemo& memo = mMemo[(h >> 40) & (kMemoSlots - 1)];
+        if (memo.i == i && memo.j == j && memo.k == k) return memo.value;
+        const double value = lookUpNode(i, j, k);
+        memo = NodeMemo{i, j, k, value};
+        return value;
+    }
+
+private:
+    /// The value at node (i, j, k), read through the cascade (source_field.h).
+    double lookUpNode(std::int64_t i, std::int64_t j, std::int64_t k) {
         // In a far cell with no near voxel and no mid node in its closed box (the one floorDiv
         // names holds the node, and every mid node that could interpolate it), the cascade below
         // would find no near voxel and no complete mid cell: the value is F, read at once.
@@ -188,6 +204,7 @@ public:
         return farAt(double(i), double(j), double(k));
     }
 
+public:
     double distance(const Vec3& p) override {
         const Vec3 u = (p - mLattice.origin) / mLattice.spacing;
         const Vec3 base = glm::floor(u);
@@ -357,6 +374,14 @@ private:
         return mMidReaders[l].value(i, j, k, out);
     }
     double farAt(double x, double y, double z) const { return farValue(mFar, x, y, z); }
+
+    /// One slot of the table of nodes read (node()); i = INT64_MIN: empty.
+    struct NodeMemo {
+        std::int64_t i = std::numeric_limits<std::int64_t>::min(), j = 0, k = 0;
+        double value = 0.0;
+    };
+    static constexpr std::size_t kMemoSlots = 4096;
+    std::vector<NodeMemo> mMemo = std::vector<NodeMemo>(kMemoSlots);
 
     const SourceField& mField;
     const std::vector<MidLattice>& mMids;
