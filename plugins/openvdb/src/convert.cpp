@@ -4,7 +4,6 @@
 
 #include <adf/build/builder.h>
 #include <adf/core/error.h>
-#include <adf/io/file_extension.h>
 #include <adf/mesh/mesh_io.h>
 #include <adf/openvdb/level_set.h>
 #include <adf/openvdb/provenance.h>
@@ -29,14 +28,6 @@ ImportedField importAny(const std::string& path, const std::string& gridName,
 }
 
 } // namespace
-
-bool isVdbPath(const std::string& path) {
-    return lowerExtension(path) == ".vdb";
-}
-
-bool isNanoVdbPath(const std::string& path) {
-    return lowerExtension(path) == ".nvdb";
-}
 
 ConvertResult convertFile(const std::string& path, const ConvertOptions& options,
                           const ProgressFn& progress) {

@@ -13,6 +13,7 @@
 #include <adf/core/error.h>
 #include <adf/core/memory.h>
 #include <adf/io/atomic_file.h>
+#include <adf/io/file_extension.h>
 
 #include <openvdb/io/File.h>
 
@@ -145,3 +146,15 @@ void writeGridFile(const openvdb::GridBase::Ptr& grid, const std::string& path,
 }
 
 } // namespace adf::vdb::detail
+
+namespace adf::vdb {
+
+bool isVdbPath(const std::string& path) {
+    return lowerExtension(path) == ".vdb";
+}
+
+bool isNanoVdbPath(const std::string& path) {
+    return lowerExtension(path) == ".nvdb";
+}
+
+} // namespace adf::vdb
