@@ -6,6 +6,7 @@
 
 #include <adf/core/error.h>
 #include <adf/io/atomic_file.h>
+#include <adf/io/file_extension.h>
 
 #include <glm/common.hpp>
 
@@ -18,12 +19,6 @@
 namespace adf::tet {
 
 namespace {
-
-std::string lowerExtension(const std::string& path) {
-    std::string e = std::filesystem::path(path).extension().string();
-    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return e;
-}
 
 /// A FILE* on an AtomicFile's temporary path; close() checks every write reached the disk.
 class Output {

@@ -4,6 +4,7 @@
 
 #include <adf/core/error.h>
 #include <adf/io/adf_file.h>
+#include <adf/io/file_extension.h>
 #include <adf/mesh/mesh_io.h>
 
 #include <algorithm>
@@ -24,10 +25,6 @@ namespace {
 std::string lower(std::string s) {
     for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
     return s;
-}
-
-std::string extensionOf(const std::string& path) {
-    return lower(std::filesystem::path(path).extension().string());
 }
 
 std::string nameOf(const std::string& path) {
@@ -428,19 +425,19 @@ TriangleMesh readPly(const std::vector<char>& bytes, const std::string& file) {
 } // namespace
 
 bool isMeshPath(const std::string& path) {
-    const std::string e = extensionOf(path);
+    const std::string e = lowerExtension(path);
     return e == ".off" || e == ".obj" || e == ".stl" || e == ".ply";
 }
 
 TriangleMesh readMesh(const std::string& path) {
     if (!isMeshPath(path))
-        throw InputError("readMesh: unknown mesh extension '" + extensionOf(path) + "' of " +
+        throw InputError("readMesh: unknown mesh extension '" + lowerExtension(path) + "' of " +
                          nameOf(path) + "; expected .off, .obj, .stl or .ply");
     return decodeMesh(readAll(path), nameOf(path));
 }
 
 TriangleMesh decodeMesh(const std::vector<char>& bytes, const std::string& name) {
-    const std::string ext = extensionOf(name);
+    const std::string ext = lowerExtension(name);
     if (!isMeshPath(name))
         throw InputError("readMesh: unknown mesh extension '" + ext + "' of " + name +
                          "; expected .off, .obj, .stl or .ply");
@@ -461,7 +458,7 @@ TriangleMesh decodeMesh(const std::vector<char>& bytes, const std::string& name)
 }
 
 void writeMesh(const TriangleMesh& mesh, const std::string& path, bool binary) {
-    const std::string ext = extensionOf(path);
+    const std::string ext = lowerExtension(path);
     std::ostringstream out;
     out.precision(9);
     std::vector<std::uint8_t> bytes;
