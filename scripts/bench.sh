@@ -127,8 +127,9 @@ fi
 end=$(date +%s)
 log "report"
 # Results move into place only when every run succeeded: an interrupted run leaves the old ones.
-rm -f "$raw"/*.csv "$raw"/*.json "$raw"/*.md "$raw"/*.png
-mv "$tmp"/* "$raw"/
+# Only this script's own files are replaced: the other bench scripts write beside them.
+rm -f "$raw"/vdb_*.json "$raw"/sweep_analytic.md
+mv -f "$tmp"/* "$raw"/
 cmd="scripts/bench.sh --$mode"
 /usr/bin/python3 "$root/bench/report.py" --raw "$raw" --out "$out/BENCHMARKS.md" \
     --mode "$mode" --command "$cmd" --seconds "$((end - start))" \
