@@ -850,14 +850,19 @@ def findings(sweep, memory, query_rows, ray_rows, frame_rows):
                     sup.append(x["total_bytes"] / r["vdb_band_bytes"])
                 else:
                     com.append(x["total_bytes"] / r["vdb_extended_bytes"])
+        normals = [x["normal_bytes"] / x["total_bytes"] for x in sweep
+                   if x["mode"] == "superficial" and x["max_error_vox"] == 0.5 and x["total_bytes"]]
         if sup:
             verdict = ("smaller" if max(sup) < 1 else
                        "larger" if min(sup) > 1 else "sometimes smaller, sometimes larger")
+            who = "adf wins" if max(sup) < 1 else "adf loses" if min(sup) > 1 else "mixed"
             out.append(
-                f"- **Bytes vs the source VDB (adf wins)**: the default superficial ADF (0.5 "
+                f"- **Bytes vs the source VDB ({who})**: the default superficial ADF (0.5 "
                 f"voxel) is {span(sup)} the band grid's `memUsage()` and its NanoVDB buffer "
-                f"({verdict}), although half of it is the normal texture (as large as the voxel "
-                f"texture) and its 3×3×3 blocks replicate shared corners." + (
+                f"({verdict}); "
+                + (f"{span([100 * n for n in normals], digits=0, unit='%')} of it is the normal "
+                   f"texture, and " if normals else "")
+                + "its 3×3×3 blocks replicate shared corners." + (
                     f" A complete ADF at 0.5 voxel, which holds distances over the whole domain "
                     f"like the extended grid, is {span(com, 3)} the extended grid's `memUsage()`."
                     if com else ""))
@@ -897,7 +902,8 @@ def findings(sweep, memory, query_rows, ray_rows, frame_rows):
             rs = [by[k[:3] + (peer,)]["ms"] / by[k]["ms"] for k in by
                   if k[3] == "adf-cpu" and k[:3] + (peer,) in by]
             if rs:
-                out.append(f"- **Rays vs {peer} (adf loses)**: the adf CPU tracer is {span(rs)} "
+                who = "adf wins" if min(rs) > 1 else "adf loses" if max(rs) < 1 else "mixed"
+                out.append(f"- **Rays vs {peer} ({who})**: the adf CPU tracer is {span(rs)} "
                            f"as fast (time of {peer} / time of adf, same rays, same cores).")
         steps = [r["mean_iter"] for r in sweep if r["mode"] == "superficial" and
                  r["max_error_vox"] == 0.5]
@@ -940,11 +946,10 @@ def findings(sweep, memory, query_rows, ray_rows, frame_rows):
         parts = [f"{res} voxels (a {2 * res}³ cube): extension {span(e, unit='', show=fmt)} s, "
                  f"builds {span(b, unit='', show=fmt)} s" for res, (e, b) in sorted(by_res.items())]
         out.append(
-            "- **Build time (the extension still dominates at large resolutions)**: "
-            + "; ".join(parts) + " (a build: subdivision, normals, packing, hash, over every "
-            "error and mode of §1). Even a coarse superficial ADF needs every source voxel of "
-            "the large cells near the root read (the exact bound), so its build grows with the "
-            "cube too.")
+            "- **Build time**: " + "; ".join(parts) + " (a build: subdivision, normals, "
+            "packing, hash, over every error and mode of §1; the extension is the sparse field "
+            "of the band, once per input). Whole `adf convert` processes against OpenVDB's own "
+            "level-set time are in §6.")
     return "\n".join(out) if out else "No comparison was run."
 
 
@@ -969,7 +974,8 @@ def not_measured(mode, memory, frame_rows, analytic):
     res = sorted({int(r["res"]) for r in memory}) if memory else []
     items = [
         f"- Resolutions: this run used {', '.join(map(str, res)) or '–'} voxels. 1024 voxels is "
-        "refused by the OpenVDB plugin: its 2048³ domain cube is above the plugin's 1040³ cap on the (dense) extended grid, 4.2 GiB of floats.",
+        "not run here: the peers' extended grid holds every voxel of the 2048³ domain cube (34 "
+        "GB of floats). adf itself converts up to 2048 voxels (§6).",
         "" if analytic else "- The core's analytic sweep (`adf_sweep_analytic torus`, quoted in "
         "the README) runs only with `--full`: it takes minutes, sampling 10⁶ points near the "
         "surface by rejection.",
