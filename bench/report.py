@@ -292,7 +292,7 @@ def intro_section(a, rel, stamp):
         "on the same level sets. Everything below was produced by one command:\n")
     md.append(f"    {a.command}\n")
     md.append(
-        f"which built `build-bench/`, ran every program and wrote this file, its plots and the "
+        f"which ran every program and wrote this file, its plots and the "
         f"raw figures in [`{rel}/`]({rel}/) in {a.seconds / 60:.1f} minutes. {stamp} "
         f"Timings are medians of repeated runs (the count is given with each table); ratios are "
         f"against the peer measured in the same process, minutes apart at most. The machine is "
@@ -310,13 +310,13 @@ def inputs_section(memory):
         "Meshes from Debian's `libcgal-demo` (`data/meshes/*.off`) made into narrow-band level "
         "sets (half width 3 voxels) by OpenVDB's `meshToLevelSet` at the resolution given "
         "(voxels along the mesh's longest side): that grid is **the source** users hold and the "
-        "one the peers read (`band` below). The OpenVDB plugin then extends it over the ADF's "
-        "domain cube (`extended` below) by its default two-level fast sweeping: the band "
-        "widened by s voxels with OpenVDB's sparse fast sweeping, and beyond it distances to "
-        "the band's surface points carried over a lattice s voxels apart, interpolated at "
-        "every voxel (s = 2, 4, 8 for cubes of 256, 512, 1024 voxels; "
-        "plugins/openvdb/README.md). The ADF is built from, and its error bound proven "
-        "against, that extended grid. The domain cube's side is a power of two voxels (so "
+        "one the peers read (`band` below). The OpenVDB plugin makes of it the sparse source "
+        "field the ADF is built from, and its error bound proven against: the band, and "
+        "beyond it sparse lattices of distances to the band's surface points, finer near the "
+        "surface, interpolated trilinearly (plugins/openvdb/README.md; *extension s* below). "
+        "For the peers that must hold distances as far as the ADF does, the bench samples "
+        "that field at every voxel of the ADF's domain cube into an OpenVDB grid (`extended` "
+        "below; the ADF pipeline never holds one). The domain cube's side is a power of two voxels (so "
         "leaf corners land on source voxels), e.g. 256 voxels for resolution 128, 512 for 256 "
         "and 1024 for 512.\n")
     if memory:
