@@ -66,6 +66,9 @@ TEST(BuildLattice, BoundIsExactOnPiecewiseTrilinearSource) {
         options.mode = mode;
         options.maxError = 0.0005;
         options.maxDepth = 0; // derive: the finest cell is one lattice spacing
+        // 16-bit codes round far below the tolerance of the node check below (8-bit codes and
+        // their exact bound: test_quantize.cpp).
+        options.voxelBits = ADF_VOXEL_BITS_16;
         const Adf adf = buildAdf(grid, options);
         EXPECT_TRUE(adf.bound.exact);
         EXPECT_NEAR(adf.frame.cellSize(adf.options.maxDepth), 0.02, 1e-12);

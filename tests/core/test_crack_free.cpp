@@ -85,9 +85,12 @@ TEST_P(CrackFree, NoJumpAcrossFacesAndTheBoundStillHolds) {
     EXPECT_LE(sampledFaceJump(adf, 20000, 3), after.largestJump + 1e-8 * adf.frame.size);
     // What `adf check` relies on: a crack-free ADF whose stored corners disagree (copies of one
     // position in different blocks) is caught.
+    // Copies moved by whole code steps, beyond any rounding the measure allows.
+    double unit = 1e-3 * c.maxError;
+    for (const auto& d : adf.decode) unit = std::max(unit, double(d.step));
     Adf broken = adf;
     for (std::size_t i = 0; i < broken.voxels.size(); ++i)
-        broken.voxels[i] += float(1e-3 * c.maxError * double(i % 7));
+        broken.voxels[i] += float(unit * double(i % 7));
     EXPECT_GT(measureContinuity(broken).largestExcess, 0.0);
 
     // The bound is checked again after constraining: it holds densely, as claimed.

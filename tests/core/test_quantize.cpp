@@ -73,10 +73,11 @@ TEST_P(Quantized, CodesDecodeExactlyAndTheBoundHoldsDensely) {
     EXPECT_GE(adf.voxelBits, c.bits);
     EXPECT_THAT(adf.bound.how, HasSubstr("-bit codes, every leaf checked"));
     expectExactCodes(adf);
-    // About the same tree (the descent leaves a sliver of the bound for the codes' rounding),
-    // fewer voxel bytes.
+    // About the same tree (the descent leaves a sliver of the bound for the codes' rounding, and
+    // for 8-bit codes the leaves that miss the bound with them are split), fewer voxel bytes.
     EXPECT_GE(adf.cellCount, reference.cellCount);
-    EXPECT_LE(double(adf.cellCount), 1.02 * double(reference.cellCount));
+    EXPECT_LE(double(adf.cellCount),
+              (adf.voxelBits == int(ADF_VOXEL_BITS_8) ? 1.2 : 1.02) * double(reference.cellCount));
     EXPECT_LT(adf.voxelBytes(), reference.voxelBytes());
     EXPECT_DOUBLE_EQ(adf.bound.absolute, c.maxError);
     test::expectClaimedBoundDensely(adf, *field, 4 * c.maxError, 41);
@@ -133,6 +134,7 @@ TEST(QuantizedContinuity, SameLevelFacesHaveNoJump) {
 TEST(QuantizedLattice, BoundIsExactOnPiecewiseTrilinearSource) {
     const auto torus = makeTorus(Vec3(0.1, -0.2, 0.05), 0.6, 0.2, 0.15);
     const test::LatticeField grid(*torus, 0.02);
+    std::uint64_t bytes[2] = {};
     for (const int bits : {8, 16}) {
         BuildOptions options;
         options.maxError = 0.0005;
@@ -140,7 +142,8 @@ TEST(QuantizedLattice, BoundIsExactOnPiecewiseTrilinearSource) {
         options.voxelBits = bits;
         const Adf adf = buildAdf(grid, options);
         EXPECT_TRUE(adf.bound.exact);
-        ASSERT_NE(adf.voxelBits, int(ADF_VOXEL_BITS_FLOAT)) << bits;
+        ASSERT_EQ(adf.voxelBits, bits) << adf.bound.how; // 8 bits hold, with leaves split
+        bytes[bits == 8 ? 0 : 1] = adf.totalBytes();
         expectExactCodes(adf);
         EXPECT_LE(measureContinuity(adf).largestExcess, 0.0) << bits;
         const auto pts = test::uniformPoints(adf.frame.box(), 150000, 51);
@@ -150,6 +153,7 @@ TEST(QuantizedLattice, BoundIsExactOnPiecewiseTrilinearSource) {
         EXPECT_EQ(r1.violations, 0u) << bits << ": " << r1.describe();
         EXPECT_EQ(r2.violations, 0u) << bits << ": " << r2.describe();
     }
+    EXPECT_LT(bytes[0], bytes[1]) << "8-bit codes and the leaves split for them save nothing";
 }
 
 /// @p tree packed with its blocks quantised to @p bits bits and not checked again.
@@ -161,23 +165,50 @@ Adf packUnchecked(Octree tree, const DistanceField& field, int bits) {
     return packOctree(tree, field);
 }
 
-// The re-test is what keeps the bound: where the builder chose 16 bits because a leaf missed the
-// bound with 8, the same tree stored with 8-bit codes, unchecked, breaks it.
-TEST(QuantizedBound, EightBitsUncheckedBreakTheBoundWhereTheBuilderChose16) {
+// The re-test is what keeps the bound: the tree as the descent left it, stored with 8-bit codes
+// and not checked again, breaks it; the builder splits the leaves that miss it with their decoded
+// corners and keeps 8 bits with the bound.
+TEST(QuantizedBound, EightBitsUncheckedBreakTheBoundTheBuilderKeepsBySplitting) {
+    const auto torus = makeTorus(Vec3(0.1, -0.2, 0.05), 0.6, 0.2, 0.15);
+    const test::LatticeField lattice(*torus, 0.02);
+    const DistanceField* field = &lattice;
+    BuildOptions options;
+    options.maxError = 0.0005;
+    options.maxDepth = 0;
+    const Adf adf = buildAdf(*field, options);
+    ASSERT_EQ(adf.voxelBits, int(ADF_VOXEL_BITS_8)) << adf.bound.how;
+    EXPECT_THAT(adf.bound.how, HasSubstr("leaves split so that they meet the bound"));
+    EXPECT_DOUBLE_EQ(adf.bound.absolute, options.maxError);
+    options.voxelBits = ADF_VOXEL_BITS_FLOAT;
+    const Adf unchecked = packUnchecked(buildOctree(*field, options), *field, ADF_VOXEL_BITS_8);
+    EXPECT_GT(adf.cellCount, unchecked.cellCount) << "no leaf was split for the 8-bit codes";
+    // Both reconstructions and the source are trilinear between lattice nodes, so the nodes near
+    // the surface are where either misses the bound if it does anywhere there.
+    std::vector<Vec3> nodes;
+    const Box box = lattice.bounds();
+    auto s = lattice.sampler();
+    for (double z = box.min.z; z <= box.max.z; z += 0.02)
+        for (double y = box.min.y; y <= box.max.y; y += 0.02)
+            for (double x = box.min.x; x <= box.max.x; x += 0.02)
+                if (std::abs(s->distance(Vec3(x, y, z))) < 0.05) nodes.emplace_back(x, y, z);
+    ASSERT_GT(nodes.size(), 10000u);
+    EXPECT_EQ(test::checkClaimedBound(adf, *field, nodes).violations, 0u);
+    EXPECT_GT(test::checkClaimedBound(unchecked, *field, nodes).violations, 0u)
+        << "8-bit codes met the bound unchecked: the re-test and the splits are not shown to "
+           "matter";
+}
+
+// An explicit width is kept: 16 bits split nothing and store 16-bit codes.
+TEST(QuantizedOptions, SixteenBitsAreKeptWhenAsked) {
     const auto field = makeShape("sphere");
     BuildOptions options;
     options.mode = Mode::Complete;
     options.maxError = 1e-3;
     options.maxDepth = 10;
+    options.voxelBits = ADF_VOXEL_BITS_16;
     const Adf adf = buildAdf(*field, options);
-    ASSERT_EQ(adf.voxelBits, int(ADF_VOXEL_BITS_16)) << adf.bound.how;
-    options.voxelBits = ADF_VOXEL_BITS_FLOAT;
-    const Adf unchecked = packUnchecked(buildOctree(*field, options), *field, ADF_VOXEL_BITS_8);
-    EXPECT_EQ(unchecked.cellCount, adf.cellCount);
-    const auto uniform = test::uniformPoints(adf.frame.box(), 200000, 61);
-    EXPECT_EQ(test::checkClaimedBound(adf, *field, uniform).violations, 0u);
-    EXPECT_GT(test::checkClaimedBound(unchecked, *field, uniform).violations, 0u)
-        << "8-bit codes met the bound after all: the builder's choice is not shown to matter";
+    EXPECT_EQ(adf.voxelBits, int(ADF_VOXEL_BITS_16));
+    EXPECT_THAT(adf.bound.how, ::testing::Not(HasSubstr("leaves split so that")));
 }
 
 TEST(QuantizedOptions, BadBitsAreRefused) {

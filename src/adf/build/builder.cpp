@@ -90,6 +90,15 @@ float floatBelow(double x) {
     return double(f) > x ? std::nextafter(f, -INFINITY) : f;
 }
 
+/// The texel (27 per block, blocks in order) that holds corner @p k (dx | dy << 1 | dz << 2) of
+/// @p cell, a cell below the root.
+std::size_t cornerTexel(const OctreeCell& cell, int k) {
+    const int o = cell.coord.octant();
+    return std::size_t(cell.block) * 27 +
+           std::size_t(blockIndex((o & 1) + (k & 1), ((o >> 1) & 1) + ((k >> 1) & 1),
+                                  ((o >> 2) & 1) + ((k >> 2) & 1)));
+}
+
 /// Test a cell against the policy. With @p measureAll the scan does not stop at the first failure,
 /// so error is the cell's true maximum over its check points (used for capped leaves).
 Verdict testCell(const Context& ctx, FieldSampler& sampler, const CellCoord& coord,
@@ -329,6 +338,8 @@ struct Growth {
     /// Crack-free descent: leaves at max depth that pass with their samples but not with their
     /// constrained corners; conform() splits the leaves they hang on.
     std::vector<std::int32_t> blocked;
+    /// Leaves split so that every leaf keeps the bound with its decoded corners (quantizeVoxels).
+    std::uint64_t splitForCodes = 0;
 
     /// The blocks the cells' corners are read from.
     [[nodiscard]] const std::vector<Block>& corners() const {
@@ -501,15 +512,11 @@ void conform(Growth& g, const ProgressFn& progress) {
         tbb::parallel_for(std::size_t(1), tree.cells.size(), [&](std::size_t i) {
             const OctreeCell& cell = tree.cells[i];
             if (!cell.isLeaf()) return;
-            const int o = cell.coord.octant();
             Changed& c = all[i];
             c.cell = std::int32_t(i);
             c.moved = forced[i] != 0;
             for (int k = 0; k < 8; ++k) {
-                const std::size_t t =
-                    std::size_t(cell.block) * 27 +
-                    std::size_t(blockIndex((o & 1) + (k & 1), ((o >> 1) & 1) + ((k >> 1) & 1),
-                                           ((o >> 2) & 1) + ((k >> 2) & 1)));
+                const std::size_t t = cornerTexel(cell, k);
                 c.vertex[std::size_t(k)] = j.texelVertex[t];
                 const double delta =
                     std::abs(value[j.texelVertex[t]] - double(g.fitted[t / 27][t % 27]));
@@ -596,9 +603,16 @@ double quantizationMargin(int voxelBits) {
     return voxelBits == int(ADF_VOXEL_BITS_FLOAT) ? 0.0 : 0x1p-10;
 }
 
-/// The voxels as codes (quantize.h) of the fewest bits BuildOptions::voxelBits allows with which
-/// every leaf still meets the policy with its decoded corners; floats if none does. Returns the
-/// bits chosen.
+/// The voxels as codes of @p bits bits, checked: what every leaf's error is with its decoded
+/// corners, and which leaves miss the policy with them.
+struct DecodedCheck {
+    QuantizedBlocks codes;
+    std::vector<double> error;         ///< per cell: a leaf's error with its decoded corners
+    std::vector<std::int32_t> failing; ///< the leaves that miss the policy with them
+    bool cappedWorse = false; ///< a capped leaf would claim more than the floats (unfixable)
+};
+
+/// Quantise @p g's tree to @p bits bits and test every leaf with its decoded corners.
 ///
 /// Why the bound still holds for what is stored: a leaf's decoded reconstruction differs from the
 /// one it was accepted with by the trilinear interpolation of its corners' changes, so by at most
@@ -615,18 +629,13 @@ double quantizationMargin(int voxelBits) {
 /// Every other leaf is tested again with its decoded corners, exactly as it was first tested. The
 /// float error is rounded up and the smallest |d - iso| down (OctreeCell::nearest). A capped
 /// leaf cannot be split: its measured error plus its change must stay within the bound the floats
-/// would claim, so codes never loosen the bound.
-int quantizeVoxels(Growth& g) {
-    Octree& tree = g.tree;
+/// would claim (@p claimed), so codes never loosen the bound.
+DecodedCheck checkDecoded(Growth& g, const Junctions& junctions, int bits, double claimed) {
+    const Octree& tree = g.tree;
     const BuildOptions& opt = *g.ctx.options;
-    std::vector<int> tries;
-    if (opt.voxelBits == 0 || opt.voxelBits == int(ADF_VOXEL_BITS_8))
-        tries = {int(ADF_VOXEL_BITS_8), int(ADF_VOXEL_BITS_16)};
-    else if (opt.voxelBits == int(ADF_VOXEL_BITS_16))
-        tries = {int(ADF_VOXEL_BITS_16)};
-    // What the floats would claim: codes are kept only if they claim no more. Leaves are checked
-    // against the whole bound, not the descent's (quantizationMargin).
-    const double claimed = std::max(opt.maxError, g.cappedError);
+    DecodedCheck out{quantizeBlocks(tree, junctions, bits), {}, {}, false};
+    const QuantizedBlocks& q = out.codes;
+    // Leaves are checked against the whole bound, not the descent's (quantizationMargin).
     Context full = g.ctx;
     full.absThreshold = opt.maxError * full.safety;
     full.relThreshold = opt.relative * full.safety;
@@ -640,48 +649,220 @@ int quantizeVoxels(Growth& g) {
         return worst <= full.relThreshold * nearest ||
                delta * (1.0 + 1e-6) <= margin * full.relThreshold * nearest;
     };
-    std::optional<Junctions> junctions; // found once for every width tried
-    for (std::size_t t = 0; t < tries.size(); ++t) {
-        const int bits = tries[t];
-        if (!junctions) junctions = findJunctions(tree);
-        QuantizedBlocks q = quantizeBlocks(tree, *junctions, bits);
-        if (t + 1 == tries.size()) junctions.reset(); // the test below needs only the codes
-        std::vector<double> error(tree.cells.size(), 0.0);
-        std::atomic<bool> failed{false};
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tree.cells.size(), 64),
-                          [&](const auto& r) {
-                              auto& s = *g.samplers.local();
-                              for (std::size_t n = r.begin(); n != r.end() && !failed; ++n) {
-                                  const OctreeCell& cell = tree.cells[n];
-                                  if (!cell.isLeaf()) continue;
-                                  double c[8], own[8];
-                                  cellCorners(q.blocks, cell, c);
-                                  cellCorners(tree.blocks, cell, own);
-                                  double delta = 0.0;
-                                  for (int k = 0; k < 8; ++k)
-                                      delta = std::max(delta, std::abs(c[k] - own[k]));
-                                  const double worst = double(cell.error) * (1.0 + 1e-6) + delta;
-                                  if (cell.flags & ADF_CELL_CAPPED) {
-                                      if (worst / full.safety > claimed) failed = true;
-                                      error[n] = worst;
-                                      continue;
-                                  }
-                                  if (passesUnscanned(cell, delta)) {
-                                      error[n] = worst;
-                                      continue;
-                                  }
-                                  const Verdict v = testCell(full, s, cell.coord, c, false);
-                                  if (!v.pass) failed = true;
-                                  error[n] = v.error;
+    out.error.assign(tree.cells.size(), 0.0);
+    std::vector<char> fails(tree.cells.size(), 0);
+    std::atomic<bool> cappedWorse{false};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tree.cells.size(), 64),
+                      [&](const auto& r) {
+                          auto& s = *g.samplers.local();
+                          for (std::size_t n = r.begin(); n != r.end(); ++n) {
+                              const OctreeCell& cell = tree.cells[n];
+                              if (!cell.isLeaf()) continue;
+                              double c[8], own[8];
+                              cellCorners(q.blocks, cell, c);
+                              cellCorners(tree.blocks, cell, own);
+                              double delta = 0.0;
+                              for (int k = 0; k < 8; ++k)
+                                  delta = std::max(delta, std::abs(c[k] - own[k]));
+                              const double worst = double(cell.error) * (1.0 + 1e-6) + delta;
+                              if (cell.flags & ADF_CELL_CAPPED) {
+                                  if (worst / full.safety > claimed) cappedWorse = true;
+                                  out.error[n] = worst;
+                                  continue;
                               }
-                          });
-        if (failed) continue;
-        for (std::size_t n = 0; n < tree.cells.size(); ++n)
-            if (tree.cells[n].isLeaf()) tree.cells[n].error = float(error[n]);
-        tree.blocks = std::move(q.blocks);
-        tree.decode = std::move(q.decode);
-        tree.voxelBits = bits;
-        return bits;
+                              if (passesUnscanned(cell, delta)) {
+                                  out.error[n] = worst;
+                                  continue;
+                              }
+                              const Verdict v = testCell(full, s, cell.coord, c, false);
+                              fails[n] = !v.pass;
+                              out.error[n] = v.error;
+                          }
+                      });
+    out.cappedWorse = cappedWorse;
+    for (std::size_t n = 0; n < fails.size(); ++n)
+        if (fails[n]) out.failing.push_back(std::int32_t(n));
+    return out;
+}
+
+/// The leaves to split so that the leaves of @p check that miss the policy with their decoded
+/// corners may meet it: each such leaf above max depth (its children's own errors are smaller,
+/// and those of a lattice field's finest leaves are zero), and, for one at max depth, the leaves
+/// that set its corners' rounding: the coarsest leaf holding a corner as one of its own (whose
+/// step the corner is rounded to), or the leaf a T-junction corner is interpolated on.
+std::vector<std::int32_t> leavesToSplit(const Octree& tree, const Junctions& junctions,
+                                        const DecodedCheck& check) {
+    const int maxDepth = tree.options.maxDepth;
+    std::vector<std::int32_t> split;
+    bool atCap = false;
+    for (const std::int32_t n : check.failing) {
+        if (tree.cells[std::size_t(n)].coord.level < maxDepth)
+            split.push_back(n);
+        else
+            atCap = true;
+    }
+    if (atCap) {
+        const std::size_t vertices = junctions.vertices.size();
+        std::vector<std::int32_t> setter(vertices, -1); // per vertex: the leaf of coarsest step
+        auto cornerVertex = [&](const OctreeCell& cell, int k) {
+            return junctions.texelVertex[cornerTexel(cell, k)];
+        };
+        auto step = [&](std::int32_t leaf) {
+            return check.codes.decode[std::size_t(tree.cells[std::size_t(leaf)].block)].step;
+        };
+        for (std::size_t n = 1; n < tree.cells.size(); ++n) {
+            if (!tree.cells[n].isLeaf()) continue;
+            for (int k = 0; k < 8; ++k) {
+                std::int32_t& s = setter[cornerVertex(tree.cells[n], k)];
+                if (s < 0 || step(std::int32_t(n)) > step(s)) s = std::int32_t(n);
+            }
+        }
+        for (const auto& group : junctions.byLevel)
+            for (const auto& h : group) setter[h.vertex] = h.leaf;
+        for (const std::int32_t n : check.failing) {
+            const OctreeCell& cell = tree.cells[std::size_t(n)];
+            if (cell.coord.level < maxDepth) continue;
+            for (int k = 0; k < 8; ++k) {
+                const std::int32_t s = setter[cornerVertex(cell, k)];
+                if (s > 0 && s != n && tree.cells[std::size_t(s)].coord.level < maxDepth)
+                    split.push_back(s);
+            }
+        }
+    }
+    std::sort(split.begin(), split.end());
+    split.erase(std::unique(split.begin(), split.end()), split.end());
+    return split;
+}
+
+/// The field's own samples at every texel of @p tree's blocks but the root's (whose texels are its
+/// corners' interpolation): what the blocks held before T-junctions were constrained.
+std::vector<Block> fieldBlocks(const Octree& tree, const Context& ctx, Samplers& samplers) {
+    std::vector<Block> out(tree.blocks.size());
+    out[0] = tree.blocks[0];
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, tree.cells.size(), 64), [&](const auto& r) {
+            auto& s = *samplers.local();
+            for (std::size_t n = r.begin(); n != r.end(); ++n) {
+                const OctreeCell& cell = tree.cells[n];
+                if (cell.isLeaf()) continue;
+                const CellCoord& cc = cell.coord;
+                double c[8];
+                for (int k = 0; k < 8; ++k) {
+                    const std::uint32_t p[3] = {cc.x + std::uint32_t(k & 1),
+                                                cc.y + std::uint32_t((k >> 1) & 1),
+                                                cc.z + std::uint32_t((k >> 2) & 1)};
+                    if (ctx.lattice.present) {
+                        const std::int64_t st = std::int64_t(1) << (ctx.lattice.depth - cc.level);
+                        c[k] = s.node(ctx.lattice.origin[0] + p[0] * st,
+                                      ctx.lattice.origin[1] + p[1] * st,
+                                      ctx.lattice.origin[2] + p[2] * st);
+                    } else {
+                        const double h = ctx.frame->cellSize(cc.level);
+                        c[k] = s.distance(ctx.frame->origin + Vec3(p[0], p[1], p[2]) * h);
+                    }
+                    c[k] = double(float(c[k])); // as a block stores it
+                }
+                sampleBlock(ctx, s, cc, c,
+                            out[std::size_t(tree.cells[std::size_t(cell.firstChild)].block)]);
+            }
+        });
+    return out;
+}
+
+/// Split the leaves @p split of @p g's tree (their children are tested as in the descent) and, in
+/// a crack-free octree, give the new T-junctions their leaves' interpolation and every position
+/// that is no T-junction any more the field's own sample (conform).
+void splitLeaves(Growth& g, const std::vector<std::int32_t>& split) {
+    const bool crackFree = g.ctx.options->crackFree;
+    if (crackFree) { // as the descent leaves them for conform(): tested corners and samples
+        g.fitted = fieldBlocks(g.tree, g.ctx, g.samplers);
+        g.fitted.swap(g.tree.blocks);
+    }
+    g.grow(split, true, false, {});
+    orderLevelByLevel(g.tree);
+    if (crackFree) {
+        std::vector<std::int32_t> blocked;
+        blocked.swap(g.blocked); // conform() starts from these; they were resolved before
+        conform(g, {});
+        g.blocked.swap(blocked);
+    }
+}
+
+/// Rounds of splitting after which codes of a width are given up for the next width.
+constexpr int kMaxSplitRounds = 8;
+/// The growth in cells (and so in blocks, one per 8 cells) past which splitting for 8-bit codes is
+/// given up: they save 27 of a block's about 140 bytes (codes, decode, normals, cell slot, hash),
+/// so past that growth they would save little or nothing.
+constexpr double kMaxSplitGrowth = 0.15;
+
+/// The voxels as codes (quantize.h) of the fewest bits BuildOptions::voxelBits allows with which
+/// every leaf meets the policy with its decoded corners (checkDecoded); floats if none does.
+/// Returns the bits chosen.
+///
+/// With 8 bits a leaf's corners move by up to half the step of the coarsest block that holds them
+/// (about 1/250 of the widest block of that level), which leaves accepted near their allowance
+/// have no room for: those leaves are split (at
+/// max depth, the coarser leaves that set their corners' rounding) and the codes made again,
+/// until every leaf passes. Each round splits leaves above max depth, so the rounds end; they
+/// stop early (and the tree goes back to what it was) when a leaf cannot be fixed by splitting,
+/// after kMaxSplitRounds, or when the cells added would cost more than 8-bit codes save
+/// (kMaxSplitGrowth).
+int quantizeVoxels(Growth& g) {
+    Octree& tree = g.tree;
+    const BuildOptions& opt = *g.ctx.options;
+    std::vector<int> tries;
+    if (opt.voxelBits == 0 || opt.voxelBits == int(ADF_VOXEL_BITS_8))
+        tries = {int(ADF_VOXEL_BITS_8), int(ADF_VOXEL_BITS_16)};
+    else if (opt.voxelBits == int(ADF_VOXEL_BITS_16))
+        tries = {int(ADF_VOXEL_BITS_16)};
+    // What the floats would claim: codes are kept only if they claim no more.
+    const double claimed = std::max(opt.maxError, g.cappedError);
+    std::optional<Junctions> junctions; // of the tree as it is
+    for (const int bits : tries) {
+        const bool last = bits == tries.back();
+        // The tree as the descent left it, restored if this width is given up after splits.
+        std::optional<Octree> before;
+        const double cappedBefore = g.cappedError;
+        const std::uint64_t cappedCountBefore = g.capped;
+        const std::size_t cellsBefore = tree.cells.size();
+        for (int round = 0;; ++round) {
+            if (!junctions) junctions = findJunctions(tree);
+            DecodedCheck check = checkDecoded(g, *junctions, bits, claimed);
+            if (check.failing.empty() && !check.cappedWorse) {
+                for (std::size_t n = 0; n < tree.cells.size(); ++n)
+                    if (tree.cells[n].isLeaf()) tree.cells[n].error = float(check.error[n]);
+                tree.blocks = std::move(check.codes.blocks);
+                tree.decode = std::move(check.codes.decode);
+                tree.voxelBits = bits;
+                if (before) { // split leaves: count the capped ones as the tree now has them
+                    g.cappedError = cappedBefore;
+                    g.capped = 0;
+                    for (const OctreeCell& cell : tree.cells)
+                        if (cell.isLeaf() && (cell.flags & ADF_CELL_CAPPED)) {
+                            ++g.capped;
+                            g.cappedError =
+                                std::max(g.cappedError, double(cell.error) / g.ctx.safety);
+                        }
+                }
+                return bits;
+            }
+            std::vector<std::int32_t> split;
+            if (!last && !check.cappedWorse && round < kMaxSplitRounds)
+                split = leavesToSplit(tree, *junctions, check);
+            const double grown = double(tree.cells.size() + 8 * split.size()) / double(cellsBefore);
+            if (split.empty() || grown > 1.0 + kMaxSplitGrowth) break;
+            if (!before) before = tree;
+            splitLeaves(g, split);
+            g.splitForCodes += split.size();
+            junctions.reset();
+        }
+        if (before) {
+            junctions.reset();
+            tree = std::move(*before);
+            g.cappedError = cappedBefore;
+            g.capped = cappedCountBefore;
+            g.splitForCodes = 0;
+        }
     }
     return int(ADF_VOXEL_BITS_FLOAT);
 }
@@ -859,6 +1040,9 @@ Octree buildOctree(const DistanceField& field, const BuildOptions& options,
     if (voxelBits != int(ADF_VOXEL_BITS_FLOAT))
         how << "; voxels stored as " << voxelBits
             << "-bit codes, every leaf checked with its decoded corners";
+    if (growth.splitForCodes)
+        how << " (" << growth.splitForCodes
+            << " leaves split so that they meet the bound with them)";
     if (growth.capped)
         how << "; " << growth.capped << " leaves at max depth " << opt.maxDepth
             << " missed the policy and raise the absolute bound to " << num(bound.absolute);

@@ -30,7 +30,8 @@ struct QuantizedBlocks {
 /// there by at most half the coarsest step of the leaves it is a corner of, and nowhere else. The
 /// root's block holds its corners as multiples of 8 steps, so its middle texels, the root's own
 /// interpolation, are codes too. The result says nothing of the error bound: the builder checks
-/// every leaf with its decoded corners (buildOctree).
+/// every leaf with its decoded corners, and with 8 bits splits the leaves that miss it and
+/// quantises again until every leaf meets it (buildOctree).
 /// @throw InputError if @p bits is not 8 or 16
 [[nodiscard]] QuantizedBlocks quantizeBlocks(const Octree& tree, int bits);
 
