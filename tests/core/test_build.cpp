@@ -223,6 +223,7 @@ TEST(BuildProgress, ReportsEveryLevelInOrder) {
         BuildOptions options;
         options.maxDepth = 6;
         options.crackFree = crackFree;
+        options.voxelBits = ADF_VOXEL_BITS_16; // 8-bit codes may split leaves after the descent
         std::vector<double> seen;
         std::vector<std::string> after; // stages reported after the descent
         const Octree tree = buildOctree(*field, options, [&](const char* stage, double f) {

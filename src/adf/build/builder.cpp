@@ -790,9 +790,9 @@ void splitLeaves(Growth& g, const std::vector<std::int32_t>& split) {
 
 /// Rounds of splitting after which codes of a width are given up for the next width.
 constexpr int kMaxSplitRounds = 8;
-/// The growth in cells (and so in blocks, one per 8 cells) past which splitting for 8-bit codes is
-/// given up: they save 27 of a block's about 140 bytes (codes, decode, normals, cell slot, hash),
-/// so past that growth they would save little or nothing.
+/// The growth in cells (and so in blocks, one per 8 cells) past which splitting for codes of a
+/// width is given up: 8-bit codes save 27 of a block's about 140 bytes (codes, decode, normals,
+/// cell slot, hash) over 16-bit ones, so past that growth they would save little or nothing.
 constexpr double kMaxSplitGrowth = 0.15;
 
 /// The voxels as codes (quantize.h) of the fewest bits BuildOptions::voxelBits allows with which
@@ -801,11 +801,11 @@ constexpr double kMaxSplitGrowth = 0.15;
 ///
 /// With 8 bits a leaf's corners move by up to half the step of the coarsest block that holds them
 /// (about 1/250 of the widest block of that level), which leaves accepted near their allowance
-/// have no room for: those leaves are split (at
-/// max depth, the coarser leaves that set their corners' rounding) and the codes made again,
-/// until every leaf passes. Each round splits leaves above max depth, so the rounds end; they
-/// stop early (and the tree goes back to what it was) when a leaf cannot be fixed by splitting,
-/// after kMaxSplitRounds, or when the cells added would cost more than 8-bit codes save
+/// have no room for: those leaves are split (at max depth, the coarser leaves that set their
+/// corners' rounding) and the codes made again, until every leaf passes; 16 bits, tried next,
+/// go the same way. Each round splits leaves above max depth, so the rounds end; they stop early
+/// (and the tree goes back to what it was) when a leaf cannot be fixed by splitting, after
+/// kMaxSplitRounds, or when the cells added would cost more than narrower codes save
 /// (kMaxSplitGrowth).
 int quantizeVoxels(Growth& g) {
     Octree& tree = g.tree;
@@ -819,7 +819,6 @@ int quantizeVoxels(Growth& g) {
     const double claimed = std::max(opt.maxError, g.cappedError);
     std::optional<Junctions> junctions; // of the tree as it is
     for (const int bits : tries) {
-        const bool last = bits == tries.back();
         // The tree as the descent left it, restored if this width is given up after splits.
         std::optional<Octree> before;
         const double cappedBefore = g.cappedError;
@@ -847,7 +846,7 @@ int quantizeVoxels(Growth& g) {
                 return bits;
             }
             std::vector<std::int32_t> split;
-            if (!last && !check.cappedWorse && round < kMaxSplitRounds)
+            if (!check.cappedWorse && round < kMaxSplitRounds)
                 split = leavesToSplit(tree, *junctions, check);
             const double grown = double(tree.cells.size() + 8 * split.size()) / double(cellsBefore);
             if (split.empty() || grown > 1.0 + kMaxSplitGrowth) break;
