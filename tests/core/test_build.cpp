@@ -66,6 +66,9 @@ TEST(BuildLattice, BoundIsExactOnPiecewiseTrilinearSource) {
         options.mode = mode;
         options.maxError = 0.0005;
         options.maxDepth = 0; // derive: the finest cell is one lattice spacing
+        // 16-bit codes round far below the tolerance of the node check below (8-bit codes and
+        // their exact bound: test_quantize.cpp).
+        options.voxelBits = ADF_VOXEL_BITS_16;
         const Adf adf = buildAdf(grid, options);
         EXPECT_TRUE(adf.bound.exact);
         EXPECT_NEAR(adf.frame.cellSize(adf.options.maxDepth), 0.02, 1e-12);
@@ -220,6 +223,7 @@ TEST(BuildProgress, ReportsEveryLevelInOrder) {
         BuildOptions options;
         options.maxDepth = 6;
         options.crackFree = crackFree;
+        options.voxelBits = ADF_VOXEL_BITS_16; // 8-bit codes may split leaves after the descent
         std::vector<double> seen;
         std::vector<std::string> after; // stages reported after the descent
         const Octree tree = buildOctree(*field, options, [&](const char* stage, double f) {

@@ -70,9 +70,11 @@ struct BuildOptions {
     bool crackFree = true;     ///< constrain T-junctions so the reconstruction is continuous across
                                ///< every face (buildOctree); false: the paper's reconstruction,
     ///< which jumps by up to the bound where leaves of different sizes meet
-    int voxelBits = 0; ///< texels of the voxel texture: 0 = the fewest bits of 8, 16 and 32
-                       ///< (float) with which every leaf still meets the policy; 8 or 16 = the
-                       ///< fewest from there on; 32 = floats (ADF_VOXEL_BITS_*)
+    /// texels of the voxel texture (ADF_VOXEL_BITS_*): 16 (the default) = the fewest bits of 16
+    /// and 32 (float) with which every leaf still meets the policy; 8 or 0 = the fewest of 8, 16
+    /// and 32 (smaller: the leaves 8-bit codes break are split, so more cells and a longer
+    /// build); 32 = floats
+    int voxelBits = ADF_VOXEL_BITS_16;
 };
 
 /// The values at the 8 corners of @p cell (index dx | dy << 1 | dz << 2) in its block of

@@ -21,8 +21,9 @@ int parse(CLI::App& app, const std::vector<std::string>& args) {
 
 void addVoxelBitsOption(CLI::App& app, int& voxelBits) {
     app.add_option("--voxel-bits", voxelBits,
-                   "bits of a stored distance: 0 = the fewest of 8, 16 and 32 (float) with which "
-                   "every cell still meets the bound, 8 or 16 = the fewest from there, 32 = floats")
+                   "bits of a stored distance: 16 = the fewest of 16 and 32 (float) with which "
+                   "every cell still meets the bound; 8 (or 0) = the fewest of 8, 16 and 32, "
+                   "smaller but with more cells and a longer build; 32 = floats")
         ->capture_default_str();
 }
 
