@@ -6,13 +6,15 @@ For each bench mesh and resolution, through the `adf` program only:
     adf convert MESH.off M.vdb --resolution R       # the source level set (band 3 voxels)
     adf convert M.vdb M.adf                          # the default ADF: superficial, 0.5 voxel
     adf convert M.vdb M.float.adf --voxel-bits 32    # the same with float voxels
+    adf convert M.vdb M.field.adf --normals field    # the same without a normal texture
     adf convert M.vdb M.CODEC.nvdb --codec CODEC     # the source as NanoVDB (openToNanoVDB)
 
 ADF bytes are `adf info --json`'s "bytes" (what a reader holds: textures and tables). NanoVDB
 bytes are the grid buffer's size as the .nvdb file's header records it (gridSize: what a reader
 holds; the file adds a 16-byte header and 176 bytes of metadata and the name). FpN runs with the
 ADF's absolute bound as its tolerance (half a voxel by default: the same accuracy as the ADF's
-within the band) and with half of it (what `adf export --codec fpn` uses).
+within the band) and with half of it (what `adf export --codec fpn` uses). FpN holds distances
+only; the distance-only ADF (`--normals field`, shaded from its voxels) is the like-for-like one.
 
 Usage: bench/nanovdb_bytes.py [--adf build/src/apps/adf/adf] [--meshes build/data/meshes]
            [--res 256 512] [--out docs/bench/nanovdb_bytes.md] [--work DIR]
@@ -20,8 +22,8 @@ Usage: bench/nanovdb_bytes.py [--adf build/src/apps/adf/adf] [--meshes build/dat
 
 --corpus: every closed mesh of the CGAL data instead of the bench meshes (chosen as
 bench/tetmesh_corpus.py chooses them, by adf's mesh reader, with the Python module of the same
-build), the default ADF against FpN at its bound only; writes the per-mesh table, a summary and
-OUT.png (ADF / FpN over the corpus).
+build), the default ADF and the distance-only one against FpN at its bound only; writes the
+per-mesh table, a summary and OUT.png (ADF / FpN over the corpus).
 """
 
 from __future__ import annotations
@@ -70,6 +72,8 @@ def measure(adf: str, mesh_path: str, res: int, work: str, full: bool = True) ->
     info = json.loads(run(adf, "info", stem + ".adf", "--json"))
     row = {"adf": info["bytes"], "bound": info["error_bound"], "adf_seconds": seconds,
            "bits": info["voxel_bits"]}
+    run(adf, "convert", stem + ".vdb", stem + ".field.adf", "--normals", "field")
+    row["adf_field"] = json.loads(run(adf, "info", stem + ".field.adf", "--json"))["bytes"]
     if not full:
         out = stem + ".fpn.nvdb"
         run(adf, "convert", stem + ".vdb", out, "--codec", "fpn", "--tolerance",
@@ -97,7 +101,7 @@ def table(rows: list[tuple[str, dict]]) -> str:
     head = (
         "| input | ADF (sup 0.5) | voxel bits | ADF, float voxels | NanoVDB float | Fp16 | Fp8 "
         "| Fp4 | FpN tol = bound | FpN tol = bound/2 | ADF / float | ADF / Fp8 | ADF / FpN "
-        "| ADF / FpN bound/2 | float-voxel ADF / FpN |"
+        "| ADF / FpN bound/2 | float-voxel ADF / FpN | distance-only ADF | distance-only ADF / FpN |"
     )
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for label, r in rows:
@@ -107,7 +111,8 @@ def table(rows: list[tuple[str, dict]]) -> str:
             f"| {mib(r['fp8'])} | {mib(r['fp4'])} | {mib(r['fpn'])} | {mib(r['fpn_half'])} "
             f"| {r['adf'] / r['float']:.2f}× | {r['adf'] / r['fp8']:.2f}× "
             f"| **{r['adf'] / r['fpn']:.2f}×** | {r['adf'] / r['fpn_half']:.2f}× "
-            f"| {r['adf_float'] / r['fpn']:.2f}× |"
+            f"| {r['adf_float'] / r['fpn']:.2f}× | {mib(r['adf_field'])} "
+            f"| **{r['adf_field'] / r['fpn']:.2f}×** |"
         )
     return "\n".join(lines)
 
@@ -128,11 +133,14 @@ def corpus_doc(rows: list, resolutions: list, out: str) -> str:
     """Per-mesh table, summary per resolution and the plot of ADF / FpN."""
     import numpy as np  # noqa: PLC0415
 
-    lines = ["| mesh | res | ADF | voxel bits | FpN tol = bound | ADF / FpN |", "|---|---|---|---|---|---|"]
+    lines = ["| mesh | res | ADF | voxel bits | distance-only ADF | FpN tol = bound | ADF / FpN "
+             "| distance-only ADF / FpN |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['mesh']} | {r['res']} | {mib(r['adf'])} | {r['bits']} "
-                     f"| {mib(r['fpn'])} | {r['adf'] / r['fpn']:.2f}× |")
-    summary = ["| res | meshes | ADF / FpN min | median | max | ≤ ½ | ≤ 1 |", "|---|---|---|---|---|---|---|"]
+                     f"| {mib(r['adf_field'])} | {mib(r['fpn'])} | {r['adf'] / r['fpn']:.2f}× "
+                     f"| {r['adf_field'] / r['fpn']:.2f}× |")
+    summary = ["| res | ADF | meshes | ADF / FpN min | median | max | ≤ ½ | ≤ 1 |",
+               "|---|---|---|---|---|---|---|---|"]
     import matplotlib  # noqa: PLC0415
 
     matplotlib.use("Agg")
@@ -140,13 +148,14 @@ def corpus_doc(rows: list, resolutions: list, out: str) -> str:
 
     fig, ax = plt.subplots(figsize=(7, 4))
     for res in resolutions:
-        q = np.array([r["adf"] / r["fpn"] for r in rows if r["res"] == res])
-        if not len(q):
-            continue
-        summary.append(f"| {res} | {len(q)} | {q.min():.2f}× | {np.median(q):.2f}× | {q.max():.2f}× "
-                       f"| {(q <= 0.5).sum()} | {(q <= 1.0).sum()} |")
-        ax.hist(q, bins=np.arange(0, max(2.0, q.max()) + 0.05, 0.05), alpha=0.6,
-                label=f"{res} voxels ({len(q)} meshes)")
+        for key, kind in (("adf", "default"), ("adf_field", "distance-only")):
+            q = np.array([r[key] / r["fpn"] for r in rows if r["res"] == res])
+            if not len(q):
+                continue
+            summary.append(f"| {res} | {kind} | {len(q)} | {q.min():.2f}× | {np.median(q):.2f}× "
+                           f"| {q.max():.2f}× | {(q <= 0.5).sum()} | {(q <= 1.0).sum()} |")
+            ax.hist(q, bins=np.arange(0, max(2.0, q.max()) + 0.05, 0.05), alpha=0.6,
+                    label=f"{kind}, {res} voxels ({len(q)} meshes)")
     ax.axvline(0.5, color="k", ls="--", lw=1, label="target: half of FpN")
     ax.set_xlabel("ADF bytes / NanoVDB FpN bytes at the same bound")
     ax.set_ylabel("meshes")
@@ -162,6 +171,9 @@ def main() -> None:
     parser.add_argument("--adf", default="build/src/apps/adf/adf")
     parser.add_argument("--meshes", default="build/data/meshes")
     parser.add_argument("--res", type=int, nargs="+", default=[256, 512])
+    parser.add_argument("--names", default=None,
+                        help="meshes of --meshes, comma-separated (default: the bench meshes; "
+                        "with --corpus: those of the corpus only)")
     parser.add_argument("--out", default="docs/bench/nanovdb_bytes.md")
     parser.add_argument("--work", default=None, help="scratch folder (default: a temporary one)")
     parser.add_argument("--corpus", action="store_true",
@@ -172,6 +184,9 @@ def main() -> None:
     if args.corpus:
         os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
         chosen = closed_meshes(args.meshes, args.build)
+        if args.names:
+            names = set(args.names.split(","))
+            chosen = [p for p in chosen if os.path.splitext(os.path.basename(p))[0] in names]
         if args.limit:
             chosen = chosen[: args.limit]
         rows = []
@@ -182,8 +197,11 @@ def main() -> None:
                     r.update({"mesh": os.path.splitext(os.path.basename(path))[0], "res": res})
                     rows.append(r)
                     print(f"[{i + 1}/{len(chosen)}] {r['mesh']}@{res}: ADF / FpN "
-                          f"{r['adf'] / r['fpn']:.2f}", file=sys.stderr)
+                          f"{r['adf'] / r['fpn']:.2f}, distance-only "
+                          f"{r['adf_field'] / r['fpn']:.2f}", file=sys.stderr)
         command = "bench/nanovdb_bytes.py --corpus --res " + " ".join(map(str, args.res))
+        if args.names:
+            command += " --names " + args.names
         doc = (f"# ADF bytes against NanoVDB FpN over the corpus\n\nGenerated by `{command}` on "
                f"{datetime.date.today().isoformat()}: every closed CGAL mesh, its level set by "
                "`adf convert MESH M.vdb --resolution R`, the default ADF of it against "
@@ -199,7 +217,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="adf-nanovdb-bytes-") as tmp:
         work = args.work or tmp
         os.makedirs(work, exist_ok=True)
-        for mesh in MESHES:
+        for mesh in (args.names or ",".join(MESHES)).split(","):
             for res in args.res:
                 r = measure(args.adf, os.path.join(args.meshes, mesh + ".off"), res, work)
                 rows.append((f"{mesh}@{res}", r))

@@ -7,7 +7,10 @@
 //
 // Bindings: cell table of volume v in SSBO 2v, its offset table in SSBO 2v + 1, its blocks'
 // decodes (layout.h's AdfBlockDecode) in SSBO 4 + v, its voxel texture on unit 2v, its normal
-// texture (smooth normals only) on unit 2v + 1. Voxel codes (R8 or R16, unsigned normalized, read
+// texture (smooth normals of an ADF that stores them) on unit 2v + 1. ADF_EFFECT_FIELD_NORMALS
+// (volume 0) and ADF_EFFECT_FIELD_NORMALS_B (volume 1) mark a distance-only ADF, whose smooth
+// normal comes from the voxels of the cell's block (adf_fieldNormal) and which binds no normal
+// texture. Voxel codes (R8 or R16, unsigned normalized, read
 // as code / maxCode) are filtered and gathered as they are and decoded after: the decode is
 // affine and constant over a block, and trilinear weights sum to 1. The two textures are 2D
 // arrays, a layer a texel plane z of layout.h's block tiling (GpuAdf): the corners of a cell of
@@ -19,6 +22,13 @@
 
 #ifndef ADF_VOLUMES
 #define ADF_VOLUMES 1
+#endif
+// Which volumes read a normal texture: smooth normals of an ADF that stores them.
+#if !defined(ADF_EFFECT_CELL_NORMALS) && !defined(ADF_EFFECT_FIELD_NORMALS)
+#define ADF_NORMAL_TEXTURE0 1
+#endif
+#if !defined(ADF_EFFECT_CELL_NORMALS) && !defined(ADF_EFFECT_FIELD_NORMALS_B) && ADF_VOLUMES > 1
+#define ADF_NORMAL_TEXTURE1 1
 #endif
 
 // The cell table's slots are layout.h's AdfCell. With GL_ARB_gpu_shader_int64 (Mesa's llvmpipe
@@ -44,7 +54,7 @@ layout(std430, binding = 0) restrict readonly buffer AdfCellTable0 { AdfCellSlot
 layout(std430, binding = 1) restrict readonly buffer AdfOffsetTable0 { uint adfOffsets0[]; };
 layout(std430, binding = 4) restrict readonly buffer AdfDecodeTable0 { AdfBlockDecode adfDecode0[]; };
 layout(binding = 0) uniform sampler2DArray adfVoxels0;
-#if !defined(ADF_EFFECT_CELL_NORMALS)
+#if defined(ADF_NORMAL_TEXTURE0)
 layout(binding = 1) uniform sampler2DArray adfNormals0;
 #endif
 #if ADF_VOLUMES > 1
@@ -52,7 +62,7 @@ layout(std430, binding = 2) restrict readonly buffer AdfCellTable1 { AdfCellSlot
 layout(std430, binding = 3) restrict readonly buffer AdfOffsetTable1 { uint adfOffsets1[]; };
 layout(std430, binding = 5) restrict readonly buffer AdfDecodeTable1 { AdfBlockDecode adfDecode1[]; };
 layout(binding = 2) uniform sampler2DArray adfVoxels1;
-#if !defined(ADF_EFFECT_CELL_NORMALS)
+#if defined(ADF_NORMAL_TEXTURE1)
 layout(binding = 3) uniform sampler2DArray adfNormals1;
 #endif
 #endif
@@ -101,6 +111,7 @@ struct AdfLocated {
     int level;
     vec3 local;   // position in the cell, each component in [0, 1]
     vec3 texel;   // unnormalised texel coordinate of the point (GL_LINEAR: centres at +0.5)
+    uvec3 block;  // texel (0, 0, 0) of the cell's block in the voxel texture (z: the layer)
     uvec3 corner; // texel of the cell's corner (0, 0, 0) in the voxel texture (z: the layer)
     uint stride;  // texels between the cell's two corners along an axis (2 for the root, else 1)
     float offset, step; // the decode of the cell's block (layout.h's AdfBlockDecode)
@@ -171,6 +182,7 @@ AdfLocated adf_located(int v, uint slot, int level, uvec3 f, vec3 u) {
     uvec3 origin;
     adf_blockOrigin(block, adfVol[v].blockDivX, adfVol[v].blockDivY, origin.x, origin.y, origin.z);
     uint l = uint(level);
+    r.block = origin;
     r.corner = origin + uvec3(adf_cornerOffset(l, coord.x), adf_cornerOffset(l, coord.y),
                               adf_cornerOffset(l, coord.z));
     r.stride = adf_cornerStride(l);
@@ -275,6 +287,7 @@ AdfCorners adf_cellCorners(int v, AdfLocated c) {
 }
 
 #if !defined(ADF_EFFECT_CELL_NORMALS)
+#if defined(ADF_NORMAL_TEXTURE0) || defined(ADF_NORMAL_TEXTURE1)
 /// The unit normal of octahedral coordinates (@p u, @p w) (normals.h's adf_octNormal).
 vec3 adf_octUnit(float u, float w) {
     vec3 n;
@@ -282,13 +295,14 @@ vec3 adf_octUnit(float u, float w) {
     return normalize(n);
 }
 
-/// Smooth normal (paper section 4.3): the cell's 8 corner normals interpolated trilinearly, not
-/// normalised (as adf::Query::normal before its normalisation). Four gathers, one a channel and
-/// layer; the root's corners by texelFetch (ADF_EFFECT_ROOT_CELLS).
-vec3 adf_smoothNormal(int v, AdfLocated c) {
+/// Smooth normal (paper section 4.3) of a volume that stores them: the cell's 8 corner normals
+/// interpolated trilinearly, not normalised (as adf::Query::normal before its normalisation).
+/// Four gathers, one a channel and layer; the root's corners by texelFetch
+/// (ADF_EFFECT_ROOT_CELLS).
+vec3 adf_storedNormal(int v, AdfLocated c) {
     vec3 q0 = adf_gatherPoint(v, c.corner, 0u), q1 = adf_gatherPoint(v, c.corner, 1u);
     vec4 u0, w0, u1, w1; // the two octahedral coordinates of the corners of each layer
-#if ADF_VOLUMES > 1
+#if defined(ADF_NORMAL_TEXTURE1)
     if (v == 1) {
         u0 = textureGather(adfNormals1, q0, 0);
         w0 = textureGather(adfNormals1, q0, 1);
@@ -297,10 +311,14 @@ vec3 adf_smoothNormal(int v, AdfLocated c) {
     } else
 #endif
     {
+#if defined(ADF_NORMAL_TEXTURE0)
         u0 = textureGather(adfNormals0, q0, 0);
         w0 = textureGather(adfNormals0, q0, 1);
         u1 = textureGather(adfNormals0, q1, 0);
         w1 = textureGather(adfNormals0, q1, 1);
+#else
+        u0 = w0 = u1 = w1 = vec4(0.0); // volume 0 stores none: adf_smoothNormal never asks
+#endif
     }
     vec3 n[8] = vec3[8](adf_octUnit(u0.w, w0.w), adf_octUnit(u0.z, w0.z), adf_octUnit(u0.x, w0.x),
                         adf_octUnit(u0.y, w0.y), adf_octUnit(u1.w, w1.w), adf_octUnit(u1.z, w1.z),
@@ -309,13 +327,17 @@ vec3 adf_smoothNormal(int v, AdfLocated c) {
     if (c.stride != 1u) {
         for (uint k = 0u; k < 8u; ++k) {
             ivec3 t = adf_cornerTexel(c, k);
-            vec2 uv;
-#if ADF_VOLUMES > 1
+            vec2 uv = vec2(0.0);
+#if defined(ADF_NORMAL_TEXTURE1)
             if (v == 1)
                 uv = texelFetch(adfNormals1, t, 0).rg;
             else
 #endif
+            {
+#if defined(ADF_NORMAL_TEXTURE0)
                 uv = texelFetch(adfNormals0, t, 0).rg;
+#endif
+            }
             n[k] = adf_octUnit(uv.x, uv.y);
         }
     }
@@ -324,6 +346,48 @@ vec3 adf_smoothNormal(int v, AdfLocated c) {
     vec3 y0 = mix(mix(n[0], n[1], f.x), mix(n[2], n[3], f.x), f.y);
     vec3 y1 = mix(mix(n[4], n[5], f.x), mix(n[6], n[7], f.x), f.y);
     return mix(y0, y1, f.z);
+}
+#endif
+
+#if defined(ADF_EFFECT_FIELD_NORMALS) || defined(ADF_EFFECT_FIELD_NORMALS_B)
+/// Smooth normal of a distance-only volume, not normalised: normals.h's adf_blockNormal over the
+/// 27 voxels of the cell's block, decoded (adf::Query::normal reads the same voxels).
+vec3 adf_fieldNormal(int v, AdfLocated c) {
+    float b[27];
+    for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j)
+            for (int i = 0; i < 3; ++i) {
+                ivec3 t = ivec3(c.block) + ivec3(i, j, k);
+                float x;
+#if ADF_VOLUMES > 1
+                if (v == 1)
+                    x = texelFetch(adfVoxels1, t, 0).r;
+                else
+#endif
+                    x = texelFetch(adfVoxels0, t, 0).r;
+                b[i + 3 * j + 9 * k] = adf_decoded(v, c, x);
+            }
+    uvec3 o = c.corner - c.block;
+    vec3 n;
+    adf_blockNormal(b, o.x, o.y, o.z, c.stride, c.local.x, c.local.y, c.local.z, n.x, n.y, n.z);
+    return n;
+}
+#endif
+
+/// The smooth normal of volume @p v, not normalised: from its normal texture, or from its voxels
+/// when it stores none.
+vec3 adf_smoothNormal(int v, AdfLocated c) {
+#if defined(ADF_EFFECT_FIELD_NORMALS)
+    if (v == 0) return adf_fieldNormal(v, c);
+#endif
+#if defined(ADF_EFFECT_FIELD_NORMALS_B)
+    if (v == 1) return adf_fieldNormal(v, c);
+#endif
+#if defined(ADF_NORMAL_TEXTURE0) || defined(ADF_NORMAL_TEXTURE1)
+    return adf_storedNormal(v, c);
+#else
+    return vec3(0.0);
+#endif
 }
 #else
 /// Gradient of the cell's own trilinear reconstruction (C1 seams included), in the cell's

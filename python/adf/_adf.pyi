@@ -77,6 +77,7 @@ def build_shape(
     isovalue: float,
     samples_per_axis: int,
     crack_free: bool,
+    normals: str,
     progress: _Progress,
 ) -> Adf: ...
 def shape_distance(
@@ -120,6 +121,7 @@ def convert_file(
     far_spacing: int,
     sign: str,
     crack_free: bool,
+    normals: str,
     threads: int,
     progress: _Progress,
 ) -> Tuple[Adf, List[str], Dict[str, Any], str]: ...

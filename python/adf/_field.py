@@ -122,6 +122,14 @@ class Field:
         return self._impl.voxel_bits
 
     @property
+    def normals(self) -> str:
+        """Where the smooth shading normals come from: ``"stored"`` (a normal texture of the
+        source's normals, 2 bytes a texel) or ``"field"`` (a distance-only ADF, built with
+        ``normals="field"``: the normal is taken from the voxels of the cell's block, as the
+        ray casters do; :meth:`normal` does the same)."""
+        return self._impl.normals
+
+    @property
     def bound_statement(self) -> str:
         """One sentence saying what the bound is and where it holds."""
         return self._impl.bound_statement()
@@ -200,7 +208,9 @@ class Field:
         return self._batch("gradient", "Field.gradient", points, max_level)
 
     def normal(self, points: Any, max_level: Optional[int] = None) -> np.ndarray:
-        """Smooth unit normal at each point, from the normal texture (paper section 4.3).
+        """Smooth unit normal at each point, from the normal texture (paper section 4.3), or,
+        for a distance-only field (:attr:`normals` ``"field"``), from the voxels of the cell's
+        block as the ray casters take it.
 
         Arguments as :meth:`query`.
 
@@ -529,6 +539,7 @@ def shape(
     isovalue: float = 0.0,
     samples_per_axis: int = 9,
     crack_free: bool = True,
+    normals: str = "stored",
     progress: Optional[ProgressCallback] = None,
 ) -> Field:
     """Build the ADF of an analytic shape (exact signed distance) top-down.
@@ -553,6 +564,8 @@ def shape(
         crack_free: constrain T-junctions so the distance is continuous across every face
             between cells of different sizes (see :attr:`Field.crack_free`); False gives the
             paper's reconstruction, which jumps across those faces by up to the bound.
+        normals: ``"stored"`` (a normal texture) or ``"field"`` (none: a smaller, distance-only
+            ADF shaded from its voxels; see :attr:`Field.normals`).
         progress: ``progress(stage, fraction)`` callback, or None.
 
     Raises:
@@ -579,7 +592,8 @@ def shape(
     return Field(
         _adf.build_shape(
             name, c, sizes, m, mode, error, rel, depth, iso, spa,
-            flag(crack_free, "crack_free", where), _check_progress(progress, where),
+            flag(crack_free, "crack_free", where), normals,
+            _check_progress(progress, where),
         )
     )
 
@@ -624,6 +638,7 @@ def convert(
     far_spacing: int = 0,
     sign: str = "auto",
     crack_free: bool = True,
+    normals: str = "stored",
     threads: Optional[int] = None,
     progress: Optional[ProgressCallback] = None,
 ) -> Field:
@@ -660,6 +675,9 @@ def convert(
         crack_free: constrain T-junctions so the distance is continuous across every face
             between cells of different sizes (the default; ``adf convert --no-crack-free`` is
             False: the paper's reconstruction, which jumps across those faces by up to the bound).
+        normals: ``"stored"`` (a normal texture) or ``"field"`` (none: a smaller, distance-only
+            ADF shaded from its voxels, ``adf convert --normals field``; see
+            :attr:`Field.normals`).
         threads: at most this many threads for the conversion (None = every core this process
             may use); :func:`adf.distributed.convert_frames` shares a machine's cores this way.
             The result does not depend on it (see :attr:`Field.content_digest`).
@@ -689,11 +707,13 @@ def convert(
     spacing = integer(far_spacing, "far_spacing", where, 0, 1 << 30)
     nthreads = 0 if threads is None else integer(threads, "threads", where, 1, 1 << 16)
     crack = flag(crack_free, "crack_free", where)
+    if not isinstance(normals, str):
+        raise TypeError(f"{where}: normals must be a str, got {type(normals).__name__}")
 
     def run(path: str, grid_name: str) -> Field:
         impl, warnings, _mesh, _method = _adf.convert_file(
             path, mode, error, rel, depth, iso, grid_name, res, vsize, extend, spacing, sign,
-            crack, nthreads, progress,
+            crack, normals, nthreads, progress,
         )
         for line in warnings:
             import warnings as _warnings  # noqa: PLC0415

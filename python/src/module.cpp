@@ -139,8 +139,10 @@ py::dict shapesPy() {
 AdfPtr buildShape(const std::string& name, const std::array<double, 3>& center,
                   const ShapeSizes& sizes, double margin, const std::string& mode, double maxError,
                   double relative, int maxDepth, double isovalue, int samplesPerAxis,
-                  bool crackFree, const py::object& progress) {
+                  bool crackFree, const std::string& normals, const py::object& progress) {
     const auto field = makeShape(name, Vec3(center[0], center[1], center[2]), sizes, margin);
+    PackOptions pack;
+    pack.normals = parseNormalSource(normals, "adf.shape: normals");
     BuildOptions options;
     options.mode = parseMode(mode, "adf.shape");
     options.maxError = maxError;
@@ -150,7 +152,7 @@ AdfPtr buildShape(const std::string& name, const std::array<double, 3>& center,
     options.samplesPerAxis = samplesPerAxis;
     options.crackFree = crackFree;
     auto adf = std::make_shared<Adf>();
-    withProgress(progress, [&](const ProgressFn& fn) { *adf = buildAdf(*field, options, fn); });
+    withProgress(progress, [&](const ProgressFn& fn) { *adf = buildAdf(*field, options, fn, pack); });
     adf->source.description = field->describe();
     return adf;
 }
@@ -300,6 +302,12 @@ PYBIND11_MODULE(_adf, m) {
         .def_property_readonly("bound_exact", [](const Adf& a) { return a.bound.exact; })
         .def_property_readonly("crack_free", [](const Adf& a) { return a.options.crackFree; })
         .def_property_readonly("voxel_bits", [](const Adf& a) { return a.voxelBits; })
+        .def_property_readonly("normals",
+                               [](const Adf& a) {
+                                   return normalSourceName(a.hasNormalTexture()
+                                                               ? NormalSource::Stored
+                                                               : NormalSource::Field);
+                               })
         .def_property_readonly("isovalue", [](const Adf& a) { return a.options.isovalue; })
         .def_property_readonly(
             "origin",
@@ -344,7 +352,7 @@ PYBIND11_MODULE(_adf, m) {
     m.def("build_shape", &buildShape, py::arg("name"), py::arg("center"), py::arg("sizes"),
           py::arg("margin"), py::arg("mode"), py::arg("max_error"), py::arg("relative"),
           py::arg("max_depth"), py::arg("isovalue"), py::arg("samples_per_axis"),
-          py::arg("crack_free"), py::arg("progress"));
+          py::arg("crack_free"), py::arg("normals"), py::arg("progress"));
     m.def("shape_distance", &shapeDistance, py::arg("name"), py::arg("center"), py::arg("sizes"),
           py::arg("margin"), py::arg("points").noconvert());
     m.def("features", &features);

@@ -92,3 +92,36 @@ def test_shape_parameters_change_the_field(rng):
     for name in ("box", "plate"):
         field = adf.shape(name, max_depth=5)
         assert field.query(np.zeros((1, 3)))[0] < 0
+
+
+def test_distance_only_field(tmp_path, rng):
+    """normals="field": no normal texture, the same distances, unit normals from the voxels
+    near the stored ones, a file that round-trips and says so."""
+    stored = adf.shape("torus", max_error=2e-3, max_depth=7)
+    bare = adf.shape("torus", max_error=2e-3, max_depth=7, normals="field")
+    assert stored.normals == "stored" and bare.normals == "field"
+    assert bare.info["normals"] == "field"
+    parts = bare.info["bytes_per_part"]
+    assert parts["normals"] == 0
+    assert bare.nbytes == stored.nbytes - stored.info["bytes_per_part"]["normals"]
+    assert bare.content_digest != stored.content_digest
+    path = tmp_path / "bare.adf"
+    bare.save(path)
+    loaded = adf.load(path)
+    assert loaded.normals == "field"
+    assert loaded.to_bytes() == bare.to_bytes()
+    assert loaded.content_digest == bare.content_digest
+    points = domain_points(stored, 5000, rng)
+    assert np.array_equal(loaded.query(points), stored.query(points))
+    near = points[np.abs(stored.query(points)) < 0.02]
+    assert len(near) > 50
+    n_bare, n_stored = loaded.normal(near), stored.normal(near)
+    assert np.allclose(np.linalg.norm(n_bare, axis=1), 1.0)
+    degrees = np.degrees(np.arccos(np.clip(np.sum(n_bare * n_stored, axis=1), -1.0, 1.0)))
+    assert degrees.mean() < 3.0, degrees.mean()
+    try:
+        adf.shape("torus", max_depth=4, normals="sideways")
+    except ValueError as e:
+        assert "normals is 'sideways'; expected stored or field" in str(e)
+    else:
+        raise AssertionError("a bad normals name was accepted")

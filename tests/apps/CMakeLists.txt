@@ -19,7 +19,7 @@ set(_cases help usage convert_mesh convert_vdb depth15 open_mesh bad_input corru
         check_fails export_errors export_nvdb output_formats digest frames_patterns frames_skip
         frames_errors mesh)
 if(TARGET adf_render) # `adf render` of a sequence, on the CPU and through OpenGL
-    list(APPEND _cases frames_render open_mesh_render)
+    list(APPEND _cases frames_render open_mesh_render distance_only)
 endif()
 if(TARGET adf::tetgen)
     list(APPEND _cases tetmesh tetmesh_errors)
@@ -31,7 +31,7 @@ foreach(case ${_cases})
     set_tests_properties(cli.${case} PROPERTIES FIXTURES_REQUIRED cli_inputs LABELS cpu TIMEOUT 120)
 endforeach()
 if(TEST cli.frames_render)
-    set_tests_properties(cli.frames_render PROPERTIES LABELS gl)
+    set_tests_properties(cli.frames_render cli.distance_only PROPERTIES LABELS gl)
 endif()
 set_tests_properties(cli.depth15 PROPERTIES LABELS "cpu;hardcase") # depth 15 by the CLI
 

@@ -319,6 +319,49 @@ frames_patterns)
     run 0 convert 'e/f.$F4.vdb' 'e/g.####.adf'; expect_out "2 frames: 2 written"
     expect_only a b c.1.adf c.3.adf d.1.adf d.4.adf alone.adf e
     ;;
+distance_only)
+    # --normals field: an ADF without a normal texture, smaller by it, that says so, checks,
+    # exports, converts as a sequence, and renders on the CPU and through OpenGL, shaded from
+    # its voxels; the same hits as the ADF with stored normals.
+    digest_of() { sed -n 's/.*"content_digest": "\([0-9a-f]\{16\}\)".*/\1/p' out.txt; }
+    bytes_of() { sed -n 's/^  "bytes": \([0-9]*\),$/\1/p' out.txt; }
+    run 0 convert "$MESHES/knot1.off" s.adf --resolution 48
+    run 0 info s.adf; expect_out "normals      stored: 16-bit octahedral"
+    run 0 info s.adf --json; expect_out '"normals": "stored"'; stored=$(digest_of); sbytes=$(bytes_of)
+    run 0 convert "$MESHES/knot1.off" f.adf --resolution 48 --normals field
+    expect_out "normals      field: none stored (distance-only)"
+    run 0 info f.adf --json; expect_out '"normals": "field"'; expect_out '"normals": 0,'
+    field=$(digest_of); fbytes=$(bytes_of)
+    [ -n "$field" ] && [ "$field" != "$stored" ] || fail "the digests of both kinds are '$stored' and '$field'"
+    [ "$fbytes" -lt "$sbytes" ] || fail "distance-only bytes $fbytes, stored $sbytes"
+    run 0 convert "$MESHES/knot1.off" f2.adf --resolution 48 --normals field
+    run 0 info f2.adf --json; [ "$(digest_of)" = "$field" ] || fail "a second run differs"
+    run 0 check f.adf --points 20000; expect_out "PASS"
+    run 0 export f.adf f.vdb; expect_out "wrote"
+    run 0 export s.adf s.vdb
+    run 0 convert f.vdb ff.adf; run 0 info ff.adf --json; fromField=$(digest_of)
+    run 0 convert s.vdb ss.adf; run 0 info ss.adf --json
+    [ "$(digest_of)" = "$fromField" ] || fail "the two kinds export different level sets"
+    rm -f ff.adf ss.adf
+    run 0 build sphere -o b.adf --max-depth 5 --normals field; expect_out "normals      field"
+    run 1 convert "$MESHES/knot1.off" x.adf --normals sideways
+    expect_err "--normals is 'sideways'; expected stored or field"
+    for backend in cpu gl; do
+        run 0 render f.adf -o f_$backend.png --backend $backend --width 64 --height 64
+        expect_out "wrote"
+        run 0 render f.adf -o c_$backend.png --backend $backend --width 64 --height 64 --normals cell
+        run 0 render b.adf --morph s.adf --t 0.5 -o m_$backend.png --backend $backend --width 48 --height 48
+    done
+    # A sequence of distance-only frames.
+    run 0 convert "$INPUTS/seq/fluid.####.vdb" q/f.####.adf --frames 1-2 --normals field
+    expect_out "2 frames: 2 written"
+    run 0 info q/f.0002.adf; expect_out "normals      field"
+    run 0 render q/f.####.adf -o 'q/f.####.png' --backend cpu --width 32 --height 32
+    expect_out "2 frames: 2 written"
+    rm -rf q
+    expect_only s.adf f.adf f2.adf f.vdb s.vdb b.adf f_cpu.png f_gl.png c_cpu.png c_gl.png \
+        m_cpu.png m_gl.png
+    ;;
 frames_skip)
     # Frames whose output is not older than the input are skipped; --force redoes them.
     cp -r "$INPUTS/seq" seq

@@ -15,6 +15,7 @@ target_compile_definitions(test_core_io PRIVATE ADF_TEST_DATA_DIR="${PROJECT_SOU
 # The program that wrote the golden .adf files (tests/data/README.md); built so it keeps compiling.
 add_executable(make_golden_adf ${PROJECT_SOURCE_DIR}/tests/data/make_golden_adf.cpp)
 target_link_libraries(make_golden_adf PRIVATE adf::core adf_warnings)
-target_compile_definitions(make_golden_adf PRIVATE ADF_GOLDEN_EXTENSION ADF_GOLDEN_VOXEL_BITS)
+target_compile_definitions(make_golden_adf PRIVATE ADF_GOLDEN_EXTENSION ADF_GOLDEN_VOXEL_BITS
+    ADF_GOLDEN_NORMAL_SOURCE)
 adf_add_test(test_core_contour LABEL cpu SOURCES test_contour.cpp LIBS adf::core)
 adf_add_test(test_core_simplify LABEL cpu SOURCES test_simplify.cpp LIBS adf::core)

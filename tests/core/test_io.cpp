@@ -393,6 +393,7 @@ TEST(ContentDigest, EveryFactCountsButTimingsAndPaths) {
         {"block count", [](Adf& a) { a.blockCount = 2; }},
         {"voxels", [](Adf& a) { a.voxels[26] = std::nextafter(a.voxels[26], 0.f); }},
         {"normals", [](Adf& a) { a.normals[13] ^= 1u; }},
+        {"no normal texture", [](Adf& a) { a.normals.clear(); }},
         {"string boundary",
          [](Adf& a) {
              auto& f = a.source.provenance.fields;
@@ -411,8 +412,8 @@ TEST(ContentDigest, EveryFactCountsButTimingsAndPaths) {
 // The layout digest: FNV-1a 64 of the probe's bytes, and the format version they belong to. When
 // this test fails, the bytes of an .adf file changed (a field added, removed, reordered or
 // widened in src/adf/io/adf_file.cpp, or a packed struct in layout.h).
-constexpr std::uint32_t kLayoutVersion = 5;
-constexpr std::uint64_t kLayoutDigest = 0xd98e1db4480ea577ull;
+constexpr std::uint32_t kLayoutVersion = 6;
+constexpr std::uint64_t kLayoutDigest = 0x3bd74dfb0663136cull;
 
 TEST(AdfFormat, LayoutDigestBelongsToTheFormatVersion) {
     const Adf probe = layoutProbe();
@@ -454,6 +455,8 @@ constexpr float kGoldenCentre = -0.5f; // the reconstructed distance at the cent
 // both encodings, not bit for bit as the writer encodes the exact normals.
 constexpr const char* kGoldenDigest = "3e5dc10531355890";
 constexpr const char* kGoldenDigestWithoutNormals = "20d648e2b10feb4e";
+// The content digest of sphere_v6_field.adf, the distance-only golden sphere.
+constexpr const char* kGoldenDigestField6 = "1f55eb606cbc15e7";
 // Two octahedral encoding errors (0.65 degree each, test_pack.cpp) and one of RGB10_A2 (0.1).
 constexpr double kConvertedNormalDegrees = 1.4;
 const Golden kGoldens[] = {
@@ -586,6 +589,121 @@ TEST(AdfFormat, GoldenFilesOfVersion5Load) {
             EXPECT_EQ(encodeAdf(a), bytes) << "the writer changed";
         }
     }
+}
+
+// The golden files of version 6 (tests/data/README.md): the codes sphere of version 5, now written
+// with the normals' encoding in TEXR, and the same sphere as a distance-only ADF (no normal
+// texture). Both hold the same tree and voxels as sphere_v5_codes.adf.
+struct Golden6 {
+    const char* file;
+    bool normals;
+    const char* digest;
+};
+const Golden6 kGoldens6[] = {
+    {"sphere_v6.adf", true, "c0a2ffc8b7df243f"}, // the digest of sphere_v5_codes.adf: the same ADF
+    {"sphere_v6_field.adf", false, kGoldenDigestField6},
+};
+
+TEST(AdfFormat, GoldenFilesOfVersion6Load) {
+    const Adf v5 = loadAdf(std::string(ADF_TEST_DATA_DIR) + "/sphere_v5_codes.adf");
+    for (const Golden6& g : kGoldens6) {
+        SCOPED_TRACE(g.file);
+        const auto bytes = readBytes(std::string(ADF_TEST_DATA_DIR) + "/" + g.file);
+        ASSERT_GE(bytes.size(), 12u);
+        std::uint32_t version = 0;
+        std::memcpy(&version, bytes.data() + 8, 4);
+        EXPECT_EQ(version, 6u);
+        const Adf a = decodeAdf(bytes, g.file);
+        EXPECT_EQ(a.hasNormalTexture(), g.normals);
+        EXPECT_EQ(a.normals.empty(), !g.normals);
+        EXPECT_EQ(a.voxels, v5.voxels);
+        EXPECT_EQ(a.cells.size(), v5.cells.size());
+        EXPECT_EQ(a.uniqueVoxels, v5.uniqueVoxels);
+        EXPECT_EQ(a.totalBytes() + (g.normals ? 0 : v5.normalBytes()), v5.totalBytes());
+        EXPECT_EQ(digestHex(contentDigest(a)), g.digest);
+        if (ADF_FORMAT_VERSION == 6) {
+            EXPECT_EQ(encodeAdf(a), bytes) << "the writer changed";
+        }
+    }
+}
+
+// A distance-only ADF (PackOptions::normals = NormalSource::Field): the same tree and voxels as
+// the stored-normal one, fewer bytes by exactly its normal texture, a digest of its own, and a
+// bit-exact round trip through the file.
+TEST(AdfFile, DistanceOnlyRoundTripsAndSaysSo) {
+    const auto field = makeShape("capsule");
+    BuildOptions o;
+    o.maxDepth = 4;
+    o.maxError = 0.01;
+    const Adf stored = buildAdf(*field, o);
+    PackOptions pack;
+    pack.normals = NormalSource::Field;
+    Adf bare = buildAdf(*field, o, {}, pack);
+    ASSERT_TRUE(stored.hasNormalTexture());
+    ASSERT_FALSE(bare.hasNormalTexture());
+    EXPECT_EQ(bare.voxels, stored.voxels);
+    EXPECT_EQ(bare.uniqueVoxels, stored.uniqueVoxels);
+    EXPECT_EQ(bare.normalBytes(), 0u);
+    EXPECT_EQ(bare.totalBytes(), stored.totalBytes() - stored.normalBytes());
+    const auto bytes = encodeAdf(bare);
+    EXPECT_EQ(bytes.size(), encodeAdf(stored).size() - stored.normalBytes());
+    const Adf back = decodeAdf(bytes, "bare.adf");
+    EXPECT_FALSE(back.hasNormalTexture());
+    EXPECT_EQ(encodeAdf(back), bytes);
+    EXPECT_EQ(contentDigest(back), contentDigest(bare));
+    EXPECT_NE(contentDigest(bare), contentDigest(stored));
+    // Its info says so, in words and in JSON.
+    EXPECT_THAT(infoText(back), HasSubstr("normals      field: none stored"));
+    EXPECT_THAT(infoJson(back), HasSubstr("\"normals\": \"field\""));
+    EXPECT_THAT(infoJson(stored), HasSubstr("\"normals\": \"stored\""));
+    // Every cut and every unknown encoding is refused, each with a message.
+    for (std::size_t n = 0; n < bytes.size(); n += 97) {
+        const std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + std::ptrdiff_t(n));
+        ASSERT_FALSE(decodeError(cut).empty()) << "prefix of " << n << " bytes was accepted";
+    }
+}
+
+// Why the version is 6: read as version 5, a distance-only file's TEXR does not parse (the
+// normals' encoding word shifts every array after it), so a reader of version 5 could only
+// misread it; it refuses version 6 by number instead (the newest version it reads is 5), as this
+// reader refuses 7.
+TEST(AdfFormat, Version6IsRefusedByNumberNotMisread) {
+    const auto field = makeShape("sphere");
+    BuildOptions o;
+    o.maxDepth = 3;
+    o.maxError = 0.02;
+    PackOptions pack;
+    pack.normals = NormalSource::Field;
+    auto bytes = encodeAdf(buildAdf(*field, o, {}, pack));
+    auto asVersion = [&bytes](std::uint32_t v) {
+        auto b = bytes;
+        std::memcpy(b.data() + 8, &v, 4);
+        return b;
+    };
+    EXPECT_THAT(decodeError(asVersion(5)), HasSubstr("section TEXR"));
+    EXPECT_THAT(decodeError(asVersion(ADF_FORMAT_VERSION + 1)),
+                HasSubstr("format version " + std::to_string(ADF_FORMAT_VERSION + 1) +
+                          " is not supported (this build reads versions 1 to " +
+                          std::to_string(ADF_FORMAT_VERSION) + "; a newer adf wrote it)"));
+    // A normals encoding other than 16 or 0 is damage, named as such.
+    Adf stored = buildAdf(*field, o);
+    auto good = encodeAdf(stored);
+    const auto texr = std::search(good.begin() + 24, good.end(), std::begin("TEXR"),
+                                  std::begin("TEXR") + 4);
+    ASSERT_NE(texr, good.end());
+    std::uint64_t offset = 0;
+    std::memcpy(&offset, &*(texr + 8), 8);
+    std::uint32_t word = 0;
+    std::memcpy(&word, good.data() + offset + 20, 4); // after 3 dims, block count, voxel bits
+    ASSERT_EQ(word, ADF_NORMALS_OCT16);
+    good[offset + 20] = 8;
+    // the section's checksum must match for the encoding to be read
+    std::uint32_t crc = crc32(good.data() + offset, good.size() - offset);
+    std::memcpy(&*(texr + 4), &crc, 4);
+    std::uint32_t tableCrc = crc32(good.data() + 24, 24 * 3);
+    std::memcpy(good.data() + 20, &tableCrc, 4);
+    EXPECT_THAT(decodeError(good), HasSubstr("normals of 8 bits (expected 16, or 0 for a "
+                                             "distance-only ADF)"));
 }
 
 // The META of a version-1 file written before 268ca68 has no extension record, and its size is

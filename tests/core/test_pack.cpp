@@ -13,6 +13,7 @@
 
 #include <atomic>
 #include <cstdio>
+#include <iostream>
 #include <random>
 #include <set>
 #include <unordered_set>
@@ -430,6 +431,67 @@ TEST(SmoothNormals, OctahedralEncodingIsWithinItsQuantisation) {
                           Vec3(0, 0, 1), Vec3(0, 0, -1)})
         EXPECT_LT(glm::length(unpackNormal(packNormal(n)) - n), 1e-6);
     EXPECT_EQ(packNormal(Vec3(0.0)), packNormal(Vec3(0, 0, 1)));
+}
+
+// A distance-only ADF (NormalSource::Field) takes its smooth normal from the voxels of the cell's
+// block (normals.h's adf_blockNormal): unit, near the true normal (a cell-wide difference of the
+// reconstruction, so less near than the stored normals, which are the source's own), continuous
+// across the faces between the 8 cells of a block, whose corner slopes they share. Same tree,
+// same voxels: only the normal differs.
+TEST(FieldNormals, UnitNearTheTrueNormalAndContinuousInsideABlock) {
+    const Built b = build("torus", Mode::Superficial, 2e-3);
+    PackOptions pack;
+    pack.normals = NormalSource::Field;
+    const Adf bare = packOctree(b.tree, *b.field, {}, pack);
+    ASSERT_FALSE(bare.hasNormalTexture());
+    ASSERT_EQ(bare.voxels, b.adf.voxels);
+    Query q(bare), qs(b.adf);
+    auto s = b.field->sampler();
+    std::mt19937 rng(47);
+    double worst = 0, sum = 0, worstStored = 0, innerJump = 0;
+    int n = 0, inner = 0;
+    for (const Vec3& p : test::nearSurfacePoints(*b.field, b.adf.frame.box(), 20000, 0.0, 49)) {
+        const Vec3 nf = q.normal(p);
+        EXPECT_NEAR(glm::length(nf), 1.0, 1e-9);
+        Vec3 g;
+        for (int a = 0; a < 3; ++a) {
+            Vec3 d(0.0);
+            d[a] = 1e-6;
+            g[a] = s->distance(p + d) - s->distance(p - d);
+        }
+        g = glm::normalize(g);
+        const double angle = std::acos(std::clamp(glm::dot(g, nf), -1.0, 1.0));
+        worst = std::max(worst, angle);
+        sum += angle;
+        worstStored =
+            std::max(worstStored, std::acos(std::clamp(glm::dot(g, qs.normal(p)), -1.0, 1.0)));
+        ++n;
+        // The face between two siblings: the middle plane of their parent, normal to an axis.
+        (void)q.distance(p);
+        const int level = q.lastLevel();
+        if (level < 1) continue;
+        const double hp = b.adf.frame.cellSize(level - 1);
+        const int axis = int(rng() % 3);
+        Vec3 f = p;
+        const double o = b.adf.frame.origin[axis];
+        f[axis] = o + (std::floor((p[axis] - o) / hp) + 0.5) * hp;
+        Vec3 e(0.0);
+        e[axis] = 1e-9 * b.adf.frame.size;
+        (void)q.distance(f - e);
+        if (q.lastLevel() != level) continue;
+        (void)q.distance(f + e);
+        if (q.lastLevel() != level) continue;
+        innerJump = std::max(innerJump, glm::length(q.normal(f - e) - q.normal(f + e)));
+        ++inner;
+    }
+    ASSERT_GT(n, 15000);
+    ASSERT_GT(inner, 5000);
+    std::cout << "field normals: mean " << sum / n * 180 / M_PI << " deg, max "
+              << worst * 180 / M_PI << " deg (stored: max " << worstStored * 180 / M_PI
+              << "), jump inside a block " << innerJump << "\n";
+    EXPECT_LT(sum / n, 0.02) << "mean radians from the true normal (seed 47/49)";
+    EXPECT_LT(worst, 0.2) << "radians from the true normal (seed 47/49)";
+    EXPECT_LT(innerJump, 1e-5) << "largest normal jump across a face inside a block";
 }
 
 /// Forwards to a field and counts the samplers made: one per thread that sampled, per stage.

@@ -3,10 +3,11 @@
 // It compiles against the core of every format version (the extension record only exists from
 // commit 268ca68 on, hence ADF_GOLDEN_EXTENSION).
 //
-// Usage: make_golden_adf OUT.adf [codes]
+// Usage: make_golden_adf OUT.adf [codes|field]
 //
 // With `codes` (format 5 on, ADF_GOLDEN_VOXEL_BITS): the complete sphere at max error 0.02 and
 // max depth 5 instead, whose leaves all meet the bound, so that its voxels are stored as codes.
+// With `field` (format 6 on, ADF_GOLDEN_NORMAL_SOURCE): that sphere without a normal texture.
 
 #include <adf/adf.h>
 
@@ -15,9 +16,11 @@
 #include <string>
 
 int main(int argc, char** argv) {
-    const bool codes = argc == 3 && std::string(argv[2]) == "codes";
+    const std::string kind = argc == 3 ? argv[2] : "";
+    const bool distanceOnly = kind == "field";
+    const bool codes = kind == "codes" || distanceOnly;
     if (argc != 2 && !codes) {
-        std::fprintf(stderr, "usage: make_golden_adf OUT.adf [codes]\n");
+        std::fprintf(stderr, "usage: make_golden_adf OUT.adf [codes|field]\n");
         return 1;
     }
     try {
@@ -35,7 +38,17 @@ int main(int argc, char** argv) {
             return 1;
 #endif
         }
+#ifdef ADF_GOLDEN_NORMAL_SOURCE
+        adf::PackOptions pack;
+        if (distanceOnly) pack.normals = adf::NormalSource::Field;
+        adf::Adf a = adf::buildAdf(*field, options, {}, pack);
+#else
+        if (distanceOnly) {
+            std::fprintf(stderr, "make_golden_adf: this core always stores normals\n");
+            return 1;
+        }
         adf::Adf a = adf::buildAdf(*field, options);
+#endif
         a.timings = adf::BuildTimings{};
         a.source.voxelSize = 0.125;
         // The record the OpenVDB plugin writes (plugins/openvdb/include/adf/openvdb/provenance.h),

@@ -21,7 +21,17 @@
 namespace adf::test {
 
 /// Small ADFs for the render tests, each built on first use and kept.
-enum class Shape { SphereComplete, SphereSuperficial, BoxComplete, Torus, Deep, Far, RootOnly };
+/// TorusField is Torus without a normal texture (NormalSource::Field): the same tree and voxels.
+enum class Shape {
+    SphereComplete,
+    SphereSuperficial,
+    BoxComplete,
+    Torus,
+    Deep,
+    Far,
+    RootOnly,
+    TorusField
+};
 
 inline const Vec3& farCenter() {
     static const Vec3 c(1.0e5, -2.0e5, 5.0e4);
@@ -66,6 +76,7 @@ inline const Adf& testAdf(Shape shape) {
         field = makeBox(Vec3(0.0), Vec3(0.8, 0.55, 0.4), 0.3);
         break;
     case Shape::Torus:
+    case Shape::TorusField:
         field = makeTorus(Vec3(0.0), 0.7, 0.3, 0.3);
         break;
     case Shape::Deep: // a tiny sphere in a big domain: the surface needs levels past 12
@@ -81,7 +92,9 @@ inline const Adf& testAdf(Shape shape) {
         field = std::make_unique<TiltedPlane>();
         break;
     }
-    slot = std::make_unique<Adf>(buildAdf(*field, o));
+    PackOptions pack;
+    if (shape == Shape::TorusField) pack.normals = NormalSource::Field;
+    slot = std::make_unique<Adf>(buildAdf(*field, o, {}, pack));
     return *slot;
 }
 

@@ -13,6 +13,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -294,6 +295,73 @@ TEST(CpuTracer, CoherenceChangesNothingButTheSearch) {
     }
     EXPECT_GT(hits, 100);
     EXPECT_EQ(a.rgba, b.rgba);
+}
+
+// A distance-only ADF (no normal texture) renders the same hits as the ADF with stored normals
+// (same tree, same voxels: depth, level and iterations bit for bit) and shades them from its
+// voxels (normals.h's adf_blockNormal): the normals differ from the stored ones by a few degrees
+// on the test torus (the stored ones are the source's own normals, these a cell-wide difference
+// of the reconstruction), so the colours by a few levels; cell normals read no normal texture and
+// are identical. A morph whose second ADF is the distance-only one renders as well.
+TEST(CpuTracer, DistanceOnlyAdfHitsTheSameAndShadesFromItsVoxels) {
+    const Adf& stored = test::testAdf(Shape::Torus);
+    const Adf& bare = test::testAdf(Shape::TorusField);
+    ASSERT_TRUE(stored.hasNormalTexture());
+    ASSERT_FALSE(bare.hasNormalTexture());
+    const Camera cam = cameraFor(surfaceBox(stored), View::Iso);
+    const int size = 96;
+    for (NormalMode mode : {NormalMode::Smooth, NormalMode::Cell}) {
+        RenderSettings settings;
+        settings.normals = mode;
+        const Image a = CpuTracer(stored).render(cam, settings, size, size);
+        const Image b = CpuTracer(bare).render(cam, settings, size, size);
+        int hits = 0, within8 = 0, worstColor = 0;
+        double sum = 0.0, worst = 0.0;
+        for (std::size_t i = 0; i < a.pixelCount(); ++i) {
+            ASSERT_EQ(a.isHit(i), b.isHit(i)) << "pixel " << i;
+            ASSERT_EQ(a.depth[i], b.depth[i]) << "pixel " << i;
+            ASSERT_EQ(a.level[i], b.level[i]) << "pixel " << i;
+            ASSERT_EQ(a.iterations[i], b.iterations[i]) << "pixel " << i;
+            if (!a.isHit(i)) continue;
+            ++hits;
+            const Vec3 na(a.normal[3 * i], a.normal[3 * i + 1], a.normal[3 * i + 2]);
+            const Vec3 nb(b.normal[3 * i], b.normal[3 * i + 1], b.normal[3 * i + 2]);
+            EXPECT_NEAR(glm::length(nb), 1.0, 1e-5) << "pixel " << i;
+            const double angle = std::acos(std::clamp(glm::dot(na, nb) / glm::length(na) /
+                                                          glm::length(nb),
+                                                      -1.0, 1.0)) *
+                                 180.0 / M_PI;
+            sum += angle;
+            worst = std::max(worst, angle);
+            int m = 0;
+            for (int k = 0; k < 4; ++k)
+                m = std::max(m, std::abs(int(a.rgba[4 * i + k]) - int(b.rgba[4 * i + k])));
+            worstColor = std::max(worstColor, m);
+            within8 += m <= 8;
+        }
+        ASSERT_GT(hits, size * size / 10);
+        if (mode == NormalMode::Cell) {
+            EXPECT_EQ(a.rgba, b.rgba) << "cell normals do not read the normal texture";
+            continue;
+        }
+        RecordProperty("mean_degrees", std::to_string(sum / hits));
+        RecordProperty("max_degrees", std::to_string(worst));
+        RecordProperty("max_colour", std::to_string(worstColor));
+        EXPECT_LT(sum / hits, 2.0) << "mean degrees between stored and field normals";
+        EXPECT_LT(worst, 12.0) << "largest degrees between stored and field normals";
+        EXPECT_GE(double(within8) / hits, 0.99) << "hits whose colour is within 8/255";
+    }
+    // A morph towards the distance-only torus: B's normals from its voxels, the hits those of the
+    // morph towards the stored one.
+    RenderSettings morph;
+    morph.morphT = 0.5;
+    CpuTracer toStored(test::testAdf(Shape::SphereComplete)), toBare(test::testAdf(Shape::SphereComplete));
+    toStored.setMorph(stored);
+    toBare.setMorph(bare);
+    const Image ms = toStored.render(cam, morph, 48, 48);
+    const Image mb = toBare.render(cam, morph, 48, 48);
+    EXPECT_EQ(ms.depth, mb.depth);
+    EXPECT_GT(std::count_if(mb.level.begin(), mb.level.end(), [](int l) { return l >= 0; }), 100);
 }
 
 TEST(Effects, DefinesNameEveryEnabledEffectAndNoOther) {

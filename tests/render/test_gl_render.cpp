@@ -108,6 +108,7 @@ std::vector<Case> agreementCases() {
         {"far_sphere", Shape::Far, View::Front, {}},
         {"deep_sphere", Shape::Deep, View::Front, {}},
         {"root_only", Shape::RootOnly, View::Iso, {}},
+        {"torus_distance_only", Shape::TorusField, View::Iso, {}},
     };
 }
 
@@ -387,6 +388,18 @@ TEST(GlPrograms, OnlyTheEffectsInUseAreCompiledAndBound) {
     const GLuint pc = r.programs().program(kEffectCellNormals);
     EXPECT_EQ(glGetUniformLocation(pc, "adfNormals0"), -1);
     EXPECT_NE(glGetUniformLocation(p0, "adfNormals0"), -1);
+
+    // A distance-only ADF shades from its voxels: no normal texture in the program or bound.
+    GlRenderer& field = renderer(Shape::TorusField);
+    (void)field.render(cam, {}, 8, 8);
+    EXPECT_EQ(field.lastEffects(), kEffectAovs | kEffectFieldNormals);
+    EXPECT_EQ(field.lastBindings(),
+              (std::vector<std::string>{"cells0", "offsets0", "decode0", "voxels0", "emptyLevels"}))
+        << "a distance-only ADF binds no normal texture";
+    EXPECT_EQ(glGetUniformLocation(field.programs().program(kEffectFieldNormals), "adfNormals0"),
+              -1);
+    (void)field.render(cam, cell, 8, 8);
+    EXPECT_EQ(field.lastEffects(), kEffectAovs | kEffectCellNormals) << "cell normals as before";
 }
 
 // The shader's slot is layout.h's AdfCell: where the driver has 64-bit integers (llvmpipe does;

@@ -42,7 +42,7 @@ ConvertResult convertFile(const std::string& path, const ConvertOptions& options
     if (build.maxError <= 0.0) build.maxError = 0.5 * imported.source.voxelSize;
     // maxDepth <= 0: the builder goes down to one source voxel, in the domain the import chose.
     ConvertResult result;
-    result.adf = buildAdf(*imported.field, build, progress);
+    result.adf = buildAdf(*imported.field, build, progress, options.pack);
     result.adf.source = imported.source;
     result.adf.timings.extend = imported.extendSeconds;
     result.mesh = imported.mesh;

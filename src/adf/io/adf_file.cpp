@@ -22,6 +22,9 @@
 //      uint32 of the bits stored after the block count, then, for codes, the decode table (an
 //      offset and a step, two floats, per block of the tiling) and the codes (1 or 2 bytes a
 //      texel) in place of the floats. Older files read as floats requested and stored.
+//   6  the normal texture may be absent (a distance-only ADF, NormalSource::Field): TEXR gains a
+//      uint32 after the voxel bits, the normals' encoding (ADF_NORMALS_OCT16 or ADF_NORMALS_NONE),
+//      and holds the normals only for ADF_NORMALS_OCT16. Older files all hold normals.
 // tests/data holds a golden file of each, and tests/core/test_io.cpp a digest of the layout that
 // fails when the bytes change without a new version.
 
@@ -175,6 +178,7 @@ void encodeTexture(Writer& w, const Adf& a) {
     for (auto d : a.blockDim) w.put(d);
     w.put(a.blockCount);
     w.put(std::uint32_t(a.voxelBits));
+    w.put(a.hasNormalTexture() ? ADF_NORMALS_OCT16 : ADF_NORMALS_NONE);
     if (a.voxelBits == int(ADF_VOXEL_BITS_FLOAT)) {
         w.putArray(a.voxels);
     } else {
@@ -188,13 +192,19 @@ void encodeTexture(Writer& w, const Adf& a) {
     w.putArray(a.normals);
 }
 
-/// The voxels of a version-5 TEXR section after its block count: floats, or a decode table and
-/// codes (layout.h), decoded.
-void decodeVoxelTexture(Reader& r, Adf& a, std::uint64_t texels) {
+/// The voxels of a TEXR section of version 5 on after its block count: the bits, from version 6
+/// the normals' encoding (into @p normalBits), then floats, or a decode table and codes
+/// (layout.h), decoded.
+void decodeVoxelTexture(Reader& r, Adf& a, std::uint64_t texels, std::uint32_t version,
+                        std::uint32_t& normalBits) {
     const auto bits = r.get<std::uint32_t>();
     if (bits != ADF_VOXEL_BITS_8 && bits != ADF_VOXEL_BITS_16 && bits != ADF_VOXEL_BITS_FLOAT)
         r.fail("voxels of " + std::to_string(bits) + " bits (expected 8, 16 or 32)");
     a.voxelBits = int(bits);
+    normalBits = version >= 6 ? r.get<std::uint32_t>() : ADF_NORMALS_OCT16;
+    if (normalBits != ADF_NORMALS_OCT16 && normalBits != ADF_NORMALS_NONE)
+        r.fail("normals of " + std::to_string(normalBits) +
+               " bits (expected 16, or 0 for a distance-only ADF)");
     if (bits == ADF_VOXEL_BITS_FLOAT) {
         a.voxels = r.getArray<float>(texels);
         return;
@@ -223,12 +233,14 @@ void decodeTexture(Reader& r, Adf& a, std::uint32_t version) {
     const auto dim = a.texDim();
     const std::uint64_t texels = std::uint64_t(dim[0]) * dim[1] * dim[2];
     if (a.blockCount == 0 || a.blockCount > texels / 27) r.fail("block count is out of range");
+    std::uint32_t normalBits = ADF_NORMALS_OCT16;
     if (version >= 5)
-        decodeVoxelTexture(r, a, texels);
+        decodeVoxelTexture(r, a, texels, version, normalBits);
     else
         a.voxels = r.getArray<float>(texels);
-    a.normals =
-        version >= 3 ? r.getArray<std::uint16_t>(texels) : detail::decodeLegacyNormals(r, texels);
+    if (normalBits == ADF_NORMALS_OCT16)
+        a.normals = version >= 3 ? r.getArray<std::uint16_t>(texels)
+                                 : detail::decodeLegacyNormals(r, texels);
     r.expectEnd();
     for (float v : a.voxels)
         if (!std::isfinite(v)) r.fail("a voxel is not finite");
@@ -383,7 +395,8 @@ Adf decodeAdf(const std::vector<std::uint8_t>& bytes, const std::string& name) {
         header.fail(std::to_string(bytes.size() - expectedOffset) +
                     " trailing bytes after the last "
                     "section");
-    if (adf.normals.size() != adf.voxels.size()) header.fail("normal and voxel textures differ");
+    if (adf.hasNormalTexture() && adf.normals.size() != adf.voxels.size())
+        header.fail("normal and voxel textures differ");
     if (version < 3) detail::convertLegacyCellTable(adf, name);
     validateCells(adf, name);
     return adf;

@@ -1,6 +1,7 @@
 #include <adf/pack/adf_info.h>
 
 #include <adf/pack/content_digest.h>
+#include <adf/pack/pack.h>
 #include <adf/query/continuity.h>
 
 #include <nlohmann/json.hpp>
@@ -78,6 +79,8 @@ std::string infoJson(const Adf& a) {
     j["block_dims"] = a.blockDim;
     j["blocks"] = a.blockCount;
     j["voxel_bits"] = a.voxelBits;
+    j["normals"] =
+        normalSourceName(a.hasNormalTexture() ? NormalSource::Stored : NormalSource::Field);
     j["unique_voxels"] = a.uniqueVoxels;
     j["replication_ratio"] = a.replicationRatio();
     j["naive_replication_ratio"] =
@@ -138,6 +141,10 @@ std::string infoText(const Adf& a) {
                                                     : std::to_string(a.voxelBits) + "-bit codes")
        << ", " << a.uniqueVoxels << " distinct positions, replication " << std::setprecision(3)
        << a.replicationRatio() << std::setprecision(6) << "\n";
+    os << "normals      "
+       << (a.hasNormalTexture() ? "stored: 16-bit octahedral texture of the source's normals"
+                                : "field: none stored (distance-only), shaded from the voxels")
+       << "\n";
     os << "bytes        " << bytesText(a.totalBytes()) << " = voxels " << bytesText(a.voxelBytes())
        << " + normals " << bytesText(a.normalBytes()) << " + cells " << bytesText(a.cellBytes())
        << " + hash " << bytesText(a.hashBytes()) << "\n";

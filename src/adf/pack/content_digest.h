@@ -24,7 +24,8 @@ constexpr std::uint64_t kFnv1a64Basis = 0xCBF29CE484222325ull;
 /// is free text that names the path (the frame, the build options, the error bound with its
 /// statement, the source's voxel size and provenance record, depth, cell count, distinct voxels);
 /// then the hash seeds, the root's flags, the cell and offset tables, the block grid and block
-/// count, and the voxel and normal textures (arrays and strings preceded by their lengths).
+/// count, and the voxel and normal textures (arrays and strings preceded by their lengths; a
+/// distance-only ADF's normal texture is empty, so its digest differs from the one with normals).
 /// @note Stable for a given format version (ADF_FORMAT_VERSION). The META fields are listed once,
 /// for the writer and this digest (src/adf/detail/meta_fields.h); a new field of the other
 /// sections must be added here too (tests/core/test_io.cpp checks every field counts).

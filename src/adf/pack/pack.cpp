@@ -5,6 +5,7 @@
 #include <adf/pack/pack.h>
 
 #include <adf/build/builder.h>
+#include <adf/build/junctions.h>
 #include <adf/core/error.h>
 #include <adf/pack/normals.h>
 #include <adf/pack/perfect_hash.h>
@@ -39,7 +40,18 @@ std::array<std::uint32_t, 3> tileBlocks(std::size_t blocks) {
 
 } // namespace
 
-Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn& progress) {
+const char* normalSourceName(NormalSource source) {
+    return source == NormalSource::Field ? "field" : "stored";
+}
+
+NormalSource parseNormalSource(const std::string& name, const std::string& what) {
+    if (name == "stored") return NormalSource::Stored;
+    if (name == "field") return NormalSource::Field;
+    throw InputError(what + " is '" + name + "'; expected stored or field");
+}
+
+Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn& progress,
+               const PackOptions& pack) {
     Adf adf;
     adf.frame = tree.frame;
     adf.options = tree.options;
@@ -49,10 +61,12 @@ Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn&
     adf.depth = tree.depth;
     adf.cellCount = tree.cells.size();
 
-    // Smooth normals (paper 4.3).
+    // Smooth normals (paper 4.3), or only the count of distinct voxel positions they would have.
     auto t0 = std::chrono::steady_clock::now();
-    const BlockNormals normals = computeNormals(tree, field, progress);
-    adf.uniqueVoxels = normals.uniqueVertices;
+    const bool storeNormals = pack.normals == NormalSource::Stored;
+    const BlockNormals normals = storeNormals ? computeNormals(tree, field, progress) : BlockNormals{};
+    adf.uniqueVoxels =
+        storeNormals ? normals.uniqueVertices : std::uint64_t(findJunctions(tree).vertices.size());
     adf.timings.normals = secondsSince(t0);
 
     // Voxel texture: block b at block-grid position (b % nx, b / nx % ny, b / nx / ny).
@@ -62,7 +76,7 @@ Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn&
     const auto dim = adf.texDim();
     const std::size_t texels = std::size_t(dim[0]) * dim[1] * dim[2];
     adf.voxels.assign(texels, 0.f);
-    adf.normals.assign(texels, packNormal(Vec3(0, 0, 1)));
+    if (storeNormals) adf.normals.assign(texels, packNormal(Vec3(0, 0, 1)));
     tbb::parallel_for(std::size_t(0), tree.blocks.size(), [&](std::size_t b) {
         for (int k = 0; k < 3; ++k)
             for (int j = 0; j < 3; ++j)
@@ -70,7 +84,7 @@ Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn&
                     const std::size_t t = adf.blockTexel(std::uint32_t(b), i, j, k);
                     const std::size_t s = std::size_t(blockIndex(i, j, k));
                     adf.voxels[t] = tree.blocks[b][s];
-                    adf.normals[t] = packNormal(normals.texels[b * 27 + s]);
+                    if (storeNormals) adf.normals[t] = packNormal(normals.texels[b * 27 + s]);
                 }
     });
     // Codes keep the tree's decode; the padding blocks decode to 0 (offset 0, step 1, code 0).
@@ -117,9 +131,10 @@ Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn&
     return adf;
 }
 
-Adf buildAdf(const DistanceField& field, const BuildOptions& options, const ProgressFn& progress) {
+Adf buildAdf(const DistanceField& field, const BuildOptions& options, const ProgressFn& progress,
+             const PackOptions& pack) {
     const Octree tree = buildOctree(field, options, progress);
-    return packOctree(tree, field, progress);
+    return packOctree(tree, field, progress, pack);
 }
 
 } // namespace adf

@@ -78,7 +78,9 @@ struct Adf {
     std::array<std::uint32_t, 3> blockDim{0, 0, 0}; ///< blocks along x, y, z
     std::uint32_t blockCount = 0;                   ///< blocks in use (the rest are padding)
     std::vector<float> voxels;                      ///< texDim() texels, x fastest, decoded
-    std::vector<std::uint16_t> normals;             ///< same texels, octahedral (layout.h)
+    /// The same texels, octahedral (layout.h); empty in a distance-only ADF (packed with
+    /// NormalSource::Field), whose smooth normals come from its voxels (hasNormalTexture).
+    std::vector<std::uint16_t> normals;
     /// How the voxel texture is stored (ADF_VOXEL_BITS_*): below 32 bits every voxel is exactly
     /// adf_decodeVoxel of its block's decode and an integer code (voxelCodes), and the CPU keeps
     /// the decoded values.
@@ -95,6 +97,10 @@ struct Adf {
                decode.size() * sizeof(gpu::AdfBlockDecode);
     }
     [[nodiscard]] std::uint64_t normalBytes() const { return normals.size() * 2; }
+    /// Does it store smooth normals? Without them (a distance-only ADF) Query::normal and the ray
+    /// casters take the normal from the voxels of the hit cell's block (normals.h's
+    /// adf_blockNormal).
+    [[nodiscard]] bool hasNormalTexture() const { return !normals.empty(); }
     [[nodiscard]] std::uint64_t cellBytes() const { return cells.size() * sizeof(gpu::AdfCell); }
     [[nodiscard]] std::uint64_t hashBytes() const { return offsets.size() * 4; }
     [[nodiscard]] std::uint64_t totalBytes() const {

@@ -75,8 +75,28 @@ Vec3 Query::normal(const Vec3& p) {
     return normal(locate(mAdf->frame.toUnit(p)));
 }
 
+Vec3 Query::fieldNormal(const Cell& cell) const {
+    // in float, as the shader's adf_fieldNormal
+    const auto level = std::uint32_t(cell.level);
+    const std::size_t origin = mGrid.origin(mAdf->locatedBlock(cell.slot));
+    float b[27];
+    for (std::size_t k = 0; k < 3; ++k)
+        for (std::size_t j = 0; j < 3; ++j)
+            for (std::size_t i = 0; i < 3; ++i)
+                b[i + 3 * j + 9 * k] = mAdf->voxels[origin + i + j * mGrid.row + k * mGrid.slice];
+    const glm::vec3 f(cell.local);
+    glm::vec3 n;
+    gpu::adf_blockNormal(b, gpu::adf_cornerOffset(level, cell.coord[0]),
+                         gpu::adf_cornerOffset(level, cell.coord[1]),
+                         gpu::adf_cornerOffset(level, cell.coord[2]), gpu::adf_cornerStride(level),
+                         f.x, f.y, f.z, n.x, n.y, n.z);
+    const double len = glm::length(Vec3(n));
+    return len > 0 ? Vec3(n) / len : Vec3(0, 0, 1);
+}
+
 Vec3 Query::normal(const Cell& cell) const {
-    // in float, as the shader's adf_smoothNormal: the corners are 8-bit octahedral codes
+    if (!mAdf->hasNormalTexture()) return fieldNormal(cell);
+    // in float, as the shader's adf_storedNormal: the corners are 8-bit octahedral codes
     const Texels t = cornerTexels(cell);
     glm::vec3 c[8];
     for (int k = 0; k < 8; ++k) c[k] = decodeNormal(mAdf->normals[t[k]]);

@@ -43,7 +43,9 @@ public:
     /// Gradient of the cell's trilinear reconstruction at @p p (cell-local, C1 seams included).
     [[nodiscard]] Vec3 gradient(const Vec3& p);
     /// Smooth unit normal at @p p from the normal texture (paper section 4.3): the cell's 8
-    /// corner normals, decoded, interpolated trilinearly and normalised.
+    /// corner normals, decoded, interpolated trilinearly and normalised. A distance-only ADF
+    /// (no normal texture) takes it from the voxels of the cell's block instead (normals.h's
+    /// adf_blockNormal), in float as the shader.
     [[nodiscard]] Vec3 normal(const Vec3& p);
     /// The same two at Cell::local of a cell already located (a ray caster's hit cell, whose
     /// search is done): the gradient in world units, the normal unit.
@@ -93,6 +95,8 @@ private:
     };
     /// Texel index of each of the 8 corners of @p cell.
     [[nodiscard]] Texels cornerTexels(const Cell& cell) const;
+    /// The normal of a distance-only ADF at Cell::local of @p cell (adf_blockNormal), unit.
+    [[nodiscard]] Vec3 fieldNormal(const Cell& cell) const;
 
     const Adf* mAdf;
     std::unique_ptr<ProbeCache> mCache; // the probes' answers (a copy gets its own)

@@ -26,4 +26,19 @@ void addVoxelBitsOption(CLI::App& app, int& voxelBits) {
         ->capture_default_str();
 }
 
+void addNormalSourceOption(CLI::App& app, NormalSource& normals) {
+    app.add_option_function<std::string>(
+           "--normals",
+           [&normals](const std::string& name) {
+               try {
+                   normals = parseNormalSource(name, "--normals");
+               } catch (const std::invalid_argument& e) {
+                   throw CLI::ValidationError(e.what());
+               }
+           },
+           "stored: a normal texture of the source's smooth normals (2 bytes a texel); field: "
+           "none, a distance-only ADF shaded from its voxels (smaller)")
+        ->default_str(normalSourceName(normals));
+}
+
 } // namespace adf::cli

@@ -3,6 +3,7 @@
 // Shared plumbing of the `adf` subcommands: exit codes, error reporting, terminal progress.
 
 #include <adf/core/progress.h>
+#include <adf/pack/pack.h>
 
 #include <exception>
 #include <string>
@@ -59,5 +60,9 @@ namespace adf::cli {
 
 /// Add `--voxel-bits` (BuildOptions::voxelBits) to @p app, the one spelling of every build command.
 void addVoxelBitsOption(CLI::App& app, int& voxelBits);
+
+/// Add `--normals stored|field` (PackOptions::normals) to @p app, the one spelling of every build
+/// command; a name other than those is a usage error.
+void addNormalSourceOption(CLI::App& app, NormalSource& normals);
 
 } // namespace adf::cli

@@ -35,6 +35,8 @@ int runBuild(const std::vector<std::string>& args) {
                  "where cells of different sizes meet")
         ->capture_default_str();
     addVoxelBitsOption(app, options.voxelBits);
+    PackOptions pack;
+    addNormalSourceOption(app, pack.normals);
     app.add_flag("--json", json, "print the statistics as JSON");
     if (const int code = parse(app, args); code >= 0) return code;
     if (mode != "complete" && mode != "superficial")
@@ -49,7 +51,7 @@ int runBuild(const std::vector<std::string>& args) {
     }
 
     const auto field = makeShape(shape);
-    Adf adf = buildAdf(*field, options, terminalProgress("build"));
+    Adf adf = buildAdf(*field, options, terminalProgress("build"), pack);
     endProgress();
     if (!out.empty()) saveAdf(adf, out);
     std::cout << (json ? infoJson(adf) : infoText(adf));

@@ -157,6 +157,7 @@ void addConvertOptions(CLI::App& app, ConvertArgs& a) {
                  "where cells of different sizes meet")
         ->capture_default_str();
     addVoxelBitsOption(app, options.build.voxelBits);
+    addNormalSourceOption(app, options.pack.normals);
     app.add_option("--codec", a.codec, ".nvdb outputs: float, fp16, fp8, fp4 or fpn")
         ->capture_default_str();
     app.add_option("--tolerance", a.nano.tolerance,

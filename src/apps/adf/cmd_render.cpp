@@ -143,7 +143,9 @@ void addRenderOptions(CLI::App& app, RenderArgs& a) {
     app.add_option("--isovalue", a.isovalue, "iso-surface to draw (world units; offset surfaces)");
     app.add_option("--lod", flags.lod, "LOD cap: deepest octree level used (-1 = none)")
         ->capture_default_str();
-    app.add_option("--normals", flags.normals, "smooth (normal texture) or cell (cell gradients)")
+    app.add_option("--normals", flags.normals,
+                   "smooth (the normal texture, or a distance-only ADF's voxels) or cell (cell "
+                   "gradients)")
         ->capture_default_str()
         ->check(CLI::IsMember(render::normalModeNames()));
     app.add_option("--color", flags.color, "shade, level (colour by cell level) or iterations")

@@ -47,13 +47,15 @@ set(shader_checks)
 find_program(ADF_GLSLANG_VALIDATOR glslangValidator)
 if(ADF_GLSLANG_VALIDATOR)
     adf_shader_paths(frag_files ${parts_raycast.frag})
-    # Every effect off, every effect on, and the other normal mode: each #if branch is compiled.
+    # Every effect off, every effect on, and the other normal modes: each #if branch is compiled.
     set(variants "none" "ADF_EFFECT_OFFSET,ADF_EFFECT_LOD,ADF_EFFECT_LEVEL_COLOR,ADF_EFFECT_SCALED_STEP,ADF_EFFECT_AOVS"
         "ADF_EFFECT_CELL_NORMALS,ADF_EFFECT_ITERATION_COLOR,ADF_EFFECT_AOVS"
         "ADF_EFFECT_SOFT_SHADOWS,ADF_EFFECT_AO,ADF_EFFECT_OFFSET,ADF_EFFECT_AOVS"
         "ADF_EFFECT_MORPH,ADF_VOLUMES=2,ADF_EFFECT_ROOT_CELLS,ADF_EFFECT_AOVS"
         "ADF_EFFECT_MORPH,ADF_VOLUMES=2,ADF_EFFECT_ROOT_CELLS,ADF_EFFECT_CELL_NORMALS,ADF_EFFECT_LOD,ADF_BOUNDS_CHECK"
-        "ADF_EFFECT_ROOT_CELLS,ADF_EFFECT_LOD,ADF_BOUNDS_CHECK,ADF_NO_INT64")
+        "ADF_EFFECT_ROOT_CELLS,ADF_EFFECT_LOD,ADF_BOUNDS_CHECK,ADF_NO_INT64"
+        "ADF_EFFECT_FIELD_NORMALS,ADF_EFFECT_ROOT_CELLS,ADF_EFFECT_AOVS"
+        "ADF_EFFECT_MORPH,ADF_VOLUMES=2,ADF_EFFECT_ROOT_CELLS,ADF_EFFECT_FIELD_NORMALS_B,ADF_EFFECT_AOVS")
     set(i 0)
     foreach(variant ${variants})
         string(REPLACE "," ";" defines "${variant}")

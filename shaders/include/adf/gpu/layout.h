@@ -51,6 +51,11 @@
 //                picks the best of the 4 nearest codes). Octahedral coordinates do not filter
 //                across the octahedron's folds, so the 8 corners of a cell are decoded and then
 //                interpolated (normals.h's adf_octNormal, common_query.glsl and adf::Query alike).
+//                A distance-only ADF (ADF_NORMALS_NONE) has no normal texture: its smooth normal
+//                at a point of a cell is the trilinear interpolation, over the cell, of slopes of
+//                the voxels of the cell's own block at its 8 corners, by central differences at
+//                the block's middle texel and one-sided ones at its faces (normals.h's
+//                adf_blockNormal): no extra search, continuous inside a block.
 //
 // Cell keys (paper eq. 1): the level-l cell containing p in the unit cube [0,1)^3 has the 3D key
 //   k = 2^l + floor(2^l p), each component in [2^l, 2^(l+1)),
@@ -85,7 +90,7 @@ using uint = unsigned int;
 #define ADF_INOUT(T) inout T
 #endif
 
-#define ADF_FORMAT_VERSION 5u   // the .adf version written; bump on any change to its bytes
+#define ADF_FORMAT_VERSION 6u   // the .adf version written; bump on any change to its bytes
 #define ADF_MAX_LEVEL 20u       // deepest level a packed ADF may hold (root = level 0)
 #define ADF_KEY_BITS 21u        // bits of one key component: ADF_MAX_LEVEL + 1
 #define ADF_BLOCK_SIDE 3u       // texels along one side of a voxel block
@@ -115,6 +120,10 @@ using uint = unsigned int;
 #define ADF_VOXEL_BITS_8 8u     // GL_R8 codes, 0..255
 #define ADF_VOXEL_BITS_16 16u   // GL_R16 codes, 0..65535
 #define ADF_VOXEL_BITS_FLOAT 32u // GL_R32F distances
+
+// Encodings of the normal texture (the .adf file's TEXR section says which)
+#define ADF_NORMALS_NONE 0u     // none: a distance-only ADF, shaded from its voxels
+#define ADF_NORMALS_OCT16 16u   // 16-bit octahedral (GL_RG8_SNORM)
 
 /// The decode of one voxel block (layout.h's decode array). std430: 8 bytes, scalar members.
 struct AdfBlockDecode {

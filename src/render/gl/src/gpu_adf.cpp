@@ -67,7 +67,7 @@ GpuAdf::GpuAdf(const Adf& adf) {
         throw InputError("GpuAdf: the ADF is empty (no cells or voxels)");
     const auto dim = adf.texDim();
     const std::size_t texels = std::size_t(dim[0]) * dim[1] * dim[2];
-    if (adf.voxels.size() != texels || adf.normals.size() != texels)
+    if (adf.voxels.size() != texels || (adf.hasNormalTexture() && adf.normals.size() != texels))
         throw InputError("GpuAdf: voxel or normal texture size does not match the block dims");
     while (glGetError() != GL_NO_ERROR) {
     }
@@ -104,7 +104,9 @@ GpuAdf::GpuAdf(const Adf& adf) {
     mDecode = makeBuffer(decode.data(), decode.size() * sizeof(gpu::AdfBlockDecode));
     // Octahedral normals (layout.h): two signed bytes a texel, gathered and decoded per corner,
     // never filtered.
-    mNormals = makeLayeredTexture(GL_RG8_SNORM, GL_RG, GL_BYTE, adf.normals.data(), dim);
+    // A distance-only ADF has none: the shader takes its normals from the voxels.
+    if (adf.hasNormalTexture())
+        mNormals = makeLayeredTexture(GL_RG8_SNORM, GL_RG, GL_BYTE, adf.normals.data(), dim);
     // Until setEmptyLevels says otherwise, every slot has nothing to skip: a walk is then right,
     // only slower.
     mCells = makeBuffer(cellsWithEntries(adf, [](std::size_t) { return ADF_NO_SKIP; }).data(),
@@ -159,7 +161,8 @@ std::vector<std::string> GpuAdf::bind(GLuint program, int volume, Effects effect
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, base + 1, mOffsets);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, GLuint(4 + volume), mDecode);
     glBindTextureUnit(base, mVoxels);
-    if (!(effects & kEffectCellNormals)) {
+    const Effects fromVoxels = volume == 0 ? kEffectFieldNormals : kEffectFieldNormalsB;
+    if (!(effects & (kEffectCellNormals | fromVoxels)) && mNormals) {
         glBindTextureUnit(base + 1, mNormals);
         bound.push_back("normals" + v);
     } else {

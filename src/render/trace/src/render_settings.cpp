@@ -28,6 +28,8 @@ constexpr EffectInfo kEffects[] = {
     {kEffectSoftShadows, "soft-shadows", "ADF_EFFECT_SOFT_SHADOWS"},
     {kEffectAo, "ambient-occlusion", "ADF_EFFECT_AO"},
     {kEffectRootCells, "root-cells", "ADF_EFFECT_ROOT_CELLS"},
+    {kEffectFieldNormals, "field-normals", "ADF_EFFECT_FIELD_NORMALS"},
+    {kEffectFieldNormalsB, "field-normals-b", "ADF_EFFECT_FIELD_NORMALS_B"},
 };
 
 /// "a, b or c"

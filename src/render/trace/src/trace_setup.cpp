@@ -52,6 +52,8 @@ Effects effectsFor(const Adf& adf, const RenderSettings& settings, bool aovs) {
     if (settings.color == ColorMode::Level) e |= kEffectLevelColor;
     if (settings.color == ColorMode::Iterations) e |= kEffectIterationColor;
     if (settings.normals == NormalMode::Cell) e |= kEffectCellNormals;
+    if (settings.normals == NormalMode::Smooth && !adf.hasNormalTexture())
+        e |= kEffectFieldNormals;
     if (adf.options.mode == Mode::Superficial) e |= kEffectScaledStep;
     if (aovs) e |= kEffectAovs;
     if (settings.morphT) e |= kEffectMorph;
@@ -269,6 +271,9 @@ TraceSetup traceSetup(const Adf& adf, const ValueRange& range, const Camera& cam
         s.boxMax = glm::min(box.max + pad, Vec3(1.0));
     }
     s.effects = effectsFor(adf, settings, aovs);
+    if (settings.morphT && morph.adf && settings.normals == NormalMode::Smooth &&
+        !morph.adf->hasNormalTexture())
+        s.effects |= kEffectFieldNormalsB;
     if (field.relative > 0.0) s.effects |= kEffectScaledStep;
     return s;
 }

@@ -14,6 +14,7 @@
 #include <adf/build/octree.h>
 #include <adf/core/progress.h>
 #include <adf/field/distance_field.h>
+#include <adf/pack/pack.h>
 #include <adf/pack/packed_adf.h>
 
 #include <cstdint>
@@ -266,6 +267,7 @@ struct ConvertOptions {
     std::string gridName; ///< .vdb inputs: grid to read (empty = the only level set)
     MeshOptions mesh;     ///< mesh inputs
     ExtendOptions extend; ///< its isovalue is taken from build.isovalue
+    PackOptions pack;     ///< what is stored beside the voxels (the normal texture or none)
 };
 
 /// @brief The ADF and what the import found (the CLI turns an open mesh into a warning).

@@ -31,7 +31,8 @@ public:
 
     /// Bind what @p effects need as volume @p volume (0, or 1 for the second ADF of a morph) of
     /// @p program (which must be in use) and set its uAdf[volume] uniforms. The normal texture is
-    /// bound only for smooth normals.
+    /// bound only for smooth normals of an ADF that stores them (not for kEffectCellNormals, nor
+    /// for the volume that kEffectFieldNormals or kEffectFieldNormalsB marks distance-only).
     /// @return the names of the bindings made, e.g. {"cells0", "offsets0", "decode0", "voxels0",
     /// "normals0"}
     std::vector<std::string> bind(GLuint program, int volume, Effects effects) const;

@@ -100,6 +100,10 @@ enum Effect : std::uint32_t {
                                   ///< whose corners lie 2 texels apart; else the GL ray caster
                                   ///< reads every cell's corners as adjacent texels (set by
                                   ///< effectsFor; the CPU tracer needs no such bit)
+    kEffectFieldNormals = 1u << 12,  ///< ADF_EFFECT_FIELD_NORMALS: smooth normals of a
+                                     ///< distance-only ADF, from its voxels (set by effectsFor)
+    kEffectFieldNormalsB = 1u << 13, ///< ADF_EFFECT_FIELD_NORMALS_B: the same for a morph's B
+                                     ///< (set by traceSetup)
 };
 
 /// @brief A set of Effect bits.
