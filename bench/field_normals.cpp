@@ -171,25 +171,26 @@ void report(const Options& o, const std::string& path) {
         Query qs(stored), qb(bare), qc(stored);
         Vec3 sink(0.0);
         const double hits = double(std::max<std::size_t>(points.size(), 1));
-        const double nsStored =
-            msOf([&] {
-                for (const Vec3& p : points) sink += qs.normal(p);
-            }) * 1e6 / hits;
-        const double nsField =
-            msOf([&] {
-                for (const Vec3& p : points) sink += qb.normal(p);
-            }) * 1e6 / hits;
-        const double nsCentral =
-            msOf([&] {
-                for (const Vec3& p : points) sink += centralNormal(qc, p, h);
-            }) * 1e6 / hits;
+        const double nsStored = msOf([&] {
+                                    for (const Vec3& p : points) sink += qs.normal(p);
+                                }) *
+                                1e6 / hits;
+        const double nsField = msOf([&] {
+                                   for (const Vec3& p : points) sink += qb.normal(p);
+                               }) *
+                               1e6 / hits;
+        const double nsCentral = msOf([&] {
+                                     for (const Vec3& p : points) sink += centralNormal(qc, p, h);
+                                 }) *
+                                 1e6 / hits;
         const Stats sb = statsOf(block), sc = statsOf(central);
         const ColorDiff dc = colorDiff(a, b);
-        std::printf("| %s | %s | %zu | %.2f / %.2f / %.1f | %.2f / %.2f / %.1f | %d | %.3f | %.3f | "
-                    "%.1f | %.1f | %.3f | %.0f / %.0f / %.0f |",
-                    name.c_str(), viewName.c_str(), points.size(), sb.mean, sb.p95, sb.max, sc.mean,
-                    sc.p95, sc.max, dc.max, dc.within2, dc.within8, cpuA, cpuB, cpuB / cpuA,
-                    nsStored, nsField, nsCentral);
+        std::printf(
+            "| %s | %s | %zu | %.2f / %.2f / %.1f | %.2f / %.2f / %.1f | %d | %.3f | %.3f | "
+            "%.1f | %.1f | %.3f | %.0f / %.0f / %.0f |",
+            name.c_str(), viewName.c_str(), points.size(), sb.mean, sb.p95, sb.max, sc.mean, sc.p95,
+            sc.max, dc.max, dc.within2, dc.within8, cpuA, cpuB, cpuB / cpuA, nsStored, nsField,
+            nsCentral);
         if (!o.png.empty()) {
             writePng(a, o.png + "/" + name + "_" + viewName + "_stored_cpu.png");
             writePng(b, o.png + "/" + name + "_" + viewName + "_field_cpu.png");

@@ -350,26 +350,71 @@ vec3 adf_storedNormal(int v, AdfLocated c) {
 #endif
 
 #if defined(ADF_EFFECT_FIELD_NORMALS) || defined(ADF_EFFECT_FIELD_NORMALS_B)
-/// Smooth normal of a distance-only volume, not normalised: normals.h's adf_blockNormal over the
-/// 27 voxels of the cell's block, decoded (adf::Query::normal reads the same voxels).
-vec3 adf_fieldNormal(int v, AdfLocated c) {
-    float b[27];
-    for (int k = 0; k < 3; ++k)
-        for (int j = 0; j < 3; ++j)
-            for (int i = 0; i < 3; ++i) {
-                ivec3 t = ivec3(c.block) + ivec3(i, j, k);
-                float x;
+/// Four texels of volume @p v's block of the located cell @p c by one gather: texels x..x+1,
+/// y..y+1 of the block's layer @p k, decoded, in textureGather's order (x, y + 1), (x + 1, y + 1),
+/// (x + 1, y), (x, y).
+vec4 adf_blockGather(int v, AdfLocated c, uint x, uint y, uint k) {
+    vec3 q = adf_gatherPoint(v, c.block + uvec3(x, y, k), 0u);
+    vec4 t;
 #if ADF_VOLUMES > 1
-                if (v == 1)
-                    x = texelFetch(adfVoxels1, t, 0).r;
-                else
+    if (v == 1)
+        t = textureGather(adfVoxels1, q);
+    else
 #endif
-                    x = texelFetch(adfVoxels0, t, 0).r;
-                b[i + 3 * j + 9 * k] = adf_decoded(v, c, x);
-            }
+        t = textureGather(adfVoxels0, q);
+    return adf_decoded4(v, c, t);
+}
+
+/// Smooth normal of a distance-only volume, not normalised: normals.h's adf_blockNormal over the
+/// 20 voxels of the cell's block it reads (adf::Query::normal reads the same), in 7 gathers: the
+/// cell's 2 x 2 texels in each of its two layers, those shifted towards the block's third column
+/// and third row, and the cell's 2 x 2 in the third layer (adf_localTexel); the root's by
+/// texelFetch (ADF_EFFECT_ROOT_CELLS).
+vec3 adf_fieldNormal(int v, AdfLocated c) {
+    float l[27];
+    for (int i = 0; i < 27; ++i) l[i] = 0.0;
     uvec3 o = c.corner - c.block;
+    for (uint dz = 0u; dz < 2u; ++dz) {
+        uint k = o.z + dz;
+        int b = 9 * int(dz);
+        vec4 q = adf_blockGather(v, c, o.x, o.y, k);
+        l[b] = q.w;
+        l[b + 1] = q.z;
+        l[b + 3] = q.x;
+        l[b + 4] = q.y;
+        vec4 qx = adf_blockGather(v, c, 1u - o.x, o.y, k); // the third column is its x + 1 for
+        l[b + 2] = o.x == 0u ? qx.z : qx.w;               // o.x = 0, its x for o.x = 1
+        l[b + 5] = o.x == 0u ? qx.y : qx.x;
+        vec4 qy = adf_blockGather(v, c, o.x, 1u - o.y, k); // likewise the third row
+        l[b + 6] = o.y == 0u ? qy.x : qy.w;
+        l[b + 7] = o.y == 0u ? qy.y : qy.z;
+    }
+    vec4 qz = adf_blockGather(v, c, o.x, o.y, 2u - 2u * o.z);
+    l[18] = qz.w;
+    l[19] = qz.z;
+    l[21] = qz.x;
+    l[22] = qz.y;
+#if defined(ADF_EFFECT_ROOT_CELLS)
+    if (c.stride != 1u) {
+        for (uint k = 0u; k < 3u; ++k)
+            for (uint j = 0u; j < 3u; ++j)
+                for (uint i = 0u; i < 3u; ++i) {
+                    ivec3 t = ivec3(c.block + uvec3(adf_localTexel(i, o.x, c.stride),
+                                                    adf_localTexel(j, o.y, c.stride),
+                                                    adf_localTexel(k, o.z, c.stride)));
+                    float x;
+#if ADF_VOLUMES > 1
+                    if (v == 1)
+                        x = texelFetch(adfVoxels1, t, 0).r;
+                    else
+#endif
+                        x = texelFetch(adfVoxels0, t, 0).r;
+                    l[i + 3u * j + 9u * k] = adf_decoded(v, c, x);
+                }
+    }
+#endif
     vec3 n;
-    adf_blockNormal(b, o.x, o.y, o.z, c.stride, c.local.x, c.local.y, c.local.z, n.x, n.y, n.z);
+    adf_blockNormal(l, o.x, o.y, o.z, c.stride, c.local.x, c.local.y, c.local.z, n.x, n.y, n.z);
     return n;
 }
 #endif

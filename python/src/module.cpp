@@ -152,7 +152,8 @@ AdfPtr buildShape(const std::string& name, const std::array<double, 3>& center,
     options.samplesPerAxis = samplesPerAxis;
     options.crackFree = crackFree;
     auto adf = std::make_shared<Adf>();
-    withProgress(progress, [&](const ProgressFn& fn) { *adf = buildAdf(*field, options, fn, pack); });
+    withProgress(progress,
+                 [&](const ProgressFn& fn) { *adf = buildAdf(*field, options, fn, pack); });
     adf->source.description = field->describe();
     return adf;
 }

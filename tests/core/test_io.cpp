@@ -688,8 +688,8 @@ TEST(AdfFormat, Version6IsRefusedByNumberNotMisread) {
     // A normals encoding other than 16 or 0 is damage, named as such.
     Adf stored = buildAdf(*field, o);
     auto good = encodeAdf(stored);
-    const auto texr = std::search(good.begin() + 24, good.end(), std::begin("TEXR"),
-                                  std::begin("TEXR") + 4);
+    const auto texr =
+        std::search(good.begin() + 24, good.end(), std::begin("TEXR"), std::begin("TEXR") + 4);
     ASSERT_NE(texr, good.end());
     std::uint64_t offset = 0;
     std::memcpy(&offset, &*(texr + 8), 8);

@@ -13,7 +13,6 @@
 
 #include <atomic>
 #include <cstdio>
-#include <iostream>
 #include <random>
 #include <set>
 #include <unordered_set>
@@ -486,11 +485,12 @@ TEST(FieldNormals, UnitNearTheTrueNormalAndContinuousInsideABlock) {
     }
     ASSERT_GT(n, 15000);
     ASSERT_GT(inner, 5000);
-    std::cout << "field normals: mean " << sum / n * 180 / M_PI << " deg, max "
-              << worst * 180 / M_PI << " deg (stored: max " << worstStored * 180 / M_PI
-              << "), jump inside a block " << innerJump << "\n";
+    RecordProperty("mean_degrees", std::to_string(sum / n * 180 / M_PI));
+    RecordProperty("max_degrees", std::to_string(worst * 180 / M_PI));
+    RecordProperty("stored_max_degrees", std::to_string(worstStored * 180 / M_PI));
     EXPECT_LT(sum / n, 0.02) << "mean radians from the true normal (seed 47/49)";
     EXPECT_LT(worst, 0.2) << "radians from the true normal (seed 47/49)";
+    EXPECT_LT(worstStored, 0.02) << "the stored normals are the source's own";
     EXPECT_LT(innerJump, 1e-5) << "largest normal jump across a face inside a block";
 }
 

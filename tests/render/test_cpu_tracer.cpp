@@ -327,10 +327,10 @@ TEST(CpuTracer, DistanceOnlyAdfHitsTheSameAndShadesFromItsVoxels) {
             const Vec3 na(a.normal[3 * i], a.normal[3 * i + 1], a.normal[3 * i + 2]);
             const Vec3 nb(b.normal[3 * i], b.normal[3 * i + 1], b.normal[3 * i + 2]);
             EXPECT_NEAR(glm::length(nb), 1.0, 1e-5) << "pixel " << i;
-            const double angle = std::acos(std::clamp(glm::dot(na, nb) / glm::length(na) /
-                                                          glm::length(nb),
-                                                      -1.0, 1.0)) *
-                                 180.0 / M_PI;
+            const double angle =
+                std::acos(
+                    std::clamp(glm::dot(na, nb) / glm::length(na) / glm::length(nb), -1.0, 1.0)) *
+                180.0 / M_PI;
             sum += angle;
             worst = std::max(worst, angle);
             int m = 0;
@@ -355,7 +355,8 @@ TEST(CpuTracer, DistanceOnlyAdfHitsTheSameAndShadesFromItsVoxels) {
     // morph towards the stored one.
     RenderSettings morph;
     morph.morphT = 0.5;
-    CpuTracer toStored(test::testAdf(Shape::SphereComplete)), toBare(test::testAdf(Shape::SphereComplete));
+    CpuTracer toStored(test::testAdf(Shape::SphereComplete)),
+        toBare(test::testAdf(Shape::SphereComplete));
     toStored.setMorph(stored);
     toBare.setMorph(bare);
     const Image ms = toStored.render(cam, morph, 48, 48);

@@ -7,7 +7,8 @@
 namespace adf {
 
 /// @brief Everything `adf info` shows, as one JSON object (keys: error_bound, relative, exact,
-/// bound_holds, mode, max_depth, depth, cells, leaves, bytes, bytes_per_part, voxel_bits, normals ("stored" or "field"), cells_per_level,
+/// bound_holds, mode, max_depth, depth, cells, leaves, bytes, bytes_per_part, voxel_bits,
+/// normals ("stored" or "field"), cells_per_level,
 /// leaves_per_level, texture_dims, block_dims, blocks, replication_ratio, unique_voxels,
 /// hash {table_size, offsets, load}, domain {origin, size}, build {max_error, relative, isovalue,
 /// samples_per_axis}, timings {...}, source {...}, content_digest (16 hex digits, see

@@ -64,7 +64,8 @@ Adf packOctree(const Octree& tree, const DistanceField& field, const ProgressFn&
     // Smooth normals (paper 4.3), or only the count of distinct voxel positions they would have.
     auto t0 = std::chrono::steady_clock::now();
     const bool storeNormals = pack.normals == NormalSource::Stored;
-    const BlockNormals normals = storeNormals ? computeNormals(tree, field, progress) : BlockNormals{};
+    const BlockNormals normals =
+        storeNormals ? computeNormals(tree, field, progress) : BlockNormals{};
     adf.uniqueVoxels =
         storeNormals ? normals.uniqueVertices : std::uint64_t(findJunctions(tree).vertices.size());
     adf.timings.normals = secondsSince(t0);

@@ -79,17 +79,21 @@ Vec3 Query::fieldNormal(const Cell& cell) const {
     // in float, as the shader's adf_fieldNormal
     const auto level = std::uint32_t(cell.level);
     const std::size_t origin = mGrid.origin(mAdf->locatedBlock(cell.slot));
-    float b[27];
-    for (std::size_t k = 0; k < 3; ++k)
-        for (std::size_t j = 0; j < 3; ++j)
-            for (std::size_t i = 0; i < 3; ++i)
-                b[i + 3 * j + 9 * k] = mAdf->voxels[origin + i + j * mGrid.row + k * mGrid.slice];
+    const std::uint32_t stride = gpu::adf_cornerStride(level);
+    std::uint32_t o[3];
+    for (int a = 0; a < 3; ++a) o[a] = gpu::adf_cornerOffset(level, cell.coord[a]);
+    float l[27] = {};
+    for (std::uint32_t k = 0; k < 3; ++k)
+        for (std::uint32_t j = 0; j < 3; ++j)
+            for (std::uint32_t i = 0; i < 3; ++i)
+                if ((i == 2) + (j == 2) + (k == 2) <= 1) // the 20 texels adf_blockNormal reads
+                    l[i + 3 * j + 9 * k] =
+                        mAdf->voxels[origin + gpu::adf_localTexel(i, o[0], stride) +
+                                     gpu::adf_localTexel(j, o[1], stride) * mGrid.row +
+                                     gpu::adf_localTexel(k, o[2], stride) * mGrid.slice];
     const glm::vec3 f(cell.local);
     glm::vec3 n;
-    gpu::adf_blockNormal(b, gpu::adf_cornerOffset(level, cell.coord[0]),
-                         gpu::adf_cornerOffset(level, cell.coord[1]),
-                         gpu::adf_cornerOffset(level, cell.coord[2]), gpu::adf_cornerStride(level),
-                         f.x, f.y, f.z, n.x, n.y, n.z);
+    gpu::adf_blockNormal(l, o[0], o[1], o[2], stride, f.x, f.y, f.z, n.x, n.y, n.z);
     const double len = glm::length(Vec3(n));
     return len > 0 ? Vec3(n) / len : Vec3(0, 0, 1);
 }

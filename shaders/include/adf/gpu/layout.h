@@ -52,10 +52,10 @@
 //                across the octahedron's folds, so the 8 corners of a cell are decoded and then
 //                interpolated (normals.h's adf_octNormal, common_query.glsl and adf::Query alike).
 //                A distance-only ADF (ADF_NORMALS_NONE) has no normal texture: its smooth normal
-//                at a point of a cell is the trilinear interpolation, over the cell, of slopes of
-//                the voxels of the cell's own block at its 8 corners, by central differences at
-//                the block's middle texel and one-sided ones at its faces (normals.h's
-//                adf_blockNormal): no extra search, continuous inside a block.
+//                at a point of a cell is the trilinear interpolation, over the cell, of the
+//                voxel slopes at the cell's 8 corners within the cell's own block (the
+//                derivative of the parabola through the block's 3 texels on each axis line:
+//                normals.h's adf_blockNormal): no extra search, continuous inside a block.
 //
 // Cell keys (paper eq. 1): the level-l cell containing p in the unit cube [0,1)^3 has the 3D key
 //   k = 2^l + floor(2^l p), each component in [2^l, 2^(l+1)),

@@ -46,30 +46,48 @@ ADF_FN float adf_texelSlope(uint i, float a, float b, float c) {
                    : (i == 2u ? 1.5f * c - 2.0f * b + 0.5f * a : 0.5f * (c - a));
 }
 
+/// Where texel @p i (0, 1 or 2) of a cell's local order lies in its block along one axis: 0 and 1
+/// are the cell's two corners (its corner offset @p o and @p stride texels further: layout.h's
+/// adf_cornerOffset, adf_cornerStride), 2 the block's third texel on that axis (beyond the cell
+/// towards its sibling, or the root's middle texel).
+ADF_FN uint adf_localTexel(uint i, uint o, uint stride) {
+    return i < 2u ? o + stride * i : (stride != 1u ? 1u : 2u - 2u * o);
+}
+
+/// The slope at corner @p d (0 or 1) of a cell along one axis, from the 3 texels of the block's
+/// line through it in the cell's local order (@p l0, @p l1 the corners, @p f the third:
+/// adf_localTexel), put back in block order for adf_texelSlope.
+ADF_FN float adf_lineSlope(uint o, uint stride, uint d, float l0, float l1, float f) {
+    uint i = o + stride * d;
+    if (stride != 1u) return adf_texelSlope(i, l0, f, l1);
+    return o == 0u ? adf_texelSlope(i, l0, l1, f) : adf_texelSlope(i, f, l0, l1);
+}
+
 /// The smooth normal of a distance-only ADF (layout.h's ADF_NORMALS_NONE), not normalised: at
 /// point (@p fx, @p fy, @p fz) of a cell (each in [0, 1]), the trilinear interpolation of the
 /// voxel slopes (adf_texelSlope along each axis) at the cell's 8 corners, all within the cell's
-/// own block @p b (27 values, texel (i, j, k) at i + 3 j + 9 k), whose corner 0 is texel
-/// (@p ox, @p oy, @p oz) and corner 1 @p stride texels further (layout.h's adf_cornerOffset and
-/// adf_cornerStride). The block holds the corners of 8 sibling cells, so the slopes are a
-/// gradient estimate one cell wide that needs no search beyond the hit cell's, and the normal is
-/// continuous inside a block (its 8 cells share their corners' slopes); across a block's faces
-/// the slope along the face's normal is one-sided on each side and may differ.
-ADF_FN void adf_blockNormal(const float b[27], uint ox, uint oy, uint oz, uint stride, float fx,
+/// own block. @p l holds the block's texels in the cell's local order, texel (i, j, k) at
+/// i + 3 j + 9 k with each of i, j, k as adf_localTexel of the cell's corner offsets @p ox, @p oy,
+/// @p oz and @p stride (20 are read: those with at most one coordinate 2). The block holds the
+/// corners of 8 sibling cells, so the slopes are a gradient estimate that needs no search beyond
+/// the hit cell's, and the normal is continuous inside a block (its 8 cells share their corners'
+/// slopes); across a block's faces the slope along the face's normal is one-sided on each side and
+/// may differ. Every index is a constant once the loop is unrolled (the shaders' arrays stay in
+/// registers).
+ADF_FN void adf_blockNormal(const float l[27], uint ox, uint oy, uint oz, uint stride, float fx,
                             float fy, float fz, ADF_OUT(float) nx, ADF_OUT(float) ny,
                             ADF_OUT(float) nz) {
     nx = 0.0f;
     ny = 0.0f;
     nz = 0.0f;
-    for (uint k8 = 0u; k8 < 8u; ++k8) {
-        uint dx = k8 & 1u, dy = (k8 >> 1u) & 1u, dz = k8 >> 2u;
-        uint i = ox + stride * dx, j = oy + stride * dy, k = oz + stride * dz;
-        float w = (dx != 0u ? fx : 1.0f - fx) * (dy != 0u ? fy : 1.0f - fy) *
-                  (dz != 0u ? fz : 1.0f - fz);
-        uint row = 3u * j + 9u * k, column = i + 9u * k, pillar = i + 3u * j;
-        nx += w * adf_texelSlope(i, b[row], b[row + 1u], b[row + 2u]);
-        ny += w * adf_texelSlope(j, b[column], b[column + 3u], b[column + 6u]);
-        nz += w * adf_texelSlope(k, b[pillar], b[pillar + 9u], b[pillar + 18u]);
+    for (int k8 = 0; k8 < 8; ++k8) {
+        int dx = k8 & 1, dy = (k8 >> 1) & 1, dz = k8 >> 2;
+        float w = (dx != 0 ? fx : 1.0f - fx) * (dy != 0 ? fy : 1.0f - fy) *
+                  (dz != 0 ? fz : 1.0f - fz);
+        int row = 3 * dy + 9 * dz, column = dx + 9 * dz, pillar = dx + 3 * dy;
+        nx += w * adf_lineSlope(ox, stride, uint(dx), l[row], l[row + 1], l[row + 2]);
+        ny += w * adf_lineSlope(oy, stride, uint(dy), l[column], l[column + 3], l[column + 6]);
+        nz += w * adf_lineSlope(oz, stride, uint(dz), l[pillar], l[pillar + 9], l[pillar + 18]);
     }
 }
 

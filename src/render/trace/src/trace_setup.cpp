@@ -52,8 +52,7 @@ Effects effectsFor(const Adf& adf, const RenderSettings& settings, bool aovs) {
     if (settings.color == ColorMode::Level) e |= kEffectLevelColor;
     if (settings.color == ColorMode::Iterations) e |= kEffectIterationColor;
     if (settings.normals == NormalMode::Cell) e |= kEffectCellNormals;
-    if (settings.normals == NormalMode::Smooth && !adf.hasNormalTexture())
-        e |= kEffectFieldNormals;
+    if (settings.normals == NormalMode::Smooth && !adf.hasNormalTexture()) e |= kEffectFieldNormals;
     if (adf.options.mode == Mode::Superficial) e |= kEffectScaledStep;
     if (aovs) e |= kEffectAovs;
     if (settings.morphT) e |= kEffectMorph;

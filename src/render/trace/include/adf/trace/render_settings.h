@@ -93,15 +93,15 @@ enum Effect : std::uint32_t {
                                      ///< of two ADFs (paper section 5)
     kEffectBoundsCheck = 1u << 8,    ///< ADF_BOUNDS_CHECK: range-check every buffer read; a pixel
                                      ///< whose ray read out of range draws magenta (debugging)
-    kEffectSoftShadows = 1u << 9, ///< ADF_EFFECT_SOFT_SHADOWS: a shadow ray per hit (SoftShadows)
-    kEffectAo = 1u << 10,         ///< ADF_EFFECT_AO: ambient occlusion (AmbientOcclusion)
-    kEffectRootCells = 1u << 11,  ///< ADF_EFFECT_ROOT_CELLS: a search may stop at the root (a LOD
-                                  ///< cap of 0, a root with no children, a morph's second ADF),
-                                  ///< whose corners lie 2 texels apart; else the GL ray caster
-                                  ///< reads every cell's corners as adjacent texels (set by
-                                  ///< effectsFor; the CPU tracer needs no such bit)
-    kEffectFieldNormals = 1u << 12,  ///< ADF_EFFECT_FIELD_NORMALS: smooth normals of a
-                                     ///< distance-only ADF, from its voxels (set by effectsFor)
+    kEffectSoftShadows = 1u << 9,   ///< ADF_EFFECT_SOFT_SHADOWS: a shadow ray per hit (SoftShadows)
+    kEffectAo = 1u << 10,           ///< ADF_EFFECT_AO: ambient occlusion (AmbientOcclusion)
+    kEffectRootCells = 1u << 11,    ///< ADF_EFFECT_ROOT_CELLS: a search may stop at the root (a LOD
+                                    ///< cap of 0, a root with no children, a morph's second ADF),
+                                    ///< whose corners lie 2 texels apart; else the GL ray caster
+                                    ///< reads every cell's corners as adjacent texels (set by
+                                    ///< effectsFor; the CPU tracer needs no such bit)
+    kEffectFieldNormals = 1u << 12, ///< ADF_EFFECT_FIELD_NORMALS: smooth normals of a
+                                    ///< distance-only ADF, from its voxels (set by effectsFor)
     kEffectFieldNormalsB = 1u << 13, ///< ADF_EFFECT_FIELD_NORMALS_B: the same for a morph's B
                                      ///< (set by traceSetup)
 };
