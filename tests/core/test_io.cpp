@@ -472,6 +472,15 @@ std::vector<std::uint8_t> readBytes(const std::string& path) {
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+/// The bytes of the golden file @p file of tests/data, whose header must name @p version.
+std::vector<std::uint8_t> goldenBytes(const char* file, std::uint32_t version) {
+    const auto bytes = readBytes(std::string(ADF_TEST_DATA_DIR) + "/" + file);
+    std::uint32_t found = 0;
+    if (bytes.size() >= 12) std::memcpy(&found, bytes.data() + 8, 4);
+    EXPECT_EQ(found, version) << file << " is missing or of another version";
+    return bytes;
+}
+
 TEST(AdfFormat, GoldenFilesOfEveryVersionLoad) {
     const auto sphere = makeShape("sphere");
     const auto exact = sphere->sampler();
@@ -565,11 +574,7 @@ TEST(AdfFormat, GoldenFilesOfVersion5Load) {
     const auto exact = sphere->sampler();
     for (const Golden5& g : kGoldens5) {
         SCOPED_TRACE(g.file);
-        const auto bytes = readBytes(std::string(ADF_TEST_DATA_DIR) + "/" + g.file);
-        ASSERT_GE(bytes.size(), 12u);
-        std::uint32_t version = 0;
-        std::memcpy(&version, bytes.data() + 8, 4);
-        EXPECT_EQ(version, 5u);
+        const auto bytes = goldenBytes(g.file, 5);
         const Adf a = decodeAdf(bytes, g.file);
         EXPECT_EQ(a.voxelBits, g.voxelBits);
         EXPECT_EQ(a.options.voxelBits, 0);
@@ -608,11 +613,7 @@ TEST(AdfFormat, GoldenFilesOfVersion6Load) {
     const Adf v5 = loadAdf(std::string(ADF_TEST_DATA_DIR) + "/sphere_v5_codes.adf");
     for (const Golden6& g : kGoldens6) {
         SCOPED_TRACE(g.file);
-        const auto bytes = readBytes(std::string(ADF_TEST_DATA_DIR) + "/" + g.file);
-        ASSERT_GE(bytes.size(), 12u);
-        std::uint32_t version = 0;
-        std::memcpy(&version, bytes.data() + 8, 4);
-        EXPECT_EQ(version, 6u);
+        const auto bytes = goldenBytes(g.file, 6);
         const Adf a = decodeAdf(bytes, g.file);
         EXPECT_EQ(a.hasNormalTexture(), g.normals);
         EXPECT_EQ(a.normals.empty(), !g.normals);
