@@ -21,7 +21,8 @@
 namespace adf::test {
 
 /// Small ADFs for the render tests, each built on first use and kept.
-/// TorusField is Torus without a normal texture (NormalSource::Field): the same tree and voxels.
+/// TorusField and RootOnlyField are Torus and RootOnly without a normal texture
+/// (NormalSource::Field): the same trees and voxels.
 enum class Shape {
     SphereComplete,
     SphereSuperficial,
@@ -30,7 +31,8 @@ enum class Shape {
     Deep,
     Far,
     RootOnly,
-    TorusField
+    TorusField,
+    RootOnlyField
 };
 
 inline const Vec3& farCenter() {
@@ -89,11 +91,13 @@ inline const Adf& testAdf(Shape shape) {
         field = makeSphere(farCenter(), 1.0, 0.3);
         break;
     case Shape::RootOnly:
+    case Shape::RootOnlyField:
         field = std::make_unique<TiltedPlane>();
         break;
     }
     PackOptions pack;
-    if (shape == Shape::TorusField) pack.normals = NormalSource::Field;
+    if (shape == Shape::TorusField || shape == Shape::RootOnlyField)
+        pack.normals = NormalSource::Field;
     slot = std::make_unique<Adf>(buildAdf(*field, o, {}, pack));
     return *slot;
 }

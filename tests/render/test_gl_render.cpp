@@ -109,6 +109,7 @@ std::vector<Case> agreementCases() {
         {"deep_sphere", Shape::Deep, View::Front, {}},
         {"root_only", Shape::RootOnly, View::Iso, {}},
         {"torus_distance_only", Shape::TorusField, View::Iso, {}},
+        {"root_only_distance_only", Shape::RootOnlyField, View::Iso, {}},
     };
 }
 
@@ -126,7 +127,7 @@ TEST(GlContext, OffscreenContextIsOpenGl45) {
 TEST(GlVsCpu, HitMasksDepthsAndShadingAgree) {
     for (const Case& c : agreementCases()) {
         const Adf& adf = test::testAdf(c.shape);
-        if (c.shape == Shape::RootOnly) {
+        if (c.shape == Shape::RootOnly || c.shape == Shape::RootOnlyField) {
             ASSERT_NE(adf.rootFlags & ADF_CELL_LEAF, 0u) << "the root is not a leaf";
         }
         const Camera cam = cameraFor(surfaceBox(adf), c.view);
