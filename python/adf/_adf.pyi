@@ -30,6 +30,8 @@ class Adf:
     @property
     def crack_free(self) -> bool: ...
     @property
+    def normals(self) -> str: ...
+    @property
     def isovalue(self) -> float: ...
     @property
     def origin(self) -> List[float]: ...
@@ -77,6 +79,7 @@ def build_shape(
     isovalue: float,
     samples_per_axis: int,
     crack_free: bool,
+    normals: str,
     progress: _Progress,
 ) -> Adf: ...
 def shape_distance(
@@ -120,6 +123,7 @@ def convert_file(
     far_spacing: int,
     sign: str,
     crack_free: bool,
+    normals: str,
     threads: int,
     progress: _Progress,
 ) -> Tuple[Adf, List[str], Dict[str, Any], str]: ...

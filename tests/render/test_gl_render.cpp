@@ -108,6 +108,8 @@ std::vector<Case> agreementCases() {
         {"far_sphere", Shape::Far, View::Front, {}},
         {"deep_sphere", Shape::Deep, View::Front, {}},
         {"root_only", Shape::RootOnly, View::Iso, {}},
+        {"torus_distance_only", Shape::TorusField, View::Iso, {}},
+        {"root_only_distance_only", Shape::RootOnlyField, View::Iso, {}},
     };
 }
 
@@ -125,7 +127,7 @@ TEST(GlContext, OffscreenContextIsOpenGl45) {
 TEST(GlVsCpu, HitMasksDepthsAndShadingAgree) {
     for (const Case& c : agreementCases()) {
         const Adf& adf = test::testAdf(c.shape);
-        if (c.shape == Shape::RootOnly) {
+        if (c.shape == Shape::RootOnly || c.shape == Shape::RootOnlyField) {
             ASSERT_NE(adf.rootFlags & ADF_CELL_LEAF, 0u) << "the root is not a leaf";
         }
         const Camera cam = cameraFor(surfaceBox(adf), c.view);
@@ -387,6 +389,18 @@ TEST(GlPrograms, OnlyTheEffectsInUseAreCompiledAndBound) {
     const GLuint pc = r.programs().program(kEffectCellNormals);
     EXPECT_EQ(glGetUniformLocation(pc, "adfNormals0"), -1);
     EXPECT_NE(glGetUniformLocation(p0, "adfNormals0"), -1);
+
+    // A distance-only ADF shades from its voxels: no normal texture in the program or bound.
+    GlRenderer& field = renderer(Shape::TorusField);
+    (void)field.render(cam, {}, 8, 8);
+    EXPECT_EQ(field.lastEffects(), kEffectAovs | kEffectFieldNormals);
+    EXPECT_EQ(field.lastBindings(),
+              (std::vector<std::string>{"cells0", "offsets0", "decode0", "voxels0", "emptyLevels"}))
+        << "a distance-only ADF binds no normal texture";
+    EXPECT_EQ(glGetUniformLocation(field.programs().program(kEffectFieldNormals), "adfNormals0"),
+              -1);
+    (void)field.render(cam, cell, 8, 8);
+    EXPECT_EQ(field.lastEffects(), kEffectAovs | kEffectCellNormals) << "cell normals as before";
 }
 
 // The shader's slot is layout.h's AdfCell: where the driver has 64-bit integers (llvmpipe does;
