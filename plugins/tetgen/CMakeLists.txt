@@ -18,8 +18,7 @@ add_library(adf_tetgen STATIC
     src/stuffing.cpp
     src/tet_io.cpp
     src/tetgen_child.cpp
-    src/tetmesh.cpp
-    src/triangle_grid.cpp)
+    src/tetmesh.cpp)
 add_library(adf::tetgen ALIAS adf_tetgen)
 target_include_directories(adf_tetgen PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -11,8 +11,10 @@ add_library(adf_core
     io/legacy_format.cpp
     mesh/contour.cpp
     mesh/detail/iso_grid.cpp
+    mesh/detail/leaf_lattice.cpp
     mesh/mesh_io.cpp
     mesh/simplify.cpp
+    mesh/triangle_grid.cpp
     mesh/triangle_mesh.cpp
     mesh/winding_number.cpp
     pack/normals.cpp

@@ -17,4 +17,5 @@ add_executable(make_golden_adf ${PROJECT_SOURCE_DIR}/tests/data/make_golden_adf.
 target_link_libraries(make_golden_adf PRIVATE adf::core adf_warnings)
 target_compile_definitions(make_golden_adf PRIVATE ADF_GOLDEN_EXTENSION ADF_GOLDEN_VOXEL_BITS)
 adf_add_test(test_core_contour LABEL cpu SOURCES test_contour.cpp LIBS adf::core)
-adf_add_test(test_core_simplify LABEL cpu SOURCES test_simplify.cpp LIBS adf::core)
+adf_add_test(test_core_simplify LABEL cpu SOURCES test_simplify.cpp test_triangle_grid.cpp
+    LIBS adf::core)

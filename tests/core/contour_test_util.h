@@ -7,7 +7,7 @@
 
 #include <adf/adf.h>
 #include <adf/mesh/contour.h>
-#include <adf/mesh/detail/triangle_grid.h>
+#include <adf/mesh/triangle_grid.h>
 
 #include <gtest/gtest.h>
 
@@ -192,8 +192,8 @@ inline std::uint64_t selfIntersections(const TriangleMesh& mesh) {
         for (int k = 0; k < 3; ++k) {
             const std::uint32_t p = tx[std::size_t(k)], q = tx[std::size_t((k + 1) % 3)];
             if (shared(p) || shared(q)) continue;
-            if (detail::segmentCrossesTriangle(mesh.points[p], mesh.points[q], mesh.points[ty[0]],
-                                               mesh.points[ty[1]], mesh.points[ty[2]]))
+            if (segmentCrossesTriangle(mesh.points[p], mesh.points[q], mesh.points[ty[0]],
+                                       mesh.points[ty[1]], mesh.points[ty[2]]))
                 return true;
         }
         return false;

@@ -4,8 +4,5 @@ endif()
 include(${PROJECT_SOURCE_DIR}/tests/openvdb/test_data.cmake)
 
 adf_add_test(test_tetgen LABEL cpu SOURCES test_tetmesh.cpp test_stuffing.cpp
-    test_triangle_grid.cpp
     LIBS adf::tetgen adf::openvdb)
 target_compile_definitions(test_tetgen PRIVATE ADF_TEST_MESH_DIR="${ADF_TEST_MESH_DIR}")
-# the remesher's crossing test is internal to the plugin
-target_include_directories(test_tetgen PRIVATE ${PROJECT_SOURCE_DIR}/plugins/tetgen/src)

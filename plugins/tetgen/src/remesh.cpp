@@ -21,8 +21,9 @@
 //
 // Thin features (ears and claws thinner than a cell, against edges of 2.5 cells):
 //   - no operation makes two faces cross: its new triangles are tested against the faces near
-//     them (triangle_grid.h) before it is made, so the surface stays free of self-intersections
-//     as the marching-tetrahedra surface starts (TetGen refuses a surface that intersects itself),
+//     them (adf/mesh/triangle_grid.h) before it is made, so the surface stays free of
+//     self-intersections as the marching-tetrahedra surface starts (TetGen refuses a surface that
+//     intersects itself),
 //   - t is shortened to half the thickness of the shape (or of the gap beside it) along the
 //     gradient, measured by sphere tracing, down to one finest cell, and graded over the edges,
 //   - a vertex the projection cannot place is moved as far towards the surface as it can, and
@@ -40,11 +41,11 @@
 // or reduced in a fixed order, so the result does not depend on the number of threads.
 
 #include "dihedral.h"
-#include "triangle_grid.h"
 
 #include <adf/tetgen/tetmesh.h>
 
 #include <adf/core/error.h>
+#include <adf/mesh/triangle_grid.h>
 #include <adf/query/query.h>
 
 #include <glm/geometric.hpp>

@@ -39,6 +39,7 @@
 #include <adf/mesh/contour.h>
 
 #include "detail/iso_grid.h"
+#include "detail/leaf_query.h"
 #include "detail/option_checks.h"
 
 #include <adf/core/error.h>
@@ -64,6 +65,7 @@ using detail::Crossing;
 using detail::IsoGrid;
 using detail::kNone;
 using detail::kTetsPerCube;
+using detail::LeafQuery;
 
 /// Deepest lattice: 1024^3 cubes (its crossed cubes, not its nodes, are held).
 constexpr int kMaxLatticeLevel = 10;
@@ -172,7 +174,7 @@ public:
         : mGrid(grid), mXs(std::move(crossings)), mBound(adf.bound.absolute),
           mNewtonTolerance(kToleranceSpacings * grid.spacing), mMergeTolerance(mergeTolerance),
           mCurrent(grid.cubes.size() * kTetsPerCube, kNone),
-          mQueries([&adf] { return Query(adf); }) {}
+          mQueries([&adf] { return LeafQuery(adf); }) {}
 
     TriangleMesh run(ContourReport& report) {
         makeCubeClusters();
@@ -215,7 +217,7 @@ private:
     /// onto the iso-surface. False if it does not get within the tolerance of it; then, if
     /// @p mustPlace, the crossing nearest the isovalue is taken.
     bool place(Cluster& c, bool mustPlace) {
-        Query& q = mQueries.local();
+        LeafQuery& q = mQueries.local();
         const Box box = cellBox(c);
         const double slack = 1e-9 * mGrid.spacing;
         const auto inBox = [&](const Vec3& p) {
@@ -576,7 +578,7 @@ private:
     const double mBound, mNewtonTolerance, mMergeTolerance;
     std::vector<Cluster> mClusters;
     std::vector<std::uint32_t> mCurrent; ///< each tet's cluster (kNone: not crossed)
-    tbb::enumerable_thread_specific<Query> mQueries;
+    tbb::enumerable_thread_specific<LeafQuery> mQueries;
     std::uint64_t mSplit = 0;
     bool mFullySplit = false;
 };
@@ -618,7 +620,7 @@ TriangleMesh contourAdf(const Adf& adf, const ContourOptions& options, ContourRe
         // Moved vertices are within tolerance - bound of the isovalue, not within the bound.
         r.tolerance = std::max(r.tolerance, options.tolerance - adf.bound.absolute);
         r.maxResidual = 0;
-        Query q(adf);
+        LeafQuery q(adf);
         std::uint64_t jumps = 0;
         for (const Vec3& v : mesh.points) {
             const double residual = std::abs(q.distance(v) - iso);

@@ -27,10 +27,11 @@
 
 #include <adf/mesh/simplify.h>
 
+#include "detail/leaf_query.h"
 #include "detail/option_checks.h"
-#include "detail/triangle_grid.h"
 
 #include <adf/core/error.h>
+#include <adf/mesh/triangle_grid.h>
 #include <adf/query/query.h>
 
 #include <glm/geometric.hpp>
@@ -49,7 +50,7 @@ namespace {
 
 /// No triangle is turned by more than acos of this (60 degrees) in one collapse.
 constexpr double kMinNormalCos = 0.5;
-/// The self-intersection grid's cells, in sample spacings a side.
+/// The self-intersection grid's cells, in sample spacings a side, at least.
 constexpr double kGridCellSpacings = 4.0;
 /// Newton steps that may move a collapse's vertex onto the iso-surface when it is too far off.
 constexpr int kNewtonSteps = 3;
@@ -120,10 +121,9 @@ public:
                double spacing)
         : mQuery(adf), mIso(options.isovalue), mLimit(options.tolerance - adf.bound.absolute),
           mSpacing(spacing), mTris(mesh.triangles), mFaceAlive(mesh.triangles.size(), 1),
-          mVerts(mesh.points.size()), mAliveFaces(mesh.triangles.size()),
-          mGrid(kGridCellSpacings * spacing), mSeen(mesh.triangles.size(), 0) {
+          mVerts(mesh.points.size()), mAliveFaces(mesh.triangles.size()), mGrid(0.0),
+          mSeen(mesh.triangles.size(), 0) {
         for (std::size_t v = 0; v < mesh.points.size(); ++v) mVerts[v].p = mesh.points[v];
-        for (std::uint32_t f = 0; f < mTris.size(); ++f) insertInGrid(f);
         for (std::uint32_t f = 0; f < mTris.size(); ++f) {
             const Triangle& t = mTris[f];
             const Vec3 m = faceNormal(mVerts[t[0]].p, mVerts[t[1]].p, mVerts[t[2]].p);
@@ -144,14 +144,18 @@ public:
                                     b = mTris[f][std::size_t((k + 1) % 3)];
                 if (a < b) push(a, b);
             }
+        fitGrid();
         std::uint64_t collapses = 0;
+        std::size_t fitted = mAliveFaces; // the faces when the grid was last fitted
         while (!mHeap.empty() && mAliveFaces > 4) {
             const Candidate c = mHeap.top();
             mHeap.pop();
             if (!mVerts[c.u].alive || !mVerts[c.v].alive || mVerts[c.u].stamp != c.stampU ||
                 mVerts[c.v].stamp != c.stampV)
                 continue;
-            if (tryCollapse(c.u, c.v, c.p)) ++collapses;
+            if (!tryCollapse(c.u, c.v, c.p)) continue;
+            ++collapses;
+            if (2 * mAliveFaces < fitted) fitGrid(), fitted = mAliveFaces;
         }
         return collapses;
     }
@@ -294,49 +298,52 @@ private:
         return true;
     }
 
-    void insertInGrid(std::uint32_t f) {
+    [[nodiscard]] PlacedTriangle placed(std::uint32_t f) const {
         const Triangle& t = mTris[f];
-        const Vec3 &a = mVerts[t[0]].p, &b = mVerts[t[1]].p, &c = mVerts[t[2]].p;
-        mGrid.insert(f, glm::min(a, glm::min(b, c)), glm::max(a, glm::max(b, c)));
+        return {t, {mVerts[t[0]].p, mVerts[t[1]].p, mVerts[t[2]].p}};
     }
 
-    /// Whether a triangle the collapse of uv into p changes would cross a triangle it leaves.
+    void insertInGrid(std::uint32_t f) { mGrid.insert(f, placed(f).box()); }
+
+    /// Refills the grid with cells of the mean edge length (at least kGridCellSpacings sample
+    /// spacings) when that is more than 1.5 times off the cells': triangles grow as the mesh is
+    /// simplified, and cells far smaller than they are hold each in many.
+    void fitGrid() {
+        double sum = 0.0;
+        std::size_t edges = 0;
+        for (std::uint32_t f = 0; f < mTris.size(); ++f) {
+            if (!mFaceAlive[f]) continue;
+            const PlacedTriangle t = placed(f);
+            for (int k = 0; k < 3; ++k) sum += glm::length(t.p[k] - t.p[(k + 1) % 3]);
+            edges += 3;
+        }
+        const double cell =
+            std::max(kGridCellSpacings * mSpacing, sum / double(std::max<std::size_t>(edges, 1)));
+        if (mGrid.cellSize() > 0 && mGrid.cellSize() < 1.5 * cell && cell < 1.5 * mGrid.cellSize())
+            return;
+        mGrid.reset(cell);
+        for (std::uint32_t f = 0; f < mTris.size(); ++f)
+            if (mFaceAlive[f]) insertInGrid(f);
+    }
+
+    /// Whether a triangle the collapse of uv into p changes would cross a triangle it leaves
+    /// (freeEdgeCrosses).
     bool crossesOtherTriangles(std::uint32_t u, std::uint32_t v, const Vec3& p) {
         ++mMark;
         for (const std::uint32_t f : mChanged) mSeen[f] = mMark;
         for (const std::uint32_t w : {u, v}) // the two triangles of uv vanish
             for (const std::uint32_t f : mVerts[w].faces) mSeen[f] = mMark;
         for (const std::uint32_t f : mChanged) {
-            Vec3 x[3];
-            std::uint32_t xi[3];
+            PlacedTriangle x = placed(f);
             for (int k = 0; k < 3; ++k) {
-                const std::uint32_t w = mTris[f][std::size_t(k)];
-                xi[k] = w == v ? u : w;
-                x[k] = w == u || w == v ? p : mVerts[w].p;
+                const std::uint32_t w = x.id[std::size_t(k)];
+                if (w == v) x.id[std::size_t(k)] = u;
+                if (w == u || w == v) x.p[std::size_t(k)] = p;
             }
-            const Vec3 lo = glm::min(x[0], glm::min(x[1], x[2]));
-            const Vec3 hi = glm::max(x[0], glm::max(x[1], x[2]));
-            bool crosses = false;
-            mNear.clear();
-            mGrid.forEachNear(lo, hi, [&](std::uint32_t g) {
-                if (mSeen[g] == mMark || !mFaceAlive[g]) return;
-                mSeen[g] = mMark;
-                mNear.push_back(g);
-            });
-            for (const std::uint32_t g : mNear) {
-                mSeen[g] = 0; // seen again by the next changed triangle
-                if (crosses) continue;
-                Vec3 y[3];
-                std::uint32_t yi[3];
-                for (int k = 0; k < 3; ++k)
-                    yi[k] = mTris[g][std::size_t(k)], y[k] = mVerts[yi[k]].p;
-                bool overlap = true;
-                for (int a = 0; a < 3; ++a)
-                    overlap &= std::max({y[0][a], y[1][a], y[2][a]}) >= lo[a] &&
-                               std::min({y[0][a], y[1][a], y[2][a]}) <= hi[a];
-                crosses = overlap && detail::trianglesCross(x, xi, y, yi);
-            }
-            if (crosses) return true;
+            mGrid.near(x.box(), mNear);
+            for (const std::uint32_t g : mNear)
+                if (mSeen[g] != mMark && mFaceAlive[g] && freeEdgeCrosses(x, placed(g)))
+                    return true;
         }
         return false;
     }
@@ -349,6 +356,7 @@ private:
             Triangle& t = mTris[f];
             if (t[0] == u || t[1] == u || t[2] == u) {
                 mFaceAlive[f] = 0;
+                mGrid.remove(f);
                 --mAliveFaces;
                 continue;
             }
@@ -372,14 +380,14 @@ private:
         for (const std::uint32_t f : vu.faces) insertInGrid(f);
     }
 
-    Query mQuery;
+    detail::LeafQuery mQuery;
     const double mIso, mLimit, mSpacing;
     std::vector<Triangle> mTris;
     std::vector<std::uint8_t> mFaceAlive;
     std::vector<Vertex> mVerts;
     std::size_t mAliveFaces;
     std::priority_queue<Candidate> mHeap;
-    detail::TriangleGrid mGrid;
+    TriangleGrid mGrid;
     std::vector<std::uint32_t> mSeen; ///< per triangle: mMark while looked at
     std::uint32_t mMark = 0;
     std::vector<std::uint32_t> mNu, mNv, mChanged, mNear; ///< scratch
@@ -412,10 +420,11 @@ TriangleMesh simplifyOnAdf(const TriangleMesh& mesh, const Adf& adf, const Simpl
     r.trianglesAfter = out.triangles.size();
     r.sampleSpacing = spacing;
     // The residual over every output triangle's samples, the untouched ones included.
-    tbb::enumerable_thread_specific<Query> queries([&adf] { return Query(adf); });
+    tbb::enumerable_thread_specific<detail::LeafQuery> queries(
+        [&adf] { return detail::LeafQuery(adf); });
     tbb::combinable<double> worst([] { return 0.0; });
     tbb::parallel_for(std::size_t(0), out.triangles.size(), [&](std::size_t i) {
-        Query& q = queries.local();
+        detail::LeafQuery& q = queries.local();
         double& w = worst.local();
         const Triangle& t = out.triangles[i];
         forEachSample(out.points[t[0]], out.points[t[1]], out.points[t[2]], spacing,

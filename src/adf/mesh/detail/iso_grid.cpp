@@ -16,10 +16,14 @@
 
 #include <adf/mesh/detail/iso_grid.h>
 
+#include "leaf_lattice.h"
+#include "leaf_query.h"
+
 #include <adf/core/error.h>
 #include <adf/query/query.h>
 
 #include <glm/geometric.hpp>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -163,21 +167,17 @@ bool isFar(const IsoGrid& g, const Blocks& blocks, std::uint32_t b) {
     return std::abs(blocks.centre[b] - g.isovalue) > 1.5 * (r + std::sqrt(3.0) * g.spacing);
 }
 
-/// Query the nodes of the blocks @p which.
-void sampleBlocks(const Adf& adf, const IsoGrid& g, Blocks& blocks,
+/// The nodes of the blocks @p which, leaf by leaf (leaf_lattice.h).
+void sampleBlocks(const LeafLattice& leaves, Blocks& blocks,
                   const std::vector<std::uint32_t>& which) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, which.size(), 4), [&](const auto& r) {
-        Query q(adf);
         for (std::size_t w = r.begin(); w != r.end(); ++w) {
             const std::uint32_t b = which[w];
             std::uint32_t lo[3], hi[3];
             blocks.nodeRange(b, lo, hi);
-            std::vector<float>& v = blocks.values[b];
-            v.clear();
-            for (std::uint32_t k = lo[2]; k <= hi[2]; ++k)
-                for (std::uint32_t j = lo[1]; j <= hi[1]; ++j)
-                    for (std::uint32_t i = lo[0]; i <= hi[0]; ++i)
-                        v.push_back(float(q.distance(g.nodePosition(i, j, k))));
+            const std::uint32_t c = blocks.count;
+            const std::uint32_t bc[3] = {b % c, (b / c) % c, b / (c * c)};
+            leaves.sample(bc, lo, hi, blocks.values[b]);
         }
     });
 }
@@ -219,11 +219,12 @@ void queueDisagreeingNeighbours(const IsoGrid& g, Blocks& blocks, std::uint32_t 
 /// Sample the blocks near the iso-surface, then any far block a sampled node disagrees with,
 /// until none does.
 void sampleNearBlocks(const Adf& adf, const IsoGrid& g, Blocks& blocks) {
+    const LeafLattice leaves(adf, g, blocks.count);
     std::vector<std::uint32_t> todo;
     for (std::uint32_t b = 0; b < blocks.total(); ++b)
         if (!isFar(g, blocks, b)) todo.push_back(b);
     while (!todo.empty()) {
-        sampleBlocks(adf, g, blocks, todo);
+        sampleBlocks(leaves, blocks, todo);
         for (const std::uint32_t b : todo) blocks.sampled[b] = 1;
         std::vector<std::uint32_t> next;
         for (const std::uint32_t b : todo) queueDisagreeingNeighbours(g, blocks, b, next);
@@ -252,13 +253,15 @@ void checkInsideStaysInDomain(const IsoGrid& g, const Blocks& blocks) {
     }
 }
 
-/// The crossed cubes of the sampled blocks, by key, with their corners' values.
-std::vector<std::pair<std::uint64_t, std::array<float, 8>>> crossedCubes(const IsoGrid& g,
-                                                                         const Blocks& blocks) {
+/// The crossed cubes of the sampled blocks, by key, with their corners' values (those of a skipped
+/// leaf's nodes, infinite in the block, queried).
+std::vector<std::pair<std::uint64_t, std::array<float, 8>>>
+crossedCubes(const Adf& adf, const IsoGrid& g, const Blocks& blocks) {
     std::vector<std::uint32_t> sampled;
     for (std::uint32_t b = 0; b < blocks.total(); ++b)
         if (blocks.sampled[b]) sampled.push_back(b);
     std::vector<std::vector<std::pair<std::uint64_t, std::array<float, 8>>>> found(sampled.size());
+    tbb::enumerable_thread_specific<LeafQuery> queries([&adf] { return LeafQuery(adf); });
     tbb::parallel_for(std::size_t(0), sampled.size(), [&](std::size_t s) {
         const std::uint32_t b = sampled[s];
         std::uint32_t lo[3], hi[3];
@@ -277,7 +280,13 @@ std::vector<std::pair<std::uint64_t, std::array<float, 8>>> crossedCubes(const I
                         corner[std::size_t(cc)] = v[(lk * sy + lj) * sx + li];
                         inside += double(corner[std::size_t(cc)]) < g.isovalue;
                     }
-                    if (inside > 0 && inside < 8) found[s].push_back({g.cubeKey(i, j, k), corner});
+                    if (inside == 0 || inside == 8) continue;
+                    for (int cc = 0; cc < 8; ++cc)
+                        if (std::isinf(corner[std::size_t(cc)]))
+                            corner[std::size_t(cc)] = float(queries.local().distance(g.nodePosition(
+                                i + std::uint32_t(cc & 1), j + std::uint32_t((cc >> 1) & 1),
+                                k + std::uint32_t((cc >> 2) & 1))));
+                    found[s].push_back({g.cubeKey(i, j, k), corner});
                 }
     });
     std::vector<std::pair<std::uint64_t, std::array<float, 8>>> all;
@@ -312,7 +321,7 @@ IsoGrid sampleIsoGrid(const Adf& adf, double isovalue, int level) {
     queryCentres(adf, g, blocks);
     sampleNearBlocks(adf, g, blocks);
     checkInsideStaysInDomain(g, blocks);
-    const auto all = crossedCubes(g, blocks);
+    const auto all = crossedCubes(adf, g, blocks);
     if (all.empty())
         throw InputError("there is no iso-surface " + std::to_string(isovalue) +
                          " in the domain (no lattice node is inside)");
@@ -335,7 +344,7 @@ std::vector<Crossing> findCrossings(const Adf& adf, const IsoGrid& g) {
     const std::size_t chunk = 1024, chunks = (g.cubes.size() + chunk - 1) / chunk;
     std::vector<std::vector<Crossing>> found(chunks);
     tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t ch) {
-        Query q(adf);
+        LeafQuery q(adf);
         const std::size_t end = std::min(g.cubes.size(), (ch + 1) * chunk);
         found[ch].reserve(3 * (end - ch * chunk)); // about 3 crossed edges a cube
         for (std::size_t ci = ch * chunk; ci < end; ++ci) {

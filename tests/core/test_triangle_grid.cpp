@@ -1,16 +1,17 @@
-// The remesher's crossing test (plugins/tetgen/src/triangle_grid.h): pairs that cross are found,
-// through a face, at a shared corner; neighbours in a flat patch, sharing a corner, an edge or
-// nothing, are not (a false crossing blocks the remesher there); the grid returns every face near
-// a box once.
+// The crossing tests and the grid of adf/mesh/triangle_grid.h. The remesher's test: pairs that
+// cross are found, through a face, at a shared corner; neighbours in a flat patch, sharing a
+// corner, an edge or nothing, are not (a false crossing blocks the remesher there). The
+// simplifier's: a free edge through a face is found, a touch at a shared corner's fan is not. The
+// grid returns every face near a box once, as it is now.
 
-#include "triangle_grid.h"
+#include <adf/mesh/triangle_grid.h>
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
-namespace adf::tet {
+namespace adf {
 namespace {
 
 PlacedTriangle tri(std::uint32_t i, std::uint32_t j, std::uint32_t k, Vec3 a, Vec3 b, Vec3 c) {
@@ -78,10 +79,25 @@ TEST(TriangleCross, FlatNeighboursDoNotCross) {
     EXPECT_FALSE(trianglesCross(a, onto));
 }
 
+TEST(TriangleCross, TheSimplifiersTestSkipsEdgesFromSharedCornersAndTouches) {
+    const PlacedTriangle flat = tri(0, 1, 2, {0, 0, 0}, {2, 0, 0}, {0, 2, 0});
+    const PlacedTriangle through = tri(3, 4, 5, {0.5, 0.5, -1}, {0.5, 0.5, 1}, {0.6, 0.4, 1});
+    EXPECT_TRUE(freeEdgeCrosses(flat, through));
+    EXPECT_TRUE(freeEdgeCrosses(through, flat));
+    // The same edge from a corner both share: never tested.
+    const PlacedTriangle fromShared = tri(0, 4, 5, {0.5, 0.5, -1}, {0.5, 0.5, 1}, {0.6, 0.4, 1});
+    EXPECT_FALSE(freeEdgeCrosses(flat, fromShared));
+    // An edge through a point of the other's edge: a touch, which the simplifier's strict test
+    // lets pass and the remesher's closed one does not.
+    const PlacedTriangle touching = tri(6, 7, 8, {1, 0, -1}, {1, 0, 1}, {1, -3, 0});
+    EXPECT_FALSE(freeEdgeCrosses(flat, touching));
+    EXPECT_TRUE(trianglesCross(flat, touching));
+}
+
 TEST(TriangleGrid, NearReturnsEveryOverlappingFaceOnce) {
     TriangleGrid grid(0.5);
     const PlacedTriangle small = tri(0, 1, 2, {0.1, 0.1, 0.1}, {0.3, 0.1, 0.1}, {0.1, 0.3, 0.1});
-    const PlacedTriangle large = tri(3, 4, 5, {-1, -1, 0}, {2, -1, 0}, {-1, 2, 0});
+    const PlacedTriangle large = tri(3, 4, 5, {-1, -1, -1}, {2, -1, 0}, {-1, 2, 1});
     const PlacedTriangle far = tri(6, 7, 8, {5, 5, 5}, {5.2, 5, 5}, {5, 5.2, 5});
     grid.insert(0, small.box());
     grid.insert(1, large.box());
@@ -100,5 +116,23 @@ TEST(TriangleGrid, NearReturnsEveryOverlappingFaceOnce) {
     EXPECT_TRUE(faces.empty());
 }
 
+TEST(TriangleGrid, NearReturnsFacesAsTheyAreNow) {
+    TriangleGrid grid(0.5);
+    const PlacedTriangle here = tri(0, 1, 2, {0.1, 0.1, 0.1}, {0.3, 0.1, 0.1}, {0.1, 0.3, 0.1});
+    const PlacedTriangle there = tri(0, 1, 2, {3.1, 3.1, 3.1}, {3.3, 3.1, 3.1}, {3.1, 3.3, 3.1});
+    grid.insert(0, here.box());
+    grid.insert(1, here.box());
+    grid.insert(0, there.box()); // face 0 moved
+    grid.remove(1);              // face 1 is gone
+    std::vector<std::uint32_t> faces;
+    grid.near(here.box(), faces);
+    EXPECT_TRUE(faces.empty());
+    grid.near(there.box(), faces);
+    EXPECT_EQ(faces, (std::vector<std::uint32_t>{0}));
+    // A box that shares the moved face's cells but not its box finds nothing.
+    grid.near(Box{Vec3(3.4), Vec3(3.45)}, faces);
+    EXPECT_TRUE(faces.empty());
+}
+
 } // namespace
-} // namespace adf::tet
+} // namespace adf
