@@ -329,16 +329,20 @@ private:
             return ((std::uint64_t(cl.cell[2] >> shift) * n + (cl.cell[1] >> shift)) * n) +
                    (cl.cell[0] >> shift);
         };
-        std::sort(top.begin(), top.end(), [&](std::uint32_t a, std::uint32_t b) {
-            return key(a) < key(b) || (key(a) == key(b) && a < b);
-        });
+        {
+            std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(top.size());
+            for (std::size_t i = 0; i < top.size(); ++i) keyed[i] = {key(top[i]), top[i]};
+            std::sort(keyed.begin(), keyed.end());
+            for (std::size_t i = 0; i < top.size(); ++i) top[i] = keyed[i].second;
+        }
         // Groups of the same cell; eligible if all its clusters are of level s - 1.
         std::vector<std::uint8_t> candidate(mClusters.size(), 0);
         std::vector<std::pair<std::size_t, std::size_t>> groups;
         for (std::size_t i = 0; i < top.size();) {
             std::size_t j = i;
             bool eligible = true;
-            while (j < top.size() && key(top[j]) == key(top[i])) {
+            const std::uint64_t cell = key(top[i]);
+            while (j < top.size() && key(top[j]) == cell) {
                 eligible &= mClusters[top[j]].level == s - 1;
                 ++j;
             }

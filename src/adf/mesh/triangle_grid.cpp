@@ -113,11 +113,12 @@ void TriangleGrid::insert(std::uint32_t face, const Box& box) {
     if (face >= mBox.size()) {
         const std::size_t n = std::size_t(face) + 1 + face / 2;
         mBox.resize(n);
+        mRange.resize(n);
         mLive.resize(n, 0);
     }
     mBox[face] = box;
     mLive[face] = 1;
-    const Range r = cells(box);
+    const Range r = mRange[face] = cells(box);
     for (std::int64_t k = r.lo[2]; k <= r.hi[2]; ++k)
         for (std::int64_t j = r.lo[1]; j <= r.hi[1]; ++j)
             for (std::int64_t i = r.lo[0]; i <= r.hi[0]; ++i) {
@@ -148,7 +149,7 @@ void TriangleGrid::near(const Box& box, std::vector<std::uint32_t>& faces) {
                 std::size_t kept = 0;
                 for (const std::uint32_t f : c) {
                     if (!mLive[f]) continue;
-                    const Range fr = cells(mBox[f]);
+                    const Range& fr = mRange[f];
                     if (i < fr.lo[0] || i > fr.hi[0] || j < fr.lo[1] || j > fr.hi[1] ||
                         k < fr.lo[2] || k > fr.hi[2])
                         continue;

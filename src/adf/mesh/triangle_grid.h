@@ -73,6 +73,7 @@ private:
     double mCell = 0.0;
     std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> mCells;
     std::vector<Box> mBox;            ///< per face: its box when last inserted
+    std::vector<Range> mRange;        ///< per face: the cells of that box
     std::vector<std::uint8_t> mLive;  ///< per face: inserted and not removed since
     std::vector<std::uint32_t> mSeen; ///< per face: the query that last returned it
     std::uint32_t mQuery = 0;

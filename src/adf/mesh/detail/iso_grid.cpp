@@ -198,10 +198,13 @@ void queueDisagreeingNeighbours(const IsoGrid& g, Blocks& blocks, std::uint32_t 
                 // The other blocks holding this node: one lower along an axis where it is the
                 // block's first node, one higher where it is the last.
                 int range[3][2];
+                bool shared = false;
                 for (int a = 0; a < 3; ++a) {
                     range[a][0] = node[a] == lo[a] && bc[a] > 0 ? -1 : 0;
                     range[a][1] = node[a] == hi[a] && bc[a] + 1 < c ? 1 : 0;
+                    shared |= range[a][0] != 0 || range[a][1] != 0;
                 }
+                if (!shared) continue; // only this block, sampled, holds it
                 const bool inside = double(blocks.values[b][id]) < g.isovalue;
                 for (int dz = range[2][0]; dz <= range[2][1]; ++dz)
                     for (int dy = range[1][0]; dy <= range[1][1]; ++dy)
@@ -304,10 +307,32 @@ bool tetIsCrossed(int tet, unsigned insideMask) {
     return inside > 0 && inside < 4;
 }
 
+namespace {
+
+std::size_t tableSlot(std::uint64_t key, std::size_t mask) {
+    return std::size_t((key * 0x9E3779B97F4A7C15ull) >> 32) & mask;
+}
+
+} // namespace
+
+void IsoGrid::indexCubes() {
+    std::size_t slots = 16;
+    while (slots < 2 * cubeKeys.size()) slots *= 2;
+    cubeTable.assign(slots, kNone);
+    for (std::uint32_t c = 0; c < cubeKeys.size(); ++c) {
+        std::size_t s = tableSlot(cubeKeys[c], slots - 1);
+        while (cubeTable[s] != kNone) s = (s + 1) & (slots - 1);
+        cubeTable[s] = c;
+    }
+}
+
 std::uint32_t IsoGrid::findCube(std::uint32_t i, std::uint32_t j, std::uint32_t k) const {
     const std::uint64_t key = cubeKey(i, j, k);
-    const auto it = std::lower_bound(cubeKeys.begin(), cubeKeys.end(), key);
-    return it != cubeKeys.end() && *it == key ? std::uint32_t(it - cubeKeys.begin()) : kNone;
+    const std::size_t mask = cubeTable.size() - 1;
+    for (std::size_t s = tableSlot(key, mask);; s = (s + 1) & mask) {
+        const std::uint32_t c = cubeTable[s];
+        if (c == kNone || cubeKeys[c] == key) return c;
+    }
 }
 
 IsoGrid sampleIsoGrid(const Adf& adf, double isovalue, int level) {
@@ -334,6 +359,7 @@ IsoGrid sampleIsoGrid(const Adf& adf, double isovalue, int level) {
         g.cubes.push_back({std::uint32_t(key % g.n), std::uint32_t((key / g.n) % g.n),
                            std::uint32_t(key / (std::uint64_t(g.n) * g.n))});
     }
+    g.indexCubes();
     return g;
 }
 

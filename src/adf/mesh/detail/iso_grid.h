@@ -35,6 +35,10 @@ struct IsoGrid {
     }
     /// Index of crossed cube (i, j, k), or kNone.
     [[nodiscard]] std::uint32_t findCube(std::uint32_t i, std::uint32_t j, std::uint32_t k) const;
+    /// Open addressing of cubeKeys (a power of two slots, at most half full): cube indices, kNone
+    /// where empty. Made by indexCubes().
+    std::vector<std::uint32_t> cubeTable;
+    void indexCubes();
     [[nodiscard]] Vec3 nodePosition(std::uint32_t i, std::uint32_t j, std::uint32_t k) const {
         return frame.origin + spacing * Vec3(double(i), double(j), double(k));
     }

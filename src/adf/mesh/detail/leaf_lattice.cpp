@@ -62,7 +62,10 @@ LeafLattice::LeafLattice(const Adf& adf, const IsoGrid& grid, std::uint32_t bloc
         if (!c.isLeaf()) continue;
         Leaf leaf;
         leaf.level = c.level;
-        for (int a = 0; a < 3; ++a) leaf.coord[a] = c.coord[a];
+        for (int a = 0; a < 3; ++a) {
+            leaf.coord[a] = c.coord[a];
+            leafNodes(c.level, c.coord[a], grid.level, leaf.nodes[a][0], leaf.nodes[a][1]);
+        }
         for (int k = 0; k < 8; ++k) leaf.corner[k] = adf.voxels[adf.cornerTexel(c, k)];
         const auto id = std::uint32_t(mLeaves.size());
         mLeaves.push_back(leaf);
@@ -90,8 +93,16 @@ LeafLattice::LeafLattice(const Adf& adf, const IsoGrid& grid, std::uint32_t bloc
         if (blockOf[id] != kNone) mInside[fill[blockOf[id]]++] = id;
 }
 
-void LeafLattice::candidates(const std::uint32_t block[3], std::vector<std::uint32_t>& out) const {
+void LeafLattice::candidates(const std::uint32_t block[3], const std::uint32_t lo[3],
+                             const std::uint32_t hi[3], std::vector<std::uint32_t>& out) const {
     out.clear();
+    const auto meets = [&](std::uint32_t id) {
+        const Leaf& leaf = mLeaves[id];
+        for (int a = 0; a < 3; ++a)
+            if (leaf.nodes[a][0] > hi[a] || leaf.nodes[a][1] < lo[a]) return false;
+        return true;
+    };
+    std::size_t covers = 0; // a leaf holding several blocks comes once for each: they lead
     for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
@@ -100,14 +111,17 @@ void LeafLattice::candidates(const std::uint32_t block[3], std::vector<std::uint
                 if (x < 0 || y < 0 || z < 0 || x >= mCount || y >= mCount || z >= mCount) continue;
                 const std::size_t b =
                     (std::size_t(z) * mCount + std::size_t(y)) * mCount + std::size_t(x);
-                if (mCover[b] != kNone)
-                    out.push_back(mCover[b]);
-                else
-                    out.insert(out.end(), mInside.begin() + mStart[b],
-                               mInside.begin() + mStart[b + 1]);
+                if (mCover[b] != kNone) {
+                    if (meets(mCover[b]))
+                        out.insert(out.begin() + std::ptrdiff_t(covers++), mCover[b]);
+                    continue;
+                }
+                for (std::uint32_t i = mStart[b]; i < mStart[b + 1]; ++i)
+                    if (meets(mInside[i])) out.push_back(mInside[i]);
             }
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
+    std::sort(out.begin(), out.begin() + std::ptrdiff_t(covers));
+    out.erase(std::unique(out.begin(), out.begin() + std::ptrdiff_t(covers)),
+              out.begin() + std::ptrdiff_t(covers));
 }
 
 void LeafLattice::sample(const std::uint32_t block[3], const std::uint32_t lo[3],
@@ -132,16 +146,15 @@ void LeafLattice::sample(const std::uint32_t block[3], const std::uint32_t lo[3]
     const float inf = std::numeric_limits<float>::infinity();
     out.assign(std::size_t(size[0]) * size[1] * size[2], nan);
     std::vector<std::uint32_t> leaves;
-    candidates(block, leaves);
+    candidates(block, lo, hi, leaves);
     const double iso = mGrid.isovalue;
     for (const std::uint32_t id : leaves) {
         const Leaf& leaf = mLeaves[id];
         std::uint32_t from[3], to[3]; // node range, block-local, inclusive
         bool empty = false;
         for (int a = 0; a < 3; ++a) {
-            std::uint32_t na, ne;
-            leafNodes(leaf.level, leaf.coord[a], mGrid.level, na, ne);
-            const std::uint32_t f = std::max(na, lo[a]), t = std::min(ne, hi[a]);
+            const std::uint32_t f = std::max(leaf.nodes[a][0], lo[a]),
+                                t = std::min(leaf.nodes[a][1], hi[a]);
             empty |= f > t;
             from[a] = f - lo[a], to[a] = t - lo[a];
         }

@@ -33,11 +33,13 @@ private:
     struct Leaf {
         std::uint32_t coord[3];
         int level;
+        std::uint32_t nodes[3][2]; ///< its closed node range per axis
         float corner[8];
     };
-    /// The leaves that may hold a node of the closed box of block @p block: its own and its
-    /// neighbours', each once.
-    void candidates(const std::uint32_t block[3], std::vector<std::uint32_t>& out) const;
+    /// The leaves of block @p block and its neighbours whose closed node range meets the nodes
+    /// [lo, hi], each once.
+    void candidates(const std::uint32_t block[3], const std::uint32_t lo[3],
+                    const std::uint32_t hi[3], std::vector<std::uint32_t>& out) const;
 
     const Adf& mAdf;
     const IsoGrid& mGrid;
