@@ -7,11 +7,14 @@
 
 #include <adf/adf.h>
 #include <adf/mesh/contour.h>
+#include <adf/mesh/detail/leaf_lattice.h>
+#include <adf/mesh/detail/leaf_query.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <string>
 
 using namespace adf;
@@ -108,6 +111,59 @@ TEST(Contour, TheIsovalueMovesTheSurface) {
         EXPECT_EQ(report.isovalue, iso);
         const double r = 0.5 + iso, volume = 4.0 / 3.0 * M_PI * r * r * r;
         EXPECT_NEAR(enclosedVolume(mesh), volume, 4 * M_PI * r * r * 0.2 * report.spacing);
+    }
+}
+
+// The leaf-by-leaf evaluations give what a point query gives, bit for bit (so the meshes do not
+// change): LeafQuery at random points, and LeafLattice at every node of a lattice as fine as the
+// leaves, where a skipped leaf's node must take the query's side.
+TEST(Contour, LeafEvaluationIsThePointQuerysBitForBit) {
+    for (const bool crackFree : {false, true}) {
+        const Adf adf = buildShape("torus", crackFree);
+        Query q(adf);
+        detail::LeafQuery leafQuery(adf);
+        std::mt19937 rng(11);
+        std::uniform_real_distribution<double> unit(0.0, 1.0);
+        for (int n = 0; n < 20000; ++n) {
+            const Vec3 p = adf.frame.toWorld(Vec3(unit(rng), unit(rng), unit(rng)));
+            ASSERT_EQ(leafQuery.distance(p), q.distance(p)) << "seed 11, point " << n;
+            const Vec3 g = leafQuery.gradient(p), want = q.gradient(p);
+            ASSERT_TRUE(g == want) << "seed 11, point " << n;
+        }
+        detail::IsoGrid grid;
+        grid.frame = adf.frame;
+        grid.level = adf.depth;
+        grid.n = std::uint32_t(1) << grid.level;
+        grid.spacing = adf.frame.size / double(grid.n);
+        grid.isovalue = 0.0;
+        const std::uint32_t blocks = std::max<std::uint32_t>(1, grid.n / 8);
+        const detail::LeafLattice lattice(adf, grid, blocks);
+        std::vector<float> values;
+        std::uint64_t skipped = 0;
+        for (std::uint32_t bz = 0; bz < blocks; ++bz)
+            for (std::uint32_t by = 0; by < blocks; ++by)
+                for (std::uint32_t bx = 0; bx < blocks; ++bx) {
+                    const std::uint32_t block[3] = {bx, by, bz};
+                    std::uint32_t lo[3], hi[3];
+                    for (int a = 0; a < 3; ++a)
+                        lo[a] = block[a] * 8, hi[a] = std::min(grid.n, lo[a] + 8);
+                    lattice.sample(block, lo, hi, values);
+                    std::size_t id = 0;
+                    for (std::uint32_t k = lo[2]; k <= hi[2]; ++k)
+                        for (std::uint32_t j = lo[1]; j <= hi[1]; ++j)
+                            for (std::uint32_t i = lo[0]; i <= hi[0]; ++i, ++id) {
+                                const float want = float(q.distance(grid.nodePosition(i, j, k)));
+                                if (std::isinf(values[id])) {
+                                    ++skipped;
+                                    ASSERT_EQ(values[id] < 0, double(want) < grid.isovalue)
+                                        << "node " << i << " " << j << " " << k;
+                                } else {
+                                    ASSERT_EQ(values[id], want)
+                                        << "node " << i << " " << j << " " << k;
+                                }
+                            }
+                }
+        EXPECT_GT(skipped, 0u) << "no leaf was skipped: the test does not test that";
     }
 }
 
