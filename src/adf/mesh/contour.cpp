@@ -44,7 +44,6 @@
 
 #include <adf/core/error.h>
 #include <adf/mesh/simplify.h>
-#include <adf/query/query.h>
 
 #include <glm/geometric.hpp>
 #include <tbb/enumerable_thread_specific.h>

@@ -32,7 +32,6 @@
 
 #include <adf/core/error.h>
 #include <adf/mesh/triangle_grid.h>
-#include <adf/query/query.h>
 
 #include <glm/geometric.hpp>
 #include <tbb/combinable.h>
