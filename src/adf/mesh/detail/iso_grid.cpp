@@ -16,10 +16,14 @@
 
 #include <adf/mesh/detail/iso_grid.h>
 
+#include "leaf_lattice.h"
+#include "leaf_query.h"
+
 #include <adf/core/error.h>
 #include <adf/query/query.h>
 
 #include <glm/geometric.hpp>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -163,21 +167,17 @@ bool isFar(const IsoGrid& g, const Blocks& blocks, std::uint32_t b) {
     return std::abs(blocks.centre[b] - g.isovalue) > 1.5 * (r + std::sqrt(3.0) * g.spacing);
 }
 
-/// Query the nodes of the blocks @p which.
-void sampleBlocks(const Adf& adf, const IsoGrid& g, Blocks& blocks,
+/// The nodes of the blocks @p which, leaf by leaf (leaf_lattice.h).
+void sampleBlocks(const LeafLattice& leaves, Blocks& blocks,
                   const std::vector<std::uint32_t>& which) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, which.size(), 4), [&](const auto& r) {
-        Query q(adf);
         for (std::size_t w = r.begin(); w != r.end(); ++w) {
             const std::uint32_t b = which[w];
             std::uint32_t lo[3], hi[3];
             blocks.nodeRange(b, lo, hi);
-            std::vector<float>& v = blocks.values[b];
-            v.clear();
-            for (std::uint32_t k = lo[2]; k <= hi[2]; ++k)
-                for (std::uint32_t j = lo[1]; j <= hi[1]; ++j)
-                    for (std::uint32_t i = lo[0]; i <= hi[0]; ++i)
-                        v.push_back(float(q.distance(g.nodePosition(i, j, k))));
+            const std::uint32_t c = blocks.count;
+            const std::uint32_t bc[3] = {b % c, (b / c) % c, b / (c * c)};
+            leaves.sample(bc, lo, hi, blocks.values[b]);
         }
     });
 }
@@ -198,10 +198,13 @@ void queueDisagreeingNeighbours(const IsoGrid& g, Blocks& blocks, std::uint32_t 
                 // The other blocks holding this node: one lower along an axis where it is the
                 // block's first node, one higher where it is the last.
                 int range[3][2];
+                bool shared = false;
                 for (int a = 0; a < 3; ++a) {
                     range[a][0] = node[a] == lo[a] && bc[a] > 0 ? -1 : 0;
                     range[a][1] = node[a] == hi[a] && bc[a] + 1 < c ? 1 : 0;
+                    shared |= range[a][0] != 0 || range[a][1] != 0;
                 }
+                if (!shared) continue; // only this block, sampled, holds it
                 const bool inside = double(blocks.values[b][id]) < g.isovalue;
                 for (int dz = range[2][0]; dz <= range[2][1]; ++dz)
                     for (int dy = range[1][0]; dy <= range[1][1]; ++dy)
@@ -219,11 +222,12 @@ void queueDisagreeingNeighbours(const IsoGrid& g, Blocks& blocks, std::uint32_t 
 /// Sample the blocks near the iso-surface, then any far block a sampled node disagrees with,
 /// until none does.
 void sampleNearBlocks(const Adf& adf, const IsoGrid& g, Blocks& blocks) {
+    const LeafLattice leaves(adf, g, blocks.count);
     std::vector<std::uint32_t> todo;
     for (std::uint32_t b = 0; b < blocks.total(); ++b)
         if (!isFar(g, blocks, b)) todo.push_back(b);
     while (!todo.empty()) {
-        sampleBlocks(adf, g, blocks, todo);
+        sampleBlocks(leaves, blocks, todo);
         for (const std::uint32_t b : todo) blocks.sampled[b] = 1;
         std::vector<std::uint32_t> next;
         for (const std::uint32_t b : todo) queueDisagreeingNeighbours(g, blocks, b, next);
@@ -252,13 +256,15 @@ void checkInsideStaysInDomain(const IsoGrid& g, const Blocks& blocks) {
     }
 }
 
-/// The crossed cubes of the sampled blocks, by key, with their corners' values.
-std::vector<std::pair<std::uint64_t, std::array<float, 8>>> crossedCubes(const IsoGrid& g,
-                                                                         const Blocks& blocks) {
+/// The crossed cubes of the sampled blocks, by key, with their corners' values (those of a skipped
+/// leaf's nodes, infinite in the block, queried).
+std::vector<std::pair<std::uint64_t, std::array<float, 8>>>
+crossedCubes(const Adf& adf, const IsoGrid& g, const Blocks& blocks) {
     std::vector<std::uint32_t> sampled;
     for (std::uint32_t b = 0; b < blocks.total(); ++b)
         if (blocks.sampled[b]) sampled.push_back(b);
     std::vector<std::vector<std::pair<std::uint64_t, std::array<float, 8>>>> found(sampled.size());
+    tbb::enumerable_thread_specific<LeafQuery> queries([&adf] { return LeafQuery(adf); });
     tbb::parallel_for(std::size_t(0), sampled.size(), [&](std::size_t s) {
         const std::uint32_t b = sampled[s];
         std::uint32_t lo[3], hi[3];
@@ -277,7 +283,13 @@ std::vector<std::pair<std::uint64_t, std::array<float, 8>>> crossedCubes(const I
                         corner[std::size_t(cc)] = v[(lk * sy + lj) * sx + li];
                         inside += double(corner[std::size_t(cc)]) < g.isovalue;
                     }
-                    if (inside > 0 && inside < 8) found[s].push_back({g.cubeKey(i, j, k), corner});
+                    if (inside == 0 || inside == 8) continue;
+                    for (int cc = 0; cc < 8; ++cc)
+                        if (std::isinf(corner[std::size_t(cc)]))
+                            corner[std::size_t(cc)] = float(queries.local().distance(g.nodePosition(
+                                i + std::uint32_t(cc & 1), j + std::uint32_t((cc >> 1) & 1),
+                                k + std::uint32_t((cc >> 2) & 1))));
+                    found[s].push_back({g.cubeKey(i, j, k), corner});
                 }
     });
     std::vector<std::pair<std::uint64_t, std::array<float, 8>>> all;
@@ -295,10 +307,32 @@ bool tetIsCrossed(int tet, unsigned insideMask) {
     return inside > 0 && inside < 4;
 }
 
+namespace {
+
+std::size_t tableSlot(std::uint64_t key, std::size_t mask) {
+    return std::size_t((key * 0x9E3779B97F4A7C15ull) >> 32) & mask;
+}
+
+} // namespace
+
+void IsoGrid::indexCubes() {
+    std::size_t slots = 16;
+    while (slots < 2 * cubeKeys.size()) slots *= 2;
+    cubeTable.assign(slots, kNone);
+    for (std::uint32_t c = 0; c < cubeKeys.size(); ++c) {
+        std::size_t s = tableSlot(cubeKeys[c], slots - 1);
+        while (cubeTable[s] != kNone) s = (s + 1) & (slots - 1);
+        cubeTable[s] = c;
+    }
+}
+
 std::uint32_t IsoGrid::findCube(std::uint32_t i, std::uint32_t j, std::uint32_t k) const {
     const std::uint64_t key = cubeKey(i, j, k);
-    const auto it = std::lower_bound(cubeKeys.begin(), cubeKeys.end(), key);
-    return it != cubeKeys.end() && *it == key ? std::uint32_t(it - cubeKeys.begin()) : kNone;
+    const std::size_t mask = cubeTable.size() - 1;
+    for (std::size_t s = tableSlot(key, mask);; s = (s + 1) & mask) {
+        const std::uint32_t c = cubeTable[s];
+        if (c == kNone || cubeKeys[c] == key) return c;
+    }
 }
 
 IsoGrid sampleIsoGrid(const Adf& adf, double isovalue, int level) {
@@ -312,7 +346,7 @@ IsoGrid sampleIsoGrid(const Adf& adf, double isovalue, int level) {
     queryCentres(adf, g, blocks);
     sampleNearBlocks(adf, g, blocks);
     checkInsideStaysInDomain(g, blocks);
-    const auto all = crossedCubes(g, blocks);
+    const auto all = crossedCubes(adf, g, blocks);
     if (all.empty())
         throw InputError("there is no iso-surface " + std::to_string(isovalue) +
                          " in the domain (no lattice node is inside)");
@@ -325,6 +359,7 @@ IsoGrid sampleIsoGrid(const Adf& adf, double isovalue, int level) {
         g.cubes.push_back({std::uint32_t(key % g.n), std::uint32_t((key / g.n) % g.n),
                            std::uint32_t(key / (std::uint64_t(g.n) * g.n))});
     }
+    g.indexCubes();
     return g;
 }
 
@@ -335,7 +370,7 @@ std::vector<Crossing> findCrossings(const Adf& adf, const IsoGrid& g) {
     const std::size_t chunk = 1024, chunks = (g.cubes.size() + chunk - 1) / chunk;
     std::vector<std::vector<Crossing>> found(chunks);
     tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t ch) {
-        Query q(adf);
+        LeafQuery q(adf);
         const std::size_t end = std::min(g.cubes.size(), (ch + 1) * chunk);
         found[ch].reserve(3 * (end - ch * chunk)); // about 3 crossed edges a cube
         for (std::size_t ci = ch * chunk; ci < end; ++ci) {
