@@ -7,6 +7,7 @@ For each bench mesh and resolution, through the `adf` program only:
     adf convert M.vdb M.adf                          # the default ADF: superficial, 0.5 voxel
     adf convert M.vdb M.float.adf --voxel-bits 32    # the same with float voxels
     adf convert M.vdb M.field.adf --normals field    # the same without a normal texture
+    adf convert M.vdb M.small.adf --normals field --voxel-bits 8   # and with 8-bit codes
     adf convert M.vdb M.CODEC.nvdb --codec CODEC     # the source as NanoVDB (openToNanoVDB)
 
 ADF bytes are `adf info --json`'s "bytes" (what a reader holds: textures and tables). NanoVDB
@@ -14,7 +15,9 @@ bytes are the grid buffer's size as the .nvdb file's header records it (gridSize
 holds; the file adds a 16-byte header and 176 bytes of metadata and the name). FpN runs with the
 ADF's absolute bound as its tolerance (half a voxel by default: the same accuracy as the ADF's
 within the band) and with half of it (what `adf export --codec fpn` uses). FpN holds distances
-only; the distance-only ADF (`--normals field`, shaded from its voxels) is the like-for-like one.
+only; the distance-only ADF (`--normals field`, shaded from its voxels) is the like-for-like one,
+and the smallest ADF adds `--voxel-bits 8` (8-bit codes where splitting the leaves they break adds
+at most 15% to the cells).
 
 Usage: bench/nanovdb_bytes.py [--adf build/src/apps/adf/adf] [--meshes build/data/meshes]
            [--res 256 512] [--out docs/bench/nanovdb_bytes.md] [--work DIR]
@@ -74,6 +77,10 @@ def measure(adf: str, mesh_path: str, res: int, work: str, full: bool = True) ->
            "bits": info["voxel_bits"]}
     run(adf, "convert", stem + ".vdb", stem + ".field.adf", "--normals", "field")
     row["adf_field"] = json.loads(run(adf, "info", stem + ".field.adf", "--json"))["bytes"]
+    run(adf, "convert", stem + ".vdb", stem + ".small.adf", "--normals", "field", "--voxel-bits",
+        "8")
+    small = json.loads(run(adf, "info", stem + ".small.adf", "--json"))
+    row["adf_small"], row["bits_small"] = small["bytes"], small["voxel_bits"]
     if not full:
         out = stem + ".fpn.nvdb"
         run(adf, "convert", stem + ".vdb", out, "--codec", "fpn", "--tolerance",
@@ -101,7 +108,8 @@ def table(rows: list[tuple[str, dict]]) -> str:
     head = (
         "| input | ADF (sup 0.5) | voxel bits | ADF, float voxels | NanoVDB float | Fp16 | Fp8 "
         "| Fp4 | FpN tol = bound | FpN tol = bound/2 | ADF / float | ADF / Fp8 | ADF / FpN "
-        "| ADF / FpN bound/2 | float-voxel ADF / FpN | distance-only ADF | distance-only ADF / FpN |"
+        "| ADF / FpN bound/2 | float-voxel ADF / FpN | distance-only ADF | distance-only ADF / FpN "
+        "| smallest ADF (bits) | smallest ADF / FpN |"
     )
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for label, r in rows:
@@ -112,7 +120,8 @@ def table(rows: list[tuple[str, dict]]) -> str:
             f"| {r['adf'] / r['float']:.2f}× | {r['adf'] / r['fp8']:.2f}× "
             f"| **{r['adf'] / r['fpn']:.2f}×** | {r['adf'] / r['fpn_half']:.2f}× "
             f"| {r['adf_float'] / r['fpn']:.2f}× | {mib(r['adf_field'])} "
-            f"| **{r['adf_field'] / r['fpn']:.2f}×** |"
+            f"| **{r['adf_field'] / r['fpn']:.2f}×** | {mib(r['adf_small'])} ({r['bits_small']}) "
+            f"| **{r['adf_small'] / r['fpn']:.2f}×** |"
         )
     return "\n".join(lines)
 
@@ -133,12 +142,14 @@ def corpus_doc(rows: list, resolutions: list, out: str) -> str:
     """Per-mesh table, summary per resolution and the plot of ADF / FpN."""
     import numpy as np  # noqa: PLC0415
 
-    lines = ["| mesh | res | ADF | voxel bits | distance-only ADF | FpN tol = bound | ADF / FpN "
-             "| distance-only ADF / FpN |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| mesh | res | ADF | voxel bits | distance-only ADF | smallest ADF (bits) "
+             "| FpN tol = bound | ADF / FpN | distance-only ADF / FpN | smallest ADF / FpN |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['mesh']} | {r['res']} | {mib(r['adf'])} | {r['bits']} "
-                     f"| {mib(r['adf_field'])} | {mib(r['fpn'])} | {r['adf'] / r['fpn']:.2f}× "
-                     f"| {r['adf_field'] / r['fpn']:.2f}× |")
+                     f"| {mib(r['adf_field'])} | {mib(r['adf_small'])} ({r['bits_small']}) "
+                     f"| {mib(r['fpn'])} | {r['adf'] / r['fpn']:.2f}× "
+                     f"| {r['adf_field'] / r['fpn']:.2f}× | {r['adf_small'] / r['fpn']:.2f}× |")
     summary = ["| res | ADF | meshes | ADF / FpN min | median | max | ≤ ½ | ≤ 1 |",
                "|---|---|---|---|---|---|---|---|"]
     import matplotlib  # noqa: PLC0415
@@ -148,7 +159,8 @@ def corpus_doc(rows: list, resolutions: list, out: str) -> str:
 
     fig, ax = plt.subplots(figsize=(7, 4))
     for res in resolutions:
-        for key, kind in (("adf", "default"), ("adf_field", "distance-only")):
+        for key, kind in (("adf", "default"), ("adf_field", "distance-only"),
+                          ("adf_small", "smallest")):
             q = np.array([r[key] / r["fpn"] for r in rows if r["res"] == res])
             if not len(q):
                 continue
@@ -198,14 +210,17 @@ def main() -> None:
                     rows.append(r)
                     print(f"[{i + 1}/{len(chosen)}] {r['mesh']}@{res}: ADF / FpN "
                           f"{r['adf'] / r['fpn']:.2f}, distance-only "
-                          f"{r['adf_field'] / r['fpn']:.2f}", file=sys.stderr)
+                          f"{r['adf_field'] / r['fpn']:.2f}, smallest "
+                          f"{r['adf_small'] / r['fpn']:.2f}", file=sys.stderr)
         command = "bench/nanovdb_bytes.py --corpus --res " + " ".join(map(str, args.res))
         if args.names:
             command += " --names " + args.names
         doc = (f"# ADF bytes against NanoVDB FpN over the corpus\n\nGenerated by `{command}` on "
                f"{datetime.date.today().isoformat()}: every closed CGAL mesh, its level set by "
                "`adf convert MESH M.vdb --resolution R`, the default ADF of it against "
-               "`--codec fpn --tolerance BOUND` of the same level set (grid buffer bytes).\n\n"
+               "`--codec fpn --tolerance BOUND` of the same level set (grid buffer bytes); "
+               "distance-only = `--normals field`, smallest = `--normals field --voxel-bits 8`."
+               "\n\n"
                + corpus_doc(rows, args.res, args.out) + "\n")
         with open(os.path.splitext(args.out)[0] + ".json", "w", encoding="utf-8") as f:
             json.dump(rows, f, indent=1)

@@ -79,6 +79,7 @@ def build_shape(
     isovalue: float,
     samples_per_axis: int,
     crack_free: bool,
+    voxel_bits: int,
     normals: str,
     progress: _Progress,
 ) -> Adf: ...
@@ -123,6 +124,7 @@ def convert_file(
     far_spacing: int,
     sign: str,
     crack_free: bool,
+    voxel_bits: int,
     normals: str,
     threads: int,
     progress: _Progress,

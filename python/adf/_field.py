@@ -487,6 +487,14 @@ def _build_options(
     return mode, error, rel, depth, iso
 
 
+def _voxel_bits(bits: int, where: str) -> int:
+    """``bits`` if it is a voxel width the builder takes (0, 8, 16 or 32), else ``ValueError``."""
+    value = integer(bits, "voxel_bits", where, 0, 32)
+    if value not in (0, 8, 16, 32):
+        raise ValueError(f"{where}: voxel_bits must be 0, 8, 16 or 32, got {value}")
+    return value
+
+
 def _check_progress(
     progress: Optional[ProgressCallback], where: str
 ) -> Optional[ProgressCallback]:
@@ -539,6 +547,7 @@ def shape(
     isovalue: float = 0.0,
     samples_per_axis: int = 9,
     crack_free: bool = True,
+    voxel_bits: int = 16,
     normals: str = "stored",
     progress: Optional[ProgressCallback] = None,
 ) -> Field:
@@ -564,6 +573,9 @@ def shape(
         crack_free: constrain T-junctions so the distance is continuous across every face
             between cells of different sizes (see :attr:`Field.crack_free`); False gives the
             paper's reconstruction, which jumps across those faces by up to the bound.
+        voxel_bits: bits of a stored distance: 16 (16-bit codes, or floats where they cannot
+            keep the bound), 8 (the fewest of 8, 16 and 32: smaller, with more cells and a
+            longer build; 0 says the same) or 32 (floats); ``adf convert --voxel-bits``.
         normals: ``"stored"`` (a normal texture) or ``"field"`` (none: a smaller, distance-only
             ADF shaded from its voxels; see :attr:`Field.normals`).
         progress: ``progress(stage, fraction)`` callback, or None.
@@ -592,7 +604,7 @@ def shape(
     return Field(
         _adf.build_shape(
             name, c, sizes, m, mode, error, rel, depth, iso, spa,
-            flag(crack_free, "crack_free", where), normals,
+            flag(crack_free, "crack_free", where), _voxel_bits(voxel_bits, where), normals,
             _check_progress(progress, where),
         )
     )
@@ -638,6 +650,7 @@ def convert(
     far_spacing: int = 0,
     sign: str = "auto",
     crack_free: bool = True,
+    voxel_bits: int = 16,
     normals: str = "stored",
     threads: Optional[int] = None,
     progress: Optional[ProgressCallback] = None,
@@ -675,6 +688,9 @@ def convert(
         crack_free: constrain T-junctions so the distance is continuous across every face
             between cells of different sizes (the default; ``adf convert --no-crack-free`` is
             False: the paper's reconstruction, which jumps across those faces by up to the bound).
+        voxel_bits: bits of a stored distance: 16 (16-bit codes, or floats where they cannot
+            keep the bound), 8 (the fewest of 8, 16 and 32: smaller, with more cells and a
+            longer build; 0 says the same) or 32 (floats); ``adf convert --voxel-bits``.
         normals: ``"stored"`` (a normal texture) or ``"field"`` (none: a smaller, distance-only
             ADF shaded from its voxels, ``adf convert --normals field``; see
             :attr:`Field.normals`).
@@ -707,13 +723,14 @@ def convert(
     spacing = integer(far_spacing, "far_spacing", where, 0, 1 << 30)
     nthreads = 0 if threads is None else integer(threads, "threads", where, 1, 1 << 16)
     crack = flag(crack_free, "crack_free", where)
+    bits = _voxel_bits(voxel_bits, where)
     if not isinstance(normals, str):
         raise TypeError(f"{where}: normals must be a str, got {type(normals).__name__}")
 
     def run(path: str, grid_name: str) -> Field:
         impl, warnings, _mesh, _method = _adf.convert_file(
             path, mode, error, rel, depth, iso, grid_name, res, vsize, extend, spacing, sign,
-            crack, normals, nthreads, progress,
+            crack, bits, normals, nthreads, progress,
         )
         for line in warnings:
             import warnings as _warnings  # noqa: PLC0415

@@ -139,7 +139,8 @@ py::dict shapesPy() {
 AdfPtr buildShape(const std::string& name, const std::array<double, 3>& center,
                   const ShapeSizes& sizes, double margin, const std::string& mode, double maxError,
                   double relative, int maxDepth, double isovalue, int samplesPerAxis,
-                  bool crackFree, const std::string& normals, const py::object& progress) {
+                  bool crackFree, int voxelBits, const std::string& normals,
+                  const py::object& progress) {
     const auto field = makeShape(name, Vec3(center[0], center[1], center[2]), sizes, margin);
     PackOptions pack;
     pack.normals = parseNormalSource(normals, "adf.shape: normals");
@@ -151,6 +152,7 @@ AdfPtr buildShape(const std::string& name, const std::array<double, 3>& center,
     options.isovalue = isovalue;
     options.samplesPerAxis = samplesPerAxis;
     options.crackFree = crackFree;
+    options.voxelBits = voxelBits;
     auto adf = std::make_shared<Adf>();
     withProgress(progress,
                  [&](const ProgressFn& fn) { *adf = buildAdf(*field, options, fn, pack); });
@@ -353,7 +355,7 @@ PYBIND11_MODULE(_adf, m) {
     m.def("build_shape", &buildShape, py::arg("name"), py::arg("center"), py::arg("sizes"),
           py::arg("margin"), py::arg("mode"), py::arg("max_error"), py::arg("relative"),
           py::arg("max_depth"), py::arg("isovalue"), py::arg("samples_per_axis"),
-          py::arg("crack_free"), py::arg("normals"), py::arg("progress"));
+          py::arg("crack_free"), py::arg("voxel_bits"), py::arg("normals"), py::arg("progress"));
     m.def("shape_distance", &shapeDistance, py::arg("name"), py::arg("center"), py::arg("sizes"),
           py::arg("margin"), py::arg("points").noconvert());
     m.def("features", &features);

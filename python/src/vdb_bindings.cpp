@@ -51,8 +51,8 @@ vdb::MeshSign parseSign(const std::string& sign, const char* where) {
 py::tuple convertFilePy(const std::string& path, const std::string& mode, double maxError,
                         double relative, int maxDepth, double isovalue, const std::string& grid,
                         int resolution, double voxelSize, const std::string& extend, int farSpacing,
-                        const std::string& sign, bool crackFree, const std::string& normals,
-                        int threads, const py::object& progress) {
+                        const std::string& sign, bool crackFree, int voxelBits,
+                        const std::string& normals, int threads, const py::object& progress) {
     vdb::ConvertOptions options;
     options.build.mode = parseMode(mode, "adf.convert");
     options.build.maxError = maxError;
@@ -60,6 +60,7 @@ py::tuple convertFilePy(const std::string& path, const std::string& mode, double
     options.build.maxDepth = maxDepth;
     options.build.isovalue = isovalue;
     options.build.crackFree = crackFree;
+    options.build.voxelBits = voxelBits;
     options.pack.normals = parseNormalSource(normals, "adf.convert: normals");
     options.gridName = grid;
     if (resolution > 0) options.mesh.resolution = resolution; // 0: MeshOptions' default
@@ -213,7 +214,8 @@ void bindVdb(py::module_& m) {
     m.def("convert_file", &convertFilePy, py::arg("path"), py::arg("mode"), py::arg("max_error"),
           py::arg("relative"), py::arg("max_depth"), py::arg("isovalue"), py::arg("grid"),
           py::arg("resolution"), py::arg("voxel_size"), py::arg("extend"), py::arg("far_spacing"),
-          py::arg("sign"), py::arg("crack_free"), py::arg("normals"), py::arg("threads"),
+          py::arg("sign"), py::arg("crack_free"), py::arg("voxel_bits"), py::arg("normals"),
+          py::arg("threads"),
           py::arg("progress"));
     m.def("export_vdb", &exportVdbPy, py::arg("adf"), py::arg("path"), py::arg("half_width"),
           py::arg("voxel_size"), py::arg("grid_name"));

@@ -125,3 +125,4 @@ def test_distance_only_field(tmp_path, rng):
         assert "normals is 'sideways'; expected stored or field" in str(e)
     else:
         raise AssertionError("a bad normals name was accepted")
+

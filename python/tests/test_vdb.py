@@ -273,3 +273,22 @@ def test_check_errors(tmp_path, source_grid, converted):
         converted.check(points=-5, against=path)
     with pytest.raises(FileNotFoundError):
         converted.check(against=tmp_path / "missing.vdb")
+
+
+def test_voxel_bits(source_grid):
+    """voxel_bits: 16-bit codes by default, 8 on request (fewer voxel bytes, the bound still
+    holding on every active voxel of the source), 32 floats; other widths refused by name."""
+    default = adf.convert(source_grid)
+    small = adf.convert(source_grid, voxel_bits=8)
+    floats = adf.convert(source_grid, voxel_bits=32)
+    assert default.voxel_bits == 16 and floats.voxel_bits == 32
+    assert small.voxel_bits == 8, small.info["bound_holds"]
+    assert small.info["bytes_per_part"]["voxels"] < default.info["bytes_per_part"]["voxels"]
+    assert small.error_bound == default.error_bound
+    ijk, want = _active_voxels(source_grid)
+    allowed = np.maximum(small.error_bound, small.relative_bound * np.abs(want - small.isovalue))
+    error = np.abs(small.query(ijk * VOXEL) - want)
+    assert np.all(error <= allowed + 1e-6), f"worst excess {np.max(error - allowed)}"
+    for bad in (7, 12, 64):
+        with pytest.raises(ValueError, match="voxel_bits"):
+            adf.convert(source_grid, voxel_bits=bad)

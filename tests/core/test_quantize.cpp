@@ -175,6 +175,7 @@ TEST(QuantizedBound, EightBitsUncheckedBreakTheBoundTheBuilderKeepsBySplitting) 
     BuildOptions options;
     options.maxError = 0.0005;
     options.maxDepth = 0;
+    options.voxelBits = ADF_VOXEL_BITS_8;
     const Adf adf = buildAdf(*field, options);
     ASSERT_EQ(adf.voxelBits, int(ADF_VOXEL_BITS_8)) << adf.bound.how;
     EXPECT_THAT(adf.bound.how, HasSubstr("leaves split so that they meet the bound"));
@@ -268,12 +269,13 @@ TEST(QuantizedFile, CodesRoundTripAndBadTexturesAreRefused) {
         const auto floatBytes = encodeAdf(floats);
         EXPECT_LT(bytes.size(), floatBytes.size());
 
-        // TEXR: 3 block-grid sides and the block count (16 bytes), the bits, then the decode.
+        // TEXR: 3 block-grid sides and the block count (16 bytes), the bits, the normals'
+        // encoding, then the decode.
         EXPECT_THAT(decodeError(patchTexture(bytes, 16, 12)),
                     HasSubstr("voxels of 12 bits (expected 8, 16 or 32)"));
-        EXPECT_THAT(decodeError(patchTexture(bytes, 20 + 4, 0)), // block 0's step
+        EXPECT_THAT(decodeError(patchTexture(bytes, 24 + 4, 0)), // block 0's step
                     HasSubstr("a voxel block's decode is not a finite offset and a positive step"));
-        EXPECT_THAT(decodeError(patchTexture(bytes, 20, 0x7F800000u)), // an infinite offset
+        EXPECT_THAT(decodeError(patchTexture(bytes, 24, 0x7F800000u)), // an infinite offset
                     HasSubstr("a voxel block's decode is not a finite offset"));
         // Cut anywhere, the file is refused.
         for (std::size_t n = 0; n < bytes.size(); n += 97) {
