@@ -215,8 +215,7 @@ void bindVdb(py::module_& m) {
           py::arg("relative"), py::arg("max_depth"), py::arg("isovalue"), py::arg("grid"),
           py::arg("resolution"), py::arg("voxel_size"), py::arg("extend"), py::arg("far_spacing"),
           py::arg("sign"), py::arg("crack_free"), py::arg("voxel_bits"), py::arg("normals"),
-          py::arg("threads"),
-          py::arg("progress"));
+          py::arg("threads"), py::arg("progress"));
     m.def("export_vdb", &exportVdbPy, py::arg("adf"), py::arg("path"), py::arg("half_width"),
           py::arg("voxel_size"), py::arg("grid_name"));
     m.def("export_nanovdb", &exportNanoVdbPy, py::arg("adf"), py::arg("path"), py::arg("codec"),
