@@ -487,14 +487,6 @@ def _build_options(
     return mode, error, rel, depth, iso
 
 
-def _voxel_bits(bits: int, where: str) -> int:
-    """``bits`` if it is a voxel width the builder takes (0, 8, 16 or 32), else ``ValueError``."""
-    value = integer(bits, "voxel_bits", where, 0, 32)
-    if value not in (0, 8, 16, 32):
-        raise ValueError(f"{where}: voxel_bits must be 0, 8, 16 or 32, got {value}")
-    return value
-
-
 def _check_progress(
     progress: Optional[ProgressCallback], where: str
 ) -> Optional[ProgressCallback]:
@@ -604,7 +596,7 @@ def shape(
     return Field(
         _adf.build_shape(
             name, c, sizes, m, mode, error, rel, depth, iso, spa,
-            flag(crack_free, "crack_free", where), _voxel_bits(voxel_bits, where), normals,
+            flag(crack_free, "crack_free", where), integer(voxel_bits, "voxel_bits", where, 0, 1 << 16), normals,
             _check_progress(progress, where),
         )
     )
@@ -723,7 +715,7 @@ def convert(
     spacing = integer(far_spacing, "far_spacing", where, 0, 1 << 30)
     nthreads = 0 if threads is None else integer(threads, "threads", where, 1, 1 << 16)
     crack = flag(crack_free, "crack_free", where)
-    bits = _voxel_bits(voxel_bits, where)
+    bits = integer(voxel_bits, "voxel_bits", where, 0, 1 << 16)  # the builder checks the width
     if not isinstance(normals, str):
         raise TypeError(f"{where}: normals must be a str, got {type(normals).__name__}")
 

@@ -290,5 +290,5 @@ def test_voxel_bits(source_grid):
     error = np.abs(small.query(ijk * VOXEL) - want)
     assert np.all(error <= allowed + 1e-6), f"worst excess {np.max(error - allowed)}"
     for bad in (7, 12, 64):
-        with pytest.raises(ValueError, match="voxel_bits"):
+        with pytest.raises(ValueError, match="voxel bits must be 0"):
             adf.convert(source_grid, voxel_bits=bad)
